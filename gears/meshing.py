@@ -1,0 +1,303 @@
+"""Turning a pair through its range: interference, contact, backlash, pressure angle.
+
+Frame convention (as everywhere in :mod:`gears`): the driving gear turns
+about the origin, counter-clockwise by ``theta``; the driven gear about
+``(A, 0)``, clockwise by ``phi(theta)``; both outlines are given in their own
+frames as posed at ``theta = 0``.
+
+At every sampled driving angle the two outlines are posed and
+
+- their overlap area is the *interference* (above :attr:`MeshTolerances.area_rel`
+  times the squared module it is reported);
+- the driven gear is turned back (counter-clockwise) from its nominal pose
+  until it first touches the driving gear: that angle ``delta_drive`` is the
+  play on the driving flanks; turned forward until it touches again gives
+  ``delta_coast``.  Their sum, times the driven pitch radius, is the
+  *backlash* along the pitch curve.  Each search scans a half pitch in eight
+  steps and then bisects to :attr:`MeshTolerances.angle_resolution_rel`;
+  nothing touching within a half pitch is *loss of contact*;
+- at the first driving contact every touching tooth pair is a separate
+  overlap region (slivers within a module are merged); its centroid is the
+  contact point, the driving flank's
+  normal there (principal axis of the outline vertices within a tenth of a
+  module) makes the *pressure angle* of that contact with the velocity of
+  the pitch point, which is normal to the line of centres (for an involute
+  pair it is the rack's at every contact).
+
+Samples step along the driving pitch curve by ``p / samples_per_pitch``, so
+every tooth is seen at many poses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from manifold3d import CrossSection
+
+from geomtools.errors import InvalidDesign
+
+__all__ = ["MESH_TOL", "MeshSample", "MeshTolerances", "MeshReport", "check_mesh"]
+
+
+@dataclass(frozen=True)
+class MeshTolerances:
+    #: Overlap area below this share of the squared module is contact, not interference.
+    area_rel: float = 1e-6
+    #: Searches for first contact stop when the bracket, as arc at the pitch
+    #: point, is below this share of the module.
+    angle_resolution_rel: float = 1e-5
+    #: Radius, over the module, of the flank stretch fitted for a contact normal.
+    normal_fit_rel: float = 0.1
+
+
+MESH_TOL = MeshTolerances()
+
+
+@dataclass(frozen=True)
+class MeshSample:
+    """What the pair does at one driving angle (SI units; None: no contact)."""
+
+    theta_rad: float
+    interference_m2: float
+    drive_play_rad: float | None
+    coast_play_rad: float | None
+    backlash_m: float | None
+    teeth_in_contact: int
+    pressure_angle_rad: float | None
+
+    @property
+    def in_contact(self) -> bool:
+        return self.drive_play_rad is not None
+
+
+@dataclass(frozen=True)
+class MeshReport:
+    """The pair turned through its sampled range."""
+
+    samples: list[MeshSample]
+    module_m: float
+    expected_range_rad: tuple[float, float]
+    area_tol_m2: float
+    verdict: str = field(init=False)
+    reasons: list[str] = field(init=False)
+    working_range_rad: tuple[float, float] | None = field(init=False)
+
+    def __post_init__(self) -> None:
+        theta = np.array([s.theta_rad for s in self.samples])
+        clash = np.array([s.interference_m2 > self.area_tol_m2 for s in self.samples])
+        good = np.array([s.in_contact for s in self.samples]) & ~clash
+        reasons = []
+        run = None
+        if np.any(good):
+            edges = np.diff(np.concatenate([[0], good.astype(int), [0]]))
+            starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+            longest = int(np.argmax(theta[ends] - theta[starts]))
+            run = (float(theta[starts[longest]]), float(theta[ends[longest]]))
+        if np.any(clash):
+            worst = int(np.argmax([s.interference_m2 for s in self.samples]))
+            reasons.append(
+                f"the teeth interfere at {int(clash.sum())} of {len(self.samples)} sampled angles, "
+                f"first at theta = {theta[clash][0]:.4f} rad, worst overlap "
+                f"{self.samples[worst].interference_m2 * 1e6:.4g} mm^2 at theta = "
+                f"{theta[worst]:.4f} rad")
+        lo, hi = self.expected_range_rad
+        inside = (theta >= lo) & (theta <= hi)
+        lost = inside & ~np.array([s.in_contact for s in self.samples])
+        if np.any(lost):
+            reasons.append(
+                f"contact is lost at {int(lost.sum())} sampled angles inside the toothed range "
+                f"[{lo:.4f}, {hi:.4f}] rad, first at theta = {theta[lost][0]:.4f} rad")
+        if run is None:
+            reasons.append("the gears never touch while turning")
+        object.__setattr__(self, "verdict", "meshes" if not reasons else "does not mesh")
+        object.__setattr__(self, "reasons", reasons)
+        object.__setattr__(self, "working_range_rad", run)
+
+    @property
+    def meshes(self) -> bool:
+        return self.verdict == "meshes"
+
+    def in_range(self) -> list[MeshSample]:
+        """Samples inside the working range (empty when there is none)."""
+        if self.working_range_rad is None:
+            return []
+        lo, hi = self.working_range_rad
+        return [s for s in self.samples if lo <= s.theta_rad <= hi]
+
+    def to_record(self) -> dict:
+        inside = self.in_range()
+        backlash = [s.backlash_m for s in inside if s.backlash_m is not None]
+        angles = [s.pressure_angle_rad for s in inside if s.pressure_angle_rad is not None]
+        drive = [s.drive_play_rad for s in inside]
+        contacts = [s.teeth_in_contact for s in inside]
+        return {
+            "verdict": self.verdict,
+            "meshes": self.meshes,
+            "reasons": list(self.reasons),
+            "working_range_rad": list(self.working_range_rad) if self.working_range_rad else None,
+            "toothed_range_rad": list(self.expected_range_rad),
+            "sampled_angles": len(self.samples),
+            "max_interference_m2": max(s.interference_m2 for s in self.samples),
+            "interference_tolerance_m2": self.area_tol_m2,
+            "backlash_min_m": min(backlash) if backlash else None,
+            "backlash_max_m": max(backlash) if backlash else None,
+            "drive_play_min_rad": min(drive) if drive else None,
+            "drive_play_max_rad": max(drive) if drive else None,
+            "pressure_angle_min_rad": min(angles) if angles else None,
+            "pressure_angle_max_rad": max(angles) if angles else None,
+            "teeth_in_contact_min": min(contacts) if contacts else None,
+            "teeth_in_contact_max": max(contacts) if contacts else None,
+        }
+
+
+def _rotated(section: CrossSection, angle_rad: float, centre_x: float) -> CrossSection:
+    """``section`` turned counter-clockwise by ``angle_rad`` about ``(centre_x, 0)``."""
+    if centre_x == 0.0:
+        return section.rotate(math.degrees(angle_rad))
+    return section.translate((-centre_x, 0.0)).rotate(math.degrees(angle_rad)).translate((centre_x, 0.0))
+
+
+def _rotate_points(points: np.ndarray, angle_rad: float) -> np.ndarray:
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return points @ np.array([[c, s], [-s, c]])
+
+
+def _contour_centroid(contour: np.ndarray) -> tuple[float, np.ndarray]:
+    x, y = contour[:, 0], contour[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = cross.sum() / 2.0
+    if abs(area) < 1e-300:
+        return 0.0, contour.mean(axis=0)
+    return abs(area), np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
+
+
+def _flank_normal(point: np.ndarray, outlines, radius: float) -> np.ndarray | None:
+    """Unit normal of the smoother of the two flanks touching at ``point``.
+
+    The vertices of each outline within ``radius`` are fitted with a line
+    (principal axis); a tooth corner in contact fits badly, so the outline
+    whose vertices lie closer to their line gives the common normal.
+    """
+    best = None
+    for outline in outlines:
+        near = outline[np.linalg.norm(outline - point, axis=1) <= radius]
+        if len(near) < 3:
+            continue
+        _, singular, axes = np.linalg.svd(near - near.mean(axis=0), full_matrices=False)
+        spread = singular[1] / max(singular[0], 1e-300)
+        if best is None or spread < best[0]:
+            best = (spread, np.array([-axes[0][1], axes[0][0]]))
+    return None if best is None else best[1]
+
+
+def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, r2_m,
+               centre_distance_m: float, module_m: float, expected_range_rad,
+               progress=None) -> MeshReport:
+    """Turn the pair through the sampled driving angles (module notes).
+
+    Parameters
+    ----------
+    driving, driven : manifold3d.CrossSection
+        Body outlines in their own frames, posed at ``theta = 0`` (metres).
+    theta_rad, phi_rad, r2_m : (n,) float
+        Sampled driving angles, the driven angles and driven pitch radii there.
+    centre_distance_m : float, m
+    module_m : float, m
+        Sets the tolerances and the contact window.
+    expected_range_rad : (float, float), rad
+        Driving angles over which the teeth must stay in contact.
+    progress : callable or None
+        Called with no argument after each sample.
+
+    Returns
+    -------
+    MeshReport
+    """
+    theta = np.asarray(theta_rad, float)
+    phi = np.asarray(phi_rad, float)
+    r2 = np.asarray(r2_m, float)
+    if theta.ndim != 1 or phi.shape != theta.shape or r2.shape != theta.shape or theta.size < 1:
+        raise InvalidDesign("theta_rad", "theta_rad, phi_rad and r2_m must be equal (n,) arrays")
+    a = float(centre_distance_m)
+    m = float(module_m)
+    area_tol = MESH_TOL.area_rel * m * m
+    pitch = math.pi * m
+    driving_points = np.concatenate([np.asarray(c, float) for c in driving.to_polygons()])
+    driven_points = np.concatenate([np.asarray(c, float) for c in driven.to_polygons()])
+    driven_reach = max(float(np.max(np.hypot(*np.asarray(c, float).T))) for c in driven.to_polygons())
+    samples = []
+    for t, f, r in zip(theta, phi, r2):
+        d1 = _rotated(driving, t, 0.0)
+        d2 = _rotated(driven.translate((a, 0.0)), -f, a)
+        overlap = (d1 ^ d2).area()
+        # Contact window about the pitch point; the driven gear keeps all it
+        # could swing into the window over a half-pitch search.
+        pitch_point = (a - r, 0.0)
+        reach = 3.0 * pitch + 3.0 * m
+        half_pitch = pitch / (2.0 * r)
+        window = CrossSection.circle(reach, 96).translate(pitch_point)
+        wider = CrossSection.circle(reach + half_pitch * driven_reach, 96).translate(pitch_point)
+        d1w = d1 ^ window
+        d2w = d2 ^ wider
+
+        def touches(delta: float) -> bool:
+            return (d1w ^ _rotated(d2w, delta, a)).area() > area_tol
+
+        def first_contact(sign: float) -> float | None:
+            previous = 0.0
+            for k in range(1, 9):
+                trial = sign * half_pitch * k / 8.0
+                if touches(trial):
+                    lo, hi = previous, trial
+                    while abs(hi - lo) * r > MESH_TOL.angle_resolution_rel * m:
+                        mid = (lo + hi) / 2.0
+                        if touches(mid):
+                            hi = mid
+                        else:
+                            lo = mid
+                    return hi
+                previous = trial
+            return None
+
+        if overlap > area_tol:
+            drive = coast = None
+        else:
+            drive = first_contact(1.0)
+            coast = first_contact(-1.0)
+        backlash = None if drive is None or coast is None else (drive - coast) * r
+        contacts = 0
+        pressure = None
+        if drive is not None:
+            touching = d1w ^ _rotated(d2w, drive, a)
+            worst = 0.0
+            driving_now = _rotate_points(driving_points, t)
+            driven_now = _rotate_points(driven_points, -f + drive) + np.array([a, 0.0])
+            # A touching pair can show as several slivers; slivers closer than
+            # a module are one contact.
+            found = sorted((_contour_centroid(np.asarray(c, float)) for c in touching.to_polygons()),
+                           key=lambda item: -item[0])
+            points = []
+            for area, point in found:
+                if area > 0.0 and all(np.linalg.norm(point - q) > m for q in points):
+                    points.append(point)
+            for point in points:
+                contacts += 1
+                normal = _flank_normal(point, (driving_now, driven_now), MESH_TOL.normal_fit_rel * m)
+                if normal is None:
+                    continue
+                # Against the velocity of the pitch point, normal to the line of centres.
+                cosine = abs(float(normal[1]))
+                worst = max(worst, math.acos(min(1.0, cosine)))
+            pressure = worst if contacts else None
+        samples.append(MeshSample(
+            theta_rad=float(t), interference_m2=float(overlap),
+            drive_play_rad=None if drive is None else float(drive),
+            coast_play_rad=None if coast is None else float(-coast),
+            backlash_m=None if backlash is None else float(backlash), teeth_in_contact=contacts, pressure_angle_rad=pressure))
+        if progress is not None:
+            progress()
+    lo, hi = (float(v) for v in expected_range_rad)
+    return MeshReport(samples=samples, module_m=m, expected_range_rad=(lo, hi), area_tol_m2=area_tol)
