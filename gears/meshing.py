@@ -16,13 +16,19 @@ At every sampled driving angle the two outlines are posed and
   *backlash* along the pitch curve.  Each search scans a half pitch in eight
   steps and then bisects to :attr:`MeshTolerances.angle_resolution_rel`;
   nothing touching within a half pitch is *loss of contact*;
+- a sample *drives* when it is free of interference, its driving play is
+  within the design backlash plus a small margin, and every contact obeys
+  the law of gearing (below) to :attr:`MeshTolerances.conjugacy_rel` of the
+  module; the *working range* is the longest run of driving samples;
 - at the first driving contact every touching tooth pair is a separate
   overlap region (slivers within a module are merged); its centroid is the
   contact point, the driving flank's
   normal there (principal axis of the outline vertices within a tenth of a
   module) makes the *pressure angle* of that contact with the velocity of
   the pitch point, which is normal to the line of centres (for an involute
-  pair it is the rack's at every contact).
+  pair it is the rack's at every contact), and where that normal crosses the
+  line of centres is compared with the pitch point (the law of gearing: a
+  miss means the contact does not transmit the designed ratio).
 
 Samples step along the driving pitch curve by ``p / samples_per_pitch``, so
 every tooth is seen at many poses.
@@ -47,7 +53,13 @@ class MeshTolerances:
     area_rel: float = 1e-6
     #: Searches for first contact stop when the bracket, as arc at the pitch
     #: point, is below this share of the module.
-    angle_resolution_rel: float = 1e-5
+    angle_resolution_rel: float = 1e-4
+    #: A driving flank that must travel more than the pair's backlash plus
+    #: this share of the module before it touches has lost contact.
+    play_margin_rel: float = 0.02
+    #: A contact whose normal misses the pitch point by more than this share
+    #: of the module does not transmit the designed ratio.
+    conjugacy_rel: float = 0.05
     #: Radius, over the module, of the flank stretch fitted for a contact normal.
     normal_fit_rel: float = 0.1
 
@@ -66,6 +78,7 @@ class MeshSample:
     backlash_m: float | None
     teeth_in_contact: int
     pressure_angle_rad: float | None
+    pitch_point_error_m: float | None = None
 
     @property
     def in_contact(self) -> bool:
@@ -80,6 +93,9 @@ class MeshReport:
     module_m: float
     expected_range_rad: tuple[float, float]
     area_tol_m2: float
+    play_limit_m: float
+    r2_m: tuple[float, ...]
+    closed_turn_rad: float | None = None
     verdict: str = field(init=False)
     reasons: list[str] = field(init=False)
     working_range_rad: tuple[float, float] | None = field(init=False)
@@ -87,7 +103,12 @@ class MeshReport:
     def __post_init__(self) -> None:
         theta = np.array([s.theta_rad for s in self.samples])
         clash = np.array([s.interference_m2 > self.area_tol_m2 for s in self.samples])
-        good = np.array([s.in_contact for s in self.samples]) & ~clash
+        miss_limit = MESH_TOL.conjugacy_rel * self.module_m
+        driving = np.array([s.in_contact and s.drive_play_rad * r <= self.play_limit_m
+                            and s.pitch_point_error_m is not None
+                            and s.pitch_point_error_m <= miss_limit
+                            for s, r in zip(self.samples, self.r2_m)])
+        good = driving & ~clash
         reasons = []
         run = None
         if np.any(good):
@@ -95,6 +116,9 @@ class MeshReport:
             starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
             longest = int(np.argmax(theta[ends] - theta[starts]))
             run = (float(theta[starts[longest]]), float(theta[ends[longest]]))
+            if self.closed_turn_rad is not None and np.all(good):
+                # A closed pair sampled all round drives all round.
+                run = (float(theta[0]), float(theta[0]) + self.closed_turn_rad)
         if np.any(clash):
             worst = int(np.argmax([s.interference_m2 for s in self.samples]))
             reasons.append(
@@ -104,11 +128,14 @@ class MeshReport:
                 f"{theta[worst]:.4f} rad")
         lo, hi = self.expected_range_rad
         inside = (theta >= lo) & (theta <= hi)
-        lost = inside & ~np.array([s.in_contact for s in self.samples])
+        lost = inside & ~driving
         if np.any(lost):
             reasons.append(
                 f"contact is lost at {int(lost.sum())} sampled angles inside the toothed range "
-                f"[{lo:.4f}, {hi:.4f}] rad, first at theta = {theta[lost][0]:.4f} rad")
+                f"[{lo:.4f}, {hi:.4f}] rad (no driving flank within "
+                f"{self.play_limit_m * 1e3:.3g} mm whose normal passes within "
+                f"{miss_limit * 1e3:.3g} mm of the pitch point), first at theta = "
+                f"{theta[lost][0]:.4f} rad")
         if run is None:
             reasons.append("the gears never touch while turning")
         object.__setattr__(self, "verdict", "meshes" if not reasons else "does not mesh")
@@ -132,13 +159,17 @@ class MeshReport:
         angles = [s.pressure_angle_rad for s in inside if s.pressure_angle_rad is not None]
         drive = [s.drive_play_rad for s in inside]
         contacts = [s.teeth_in_contact for s in inside]
+        misses = [s.pitch_point_error_m for s in inside if s.pitch_point_error_m is not None]
         return {
             "verdict": self.verdict,
             "meshes": self.meshes,
             "reasons": list(self.reasons),
             "working_range_rad": list(self.working_range_rad) if self.working_range_rad else None,
             "toothed_range_rad": list(self.expected_range_rad),
+            "scanned_range_rad": [self.samples[0].theta_rad, self.samples[-1].theta_rad],
             "sampled_angles": len(self.samples),
+            "drive_play_limit_m": self.play_limit_m,
+            "pitch_point_error_limit_m": MESH_TOL.conjugacy_rel * self.module_m,
             "max_interference_m2": max(s.interference_m2 for s in self.samples),
             "interference_tolerance_m2": self.area_tol_m2,
             "backlash_min_m": min(backlash) if backlash else None,
@@ -147,6 +178,8 @@ class MeshReport:
             "drive_play_max_rad": max(drive) if drive else None,
             "pressure_angle_min_rad": min(angles) if angles else None,
             "pressure_angle_max_rad": max(angles) if angles else None,
+            "pitch_point_error_max_m": max(misses) if misses else None,
+            "pitch_point_error_median_m": float(np.median(misses)) if misses else None,
             "teeth_in_contact_min": min(contacts) if contacts else None,
             "teeth_in_contact_max": max(contacts) if contacts else None,
         }
@@ -183,7 +216,11 @@ def _flank_normal(point: np.ndarray, outlines, radius: float) -> np.ndarray | No
     """
     best = None
     for outline in outlines:
-        near = outline[np.linalg.norm(outline - point, axis=1) <= radius]
+        distance = np.linalg.norm(outline - point, axis=1)
+        near = outline[distance <= radius]
+        if len(near) < 3:
+            # A long straight edge has few vertices: widen the stretch once.
+            near = outline[distance <= 3.0 * radius]
         if len(near) < 3:
             continue
         _, singular, axes = np.linalg.svd(near - near.mean(axis=0), full_matrices=False)
@@ -195,6 +232,8 @@ def _flank_normal(point: np.ndarray, outlines, radius: float) -> np.ndarray | No
 
 def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, r2_m,
                centre_distance_m: float, module_m: float, expected_range_rad,
+               backlash_m: float = 0.0, pressure_angle_rad: float = math.radians(20.0),
+               addendum_m: float | None = None, closed_turn_rad: float | None = None,
                progress=None) -> MeshReport:
     """Turn the pair through the sampled driving angles (module notes).
 
@@ -209,6 +248,17 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
         Sets the tolerances and the contact window.
     expected_range_rad : (float, float), rad
         Driving angles over which the teeth must stay in contact.
+    backlash_m : float, m
+        Design backlash; a sample drives when its driving play, as arc at the
+        pitch point, is within it plus :attr:`MeshTolerances.play_margin_rel`
+        of the module.
+    pressure_angle_rad, addendum_m : float
+        Size the contact window: the path of contact reaches about
+        ``addendum / sin(alpha)`` either side of the pitch point.
+    closed_turn_rad : float or None, rad
+        For a closed pair sampled evenly all round, the driving angle after
+        which it repeats; a pair that drives at every sample then has this
+        whole turn as its working range.
     progress : callable or None
         Called with no argument after each sample.
 
@@ -225,6 +275,7 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
     m = float(module_m)
     area_tol = MESH_TOL.area_rel * m * m
     pitch = math.pi * m
+    tip = m if addendum_m is None else float(addendum_m)
     driving_points = np.concatenate([np.asarray(c, float) for c in driving.to_polygons()])
     driven_points = np.concatenate([np.asarray(c, float) for c in driven.to_polygons()])
     driven_reach = max(float(np.max(np.hypot(*np.asarray(c, float).T))) for c in driven.to_polygons())
@@ -236,7 +287,7 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
         # Contact window about the pitch point; the driven gear keeps all it
         # could swing into the window over a half-pitch search.
         pitch_point = (a - r, 0.0)
-        reach = 3.0 * pitch + 3.0 * m
+        reach = 1.25 * tip / math.sin(pressure_angle_rad) + pitch / 2.0 + m
         half_pitch = pitch / (2.0 * r)
         window = CrossSection.circle(reach, 96).translate(pitch_point)
         wider = CrossSection.circle(reach + half_pitch * driven_reach, 96).translate(pitch_point)
@@ -269,10 +320,9 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
             coast = first_contact(-1.0)
         backlash = None if drive is None or coast is None else (drive - coast) * r
         contacts = 0
-        pressure = None
+        pressure = pitch_miss = None
         if drive is not None:
             touching = d1w ^ _rotated(d2w, drive, a)
-            worst = 0.0
             driving_now = _rotate_points(driving_points, t)
             driven_now = _rotate_points(driven_points, -f + drive) + np.array([a, 0.0])
             # A touching pair can show as several slivers; slivers closer than
@@ -283,21 +333,34 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
             for area, point in found:
                 if area > 0.0 and all(np.linalg.norm(point - q) > m for q in points):
                     points.append(point)
+            angles, misses = [], []
             for point in points:
                 contacts += 1
                 normal = _flank_normal(point, (driving_now, driven_now), MESH_TOL.normal_fit_rel * m)
                 if normal is None:
                     continue
                 # Against the velocity of the pitch point, normal to the line of centres.
-                cosine = abs(float(normal[1]))
-                worst = max(worst, math.acos(min(1.0, cosine)))
-            pressure = worst if contacts else None
+                angles.append(math.acos(min(1.0, abs(float(normal[1])))))
+                # Law of gearing: the common normal crosses the line of
+                # centres at the pitch point when the ratio is the designed one.
+                if abs(normal[1]) > 1e-9:
+                    crossing = point[0] - point[1] * normal[0] / normal[1]
+                    misses.append(abs(crossing - pitch_point[0]))
+                else:
+                    misses.append(math.inf)
+            pressure = max(angles) if angles else None
+            pitch_miss = max(misses) if misses else None
         samples.append(MeshSample(
             theta_rad=float(t), interference_m2=float(overlap),
             drive_play_rad=None if drive is None else float(drive),
             coast_play_rad=None if coast is None else float(-coast),
-            backlash_m=None if backlash is None else float(backlash), teeth_in_contact=contacts, pressure_angle_rad=pressure))
+            backlash_m=None if backlash is None else float(backlash),
+            teeth_in_contact=contacts, pressure_angle_rad=pressure,
+            pitch_point_error_m=None if pitch_miss is None or not math.isfinite(pitch_miss)
+            else float(pitch_miss)))
         if progress is not None:
             progress()
     lo, hi = (float(v) for v in expected_range_rad)
-    return MeshReport(samples=samples, module_m=m, expected_range_rad=(lo, hi), area_tol_m2=area_tol)
+    return MeshReport(samples=samples, module_m=m, expected_range_rad=(lo, hi), area_tol_m2=area_tol,
+                      play_limit_m=float(backlash_m) + MESH_TOL.play_margin_rel * m,
+                      r2_m=tuple(float(v) for v in r2), closed_turn_rad=closed_turn_rad)

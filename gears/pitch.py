@@ -52,6 +52,7 @@ __all__ = [
     "expression_ratio",
     "linear_ratio",
     "pitch_pair",
+    "read_ratio_table",
     "table_ratio",
     "write_pitch_csv",
 ]
@@ -842,3 +843,57 @@ def write_pitch_csv(pair: PitchPair, path) -> str:
     np.savetxt(target, table, delimiter=",", fmt="%.17g",
                header="theta_rad,r1_m,r2_m,phi_rad", comments="")
     return target
+
+
+def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
+    """Read a ratio table: CSV with the header ``theta_rad,ratio``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    theta_rad, ratio : (n,) float arrays
+
+    Raises
+    ------
+    InvalidDesign
+        On ``ratio_table`` for a missing or unreadable file, a wrong header,
+        or a row that is not two finite numbers (``file:line`` is quoted);
+        the values themselves are checked by :func:`table_ratio`.
+    """
+    target = os.fspath(path)
+    try:
+        with open(target, encoding="utf-8") as handle:
+            lines = handle.read().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidDesign("ratio_table", f"cannot read ratio table {target}: {exc}") from None
+    rows = [(number, line) for number, line in enumerate(lines, start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        raise InvalidDesign("ratio_table", f"{target} is empty; expected the header theta_rad,ratio")
+    number, header = rows[0]
+    names = [part.strip() for part in header.split(",")]
+    if names != ["theta_rad", "ratio"]:
+        raise InvalidDesign("ratio_table", f"{target}:{number}: header must be theta_rad,ratio, "
+                                           f"got {header.strip()!r}")
+    theta, ratio = [], []
+    for number, line in rows[1:]:
+        parts = [part.strip() for part in line.split(",")]
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            t, r = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise InvalidDesign("ratio_table", f"{target}:{number}: expected two numbers "
+                                               f"theta_rad,ratio, got {line.strip()!r}") from None
+        if not (math.isfinite(t) and math.isfinite(r)):
+            raise InvalidDesign("ratio_table", f"{target}:{number}: values must be finite, got "
+                                               f"{line.strip()!r}")
+        theta.append(t)
+        ratio.append(r)
+    if len(theta) < 2:
+        raise InvalidDesign("ratio_table", f"{target} holds {len(theta)} data rows; at least 2 "
+                                           f"are needed")
+    return np.array(theta), np.array(ratio)

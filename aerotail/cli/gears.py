@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
@@ -187,3 +188,281 @@ def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, sl
         write_plot(results, plot_path)
         record["plot"] = str(plot_path)
     emit(record, json_out, render=_render_simulation)
+
+
+# ---------------------------------------------------------------------------
+# Teeth: spur gears and non-circular pairs
+
+#: Gear-record fields -> options of ``gears spur`` and ``gears build``.
+TOOTH_FIELDS = {
+    "teeth": "--teeth",
+    "module_m": "--module",
+    "pressure_angle_rad": "--pressure-angle",
+    "addendum_coef": "--addendum",
+    "clearance_coef": "--clearance",
+    "backlash_m": "--backlash",
+    "tip_radius_coef": "--tip-radius",
+    "thickness_m": "--thickness",
+    "bore": "--bore",
+    "bore_clearance_m": "--bore-clearance",
+    "hub_wall_m": "--hub-wall",
+    "hub_length_m": "--hub-length",
+    "chamfer_m": "--chamfer",
+    "rack_teeth": "--rack-teeth",
+    "g0": "--g0",
+    "slope_per_rad": "--slope",
+    "turn_rad": "--turn",
+    "eccentricity": "--ellipse",
+    "ratio_table": "--ratio-table",
+    "ratio": "--ratio-table",
+    "theta_rad": "--ratio-table",
+    "expression": "--expression",
+    "centre_distance_m": "--centre-distance",
+    "samples": "--samples",
+}
+
+
+def tooth_options(command):
+    """Rack and body options shared by ``spur`` and ``build``."""
+    for decorator in reversed((
+        quantity_option("--addendum", "addendum_coef", kind="dimensionless", unit="", positive=True,
+                        default=1.0, show_default=True, help="Addendum coefficient ha (tips ha m proud)."),
+        quantity_option("--clearance", "clearance_coef", kind="dimensionless", unit="",
+                        nonnegative=True, default=0.25, show_default=True,
+                        help="Root clearance coefficient c (roots (ha + c) m deep)."),
+        quantity_option("--tip-radius", "tip_radius_coef", kind="dimensionless", unit="",
+                        nonnegative=True, default=0.25, show_default=True,
+                        help="Cutter tip radius over the module (the root fillet)."),
+        quantity_option("--thickness", "thickness_m", kind="length", unit="mm", positive=True,
+                        default="6mm", show_default=True, help="Face width of the gear body."),
+        click.option("--bore", "bore_text", default="hex:5.5mm", show_default=True,
+                     help="Shaft hole: hex:ACROSS_FLATS (the nut glued in), round:DIAMETER, or none."),
+        quantity_option("--bore-clearance", "bore_clearance_m", kind="length", unit="mm",
+                        nonnegative=True, default="0.1mm", show_default=True,
+                        help="Print clearance added to each side of the bore."),
+        quantity_option("--hub-wall", "hub_wall_m", kind="length", unit="mm", positive=True,
+                        default="2mm", show_default=True, help="Material around the bore's corners."),
+        quantity_option("--hub-length", "hub_length_m", kind="length", unit="mm", nonnegative=True,
+                        default="2mm", show_default=True, help="Hub boss above the top face (0: none)."),
+        quantity_option("--chamfer", "chamfer_m", kind="length", unit="mm", nonnegative=True,
+                        default="0.3mm", show_default=True, help="Chamfer of the body's outer edges."),
+        click.option("--out", "out_dir", required=True,
+                     type=click.Path(file_okay=False, path_type=Path), help="Output folder."),
+    )):
+        command = decorator(command)
+    return command
+
+
+def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m,
+               allow_none: bool):
+    from aerotail.units import UnitError, parse_quantity
+    from gears.body import BodySpec, Bore
+
+    def length(text):
+        try:
+            return parse_quantity(text, "length", "mm")
+        except UnitError as exc:
+            fail("--bore", bore_text, str(exc))
+
+    if bore_text.strip().lower() == "none":
+        if not allow_none:
+            fail("--bore", bore_text, "a gear pair needs a bore on each shaft (hex:SIZE or round:SIZE)")
+        bore = None
+    else:
+        bore = Bore.parse(bore_text, length, bore_clearance_m)
+    return BodySpec(thickness_m, bore, hub_wall_m=hub_wall_m, hub_length_m=hub_length_m,
+                    chamfer_m=chamfer_m)
+
+
+def _write_outline_csv(points, path: Path) -> None:
+    from geomtools.export import atomic_write_text
+
+    rows = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in points]
+    atomic_write_text(path, "\n".join(rows) + "\n")
+
+
+def _render_spur(console: Console, record: dict) -> None:
+    table = Table(title=f"spur gear, {record['teeth']} teeth")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for name, key, scale, unit in (
+            ("module", "module_m", 1e3, "mm"), ("pitch radius", "pitch_radius_m", 1e3, "mm"),
+            ("base radius", "base_radius_m", 1e3, "mm"), ("tip radius", "tip_radius_m", 1e3, "mm"),
+            ("root radius", "root_radius_m", 1e3, "mm"),
+            ("tooth thickness at pitch", "tooth_thickness_at_pitch_m", 1e3, "mm"),
+            ("measured thickness at pitch", "measured_thickness_at_pitch_m", 1e3, "mm"),
+            ("tip land", "tip_land_m", 1e3, "mm")):
+        table.add_row(name, f"{record[key] * scale:.5g}", unit)
+    table.add_row("undercut", "yes" if record["undercut"] else "no",
+                  f"(none from {record['min_teeth_without_undercut']} teeth)")
+    table.add_row("pointed", "yes" if record["pointed"] else "no", "")
+    console.print(table)
+    console.print("files: " + ", ".join(record["files"].values()))
+
+
+@gears_group.command("spur")
+@click.option("--teeth", type=int, required=True, help="Number of teeth z.")
+@quantity_option("--module", "module_m", kind="length", unit="mm", positive=True, required=True,
+                 example="2mm", help="Module m (pitch diameter z m).")
+@quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
+                 default="20deg", show_default=True, help="Pressure angle of the rack.")
+@quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
+                 default="0mm", show_default=True,
+                 help="Backlash allowance j of a pair (each gear thinned by j/2).")
+@click.option("--rack-teeth", type=int, default=0, show_default=True,
+              help="Also write the mating rack with this many teeth (0: none).")
+@tooth_options
+@json_option
+def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, addendum_coef,
+                 clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
+                 hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
+    """An involute spur gear cut by its rack: profile.csv and gear.stl (mm)."""
+    from geomtools.export import write_stl
+    from geomtools.meshcheck import to_trimesh
+    from geomtools.solids import extrude
+    from gears.rack import RackCutter
+    from gears.spur import spur_gear
+
+    if rack_teeth < 0:
+        fail("--rack-teeth", rack_teeth, "must not be negative")
+    with design_errors(TOOTH_FIELDS):
+        cutter = RackCutter(module_m, pressure_angle_rad, addendum_coef, clearance_coef,
+                            backlash_m, tip_radius_coef)
+        body = _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
+                          chamfer_m, allow_none=True)
+        with progress(json_out) as bar:
+            bar.add_task("cutting the gear", total=None)
+            gear = spur_gear(teeth, cutter, body)
+            solid = gear.body()
+            rack = cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
+    out_dir.mkdir(parents=True, exist_ok=True)
+    record = gear.to_record()
+    _write_outline_csv(gear.outline_points(), out_dir / "profile.csv")
+    report = write_stl(to_trimesh(solid), out_dir / "gear.stl", unit="mm")
+    files = {"profile": "profile.csv", "gear": "gear.stl"}
+    record.update(volume_m3=report.volume, watertight=report.watertight)
+    if rack is not None:
+        # The rack's pitch line is tangent to the gear's pitch circle at (r, 0)
+        # when the rack's (u, v) is laid as (y, x - r) with u pointing up.
+        _write_outline_csv(rack, out_dir / "rack_profile.csv")
+        write_stl(to_trimesh(extrude(rack, 0.0, thickness_m)), out_dir / "rack.stl", unit="mm")
+        files.update(rack_profile="rack_profile.csv", rack="rack.stl")
+    record["files"] = {key: str(out_dir / name) for key, name in files.items()}
+    from geomtools.export import atomic_write_text
+    import json as _json
+
+    atomic_write_text(out_dir / "gear.json", _json.dumps(record, indent=2) + "\n")
+    emit(record, json_out, render=_render_spur)
+
+
+def _render_build(console: Console, record: dict) -> None:
+    table = Table(title=f"gear pair: {record['verdict']}")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    wr = record["working_range_rad"]
+    pwr = record["pitch_working_range_rad"]
+    mesh = record["mesh"]
+
+    def mm(value):
+        return "-" if value is None else f"{value * 1e3:.4g} mm"
+
+    def deg(value):
+        return "-" if value is None else f"{math.degrees(value):.4g} deg"
+
+    table.add_row("module", mm(record["module_m"]))
+    table.add_row("pitch curve length", mm(record["pitch_curve_length_m"]))
+    table.add_row("teeth cut (driving, driven)",
+                  f"{record['teeth']['driving']['teeth']}, {record['teeth']['driven']['teeth']}")
+    table.add_row("teeth can exist (pitch)", f"{deg(pwr[0])} to {deg(pwr[1])}")
+    table.add_row("pair meshes (working range)", "-" if wr is None else f"{deg(wr[0])} to {deg(wr[1])}")
+    table.add_row("backlash min / max", f"{mm(mesh['backlash_min_m'])} / {mm(mesh['backlash_max_m'])}")
+    table.add_row("pressure angle min / max",
+                  f"{deg(mesh['pressure_angle_min_rad'])} / {deg(mesh['pressure_angle_max_rad'])}")
+    table.add_row("teeth in contact", f"{mesh['teeth_in_contact_min']} to {mesh['teeth_in_contact_max']}")
+    console.print(table)
+    for item in record["tooth_limits"]:
+        lo, hi = item["theta_rad"]
+        console.print(f"no teeth on the {item['gear']} gear from {math.degrees(lo):.1f} to "
+                      f"{math.degrees(hi):.1f} deg: {item['reason']}")
+    for line in record["reasons"]:
+        console.print(f"[red]{line}[/red]")
+    for line in record["warnings"]:
+        console.print(f"[yellow]warning:[/yellow] {line}")
+    console.print("files: " + ", ".join(record["files"].values()))
+
+
+@gears_group.command("build")
+@quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, default=None,
+                 example="1.96", help="Linear ratio Gr = G0 - R theta: G0.")
+@quantity_option("--slope", "slope_per_rad", kind="per_angle", unit="1/rad", default=None,
+                 example="0.306/rad", help="Linear ratio: slope R.")
+@quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True, default="360deg",
+                 show_default=True, help="Driving turn of a linear or expression ratio.")
+@quantity_option("--ellipse", "eccentricity", kind="dimensionless", unit="", nonnegative=True,
+                 default=None, example="0.3",
+                 help="Closed pair of identical ellipses of this eccentricity about their foci.")
+@click.option("--ratio-table", "ratio_table", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="CSV with columns theta_rad,ratio.")
+@click.option("--expression", default=None, help="Ratio as an expression in theta, e.g. '1 + 0.2*sin(theta)'.")
+@quantity_option("--centre-distance", "centre_distance_m", kind="length", unit="mm", required=True,
+                 example="3cm", help="Distance A between the gear axes.")
+@click.option("--teeth", type=int, required=True,
+              help="Circular pitches along the driving pitch curve (its whole domain).")
+@quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
+                 default="14.5deg", show_default=True, help="Pressure angle of the rack.")
+@quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
+                 default="0.1mm", show_default=True,
+                 help="Backlash and print clearance j of the pair (each gear thinned by j/2).")
+@click.option("--pictures/--no-pictures", default=True, show_default=True,
+              help="Write pair.png, ratio.png, torque.png and animation.gif.")
+@tooth_options
+@json_option
+def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expression,
+                  centre_distance_m, teeth, pressure_angle_rad, backlash_m, pictures,
+                  addendum_coef, clearance_coef, tip_radius_coef, thickness_m, bore_text,
+                  bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
+    """A checked non-circular gear pair: STLs (mm), profiles, pitch curves, mesh check, pictures.
+
+    Exit status 0 when the pair meshes over its working range, 3 when it does
+    not (mesh_check.json and the pictures are written, the STLs are not),
+    2 for bad input or a pair on which no teeth fit.
+    """
+    from gears.pair import GearPairDesign, build_pair, write_pair
+    from gears.pitch import read_ratio_table
+
+    sources = [name for name, value in (("--g0/--slope", g0 if g0 is not None else slope_per_rad),
+                                        ("--ellipse", eccentricity), ("--ratio-table", ratio_table),
+                                        ("--expression", expression)) if value is not None]
+    if len(sources) != 1:
+        fail(None, None, "give exactly one ratio: --g0 with --slope, --ellipse, --ratio-table or "
+                         f"--expression (got {', '.join(sources) if sources else 'none'})")
+    with design_errors(TOOTH_FIELDS):
+        table = read_ratio_table(ratio_table) if ratio_table is not None else None
+        design = GearPairDesign(
+            centre_distance_m=centre_distance_m, teeth=teeth, pressure_angle_rad=pressure_angle_rad,
+            body=_body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
+                            chamfer_m, allow_none=False),
+            g0=g0, slope_per_rad=slope_per_rad, turn_rad=turn_rad, eccentricity=eccentricity,
+            ratio_table=None if table is None else (tuple(table[0]), tuple(table[1])),
+            expression=expression, addendum_coef=addendum_coef, clearance_coef=clearance_coef,
+            backlash_m=backlash_m, tip_radius_coef=tip_radius_coef)
+        with progress(json_out) as bar:
+            state = {}
+
+            def step(stage, total):
+                if stage is not None:
+                    state["task"] = bar.add_task(stage, total=total)
+                else:
+                    bar.advance(state["task"], total)
+
+            built = build_pair(design, progress=step)
+            record = write_pair(built, out_dir, pictures=pictures, progress=step)
+    record["files"] = {key: str(out_dir / name) for key, name in record["files"].items()}
+    emit(record, json_out, render=_render_build)
+    if not record["meshes"]:
+        from aerotail.cli._common import error_line
+
+        click.echo(error_line(f"the pair does not mesh: {'; '.join(record['reasons'])}; "
+                              f"no STLs written, see {out_dir / 'mesh_check.json'}"), err=True)
+        raise SystemExit(3)

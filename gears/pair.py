@@ -1,0 +1,477 @@
+"""A non-circular gear pair from its design record to checked, printable bodies.
+
+:class:`GearPairDesign` holds everything that defines a pair (the
+transmission function, centre distance, teeth, rack, bodies) and validates
+it at construction; :func:`build_pair` makes the geometry and checks it;
+:func:`write_pair` writes the files a user prints and reads.
+
+Teeth.  ``teeth`` is the number of circular pitches along the driving pitch
+curve over its whole domain, so the pitch is ``p = L / teeth`` and the
+module ``m = p / pi``.  A closed pair is toothed all round (the driving gear
+carries ``teeth`` teeth and the driven one ``teeth`` times the driving
+turns per driven turn).  An open pair carries whole teeth only inside its
+*pitch working range*: where both pitch radii leave room for the root above
+the hub and both curves are convex (a rack cannot cut a concave stretch).
+At ``theta = 0`` a driving tooth (on the grid ``s = k p``) faces a driven
+tooth space on the line of centres.
+
+Frame convention: the driving gear's centre is at the origin and the driven
+gear's at ``(A, 0)``; at ``theta = 0`` the pitch point lies on the line of
+centres; the driving gear turns counter-clockwise by ``theta`` and the
+driven gear clockwise by ``phi(theta)``.  Outlines are in each gear's own
+frame, posed as at ``theta = 0``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from manifold3d import CrossSection, OpType
+
+from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.export import atomic_write_text, write_stl
+from geomtools.meshcheck import to_trimesh
+from gears.body import BodySpec, gear_body
+from gears.meshing import MeshReport, check_mesh
+from gears.pitch import (
+    PitchPair,
+    RatioProfile,
+    elliptical_pair,
+    expression_ratio,
+    linear_ratio,
+    pitch_pair,
+    table_ratio,
+    write_pitch_csv,
+)
+from gears.rack import RackCutter
+from gears.teeth import PitchCurve, ToothedProfile, cut_teeth, single_contour
+from gears.toothcheck import ToothReport, check_teeth
+
+__all__ = ["FRAME_CONVENTION", "GearPair", "GearPairDesign", "MIN_TEETH", "build_pair", "write_pair"]
+
+TWO_PI = 2.0 * math.pi
+
+#: Fewest pitches a pair may have along the driving curve.
+MIN_TEETH = 6
+
+FRAME_CONVENTION = (
+    "driving gear centre at the origin, driven gear centre at (A, 0); at theta = 0 the pitch "
+    "point lies on the line of centres; the driving gear turns counter-clockwise by theta and "
+    "the driven gear clockwise by phi(theta); profiles are in each gear's own frame, posed as "
+    "at theta = 0")
+
+
+@dataclass(frozen=True)
+class GearPairDesign:
+    """Everything that defines a gear pair (SI units).
+
+    Exactly one transmission function is given: ``g0`` with
+    ``slope_per_rad`` (linear, over ``turn_rad``), ``eccentricity``
+    (identical ellipses about their foci), ``ratio_table`` (``(theta_rad,
+    ratio)`` rows) or ``expression`` (in ``theta``, over ``turn_rad``).
+
+    Raises
+    ------
+    InvalidDesign
+        For a missing or doubled transmission function, one the pitch module
+        refuses (ratio reaching zero inside the turn, an open driven turn
+        over 360 deg, ...), ``teeth`` not a whole number >= :data:`MIN_TEETH`,
+        a centre distance <= 0, or a rack or body value out of range.
+    """
+
+    centre_distance_m: float
+    teeth: int
+    pressure_angle_rad: float
+    body: BodySpec
+    g0: float | None = None
+    slope_per_rad: float | None = None
+    turn_rad: float = TWO_PI
+    eccentricity: float | None = None
+    ratio_table: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    expression: str | None = None
+    addendum_coef: float = 1.0
+    clearance_coef: float = 0.25
+    backlash_m: float = 0.1e-3
+    tip_radius_coef: float = 0.25
+    samples: int = 2000
+    placements_per_pitch: int = 32
+    mesh_samples_per_pitch: int = 16
+
+    def __post_init__(self) -> None:
+        given = [name for name, value in (("g0/slope", self.g0 if self.g0 is not None else self.slope_per_rad),
+                                          ("ellipse", self.eccentricity),
+                                          ("ratio table", self.ratio_table),
+                                          ("expression", self.expression)) if value is not None]
+        if len(given) != 1:
+            raise InvalidDesign("ratio", f"give exactly one transmission function (g0 with slope, "
+                                         f"ellipse, ratio table or expression), got "
+                                         f"{', '.join(given) if given else 'none'}")
+        if given == ["g0/slope"] and (self.g0 is None or self.slope_per_rad is None):
+            raise InvalidDesign("g0" if self.g0 is None else "slope_per_rad",
+                                "a linear ratio needs both g0 and slope_per_rad")
+        if isinstance(self.teeth, bool) or not isinstance(self.teeth, numbers.Integral):
+            raise InvalidDesign("teeth", f"teeth must be a whole number, got {self.teeth!r}")
+        if self.teeth < MIN_TEETH:
+            raise InvalidDesign("teeth", f"{self.teeth} teeth are too few: a pair needs at least "
+                                         f"{MIN_TEETH} pitches along the driving curve to keep a "
+                                         f"tooth in contact")
+        if not isinstance(self.body, BodySpec):
+            raise InvalidDesign("body", f"body must be a BodySpec, got {type(self.body).__name__}")
+        if self.body.bore is None:
+            raise InvalidDesign("bore", "a gear pair needs a bore for each shaft (hex or round)")
+        for name in ("samples", "placements_per_pitch", "mesh_samples_per_pitch"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 8:
+                raise InvalidDesign(name, f"{name} must be a whole number >= 8, got {value!r}")
+        self.rack_at(1e-3)   # the rack's own ranges, at a nominal module
+        self.pitch_pair()    # the transmission function and the centre distance
+
+    # -- the transmission ------------------------------------------------------
+    @property
+    def kind(self) -> str:
+        if self.eccentricity is not None:
+            return "ellipse"
+        if self.ratio_table is not None:
+            return "table"
+        if self.expression is not None:
+            return "expression"
+        return "linear"
+
+    def ratio_profile(self) -> RatioProfile | None:
+        """The transmission function (None for the ellipse pair, which is exact)."""
+        if self.kind == "linear":
+            return linear_ratio(self.g0, self.slope_per_rad, self.turn_rad)
+        if self.kind == "table":
+            theta, ratio = self.ratio_table
+            return table_ratio(theta, ratio)
+        if self.kind == "expression":
+            return expression_ratio(self.expression, self.turn_rad)
+        return None
+
+    def pitch_pair(self) -> PitchPair:
+        if self.kind == "ellipse":
+            return elliptical_pair(self.eccentricity, self.centre_distance_m, self.samples)
+        return pitch_pair(self.ratio_profile(), self.centre_distance_m, self.samples)
+
+    def rack_at(self, module_m: float) -> RackCutter:
+        return RackCutter(module_m, self.pressure_angle_rad, self.addendum_coef,
+                          self.clearance_coef, self.backlash_m, self.tip_radius_coef)
+
+    def to_record(self) -> dict:
+        record = {
+            "kind": self.kind,
+            "centre_distance_m": self.centre_distance_m,
+            "teeth": self.teeth,
+            "pressure_angle_rad": self.pressure_angle_rad,
+            "addendum_coef": self.addendum_coef,
+            "clearance_coef": self.clearance_coef,
+            "backlash_m": self.backlash_m,
+            "tip_radius_coef": self.tip_radius_coef,
+            "thickness_m": self.body.thickness_m,
+            "bore": self.body.bore.describe(),
+            "bore_clearance_m": self.body.bore.clearance_m,
+            "hub_wall_m": self.body.hub_wall_m,
+            "hub_length_m": self.body.hub_length_m,
+            "chamfer_m": self.body.chamfer_m,
+        }
+        if self.kind == "linear":
+            record.update(g0=self.g0, slope_per_rad=self.slope_per_rad, turn_rad=self.turn_rad)
+        elif self.kind == "ellipse":
+            record.update(eccentricity=self.eccentricity)
+        elif self.kind == "expression":
+            record.update(expression=self.expression, turn_rad=self.turn_rad)
+        else:
+            record.update(ratio_table_rows=len(self.ratio_table[0]))
+        return record
+
+
+@dataclass(frozen=True, eq=False)
+class GearPair:
+    """A built pair: pitch curves, toothed profiles, bodies and their checks."""
+
+    design: GearPairDesign
+    pitch: PitchPair
+    cutter: RackCutter
+    pitch_working_range_rad: tuple[float, float]
+    limits: list[dict]
+    driving: ToothedProfile
+    driven: ToothedProfile
+    driving_outline: CrossSection
+    driven_outline: CrossSection
+    driving_teeth: list[ToothReport]
+    driven_teeth: list[ToothReport]
+    mesh: MeshReport
+    phi_of: object = field(repr=False)
+    r2_of: object = field(repr=False)
+
+    @property
+    def toothed_range_rad(self) -> tuple[float, float]:
+        return self.mesh.expected_range_rad
+
+    def pose(self, theta_rad: float) -> tuple[np.ndarray, np.ndarray]:
+        """Both outlines ((k, 2) m each) posed in the pair frame at ``theta_rad``."""
+        a = self.pitch.centre_distance_m
+        phi = float(self.phi_of(theta_rad))
+        drive = single_contour(self.driving_outline.rotate(math.degrees(theta_rad)), "driving gear")
+        driven = single_contour(self.driven_outline.rotate(-math.degrees(phi)).translate((a, 0.0)),
+                                "driven gear")
+        return drive, driven
+
+    def bodies(self):
+        """``(driving, driven)`` manifold3d solids, metres."""
+        spec = self.design.body
+        return (gear_body(self.driving_outline, spec, "driving gear"),
+                gear_body(self.driven_outline, spec, "driven gear"))
+
+    def check_record(self) -> dict:
+        """Everything ``mesh_check.json`` holds."""
+        teeth_records = {}
+        for name, reports in (("driving", self.driving_teeth), ("driven", self.driven_teeth)):
+            teeth_records[name] = {
+                "teeth": len(reports),
+                "undercut_teeth": [r.index for r in reports if r.undercut],
+                "pointed_teeth": [r.index for r in reports if r.pointed],
+                "thickness_at_pitch_min_m": min(r.thickness_m for r in reports),
+                "thickness_at_pitch_max_m": max(r.thickness_m for r in reports),
+                "tip_land_min_m": min(r.tip_land_m for r in reports),
+                "per_tooth": [r.to_record() for r in reports],
+            }
+        warnings = []
+        for name, reports in (("driving", self.driving_teeth), ("driven", self.driven_teeth)):
+            under = [r for r in reports if r.undercut]
+            if under:
+                warnings.append(f"{name} gear: {len(under)} undercut teeth (indices "
+                                f"{', '.join(str(r.index) for r in under)}) where the pitch curve's "
+                                f"radius of curvature is below ha m / sin^2(alpha) = "
+                                f"{self.cutter.addendum_m / math.sin(self.cutter.pressure_angle_rad) ** 2 * 1e3:.3g} mm")
+            pointed = [r for r in reports if r.pointed]
+            if pointed:
+                warnings.append(f"{name} gear: {len(pointed)} pointed teeth (indices "
+                                f"{', '.join(str(r.index) for r in pointed)})")
+        mesh = self.mesh.to_record()
+        return {
+            "frame_convention": FRAME_CONVENTION,
+            "verdict": mesh["verdict"],
+            "meshes": mesh["meshes"],
+            "working_range_rad": mesh["working_range_rad"],
+            "reasons": mesh["reasons"],
+            "warnings": warnings,
+            "design": self.design.to_record(),
+            "module_m": self.cutter.module_m,
+            "circular_pitch_m": self.cutter.pitch_m,
+            "pitch_curve_length_m": self.driving.curve.length_m,
+            "closed": self.pitch.closed,
+            "pitch_working_range_rad": list(self.pitch_working_range_rad),
+            "tooth_limits": self.limits,
+            "mesh": mesh,
+            "teeth": teeth_records,
+        }
+
+
+def _runs(theta: np.ndarray, mask: np.ndarray) -> list[list[float]]:
+    """``[start, end]`` driving angles of every run of True in ``mask``."""
+    edges = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [[float(theta[s]), float(theta[e])] for s, e in zip(starts, ends)]
+
+
+def _limits(pair: PitchPair, min_radius_m: float) -> list[dict]:
+    """Where teeth cannot exist, and why."""
+    out = []
+    checks = (
+        ("driving", "pitch radius too small for a root above the hub", pair.r1 <= min_radius_m),
+        ("driven", "pitch radius too small for a root above the hub", pair.r2 <= min_radius_m),
+        ("driving", "concave pitch curve (a rack cannot cut it)", ~pair.convex_driving),
+        ("driven", "concave pitch curve (a rack cannot cut it)", ~pair.convex_driven),
+    )
+    for gear, why, mask in checks:
+        for lo, hi in _runs(pair.theta, mask):
+            out.append({"gear": gear, "reason": why, "theta_rad": [lo, hi]})
+    return out
+
+
+def _driven_curve(pair: PitchPair) -> tuple[PitchCurve, int]:
+    """The driven pitch curve, tiled over the driving turns it takes to close."""
+    if not pair.closed:
+        return PitchCurve(pair.driven_curve(), pair.theta, closed=False), 1
+    turns = int(round(TWO_PI / (pair.phi[-1] - pair.phi[0])))
+    points, params = [], []
+    base = pair.driven_curve()
+    for k in range(turns):
+        rotation = TWO_PI * k / turns
+        c, s = math.cos(rotation), math.sin(rotation)
+        piece = base @ np.array([[c, s], [-s, c]])
+        start = 0 if k == 0 else 1
+        points.append(piece[start:])
+        params.append(pair.theta[start:] + TWO_PI * k)
+    return PitchCurve(np.vstack(points), np.concatenate(params), closed=True), turns
+
+
+def build_pair(design: GearPairDesign, progress=None) -> GearPair:
+    """Pitch curves, teeth, outlines and checks of ``design`` (module notes).
+
+    Parameters
+    ----------
+    design : GearPairDesign
+    progress : callable or None
+        ``progress(stage, total)`` is called once per stage name ("cutting",
+        "mesh check") with the count of steps, then with ``(None, 1)`` per step.
+
+    Raises
+    ------
+    InfeasibleDesign
+        When no whole tooth fits in the pitch working range, or a closed pair
+        has a stretch where teeth cannot exist.
+    """
+    pair = design.pitch_pair()
+    drive_curve = PitchCurve(pair.driving_curve(), pair.theta, closed=pair.closed)
+    driven_curve, driven_turns = _driven_curve(pair)
+    p = drive_curve.length_m / design.teeth
+    cutter = design.rack_at(p / math.pi)
+    min_radius = design.body.hub_radius_m + cutter.dedendum_m
+    limits = _limits(pair, min_radius)
+
+    if pair.closed:
+        if limits:
+            where = "; ".join(f"{item['gear']} gear, theta {item['theta_rad'][0]:.4f} to "
+                              f"{item['theta_rad'][1]:.4f} rad: {item['reason']}" for item in limits)
+            raise InfeasibleDesign(f"this closed pair cannot carry teeth all round: {where}")
+        working = (float(pair.theta[0]), float(pair.theta[-1]))
+        cut_drive = dict(space_phase_m=p / 2.0)
+        cut_driven = dict(space_phase_m=0.0)
+    else:
+        try:
+            working = pair.working_range(min_radius)
+        except InvalidDesign as exc:
+            raise InfeasibleDesign(
+                f"no driving angle can carry teeth: {exc}"
+            ) from None
+        s_lo = float(drive_curve.arc_length_at(np.array([working[0]]))[0])
+        s_hi = float(drive_curve.arc_length_at(np.array([working[1]]))[0])
+        # Driving teeth centred on k p, driven teeth on (k + 1/2) p.
+        k_first = math.ceil((s_lo + p / 2.0) / p - 1e-9)
+        k_last = math.floor((s_hi - p / 2.0) / p + 1e-9)
+        j_first = math.ceil(s_lo / p - 1e-9)
+        j_last = math.floor(s_hi / p - 1.0 + 1e-9)
+        if k_last < k_first or j_last < j_first:
+            raise InfeasibleDesign(
+                f"no whole tooth of pitch {p * 1e3:.4g} mm fits in the pitch working range "
+                f"theta = {working[0]:.4f} to {working[1]:.4f} rad ({(s_hi - s_lo) * 1e3:.4g} mm of "
+                f"pitch curve); use more teeth or a smaller bore")
+        ds_lo = float(driven_curve.arc_length_at(np.array([working[0]]))[0])
+        ds_hi = float(driven_curve.arc_length_at(np.array([working[1]]))[0])
+        cut_drive = dict(space_phase_m=p / 2.0, span_m=((k_first - 0.5) * p, (k_last + 0.5) * p),
+                         roll_range_m=(s_lo, s_hi))
+        cut_driven = dict(space_phase_m=0.0, span_m=(j_first * p, (j_last + 1) * p),
+                          roll_range_m=(ds_lo, ds_hi))
+    if progress:
+        progress("cutting teeth", 2)
+    driving = cut_teeth(drive_curve, cutter, placements_per_pitch=design.placements_per_pitch, **cut_drive)
+    if progress:
+        progress(None, 1)
+    driven = cut_teeth(driven_curve, cutter, placements_per_pitch=design.placements_per_pitch, **cut_driven)
+    if progress:
+        progress(None, 1)
+    hub = CrossSection.circle(design.body.hub_radius_m, 96)
+    driving_outline = CrossSection.batch_boolean([driving.section, hub], OpType.Add)
+    driven_outline = CrossSection.batch_boolean([driven.section, hub], OpType.Add)
+    single_contour(driving_outline, "driving gear outline")
+    single_contour(driven_outline, "driven gear outline")
+    driving_teeth = check_teeth(driving, single_contour(driving_outline, "driving gear outline"))
+    driven_teeth = check_teeth(driven, single_contour(driven_outline, "driven gear outline"))
+
+    # Driven angle and radius at any driving angle (closed pairs repeat).
+    turn = float(pair.theta[-1] - pair.theta[0])
+    driven_turn = float(pair.phi[-1] - pair.phi[0])
+
+    def phi_of(theta):
+        theta = np.asarray(theta, float)
+        if not pair.closed:
+            return np.interp(theta, pair.theta, pair.phi)
+        k = np.floor((theta - pair.theta[0]) / turn)
+        return np.interp(theta - k * turn, pair.theta, pair.phi) + k * driven_turn
+
+    def r2_of(theta):
+        theta = np.asarray(theta, float)
+        if pair.closed:
+            theta = pair.theta[0] + np.mod(theta - pair.theta[0], turn)
+        return np.interp(theta, pair.theta, pair.r2)
+
+    # Sample by driving arc length: every turn of a closed pair; an open pair
+    # over its toothed span and a pitch either side (the range it is meant to
+    # turn through; past it the gears are not in mesh by design).
+    if pair.closed:
+        length = drive_curve.length_m * driven_turns
+        count = int(math.ceil(length / p * design.mesh_samples_per_pitch))
+        s = np.linspace(0.0, length, count + 1)[:-1]
+        lap = np.floor(s / drive_curve.length_m)
+        theta = drive_curve.param_at(s - lap * drive_curve.length_m) + lap * turn
+        expected = (float(theta[0]), float(theta[-1]))
+    else:
+        span = driving.span_m
+        lo = max(0.0, span[0] - p)
+        hi = min(drive_curve.length_m, span[1] + p)
+        count = int(math.ceil((hi - lo) / p * design.mesh_samples_per_pitch))
+        theta = drive_curve.param_at(np.linspace(lo, hi, count + 1))
+        edge = drive_curve.param_at(np.array([span[0] + p, span[1] - p]))
+        expected = (float(edge[0]), float(edge[1]))
+    phi = phi_of(theta)
+    if progress:
+        progress("checking the mesh", len(theta))
+    mesh = check_mesh(driving_outline, driven_outline, theta, phi, r2_of(theta),
+                      pair.centre_distance_m, cutter.module_m, expected,
+                      backlash_m=cutter.backlash_m, pressure_angle_rad=cutter.pressure_angle_rad,
+                      addendum_m=cutter.addendum_m,
+                      closed_turn_rad=turn * driven_turns if pair.closed else None, progress=(lambda: progress(None, 1)) if progress else None)
+    return GearPair(design=design, pitch=pair, cutter=cutter, pitch_working_range_rad=working,
+                    limits=limits, driving=driving, driven=driven,
+                    driving_outline=driving_outline, driven_outline=driven_outline,
+                    driving_teeth=driving_teeth, driven_teeth=driven_teeth, mesh=mesh,
+                    phi_of=phi_of, r2_of=r2_of)
+
+
+def _write_profile(outline: np.ndarray, path: Path) -> None:
+    lines = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in outline]
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -> dict:
+    """Write the pair's files into ``out_dir`` and return a summary record.
+
+    Always: ``pitch_curves.csv`` (``theta_rad,r1_m,r2_m,phi_rad``),
+    ``driving_profile.csv`` and ``driven_profile.csv`` (``x_mm,y_mm``, closed
+    outer outline in the gear's own frame at ``theta = 0``),
+    ``mesh_check.json`` and, with ``pictures``, the pictures of
+    :mod:`gears.pictures`.  ``driving.stl`` and ``driven.stl`` (millimetres)
+    only when the pair meshes: a pair that does not is never written as parts.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = {}
+    write_pitch_csv(built.pitch, out / "pitch_curves.csv")
+    files["pitch_curves"] = "pitch_curves.csv"
+    for name, outline in (("driving", built.driving_outline), ("driven", built.driven_outline)):
+        _write_profile(single_contour(outline, f"{name} gear outline"), out / f"{name}_profile.csv")
+        files[f"{name}_profile"] = f"{name}_profile.csv"
+    record = built.check_record()
+    parts = {}
+    if built.mesh.meshes:
+        for name, solid in zip(("driving", "driven"), built.bodies()):
+            report = write_stl(to_trimesh(solid), out / f"{name}.stl", unit="mm")
+            parts[name] = {"file": f"{name}.stl", "volume_m3": report.volume,
+                           "watertight": report.watertight, "faces": report.faces}
+            files[name] = f"{name}.stl"
+    record["parts"] = parts
+    if pictures:
+        from gears.pictures import write_pictures
+
+        files.update(write_pictures(built, out, progress=progress))
+    record["files"] = files
+    atomic_write_text(out / "mesh_check.json", json.dumps(record, indent=2, allow_nan=False) + "\n")
+    files["mesh_check"] = "mesh_check.json"
+    return record
