@@ -58,8 +58,11 @@ class MeshTolerances:
     #: this share of the module before it touches has lost contact.
     play_margin_rel: float = 0.02
     #: A contact whose normal misses the pitch point by more than this share
-    #: of the module does not transmit the designed ratio.
-    conjugacy_rel: float = 0.05
+    #: of the module does not transmit the designed ratio.  The fitted
+    #: normals scatter by up to about 0.06 m on correct flanks (measured on
+    #: pairs of 20 to 200 teeth); contacts at a sector's edge miss by 0.3 m
+    #: and more.
+    conjugacy_rel: float = 0.15
     #: Radius, over the module, of the flank stretch fitted for a contact normal.
     normal_fit_rel: float = 0.1
 

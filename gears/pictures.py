@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from geomtools.export import atomic_write_bytes
+from gears.teeth import single_contour
 
 __all__ = ["ANIMATION_FRAMES", "write_pictures"]
 
@@ -134,36 +135,55 @@ def _torque_picture(built, path: Path) -> None:
 
 
 def _animation(built, path: Path, progress=None) -> None:
+    from io import BytesIO
+
     from PIL import Image
 
     wr = built.mesh.working_range_rad
     if wr is None:
         return
     angles = np.linspace(wr[0], wr[1], ANIMATION_FRAMES)
-    a = built.pitch.centre_distance_m * 1e3
-    reach = max(float(np.max(np.hypot(*np.asarray(c).T))) for c in built.driving_outline.to_polygons())
-    reach2 = max(float(np.max(np.hypot(*np.asarray(c).T))) for c in built.driven_outline.to_polygons())
+    a = built.pitch.centre_distance_m
+    # Outlines simplified to 2 micrometres: invisible at this size, and the
+    # frames draw fast.  Each frame turns the arrays rather than the solids.
+    drive = single_contour(built.driving_outline.simplify(2e-6), "driving gear") * 1e3
+    driven = single_contour(built.driven_outline.simplify(2e-6), "driven gear") * 1e3
+    reach = float(np.max(np.hypot(*drive.T)))
+    reach2 = float(np.max(np.hypot(*driven.T)))
+    figure = Figure(figsize=(5.2, 3.4), layout="constrained")
+    canvas = FigureCanvasAgg(figure)
+    axes = figure.subplots()
+    patch1 = axes.add_patch(Polygon(drive, closed=True, facecolor=_DRIVING, edgecolor="black",
+                                    linewidth=0.4))
+    patch2 = axes.add_patch(Polygon(driven, closed=True, facecolor=_DRIVEN, edgecolor="black",
+                                    linewidth=0.4))
+    for centre in ((0.0, 0.0), (a * 1e3, 0.0)):
+        axes.plot(*centre, marker="+", color="black", markersize=8)
+    axes.set_xlim(-reach - 1, a * 1e3 + reach2 + 1)
+    axes.set_ylim(-max(reach, reach2) - 1, max(reach, reach2) + 1)
+    axes.set_aspect("equal")
+    axes.set_axis_off()
+    title = axes.set_title("", fontsize="small")
     frames = []
     for theta in angles:
-        figure = Figure(figsize=(5.2, 3.4), layout="constrained")
-        canvas = FigureCanvasAgg(figure)
-        axes = figure.subplots()
-        _draw_pair(axes, built, float(theta), marks=False)
-        axes.set_xlim(-reach * 1e3 - 1, a + reach2 * 1e3 + 1)
-        axes.set_ylim(-max(reach, reach2) * 1e3 - 1, max(reach, reach2) * 1e3 + 1)
-        axes.set_title(f"theta = {math.degrees(theta):.0f} deg", fontsize="small")
-        axes.set_axis_off()
+        phi = float(built.phi_of(theta))
+        patch1.set_xy(_turned(drive, theta))
+        patch2.set_xy(_turned(driven, -phi) + np.array([a * 1e3, 0.0]))
+        title.set_text(f"theta = {math.degrees(theta):.0f} deg")
         canvas.draw()
         frames.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3]).convert(
             "P", palette=Image.Palette.ADAPTIVE, colors=64))
         if progress:
             progress(None, 1)
-    from io import BytesIO
-
     buffer = BytesIO()
     frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=80,
                    loop=0)
     atomic_write_bytes(path, buffer.getvalue())
+
+
+def _turned(points: np.ndarray, angle_rad: float) -> np.ndarray:
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return points @ np.array([[c, s], [-s, c]])
 
 
 def write_pictures(built, out_dir, progress=None) -> dict:

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 import drag_inducers
+import gears
 import geomtools
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -15,6 +16,11 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.parametrize("name", drag_inducers.__all__)
 def test_drag_inducers_public_names_resolve(name):
     assert getattr(drag_inducers, name) is not None
+
+
+@pytest.mark.parametrize("name", gears.__all__)
+def test_gears_public_names_resolve(name):
+    assert getattr(gears, name) is not None
 
 
 @pytest.mark.parametrize("name", geomtools.__all__)
