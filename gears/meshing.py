@@ -59,10 +59,10 @@ class MeshTolerances:
     play_margin_rel: float = 0.02
     #: A contact whose normal misses the pitch point by more than this share
     #: of the module does not transmit the designed ratio.  The fitted
-    #: normals scatter by up to about 0.06 m on correct flanks (measured on
-    #: pairs of 20 to 200 teeth); contacts at a sector's edge miss by 0.3 m
-    #: and more.
-    conjugacy_rel: float = 0.15
+    #: normals scatter by up to about 0.05 m on correct flanks (measured on
+    #: the published pair with 20 and 200 teeth); contacts at a sector's edge
+    #: miss by 0.3 m and more.
+    conjugacy_rel: float = 0.1
     #: Radius, over the module, of the flank stretch fitted for a contact normal.
     normal_fit_rel: float = 0.1
 

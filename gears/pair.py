@@ -471,7 +471,7 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
         from gears.pictures import write_pictures
 
         files.update(write_pictures(built, out, progress=progress))
+    files["mesh_check"] = "mesh_check.json"
     record["files"] = files
     atomic_write_text(out / "mesh_check.json", json.dumps(record, indent=2, allow_nan=False) + "\n")
-    files["mesh_check"] = "mesh_check.json"
     return record

@@ -33,6 +33,7 @@ import ast
 import math
 import numbers
 import os
+from pathlib import Path
 from dataclasses import dataclass
 from typing import Callable, Optional, Protocol, runtime_checkable
 
@@ -831,17 +832,23 @@ def write_pitch_csv(pair: PitchPair, path) -> str:
     ----------
     pair : PitchPair
     path : str or os.PathLike
-        File to write (replaced if present).
+        File to write (replaced atomically if present).
 
     Returns
     -------
     str
         The path written.
     """
+    from io import StringIO
+
+    from geomtools.export import atomic_write_text
+
     table = np.column_stack([pair.theta, pair.r1, pair.r2, pair.phi])
     target = os.fspath(path)
-    np.savetxt(target, table, delimiter=",", fmt="%.17g",
-               header="theta_rad,r1_m,r2_m,phi_rad", comments="")
+    text = StringIO()
+    np.savetxt(text, table, delimiter=",", fmt="%.17g", header="theta_rad,r1_m,r2_m,phi_rad",
+               comments="")
+    atomic_write_text(Path(target), text.getvalue())
     return target
 
 

@@ -1,4 +1,4 @@
-"""``aerotail gears``: ratio profiles from jump requirements, and the stroke they give."""
+"""``aerotail gears``: ratio profiles, stroke simulation, spur gears and checked non-circular pairs."""
 
 from __future__ import annotations
 
@@ -343,8 +343,8 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
     files = {"profile": "profile.csv", "gear": "gear.stl"}
     record.update(volume_m3=report.volume, watertight=report.watertight)
     if rack is not None:
-        # The rack's pitch line is tangent to the gear's pitch circle at (r, 0)
-        # when the rack's (u, v) is laid as (y, x - r) with u pointing up.
+        # In the rack's own frame: pitch line on y = 0, teeth pointing to +y,
+        # the first tooth centred on x = 0.
         _write_outline_csv(rack, out_dir / "rack_profile.csv")
         write_stl(to_trimesh(extrude(rack, 0.0, thickness_m)), out_dir / "rack.stl", unit="mm")
         files.update(rack_profile="rack_profile.csv", rack="rack.stl")
