@@ -27,10 +27,10 @@ def timed(function, *args, **kwargs):
 
 
 def bench_pair(label: str, design, repeat: int) -> None:
-    from geomtools.export import write_stl
-    from geomtools.meshcheck import to_trimesh
     from gears.pair import build_pair
     from gears.pictures import write_pictures
+    from geomtools.export import write_stl
+    from geomtools.meshcheck import to_trimesh
 
     stages: dict[str, list[float]] = {}
 

@@ -23,7 +23,7 @@ from geomtools.errors import InvalidDesign
 from geomtools.solids import checked
 from geomtools.validate import require_positive
 
-__all__ = ["BODY_SIMPLIFY_M", "Bore", "BoreKind", "BodySpec", "gear_body"]
+__all__ = ["BODY_SIMPLIFY_M", "BodySpec", "Bore", "BoreKind", "gear_body"]
 
 #: Outline vertices closer than this to the line through their neighbours are
 #: dropped before a body is made, m.
@@ -62,7 +62,7 @@ class Bore:
                                                     f">= 0, got {self.clearance_m!r}")
 
     @classmethod
-    def parse(cls, text: str, parse_length, clearance_m: float = 0.1e-3) -> "Bore":
+    def parse(cls, text: str, parse_length, clearance_m: float = 0.1e-3) -> Bore:
         """``hex:5.5mm`` or ``round:3mm`` (``parse_length`` turns the size into metres)."""
         kind, sep, size = str(text).partition(":")
         try:

@@ -44,7 +44,7 @@ from manifold3d import CrossSection
 
 from geomtools.errors import InvalidDesign
 
-__all__ = ["MESH_TOL", "MeshSample", "MeshTolerances", "MeshReport", "check_mesh"]
+__all__ = ["MESH_TOL", "MeshReport", "MeshSample", "MeshTolerances", "check_mesh"]
 
 
 @dataclass(frozen=True)
@@ -131,7 +131,8 @@ class MeshReport:
                 f"{theta[worst]:.4f} rad")
         lo, hi = self.expected_range_rad
         inside = (theta >= lo) & (theta <= hi)
-        lost = inside & ~driving
+        # Interfering samples are reported as interference, not as lost contact.
+        lost = inside & ~driving & ~clash
         if np.any(lost):
             reasons.append(
                 f"contact is lost at {int(lost.sum())} sampled angles inside the toothed range "
@@ -139,8 +140,12 @@ class MeshReport:
                 f"{self.play_limit_m * 1e3:.3g} mm whose normal passes within "
                 f"{miss_limit * 1e3:.3g} mm of the pitch point), first at theta = "
                 f"{theta[lost][0]:.4f} rad")
-        if run is None:
-            reasons.append("the gears never touch while turning")
+        if run is None and not np.any(clash):
+            if any(s.in_contact for s in self.samples):
+                reasons.append("no sampled angle drives: the gears touch only after more play "
+                               "than the design backlash, or off the pitch point")
+            else:
+                reasons.append("the gears never touch while turning")
         object.__setattr__(self, "verdict", "meshes" if not reasons else "does not mesh")
         object.__setattr__(self, "reasons", reasons)
         object.__setattr__(self, "working_range_rad", run)

@@ -33,9 +33,6 @@ from pathlib import Path
 import numpy as np
 from manifold3d import CrossSection, OpType
 
-from geomtools.errors import InfeasibleDesign, InvalidDesign
-from geomtools.export import atomic_write_text, write_stl
-from geomtools.meshcheck import to_trimesh
 from gears.body import BodySpec, gear_body
 from gears.meshing import MeshReport, check_mesh
 from gears.pitch import (
@@ -51,8 +48,11 @@ from gears.pitch import (
 from gears.rack import RackCutter
 from gears.teeth import PitchCurve, ToothedProfile, cut_teeth, single_contour
 from gears.toothcheck import ToothReport, check_teeth
+from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.export import atomic_write_text, write_stl
+from geomtools.meshcheck import to_trimesh
 
-__all__ = ["FRAME_CONVENTION", "GearPair", "GearPairDesign", "MIN_TEETH", "build_pair", "write_pair"]
+__all__ = ["FRAME_CONVENTION", "MIN_TEETH", "GearPair", "GearPairDesign", "build_pair", "write_pair"]
 
 TWO_PI = 2.0 * math.pi
 

@@ -20,8 +20,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from geomtools.export import atomic_write_bytes
 from gears.teeth import single_contour
+from geomtools.export import atomic_write_bytes
 
 __all__ = ["ANIMATION_FRAMES", "write_pictures"]
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from geomtools.errors import InvalidDesign
 
-__all__ = ["RackCutter", "PRESSURE_ANGLE_RANGE_DEG"]
+__all__ = ["PRESSURE_ANGLE_RANGE_DEG", "RackCutter"]
 
 #: Pressure angles accepted, degrees (14.5 and 20 are the standard ones).
 PRESSURE_ANGLE_RANGE_DEG = (5.0, 35.0)

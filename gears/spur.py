@@ -22,11 +22,11 @@ from dataclasses import dataclass
 import numpy as np
 from manifold3d import CrossSection, OpType
 
-from geomtools.errors import InvalidDesign
 from gears.body import BodySpec, gear_body
 from gears.rack import RackCutter
 from gears.teeth import ToothedProfile, circle_curve, cut_teeth, single_contour
 from gears.toothcheck import ToothReport, check_teeth
+from geomtools.errors import InvalidDesign
 
 __all__ = ["SpurGear", "involute_thickness", "spur_gear"]
 

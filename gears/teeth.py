@@ -38,10 +38,10 @@ from manifold3d import CrossSection, FillRule, OpType
 from numpy.polynomial.legendre import leggauss
 from scipy.interpolate import CubicSpline
 
-from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
 from gears.rack import RackCutter
+from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
 
-__all__ = ["PitchCurve", "ToothedProfile", "cut_teeth", "circle_curve"]
+__all__ = ["PitchCurve", "ToothedProfile", "circle_curve", "cut_teeth"]
 
 #: Default rack placements per circular pitch.
 PLACEMENTS_PER_PITCH = 32

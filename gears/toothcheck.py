@@ -14,8 +14,8 @@ centred at ``s_k`` the vertices with ``|s - s_k| <= p / 2`` give:
 - undercut, by the local form of the classic rack criterion: a rack of
   addendum ``ha m`` generating a curve whose radius of curvature is ``rho``
   undercuts the flank when ``ha m > rho sin^2(alpha)`` (for a circle of
-  radius ``r = z m / 2`` this is the familiar ``z < 2 ha / sin^2(alpha)``,
-  17 teeth at 20 deg, 32 at 14.5 deg).  The smallest ``rho`` over the tooth's
+  radius ``r = z m / 2`` this is the familiar ``z < 2 ha / sin^2(alpha)``:
+  17.1 at 20 deg, so 18 teeth are free of it, and 31.9 at 14.5 deg).  The smallest ``rho`` over the tooth's
   pitch is used.
 """
 

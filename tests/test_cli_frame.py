@@ -6,6 +6,7 @@ import math
 import pytest
 
 from aerotail.cli import main
+from cli_helpers import run_error
 
 BUDGET = {
     "--balancer-mass": "5g",
@@ -31,17 +32,6 @@ def run_json(capsys, args: list[str]) -> dict:
     assert status == 0, captured.err
     assert captured.err == ""
     return json.loads(captured.out)
-
-
-def run_error(capsys, args: list[str]) -> str:
-    status = main(args)
-    captured = capsys.readouterr()
-    assert status == 2
-    assert captured.out == ""
-    lines = captured.err.splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith("aerotail: error: ")
-    return lines[0]
 
 
 # ---------------------------------------------------------------------------

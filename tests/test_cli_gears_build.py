@@ -18,6 +18,7 @@ import pytest
 import trimesh
 
 from aerotail.cli import main
+from cli_helpers import run_error
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,17 +103,6 @@ def spur(tmp_path_factory):
                "--out", str(out), "--json")
     assert proc.returncode == 0, proc.stderr
     return out, one_json(proc)
-
-
-def run_error(capsys, args) -> str:
-    status = main(args)
-    captured = capsys.readouterr()
-    assert status == 2
-    assert captured.out == ""
-    lines = captured.err.splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith("aerotail: error: ")
-    return lines[0]
 
 
 # --------------------------------------------------------------------------- gears build

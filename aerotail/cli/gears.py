@@ -318,11 +318,11 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
                  clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
                  hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
     """An involute spur gear cut by its rack: profile.csv and gear.stl (mm)."""
+    from gears.rack import RackCutter
+    from gears.spur import spur_gear
     from geomtools.export import write_stl
     from geomtools.meshcheck import to_trimesh
     from geomtools.solids import extrude
-    from gears.rack import RackCutter
-    from gears.spur import spur_gear
 
     if rack_teeth < 0:
         fail("--rack-teeth", rack_teeth, "must not be negative")
@@ -349,8 +349,9 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
         write_stl(to_trimesh(extrude(rack, 0.0, thickness_m)), out_dir / "rack.stl", unit="mm")
         files.update(rack_profile="rack_profile.csv", rack="rack.stl")
     record["files"] = {key: str(out_dir / name) for key, name in files.items()}
-    from geomtools.export import atomic_write_text
     import json as _json
+
+    from geomtools.export import atomic_write_text
 
     atomic_write_text(out_dir / "gear.json", _json.dumps(record, indent=2) + "\n")
     emit(record, json_out, render=_render_spur)
