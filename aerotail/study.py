@@ -1,14 +1,22 @@
 """The study pipeline: chains the domain stages and decides what is stale.
 
-The built-in default study is the published one: the frame optimisation of
-the rig's limits (l = 12 cm, width and reach 5 cm, rim at least 2 mm), then
-the ten rig designs a.1 .. e.2 built from its optimal frames, each with its
-torque by the three rotating-tail models at the effective C_d the rig
-measured.
+A study (:mod:`aerotail.studyfile`) runs these stages into one folder:
 
-Every design is written to its own folder, its ``design.json`` last and
-atomically; a re-run skips a design whose folder already holds a record made
-from the same inputs, so a study stopped at any point resumes where it was.
+1. frame optimisation of the study's limits (``frame_optimisation.json``);
+2. every design's part set (``designs/NAME/``, its ``design.json`` last);
+3. a CFD case per design, run when OpenFOAM is installed (``cases/NAME/``);
+4. the ranking by the rotating-tail torque models (``ranking.csv``,
+   ``ranking.json``, ``ranking.png``), on the CFD C_d or, where the CFD did
+   not run, on supplied or catalogue C_d values labelled as such;
+5. the gear pair and its checks (``gears/``);
+6. the print parts and their slicer checks (``prints/manifest.json``);
+7. ``study.json`` and the report (``report.html``, ``report.md``).
+
+Every stage writes its records atomically and last, stamped with a content
+hash of its inputs; a re-run redoes only what is missing or stale, so a study
+killed at any moment (even SIGKILL) loses nothing finished and completes on
+the next run.  A design, case or stage that fails is recorded with its
+reason and log and left out of the ranking, never ranked silently.
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ from drag_inducers.films import FilmDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import FrameLimits, FrameOptimisation, optimise_frames
 from drag_inducers.torque import effective_cd, tail_torques
+from geomtools.errors import InfeasibleDesign
 from geomtools.export import atomic_write_text
 
 #: The rig's limits (spec, drag_inducers section 3).
@@ -85,95 +94,488 @@ def _is_current(folder: Path, digest: str) -> bool:
     return record.get("inputs_sha256") == digest
 
 
-def run_default_study(out_dir, preview: bool = True,
-                      on_design: Callable[[str, str], None] | None = None) -> dict:
-    """Run the published study into ``out_dir`` and return its summary record.
 
-    Parameters
-    ----------
-    out_dir : path-like
-    preview : bool
-        Render each design's preview.png.
-    on_design : callable(name, state), optional
-        Told "built" or "current" after each design, for a progress display.
+#: C_d used when a design has no CFD result and none was supplied: the
+#: published uniform-flow CFD of the film's shape (spec drag_inducers section
+#: 7): the hemispherical cup for a dome, the plate for a flat film, the middle
+#: of the semi-cylinders' 1.37 to 1.40.
+CATALOGUE_CD = {"dome": 1.43, "flat": 1.23, "semi-cylinder": 1.385}
+
+#: Catalogue shape each film's C_d comes from, for the label.
+CATALOGUE_SHAPE = {"dome": "hemisphere cup", "flat": "flat plate", "semi-cylinder": "semi-cylinders"}
+
+
+class StudyProgress:
+    """What a study tells its caller while it runs (the CLI draws bars from it)."""
+
+    def stage(self, name: str, total: int | None) -> None:
+        """A stage starts, with ``total`` steps (None: unknown)."""
+
+    def step(self, description: str) -> None:
+        """One step of the current stage is done."""
+
+    def detail(self, description: str) -> None:
+        """What the current step is doing (CFD iterations)."""
+
+
+def _digest(payload) -> str:
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _write_json(path: Path, record) -> None:
+    atomic_write_text(path, json.dumps(record, indent=2, allow_nan=False, default=_plain) + "\n")
+
+
+def _plain(value):
+    import numpy as np
+
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"{type(value).__name__} is not JSON data")
+
+
+def _stage_current(stamp: Path, digest: str) -> dict | None:
+    """The stage record at ``stamp`` if it was made from ``digest``."""
+    try:
+        record = json.loads(stamp.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return record if record.get("inputs_sha256") == digest else None
+
+
+def _design_material(name: str):
+    from drag_inducers.materials import MATERIALS
+
+    return MATERIALS.get(name, MATERIALS["tough-2000"])
+
+
+def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DIDesign | None, str | None]]:
+    """Every design of the study as ``(name, DIDesign, None)`` or, when it
+    cannot be made, ``(name, None, reason)``."""
+    from geomtools.errors import AerotailError
+    from drag_inducers.frame import FrameDesign
+    from drag_inducers.build import DIDesign as _DIDesign
+    from dataclasses import replace
+
+    material = _design_material(spec.prints.material)
+    out = []
+    if spec.rig_designs:
+        for item in rig_designs(optimisation):
+            out.append((item.name, replace(item.design, material=material), None))
+    frames = {c.n_ribs: c for c in optimisation.candidates if c.feasible}
+    for entry in spec.designs:
+        try:
+            if entry.rim_m is not None:
+                frame = FrameDesign(entry.ribs, entry.rim_m, optimisation.limits.frame_length_m)
+            elif entry.ribs in frames:
+                frame = frames[entry.ribs].design()
+            else:
+                raise InfeasibleDesign(f"no feasible optimal frame with {entry.ribs} ribs under the "
+                                       f"study's limits; give a rim")
+            design = _DIDesign(frame=frame, film=FilmDesign(entry.film, entry.arch),
+                               style=ConnectionStyle.parse(entry.style), material=material)
+        except AerotailError as exc:
+            out.append((entry.name, None, str(exc)))
+            continue
+        out.append((entry.name, design, None))
+    return out
+
+
+def _design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyProgress) -> list[dict]:
+    from geomtools.errors import AerotailError
+
+    resolved = resolve_designs(spec, optimisation)
+    progress.stage("building designs", len(resolved))
+    rows = []
+    for name, design, reason in resolved:
+        folder = out / "designs" / name
+        row = {"name": name, "folder": f"designs/{name}", "status": "failed", "preview": None}
+        if design is not None:
+            digest = inputs_hash({"inputs": design.to_record(), "preview": preview})
+            try:
+                row["status"] = "current"
+                if not _is_current(folder, digest):
+                    di_set = build_di_set(design)
+                    di_set.record["inputs_sha256"] = digest
+                    write_di_set(di_set, folder, preview=preview)
+                    row["status"] = "built"
+            except AerotailError as exc:
+                reason = str(exc)
+                row["status"] = "failed"
+        if row["status"] == "failed":
+            folder.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(folder / "error.txt", f"design {name} could not be built:\n{reason}\n")
+            row.update(error=reason, log=f"designs/{name}/error.txt")
+        else:
+            record = json.loads((folder / "design.json").read_text())
+            frame = design.frame
+            row.update(n_ribs=frame.n_ribs, rim_m=frame.rim_m, film=design.film.kind.value,
+                       arch=design.film.arch.value, style=int(design.style),
+                       frontal_area_m2=frame.frontal_area_m2,
+                       frame_mass_kg=record["frame_mass_kg"],
+                       reference_length_m=record["reference_length_m"],
+                       preview=f"designs/{name}/preview.png" if record.get("preview") else None)
+            row["_design"] = design
+        rows.append(row)
+        progress.step(f"design {name} {row['status']}")
+    return rows
+
+
+def openfoam_available() -> tuple[bool, str]:
+    """Whether the OpenFOAM tools a case needs are on PATH, and what is missing."""
+    import shutil
+
+    missing = [tool for tool in ("blockMesh", "surfaceFeatureExtract", "snappyHexMesh", "checkMesh",
+                                 "simpleFoam") if shutil.which(tool) is None]
+    if missing:
+        return False, (f"OpenFOAM is not installed ({', '.join(missing)} not on PATH; on Debian "
+                       f"apt-get install openfoam)")
+    return True, "OpenFOAM found"
+
+
+def _cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> dict:
+    from cfd_cases.results import case_result
+    from cfd_cases.runner import run_case
+    from cfd_cases.spec import CfdCaseSpec
+    from cfd_cases.spec import preset as make_preset
+    from cfd_cases.writer import write_case
+    from geomtools.errors import AerotailError
+    from geomtools.export import read_stl
+
+    section = {"enabled": spec.cfd.run, "preset": spec.cfd.preset, "cases": []}
+    if not spec.cfd.run:
+        section.update(available=None, note="CFD switched off in the study ([cfd] run = false)")
+        return section
+    available, note = openfoam_available()
+    section.update(available=available, note=note)
+    if not available:
+        return section
+    built = [row for row in designs if row["status"] != "failed"]
+    progress.stage("running CFD cases", len(built))
+    for row in built:
+        name = row["name"]
+        case = out / "cases" / name
+        entry = {"design": name, "case": f"cases/{name}", "status": "failed", "cd": None,
+                 "convergence_plot": None}
+        try:
+            design_dir = out / row["folder"]
+            record = json.loads((design_dir / "design.json").read_text())
+            body_file = design_dir / record["files"]["di"]["file"]
+            mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
+            case_spec = CfdCaseSpec(name=name, frontal_area_m2=record["reference_area_m2"],
+                                    ref_length_m=record["reference_length_m"],
+                                    speed_m_per_s=spec.operating.speed_m_per_s, mesh=mesh,
+                                    preset_name=spec.cfd.preset, n_procs=spec.cfd.n_procs,
+                                    design=record)
+            digest = _digest({"case": case_spec.to_record(), "body": _file_digest(body_file)})
+            stamp = case / "study_inputs.json"
+            if _stage_current(stamp, digest) is None:
+                write_case(case_spec, read_stl(body_file, record["files"]["di"]["unit"]), case,
+                           overwrite=True)
+                _write_json(stamp, {"inputs_sha256": digest})
+
+            def told(step, iteration, total, name=name):
+                if iteration is not None:
+                    progress.detail(f"{name}: {step} {iteration}/{total}")
+                else:
+                    progress.detail(f"{name}: {step}")
+
+            run_case(case, on_progress=told)
+            result = case_result(case)
+            entry.update(status=result["status"], cd=result.get("cd"),
+                         cd_window_std=result.get("cd_window_std"),
+                         iterations=result.get("iterations"), cells=result.get("cells"),
+                         wall_time_s=result.get("wall_time_s"))
+            if result["status"] == "failed":
+                entry["reason"] = result.get("reason")
+                if result.get("log"):
+                    entry["log"] = str(Path(result["log"]).relative_to(out.resolve())
+                                       if Path(result["log"]).is_absolute() else
+                                       Path(result["log"]).relative_to(out))
+            plot = case / "plots" / "convergence.png"
+            if plot.is_file():
+                entry["convergence_plot"] = f"cases/{name}/plots/convergence.png"
+        except (AerotailError, OSError, KeyError, json.JSONDecodeError) as exc:
+            entry.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
+        section["cases"].append(entry)
+        progress.step(f"case {name} {entry['status']}")
+    return section
+
+
+def _gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
+    from aerotail.studyfile import gear_design
+    from gears.pair import build_pair, write_pair
+    from geomtools.errors import AerotailError
+    from prints.partset import gear_design_for
+
+    if spec.gears is None:
+        return {"enabled": False, "status": "not in the study"}
+    g = spec.gears
+    folder = out / "gears"
+    section = {"enabled": True, "folder": "gears", "status": "failed"}
+    progress.stage("gear pair", None)
+    try:
+        table_digest = None
+        if g.ratio_table is not None:
+            table_digest = _file_digest(Path(g.ratio_table))
+        digest = _digest({"gears": g.to_record(), "table": table_digest,
+                          "material": spec.prints.material})
+        section["inputs_sha256"] = digest
+        stamp = folder / "stage.json"
+        current = _stage_current(stamp, digest)
+        if current is None:
+            design = gear_design_for(gear_design(g), spec.prints.material)
+            built = build_pair(design)
+            section["_built"] = built
+            record = write_pair(built, folder, pictures=True)
+            current = {"inputs_sha256": digest, "record": record}
+            _write_json(stamp, current)
+        record = current["record"]
+        files = record["files"]
+        section.update(
+            status=record["verdict"], verdict=record["verdict"],
+            working_range_rad=record["working_range_rad"],
+            pitch_working_range_rad=record["pitch_working_range_rad"],
+            module_m=record["module_m"], teeth={k: v["teeth"] for k, v in record["teeth"].items()},
+            warnings=record["warnings"], reasons=record["reasons"], mesh=record["mesh"],
+            tooth_limits=record["tooth_limits"],
+            pictures={key: f"gears/{files[name]}" for key, name in
+                      (("pair", "pair_picture"), ("ratio", "ratio_picture"),
+                       ("torque", "torque_picture"), ("animation", "animation")) if name in files},
+            parts={name: f"gears/{files[name]}" for name in ("driving", "driven") if name in files})
+    except AerotailError as exc:
+        section.update(status="failed", reason=str(exc))
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(folder / "error.txt", f"the gear pair could not be built:\n{exc}\n")
+        section["log"] = "gears/error.txt"
+    progress.step(f"gear pair {section['status']}")
+    return section
+
+
+def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str | None]:
+    """``(status, cd, cd_source, reason)`` the ranking uses for a built design."""
+    name = row["name"]
+    case = cases.get(name)
+    if case is not None:
+        if case["status"] in ("converged", "not_converged") and case.get("cd") is not None:
+            label = "converged" if case["status"] == "converged" else "not converged: iteration cap"
+            return case["status"], case["cd"], f"cfd ({spec.cfd.preset} preset, {label})", None
+        return "failed", None, "cfd", case.get("reason") or f"CFD case {case['status']}"
+    supplied = dict(spec.cfd.supplied_cd)
+    if name in supplied:
+        return "ok", supplied[name], "supplied in the study file", None
+    film = row["film"]
+    return ("ok", CATALOGUE_CD[film],
+            f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})", None)
+
+
+def _rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
+    from drag_inducers.ranking import (
+        CSV_COLUMNS,
+        OperatingPoint,
+        RankRow,
+        plot_ranking,
+        rank_designs,
+        ranking_csv,
+    )
+
+    op = spec.operating
+    point = OperatingPoint(omega_rad_per_s=op.omega_rad_per_s, tail_radius_m=op.tail_radius_m,
+                           pendulum_moment_Nm=op.pendulum_moment_Nm)
+    cases = {c["design"]: c for c in cfd.get("cases", [])}
+    rows = []
+    for row in designs:
+        if row["status"] == "failed":
+            continue
+        status, cd, source, reason = _cd_for(spec, row, cases)
+        design = row["_design"]
+        rows.append(RankRow(design=row["name"], frame=design.frame, style=design.style, cd=cd,
+                            cd_source=source, status=status, reason=reason,
+                            origin=cases[row["name"]]["case"] if row["name"] in cases else None))
+    measured = {k: v for k, v in spec.measured_Nm if any(r.design == k for r in rows)}
+    if rows:
+        ranking = rank_designs(rows, point, metric=op.metric, measured_torques_Nm=measured or None)
+        record = ranking.to_record()
+        csv_text = ranking_csv(ranking)
+    else:
+        ranking = None
+        record = {"rows": [], "agreement": None}
+        csv_text = ",".join(CSV_COLUMNS) + "\n"
+    # Designs that could not be built have no frame: they are listed, unranked.
+    for row in designs:
+        if row["status"] == "failed":
+            cells = {"design": row["name"], "status": "failed"}
+            csv_text += ",".join(cells.get(column, "") for column in CSV_COLUMNS) + "\n"
+            record["rows"].append({"design": row["name"], "status": "failed", "rank": None,
+                                   "cd": None, "cd_source": None, "reason": row.get("error")})
+    atomic_write_text(out / "ranking.csv", csv_text)
+    _write_json(out / "ranking.json", record)
+    plot = None
+    if ranking is not None and ranking.ranked:
+        plot_ranking(ranking, out / "ranking.png",
+                     title=f"{spec.name}: torque at {op.omega_rad_per_s:g} rad/s, L = "
+                           f"{op.tail_radius_m * 100:g} cm")
+        plot = "ranking.png"
+    for item in record["rows"]:
+        for model in ("point", "distributed", "amv"):
+            if f"rel_error_{model}" in item:
+                item[f"error_{model}"] = item[f"rel_error_{model}"]
+    agreement = None
+    if record.get("agreement"):
+        a = record["agreement"]
+        agreement = {"text": "Against the measured torques: " + a["text"],
+                     "spearman": a["spearman_rho"], "agrees": a["same_place"],
+                     "disagrees": a["moved"], "discordant_pairs": a["discordant_pairs"]}
+    return {"metric": op.metric, "omega_rad_per_s": op.omega_rad_per_s,
+            "tail_radius_m": op.tail_radius_m, "speed_m_per_s": op.speed_m_per_s,
+            "csv": "ranking.csv", "json": "ranking.json", "plot": plot, "rows": record["rows"],
+            "agreement": agreement, "agreement_by_metric": record.get("agreement_by_metric"),
+            "mean_abs_rel_error": record.get("mean_abs_rel_error")}
+
+
+def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | None = None) -> dict:
+    """Run every stage of ``spec`` into ``out_dir`` (module notes) and return the summary.
+
+    Raises
+    ------
+    InvalidDesign
+        For limits the frame optimisation refuses.
     """
+    import time
+
+    from aerotail.report import write_report
+
+    progress = progress or StudyProgress()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    optimisation = optimise_frames(PUBLISHED_LIMITS)
-    atomic_write_text(out / "frame_optimisation.json", json.dumps(optimisation.to_record(), indent=2) + "\n")
-    rows = []
-    for item in rig_designs(optimisation):
-        folder = out / "designs" / item.name
-        inputs = item.design.to_record()
-        digest = inputs_hash({"inputs": inputs, "preview": preview})
-        state = "current"
-        if not _is_current(folder, digest):
-            di_set = build_di_set(item.design)
-            di_set.record["inputs_sha256"] = digest
-            write_di_set(di_set, folder, preview=preview)
-            state = "built"
-        record = json.loads((folder / "design.json").read_text())
-        frame = item.design.frame
-        measured = RIG_TORQUE_NM[item.name]
-        cd_e = effective_cd(measured, frame.frontal_area_m2, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M)
-        torques = tail_torques(frame, item.design.style, cd=cd_e, omega_rad_per_s=RIG_OMEGA_RAD_PER_S,
-                               tail_radius_m=RIG_TAIL_RADIUS_M)
-        rows.append({
-            "design": item.name,
-            "n_ribs": frame.n_ribs,
-            "rim_m": frame.rim_m,
-            "film": item.design.film.kind.value,
-            "arch": item.design.film.arch.value,
-            "style": int(item.design.style),
-            "frontal_area_m2": frame.frontal_area_m2,
-            "frame_mass_kg": record["frame_mass_kg"],
-            "tail_mass_kg": record["tail_mass_kg"],
-            "measured_torque_Nm": measured,
-            "cd_effective": cd_e,
-            "tau_point_Nm": torques.tau_point_Nm,
-            "tau_distributed_Nm": torques.tau_distributed_Nm,
-            "tau_amv_Nm": torques.tau_amv_Nm,
-            "folder": str(folder.relative_to(out)),
-            "preview": bool(record.get("preview")),
-        })
-        if on_design is not None:
-            on_design(item.name, state)
+    timing = {}
+    warnings: list[str] = []
+
+    started = time.perf_counter()
+    progress.stage("optimising frames", 1)
+    optimisation = optimise_frames(FrameLimits(**spec.limits))
+    _write_json(out / "frame_optimisation.json", optimisation.to_record())
+    progress.step("done")
+    timing["frame optimisation"] = time.perf_counter() - started
+
+    started = time.perf_counter()
+    designs = _design_stage(spec, optimisation, out, preview, progress)
+    timing["designs"] = time.perf_counter() - started
+    for row in designs:
+        if row["status"] == "failed":
+            warnings.append(f"design {row['name']} failed and is not ranked: {row['error']}")
+
+    started = time.perf_counter()
+    cfd = _cfd_stage(spec, designs, out, progress)
+    timing["cfd"] = time.perf_counter() - started
+    if spec.cfd.run and not cfd.get("available"):
+        warnings.append(f"{cfd['note']}: the ranking uses supplied or catalogue C_d values, "
+                        f"labelled as such")
+    for case in cfd.get("cases", []):
+        if case["status"] == "failed":
+            warnings.append(f"CFD case {case['design']} failed and is not ranked: "
+                            f"{case.get('reason')}")
+        elif case["status"] == "not_converged":
+            warnings.append(f"CFD case {case['design']} stopped at the iteration cap without "
+                            f"meeting the C_d rule; its C_d is used, labelled as such")
+
+    started = time.perf_counter()
+    ranking = _rank_stage(spec, designs, cfd, out)
+    timing["ranking"] = time.perf_counter() - started
+
+    started = time.perf_counter()
+    gears = _gear_stage(spec, out, progress)
+    timing["gears"] = time.perf_counter() - started
+    if gears.get("enabled") and gears.get("status") != "meshes":
+        warnings.append(f"gear pair: {gears.get('status')}: "
+                        f"{'; '.join(gears.get('reasons') or [gears.get('reason', '')])}")
+
+    started = time.perf_counter()
+    prints = _prints_stage(spec, designs, gears, out, progress)
+    timing["prints"] = time.perf_counter() - started
+    for part in prints.get("parts", []):
+        if part.get("problems"):
+            warnings.append(f"print part {part['part']}: {'; '.join(part['problems'])}")
+    if prints.get("note") and prints.get("enabled"):
+        warnings.append(prints["note"])
+    if prints.get("status") == "failed":
+        warnings.append(f"print parts failed: {prints.get('reason')}")
+
+    for row in designs:
+        row.pop("_design", None)
+    gears.pop("_built", None)
     summary = {
-        "study": "published rig study (built-in default)",
-        "limits": optimisation.to_record()["limits"],
-        "best_frame": optimisation.best.to_record(),
-        "omega_rad_per_s": RIG_OMEGA_RAD_PER_S,
-        "tail_radius_m": RIG_TAIL_RADIUS_M,
-        "cd_source": "effective C_d of the rig's measured torque (point model inverted)",
-        "designs": rows,
+        "study": {"name": spec.name, "source": spec.source, "inputs": spec.to_record()},
+        "frame_optimisation": optimisation.to_record(),
+        "designs": designs,
+        "cfd": cfd,
+        "ranking": ranking,
+        "gears": gears,
+        "prints": prints,
+        "warnings": warnings,
+        "timing": timing,
     }
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    atomic_write_text(out / "summary.md", summary_markdown(summary, optimisation))
+    progress.stage("writing the report", 1)
+    paths = write_report(summary, out)
+    summary["report"] = {"html": str(paths["html"]), "markdown": str(paths["markdown"])}
+    summary["out_dir"] = str(out)
+    _write_json(out / "study.json", summary)
+    progress.step("done")
     return summary
 
 
-def summary_markdown(summary: dict, optimisation: FrameOptimisation) -> str:
-    """The study summary as a Markdown page."""
-    lines = ["# aerotail study: " + summary["study"], "", "## Frame optimisation", "",
-             "| n | b (cm) | a (cm) | A (cm^2) | width (cm) | reach (cm) | active constraints |",
-             "|---|---|---|---|---|---|---|"]
-    for c in optimisation.candidates:
-        if c.feasible:
-            lines.append(f"| {c.n_ribs} | {c.rim_m * 100:.3f} | {c.rib_m * 100:.3f} | {c.area_m2 * 1e4:.2f} | "
-                         f"{c.width_m * 100:.2f} | {c.reach_m * 100:.2f} | {', '.join(c.active_constraints)} |")
-        else:
-            lines.append(f"| {c.n_ribs} | - | - | - | - | - | infeasible: {c.reason} |")
-    lines += ["", f"## Rig designs at omega = {summary['omega_rad_per_s']:g} rad/s, L = "
-              f"{summary['tail_radius_m'] * 100:g} cm", "",
-              f"C_d: {summary['cd_source']}.", "",
-              "| design | n | film | style | A (cm^2) | frame (g) | measured (mN m) | C_dE | "
-              "point (mN m) | distributed (mN m) | mass-avg (mN m) | preview |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in summary["designs"]:
-        film = r["film"] + (f" ({r['arch']})" if r["film"] == "semi-cylinder" else "")
-        lines.append(f"| {r['design']} | {r['n_ribs']} | {film} | {r['style']} | {r['frontal_area_m2'] * 1e4:.2f} | "
-                     f"{r['frame_mass_kg'] * 1e3:.3f} | {r['measured_torque_Nm'] * 1e3:.2f} | "
-                     f"{r['cd_effective']:.2f} | {r['tau_point_Nm'] * 1e3:.2f} | "
-                     f"{r['tau_distributed_Nm'] * 1e3:.2f} | {r['tau_amv_Nm'] * 1e3:.2f} | "
-                     + (f"![{r['design']}]({r['folder']}/preview.png) |" if r["preview"] else "- |"))
-    return "\n".join(lines) + "\n"
+def _prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: StudyProgress) -> dict:
+    from prints.manifest import write_prints
+    from prints.materials import get_material
+    from prints.partset import di_parts, gear_parts
+    from geomtools.errors import AerotailError, MissingComponent
+
+    if not spec.prints.run:
+        return {"enabled": False, "note": "print parts switched off in the study ([prints] run = false)",
+                "parts": []}
+    material = get_material(spec.prints.material)
+    built = [(row["name"], row["_design"]) for row in designs if row["status"] != "failed"]
+    gear_ok = gears.get("enabled") and gears.get("status") == "meshes"
+    digest = _digest({"designs": [(name, design.to_record()) for name, design in built],
+                      "gears": gears.get("inputs_sha256") if gear_ok else None,
+                      "material": material.name, "slice": spec.prints.slice})
+    folder = out / "prints"
+    stamp = folder / "stage.json"
+    section = {"enabled": True, "manifest": "prints/manifest.json", "material": material.name}
+    current = _stage_current(stamp, digest)
+    if current is None:
+        parts = di_parts(built, material) if built else []
+        if gear_ok:
+            pair = gears.get("_built")
+            if pair is None:
+                from aerotail.studyfile import gear_design
+                from gears.pair import build_pair
+                from prints.partset import gear_design_for
+
+                pair = build_pair(gear_design_for(gear_design(spec.gears), material))
+            parts += gear_parts(pair, material, rebuild=False)
+        progress.stage("print parts and slicer checks", len(parts))
+        note = None
+        try:
+            manifest = write_prints(parts, folder, slice=spec.prints.slice,
+                                    progress=lambda name: progress.step(name))
+        except MissingComponent as exc:
+            note = f"{exc}: the parts are written and checked but not sliced"
+            manifest = write_prints(parts, folder, slice=False)
+        except AerotailError as exc:
+            return {**section, "status": "failed", "reason": str(exc), "parts": []}
+        current = {"inputs_sha256": digest, "note": note}
+        _write_json(stamp, current)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    section.update(status="done", note=current.get("note"), printer=manifest.get("printers"),
+                   slicer=manifest.get("slicer"),
+                   parts=[{**part, "file": f"prints/{part['file']}"} for part in manifest["parts"]])
+    return section

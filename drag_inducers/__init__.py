@@ -37,6 +37,13 @@ _PUBLIC = {
     "polygon_torques": "torque",
     "effective_cd": "torque",
     "max_balance_angle_deg": "torque",
+    "OperatingPoint": "ranking",
+    "RankRow": "ranking",
+    "Ranking": "ranking",
+    "rank_designs": "ranking",
+    "compare_rankings": "ranking",
+    "write_ranking_csv": "ranking",
+    "plot_ranking": "ranking",
 }
 
 __all__ = sorted(_PUBLIC)

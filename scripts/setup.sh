@@ -15,8 +15,10 @@ say() { printf 'setup: %s\n' "$*" >&2; }
 # Debian packages: an OpenGL runtime for off-screen rendering of previews
 # (EGL with Mesa's software rasteriser, OSMesa as the alternative), OpenFOAM
 # (v1912, its binaries on PATH) with the MPI launcher its package brings, and
-# the venv module of Debian's Python.
-debs=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libosmesa6 openfoam)
+# the venv module of Debian's Python, PrusaSlicer (the print check slices
+# every part with its command line) and Chromium (the report's test opens the
+# page headless and takes a screenshot).
+debs=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libosmesa6 openfoam prusa-slicer chromium)
 if ! "$python" -c "import ensurepip, venv" >/dev/null 2>&1; then
     debs+=(python3-venv)
 fi

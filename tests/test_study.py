@@ -1,70 +1,320 @@
-"""The built-in published study: frame table, ten rig designs, resumable re-runs."""
+"""The study pipeline: one file to ranked designs, gears, sliced prints and a report.
 
+The stages run for real: cvxpy, manifold3d, PrusaSlicer and (for the CFD
+tests) OpenFOAM.  The studies are small so that the module stays within a
+couple of minutes on two cores.
+"""
+
+import csv
 import json
+import os
+import shutil
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import pytest
 
-from aerotail.study import RIG_TORQUE_NM, run_default_study
+from aerotail.study import CATALOGUE_CD, StudyProgress, run_study
+from aerotail.studyfile import load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+MINI = """
+name = "mini study"
+
+[[design]]
+name = "c2"
+ribs = 3
+film = "dome"
+style = 2
+
+[[design]]
+name = "a1"
+ribs = 2
+film = "semi-cylinder"
+arch = "short"
+style = 1
+
+[[design]]
+name = "bad"
+ribs = 3
+film = "semi-cylinder"
+
+[cfd]
+run = false
+cd = { "a1" = 1.38 }
+
+[measured]
+torques = { "c2" = "15.46mNm", "a1" = "24.98mNm" }
+
+[gears]
+g0 = 1.96
+slope = "0.306/rad"
+centre_distance = "3cm"
+teeth = 20
+pressure_angle = "14.5deg"
+thickness = "6mm"
+bore = "hex:5.5mm"
+
+[prints]
+material = "pla"
+slice = true
+"""
+
+RANKING_COLUMNS = ["design", "status", "frontal_area_m2", "cd", "cd_source", "tau_point_Nm",
+                   "tau_distributed_Nm", "tau_amv_Nm", "max_balance_angle_deg", "rank"]
+MANIFEST_KEYS = {"part", "file", "material", "volume_m3", "mass_kg", "bbox_mm", "watertight",
+                 "sliced", "print_time_s", "filament_g"}
+needs_slicer = pytest.mark.skipif(shutil.which("prusa-slicer") is None,
+                                  reason="needs PrusaSlicer (apt-get install prusa-slicer)")
+
+
+class Recorder(StudyProgress):
+    def __init__(self):
+        self.steps = []
+
+    def step(self, description):
+        self.steps.append(description)
+
+
+def write_study(folder: Path, text: str) -> Path:
+    path = folder / "study.toml"
+    path.write_text(text)
+    return path
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("study")
-    states = []
-    summary = run_default_study(out, preview=False, on_design=lambda name, state: states.append(state))
-    return out, summary, states
+def mini(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("mini")
+    spec = load_study(write_study(folder, MINI))
+    out = folder / "out"
+    first = Recorder()
+    summary = run_study(spec, out, preview=False, progress=first)
+    return spec, out, summary, first
 
 
-def test_first_run_builds_every_rig_design(study):
-    out, summary, states = study
-    assert states == ["built"] * 10
-    assert [r["design"] for r in summary["designs"]] == list(RIG_TORQUE_NM)
-    for row in summary["designs"]:
-        folder = out / row["folder"]
-        for name in ("frame.stl", "film.stl", "mould.stl", "di.stl", "tail.stl", "design.json"):
-            assert (folder / name).is_file(), f"{row['design']}: {name} missing"
+def read_ranking(out: Path) -> list[dict]:
+    with open(out / "ranking.csv", newline="") as handle:
+        return list(csv.DictReader(handle))
 
 
-def test_best_frame_and_table_are_the_published_ones(study):
-    out, summary, _ = study
-    table = json.loads((out / "frame_optimisation.json").read_text())
-    areas = {c["n_ribs"]: c["area_m2"] for c in table["candidates"] if c["feasible"]}
-    assert areas[2] == pytest.approx(17.50e-4, abs=0.005e-4)
-    assert areas[4] == pytest.approx(14.88e-4, abs=0.005e-4)
-    assert areas[5] == pytest.approx(12.24e-4, abs=0.005e-4)
-    assert summary["best_frame"]["n_ribs"] == 2
+@needs_slicer
+def test_the_study_folder_has_the_promised_layout(mini):
+    _, out, summary, _ = mini
+    for name in ("report.html", "report.md", "ranking.csv", "ranking.json", "ranking.png",
+                 "study.json", "frame_optimisation.json", "prints/manifest.json",
+                 "gears/mesh_check.json", "gears/driving.stl", "gears/driven.stl"):
+        assert (out / name).is_file(), name
+    for design in ("c2", "a1"):
+        assert (out / "designs" / design / "design.json").is_file()
+    assert (out / "designs" / "bad" / "error.txt").is_file()
+    on_disk = json.loads((out / "study.json").read_text())
+    assert on_disk["ranking"]["rows"] == json.loads(json.dumps(summary["ranking"]["rows"]))
 
 
-def test_effective_cd_reproduces_each_measured_torque(study):
-    _, summary, _ = study
-    for row in summary["designs"]:
-        # The point model at C_dE gives back the measurement by construction
-        # of C_dE; the distributed and mass-averaged models, integrating l^3,
-        # exceed it.
-        assert row["tau_point_Nm"] == pytest.approx(row["measured_torque_Nm"], rel=1e-12)
-        assert row["tau_distributed_Nm"] > row["tau_point_Nm"]
-        assert row["tau_amv_Nm"] > row["tau_point_Nm"]
-        assert 2.0 < row["cd_effective"] < 5.5
+@needs_slicer
+def test_ranking_csv_has_every_design_and_the_failed_one_unranked(mini):
+    _, out, summary, _ = mini
+    with open(out / "ranking.csv", newline="") as handle:
+        header = next(csv.reader(handle))
+    assert header == RANKING_COLUMNS
+    rows = {r["design"]: r for r in read_ranking(out)}
+    assert set(rows) == {"c2", "a1", "bad"}
+    assert rows["bad"]["status"] == "failed" and rows["bad"]["rank"] == ""
+    assert rows["bad"]["tau_point_Nm"] == ""
+    # No CFD here: the supplied C_d for a1, the catalogue's dome value for c2,
+    # each labelled with its source.
+    assert float(rows["a1"]["cd"]) == pytest.approx(1.38)
+    assert "supplied" in rows["a1"]["cd_source"]
+    assert float(rows["c2"]["cd"]) == pytest.approx(CATALOGUE_CD["dome"])
+    assert "catalogue" in rows["c2"]["cd_source"]
+    ranks = sorted(int(r["rank"]) for r in rows.values() if r["rank"])
+    assert ranks == [1, 2]
+    assert any("bad" in w and "not ranked" in w for w in summary["warnings"])
 
 
-def test_rerun_builds_nothing_and_a_lost_design_is_rebuilt(study):
-    out, _, _ = study
-    states = []
-    run_default_study(out, preview=False, on_design=lambda name, state: states.append(state))
-    assert states == ["current"] * 10
-    # A run stopped before c.2's record was written leaves no design.json there.
-    (out / "designs" / "c.2" / "design.json").unlink()
-    built = []
-    run_default_study(out, preview=False, on_design=lambda name, state: built.append((name, state)))
-    assert [name for name, state in built if state == "built"] == ["c.2"]
+@needs_slicer
+def test_measured_torques_give_effective_cd_and_the_comparison(mini):
+    _, _, summary, _ = mini
+    rows = {r["design"]: r for r in summary["ranking"]["rows"]}
+    # C_dE inverts the point model: the point torque at C_dE is the measurement.
+    c2 = rows["c2"]
+    assert c2["measured_torque_Nm"] == pytest.approx(15.46e-3)
+    assert c2["tau_point_Nm"] * c2["cd_effective"] / c2["cd"] == pytest.approx(15.46e-3, rel=1e-9)
+    agreement = summary["ranking"]["agreement"]
+    assert agreement is not None and "measured" in agreement["text"]
 
 
-def test_study_command_json(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "aerotail.cli", "study", "run", "--out", str(tmp_path),
-                             "--no-preview", "--json"], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-    record = json.loads(result.stdout)
-    assert len(record["designs"]) == 10
-    assert (tmp_path / "summary.md").read_text().count("| a.") == 2
+@needs_slicer
+def test_every_print_part_is_in_the_manifest_and_sliced(mini):
+    _, out, summary, _ = mini
+    manifest = json.loads((out / "prints" / "manifest.json").read_text())
+    names = [p["part"] for p in manifest["parts"]]
+    # c2 and a1: frame, mould, tail each; the gear pair's two bodies.
+    assert len(names) == 8, names
+    assert {"gear-driving", "gear-driven"} <= set(names)
+    for part in manifest["parts"]:
+        assert MANIFEST_KEYS <= set(part), part["part"]
+        assert part["watertight"] is True
+        assert part["sliced"] is True, (part["part"], part.get("problems"))
+        assert part["print_time_s"] > 0 and part["filament_g"] > 0
+        assert (out / "prints" / part["file"]).is_file()
+        # Millimetres at the print boundary: every part is a few mm to ~20 cm.
+        assert 0.5 < max(part["bbox_mm"]) < 250, part["bbox_mm"]
+    assert summary["prints"]["parts"][0]["file"].startswith("prints/")
+
+
+@needs_slicer
+def test_the_gear_pair_of_the_study_meshes(mini):
+    _, out, summary, _ = mini
+    gears = summary["gears"]
+    assert gears["status"] == "meshes"
+    assert gears["working_range_rad"][0] == pytest.approx(0.0, abs=1e-9)
+    assert 4.8 < gears["working_range_rad"][1] < 5.08
+    for picture in gears["pictures"].values():
+        assert (out / picture).is_file()
+    # The print material's fit clearance (PLA 0.2 mm) opens the bore.
+    check = json.loads((out / "gears" / "mesh_check.json").read_text())
+    assert check["design"]["bore_clearance_m"] == pytest.approx(0.2e-3)
+
+
+@needs_slicer
+def test_a_rerun_does_only_stale_work(mini):
+    spec, out, summary, first = mini
+    assert any("c2 built" in s for s in first.steps)
+    again = Recorder()
+    before = (out / "prints" / "manifest.json").stat().st_mtime_ns
+    started = time.perf_counter()
+    second = run_study(spec, out, preview=False, progress=again)
+    elapsed = time.perf_counter() - started
+    assert any("c2 current" in s for s in again.steps) and not any("built" in s for s in again.steps)
+    assert (out / "prints" / "manifest.json").stat().st_mtime_ns == before
+    assert second["ranking"]["rows"] == summary["ranking"]["rows"]
+    # Nothing is rebuilt, so no print part is handed to the slicer again.
+    assert not any(s.startswith(("c2-", "a1-", "gear-")) for s in again.steps)
+    assert elapsed < summary["timing"]["prints"] + summary["timing"]["designs"]
+
+
+def _strip(summary: dict) -> dict:
+    """The results of a summary, without timings and paths that differ between runs."""
+    keep = json.loads(json.dumps(summary))
+    for key in ("timing", "report", "out_dir"):
+        keep.pop(key, None)
+    keep["study"].pop("source", None)
+    keep["study"]["inputs"].pop("source", None)
+    return keep
+
+
+@needs_slicer
+def test_a_study_killed_at_any_moment_resumes_to_the_same_results(mini, tmp_path):
+    spec, out, summary, _ = mini
+    study = write_study(tmp_path, MINI)
+    killed = tmp_path / "killed"
+    command = [sys.executable, "-m", "aerotail.cli", "study", "run", str(study), "--out",
+               str(killed), "--no-preview", "--json"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # Kill (SIGKILL, no clean-up) at three moments: while designs are built,
+    # while the gears are cut, while parts are sliced.
+    for delay in (4.0, 10.0, 17.0):
+        process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        if process.poll() is None:
+            process.send_signal(signal.SIGKILL)
+        process.wait(timeout=60)
+    finished = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True,
+                              timeout=600)
+    assert finished.returncode == 0, finished.stderr
+    resumed = json.loads((killed / "study.json").read_text())
+    assert _strip(resumed)["ranking"] == _strip(summary)["ranking"]
+    assert _strip(resumed)["gears"] == _strip(summary)["gears"]
+    assert (read_ranking(killed) == read_ranking(out))
+    mine = json.loads((killed / "prints" / "manifest.json").read_text())["parts"]
+    theirs = json.loads((out / "prints" / "manifest.json").read_text())["parts"]
+    fields = ("part", "volume_m3", "mass_kg", "bbox_mm", "sliced", "print_time_s", "filament_g")
+    assert [{k: p[k] for k in fields} for p in mine] == [{k: p[k] for k in fields} for p in theirs]
+
+
+def test_a_study_without_designs_that_build_still_reports(tmp_path):
+    text = ("name = 'hopeless'\n[[design]]\nname = 'x'\nribs = 4\nfilm = 'semi-cylinder'\n"
+            "[cfd]\nrun = false\n[prints]\nslice = false\n")
+    spec = load_study(write_study(tmp_path, text))
+    summary = run_study(spec, tmp_path / "out", preview=False)
+    assert summary["designs"][0]["status"] == "failed"
+    assert summary["ranking"]["rows"][0]["status"] == "failed"
+    assert summary["ranking"]["plot"] is None
+    assert (tmp_path / "out" / "report.html").is_file()
+
+
+needs_openfoam = pytest.mark.skipif(shutil.which("simpleFoam") is None,
+                                    reason="needs OpenFOAM (apt-get install openfoam)")
+
+CFD_STUDY = """
+name = "cfd study"
+
+[[design]]
+name = "e1"
+ribs = 5
+film = "dome"
+style = 1
+
+[[design]]
+name = "d2"
+ribs = 4
+film = "dome"
+style = 2
+
+[cfd]
+run = true
+np = 1
+set = { max_iterations = 20, cd_rule_start = 5, cd_window = 5, cd_tolerance = 1e-12, surface_level = 2, wake_level = 2 }
+
+[prints]
+run = false
+"""
+
+
+@needs_openfoam
+def test_cfd_cases_run_and_a_broken_case_is_reported_failed(tmp_path):
+    spec = load_study(write_study(tmp_path, CFD_STUDY))
+    out = tmp_path / "out"
+    summary = run_study(spec, out, preview=False)
+    cases = {c["design"]: c for c in summary["cfd"]["cases"]}
+    assert summary["cfd"]["available"] is True
+    for name in ("e1", "d2"):
+        assert cases[name]["status"] == "not_converged"   # 20 iterations, by design
+        assert 0.3 < cases[name]["cd"] < 5.0
+        assert (out / cases[name]["case"] / "case.json").is_file()
+    rows = {r["design"]: r for r in read_ranking(out)}
+    assert rows["e1"]["cd_source"].startswith("cfd (ci preset")
+    assert float(rows["e1"]["cd"]) == pytest.approx(cases["e1"]["cd"])
+
+    # Break d2's case on purpose: its body file no longer holds a surface.
+    body = next((out / "cases" / "d2" / "constant" / "triSurface").glob("*.stl"))
+    body.write_text("solid broken\nendsolid broken\n")
+    again = run_study(spec, out, preview=False)
+    cases = {c["design"]: c for c in again["cfd"]["cases"]}
+    assert cases["d2"]["status"] == "failed"
+    assert cases["d2"]["reason"]
+    assert cases["e1"]["status"] == "not_converged"    # untouched, not rerun
+    rows = {r["design"]: r for r in read_ranking(out)}
+    assert rows["d2"]["status"] == "failed" and rows["d2"]["rank"] == ""
+    assert rows["e1"]["rank"] == "1"
+    assert any("d2" in w and "failed" in w for w in again["warnings"])
+    report = (out / "report.html").read_text()
+    assert "d2" in report and "FAILED" in report.upper()
+
+
+def test_the_study_command_refuses_a_bad_file_in_one_line(tmp_path):
+    study = write_study(tmp_path, "rig_designs = true\n[limits]\nframe_lenght = '12cm'\n")
+    result = subprocess.run([sys.executable, "-m", "aerotail.cli", "study", "run", str(study),
+                             "--out", str(tmp_path / "out")], cwd=ROOT, capture_output=True,
+                            text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("aerotail: error: ")
+    assert "frame_lenght" in lines[0]
+    assert not (tmp_path / "out").exists()

@@ -22,6 +22,7 @@ from aerotail.cli.cfd import cfd_group
 from aerotail.cli.di import di_group
 from aerotail.cli.frame import frame_group
 from aerotail.cli.gears import gears_group
+from aerotail.cli.rank import rank_command
 from aerotail.cli.study import study_group
 from geomtools.errors import AerotailError
 
@@ -46,6 +47,7 @@ cli.add_command(di_group)
 cli.add_command(study_group)
 cli.add_command(cfd_group)
 cli.add_command(gears_group)
+cli.add_command(rank_command)
 
 
 def _subcommand_path(ctx: click.Context | None) -> str:

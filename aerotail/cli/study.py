@@ -1,58 +1,114 @@
-"""``aerotail study``: run a whole design study."""
+"""``aerotail study``: run a whole design study from one file (or the built-in one)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
-from aerotail.cli._common import emit, json_option, progress
+from aerotail.cli._common import emit, fail, json_option, progress
 
 __all__ = ["study_group"]
 
 
 @click.group("study")
 def study_group():
-    """Whole design studies, from limits to part sets and torques."""
+    """Whole design studies: limits to ranked designs, CFD, gears, prints and a report."""
 
 
 def _render(console: Console, record: dict) -> None:
-    best = record["best_frame"]
-    console.print(f"best frame: n = {best['n_ribs']}, b = {best['rim_m'] * 100:.3f} cm, "
-                  f"A = {best['area_m2'] * 1e4:.2f} cm^2")
-    table = Table(title=f"rig designs, C_d = {record['cd_source']}")
-    for col in ("design", "n", "film", "style", "A cm^2", "frame g", "measured mN m", "C_dE",
-                "point mN m", "distributed mN m", "mass-avg mN m"):
-        table.add_column(col, justify="right" if col not in ("design", "film") else "left")
-    for r in record["designs"]:
-        film = r["film"] + (f" ({r['arch']})" if r["film"] == "semi-cylinder" else "")
-        table.add_row(r["design"], str(r["n_ribs"]), film, str(r["style"]),
-                      f"{r['frontal_area_m2'] * 1e4:.2f}", f"{r['frame_mass_kg'] * 1e3:.3f}",
-                      f"{r['measured_torque_Nm'] * 1e3:.2f}", f"{r['cd_effective']:.2f}",
-                      f"{r['tau_point_Nm'] * 1e3:.2f}", f"{r['tau_distributed_Nm'] * 1e3:.2f}",
-                      f"{r['tau_amv_Nm'] * 1e3:.2f}")
+    best = record["frame_optimisation"].get("best")
+    if best:
+        console.print(f"best frame: n = {best['n_ribs']}, b = {best['rim_m'] * 100:.3f} cm, "
+                      f"A = {best['area_m2'] * 1e4:.2f} cm^2")
+    ranking = record.get("ranking") or {}
+    table = Table(title=f"ranking by {ranking.get('metric', '-')}")
+    for col in ("rank", "design", "status", "C_d", "C_d source", "point mN m", "distributed mN m",
+                "mass-avg mN m"):
+        table.add_column(col)
+
+    def mnm(value):
+        return "-" if value is None else f"{value * 1e3:.2f}"
+
+    for row in ranking.get("rows", []):
+        table.add_row("-" if row.get("rank") is None else str(row["rank"]), row["design"],
+                      row["status"], "-" if row.get("cd") is None else f"{row['cd']:.3f}",
+                      str(row.get("cd_source") or "-"), mnm(row.get("tau_point_Nm")),
+                      mnm(row.get("tau_distributed_Nm")), mnm(row.get("tau_amv_Nm")))
     console.print(table)
-    console.print(f"written to {record['out_dir']} (summary.md, summary.json, designs/*/)")
+    agreement = ranking.get("agreement")
+    if agreement:
+        console.print(escape(agreement.get("text", "")))
+    cfd = record.get("cfd", {})
+    console.print(escape(f"CFD: {cfd.get('note', '-')}"))
+    gears = record.get("gears", {})
+    if gears.get("enabled"):
+        wr = gears.get("working_range_rad")
+        span = "-" if not wr else f"{math.degrees(wr[0]):.1f} to {math.degrees(wr[1]):.1f} deg"
+        console.print(f"gear pair: {gears.get('status')}, working range {span}")
+    prints = record.get("prints", {})
+    if prints.get("parts"):
+        sliced = sum(1 for p in prints["parts"] if p.get("sliced"))
+        console.print(f"prints: {sliced} of {len(prints['parts'])} parts sliced")
+    for line in record.get("warnings", []):
+        console.print(f"[yellow]warning:[/yellow] {escape(line)}")
+    console.print(f"report: {record['report']['html']}")
+
+
+class _Bars:
+    """Study progress drawn as rich progress bars (silent with --json)."""
+
+    def __init__(self, bar):
+        self.bar = bar
+        self.task = None
+
+    def stage(self, name, total):
+        if self.task is not None:
+            self.bar.update(self.task, visible=False)
+        self.task = self.bar.add_task(name, total=total)
+        self.name = name
+
+    def step(self, description):
+        self.bar.update(self.task, advance=1, description=f"{self.name}: {description}")
+
+    def detail(self, description):
+        self.bar.update(self.task, description=f"{self.name}: {description}")
 
 
 @study_group.command("run")
+@click.argument("study_file", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("study-out"),
               show_default=True, help="Folder for the study's results.")
-@click.option("--no-preview", is_flag=True, help="Skip the rendered previews.")
+@click.option("--no-preview", is_flag=True, help="Skip the rendered previews of the designs.")
+@click.option("--no-cfd", is_flag=True, help="Do not run CFD cases, even when OpenFOAM is installed.")
 @json_option
-def run_command(out_dir, no_preview, json_out):
-    """Run the built-in published study: optimise the rig's frame and build
-    the ten rig designs a.1 .. e.2 with their torques.  A re-run rebuilds only
-    designs whose inputs changed."""
-    from aerotail.study import RIG_TORQUE_NM, run_default_study
+def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
+    """Run a study file, or the built-in published study without one.
 
-    with progress(json_out) as bar:
-        task = bar.add_task("optimising frames and building designs", total=len(RIG_TORQUE_NM))
+    Every stage runs into OUT: frame optimisation, design geometry, CFD cases
+    (when OpenFOAM is installed), ranking, the gear pair, print parts and
+    their slicer checks, and report.html / report.md.  A re-run does only the
+    work whose inputs changed; a killed run resumes.
+    """
+    from dataclasses import replace
 
-        def advance(name, state):
-            bar.update(task, advance=1, description=f"design {name} {state}")
+    from aerotail.study import run_study
+    from aerotail.studyfile import StudyFileError, default_study, load_study
+    from geomtools.errors import AerotailError
 
-        summary = run_default_study(out_dir, preview=not no_preview, on_design=advance)
-    emit({"out_dir": str(out_dir), **summary}, json_out, render=_render)
+    try:
+        spec = default_study() if study_file is None else load_study(study_file)
+    except StudyFileError as exc:
+        fail(None, None, str(exc))
+    if no_cfd:
+        spec = replace(spec, cfd=replace(spec.cfd, run=False))
+    try:
+        with progress(json_out) as bar:
+            summary = run_study(spec, out_dir, preview=not no_preview, progress=_Bars(bar))
+    except AerotailError as exc:
+        fail(None, None, str(exc))
+    emit(summary, json_out, render=_render)

@@ -1,0 +1,969 @@
+"""The study report: one self-contained HTML page and its Markdown twin.
+
+:func:`write_report` reads a study's summary record (the ``study.json`` the
+pipeline writes) and writes ``report.html`` and ``report.md`` into the study
+folder.  Both are rendered from one list of blocks (headings, paragraphs,
+tables, picture galleries), so the two always carry the same sections:
+
+1. study inputs, 2. frame optimisation, 3. designs and their previews,
+4. CFD, 5. ranking, 6. comparison with the published ranking, 7. gear pair,
+8. slicer figures, 9. warnings, 10. timing.
+
+A section whose record is absent or empty says so in words.  Every path in the
+record is relative to the study folder.  The HTML page embeds each picture as a
+base64 data URI and loads nothing from anywhere (its Content-Security-Policy
+forbids it); it links only to local files that exist, and names a missing one
+in plain text.  A small inline script counts, on load, the pictures that
+decoded and writes ``data-images-total`` and ``data-images-ok`` on ``<body>``
+(``data-images-expected`` is written by this module), for a headless browser
+to check.  The Markdown twin references the pictures by relative path.
+
+Units: the record is SI; the report shows lengths in mm, areas in cm^2,
+volumes in cm^3, masses in g, torques in mN m and angles in degrees, each
+column naming its unit.  ``error_*`` of a ranking row are relative errors
+against the measured torque, ``(tau_model - tau_measured) / tau_measured``,
+shown in percent.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import math
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+from urllib.parse import quote
+
+from aerotail.units import to_unit
+from geomtools.export import atomic_write_text
+
+__all__ = ["SECTIONS", "render_html", "render_markdown", "report_blocks", "write_report"]
+
+#: Anchor and title of each section, in the order the report shows them.
+SECTIONS = (
+    ("inputs", "Study inputs"),
+    ("frames", "Frame optimisation"),
+    ("designs", "Designs"),
+    ("cfd", "CFD"),
+    ("ranking", "Ranking"),
+    ("comparison", "Comparison with the published ranking"),
+    ("gears", "Gear pair"),
+    ("prints", "Slicer figures"),
+    ("warnings", "Warnings"),
+    ("timing", "Timing"),
+)
+
+#: How a unit the conversions spell (``aerotail.units``) is written for a reader.
+_UNIT_TEXT = {"mNm": "mN m", "cm2": "cm²", "cm3": "cm³", "deg": "°", "m2": "m²", "m3": "m³"}
+
+#: Key suffix of an SI record field -> the unit to show it in (compound suffixes first).
+_SI_SUFFIXES = (
+    ("_rad_per_s", "rad/s"),
+    ("_per_rad", "1/rad"),
+    ("_m_per_s", "m/s"),
+    ("_kg_per_m3", "kg/m3"),
+    ("_m2", "cm2"),
+    ("_m3", "cm3"),
+    ("_Nm", "mNm"),
+    ("_rad", "deg"),
+    ("_kg", "g"),
+    ("_m", "mm"),
+    ("_s", "s"),
+)
+
+#: Key suffix of a field already in a non-SI unit -> that unit, shown unconverted.
+_NAMED_SUFFIXES = (("_deg", "deg"), ("_mm", "mm"), ("_g", "g"), ("_pct", "%"))
+
+#: File signatures of the pictures the page can embed.
+_PICTURE_TYPES = ((b"\x89PNG\r\n\x1a\n", "image/png"), (b"GIF87a", "image/gif"), (b"GIF89a", "image/gif"))
+
+Tone = Literal["ok", "warn", "bad", "muted"]
+
+
+# --------------------------------------------------------------------------- blocks
+
+
+@dataclass(frozen=True)
+class Link:
+    """A link to a file that exists; ``href`` is relative to the study folder, posix."""
+
+    label: str
+    href: str
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A status word that must stand out (FAILED, infeasible, best)."""
+
+    text: str
+    tone: Tone
+
+
+@dataclass(frozen=True)
+class Code:
+    """Literal text: a key, a file name, a path."""
+
+    text: str
+
+
+Span = str | Link | Flag | Code
+Spans = tuple[Span, ...]
+
+
+@dataclass(frozen=True)
+class Heading:
+    level: int
+    text: str
+    anchor: str | None = None
+
+
+@dataclass(frozen=True)
+class Para:
+    spans: Spans
+    tone: Tone | None = None
+
+
+@dataclass(frozen=True)
+class Bullets:
+    items: tuple[Spans, ...]
+
+
+@dataclass(frozen=True)
+class Row:
+    cells: tuple[Spans, ...]
+    tone: Tone | None = None
+
+
+@dataclass(frozen=True)
+class Table:
+    header: tuple[str, ...]
+    rows: tuple[Row, ...]
+
+
+@dataclass(frozen=True)
+class Picture:
+    """A picture file that exists and is a PNG or GIF."""
+
+    caption: str
+    href: str
+    mime: str
+    data: bytes
+
+
+@dataclass(frozen=True)
+class MissingPicture:
+    caption: str
+    path: str
+    why: str
+
+
+@dataclass(frozen=True)
+class Gallery:
+    pictures: tuple[Picture | MissingPicture, ...]
+
+
+Block = Heading | Para | Bullets | Table | Gallery
+
+
+def _spans(*parts: Span | Spans) -> Spans:
+    out: list[Span] = []
+    for part in parts:
+        out.extend(part if isinstance(part, tuple) else (part,))
+    return tuple(out)
+
+
+def _row(*cells: Span | Spans, tone: Tone | None = None) -> Row:
+    return Row(tuple(_spans(cell) for cell in cells), tone)
+
+
+# --------------------------------------------------------------------------- files
+
+
+class _Files:
+    """Resolves the record's relative paths; remembers the ones that are absent."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.missing: list[str] = []
+
+    def _found(self, rel) -> Path | None:
+        if not isinstance(rel, str) or not rel:
+            return None
+        path = self.root / rel
+        if path.is_file():
+            return path
+        if rel not in self.missing:
+            self.missing.append(rel)
+        return None
+
+    def _href(self, path: Path) -> str:
+        return Path(os.path.relpath(path, self.root)).as_posix()
+
+    def link(self, rel, label: str | None = None) -> Spans:
+        """A link to ``rel``, or its name marked missing, or a dash if none is given."""
+        if not isinstance(rel, str) or not rel:
+            return ("–",)
+        path = self._found(rel)
+        if path is None:
+            return (Code(label or rel), " ", Flag("missing", "bad"))
+        return (Link(label or rel, self._href(path)),)
+
+    def link_if_present(self, rel, label: str, fallback: str) -> Spans:
+        """A link to ``rel`` when it exists, else ``fallback`` as code: for
+        files the record does not name itself (a folder's ``design.json``)."""
+        path = self.root / rel
+        return (Link(label, self._href(path)),) if path.is_file() else (Code(fallback),)
+
+    def picture(self, rel, caption: str) -> Picture | MissingPicture:
+        if not isinstance(rel, str) or not rel:
+            return MissingPicture(caption, "", "no picture in the record")
+        path = self._found(rel)
+        if path is None:
+            return MissingPicture(caption, rel, "file missing")
+        data = path.read_bytes()
+        for signature, mime in _PICTURE_TYPES:
+            if data.startswith(signature):
+                return Picture(caption, self._href(path), mime, data)
+        return MissingPicture(caption, rel, "not a PNG or GIF file")
+
+
+# --------------------------------------------------------------------------- numbers
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _num(value, unit: str | None = None, decimals: int = 2) -> str:
+    """An SI value in ``unit`` with fixed ``decimals``; ``–`` when absent."""
+    if value is None:
+        return "–"
+    if not _is_number(value):
+        return str(value)
+    if not math.isfinite(value):
+        return str(value)
+    shown = to_unit(value, unit) if unit else float(value)
+    text = f"{shown:,.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text.replace(",", "")) == 0 else text
+
+
+def _unit_suffix(unit: str) -> str:
+    """The unit after a number as a reader writes it: ``" mN m"``, ``"°"``."""
+    text = _UNIT_TEXT.get(unit, unit)
+    return text if text == "°" else " " + text
+
+
+def _quantity(value, unit: str, decimals: int = 2) -> str:
+    """``_num`` followed by the unit."""
+    if not _is_number(value) or not math.isfinite(value):
+        return _num(value)
+    return _num(value, unit, decimals) + _unit_suffix(unit)
+
+
+def _percent(fraction) -> str:
+    if not _is_number(fraction) or not math.isfinite(fraction):
+        return _num(fraction)
+    return f"{fraction * 100:+.1f} %"
+
+
+def _count(value) -> str:
+    return f"{value:,d}" if isinstance(value, int) and not isinstance(value, bool) else _num(value, decimals=0)
+
+
+def _hours_minutes(seconds) -> str:
+    """``h:mm`` of a duration in seconds, to the nearest minute."""
+    if not _is_number(seconds) or not math.isfinite(seconds):
+        return _num(seconds)
+    minutes = round(seconds / 60.0)
+    return f"{minutes // 60}:{minutes % 60:02d}"
+
+
+def _duration(seconds) -> str:
+    if not _is_number(seconds) or not math.isfinite(seconds):
+        return _num(seconds)
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    if seconds < 3600:
+        minutes, rest = divmod(round(seconds), 60)
+        return f"{minutes} min {rest:02d} s"
+    minutes = round(seconds / 60.0)
+    return f"{minutes // 60} h {minutes % 60:02d} min"
+
+
+def _degrees_range(pair) -> str:
+    """``a° to b° (span c°)`` of an angle pair in radians."""
+    if not isinstance(pair, (list, tuple)) or len(pair) != 2 or not all(_is_number(v) for v in pair):
+        return "–" if pair is None else str(pair)
+    a, b = (math.degrees(v) for v in pair)
+    return f"{a:.1f}° to {b:.1f}° (span {b - a:.1f}°)"
+
+
+def _yes_no(value, bad_when_false: Tone = "bad") -> Span:
+    if value is None:
+        return "–"
+    return Flag("yes", "ok") if value else Flag("no", bad_when_false)
+
+
+def _scalar(value) -> str:
+    """A plain value as the study file would spell it."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "none"
+    if isinstance(value, float):
+        return format(value, ".10g")
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_scalar(v) for v in value) + "]"
+    return str(value)
+
+
+def _field_value(key: str, value, none: str = "none") -> str:
+    """A record field shown in the unit its key's suffix names.
+
+    ``min_rim_m = 0.002`` reads ``2 mm``; ``pressure_angle_deg = 20`` reads ``20°``.
+    """
+    if value is None:
+        return none
+    if _is_number(value) and math.isfinite(value):
+        for suffix, unit in _NAMED_SUFFIXES:
+            if key.endswith(suffix):
+                return f"{value:.4g}" + _unit_suffix(unit)
+        for suffix, unit in _SI_SUFFIXES:
+            if key.endswith(suffix):
+                return f"{to_unit(value, unit):.4g}" + _unit_suffix(unit)
+    if isinstance(value, (list, tuple)) and key.endswith("_rad") and len(value) == 2:
+        return _degrees_range(value)
+    return _scalar(value)
+
+
+def _flatten(value, prefix: str = "") -> Iterator[tuple[str, object]]:
+    """``(dotted key, leaf)`` of nested plain data; lists of scalars stay whole."""
+    if isinstance(value, dict):
+        if not value:
+            yield prefix, {}
+        for key, item in value.items():
+            yield from _flatten(item, f"{prefix}.{key}" if prefix else str(key))
+    elif isinstance(value, (list, tuple)) and any(isinstance(v, (dict, list, tuple)) for v in value):
+        for index, item in enumerate(value):
+            yield from _flatten(item, f"{prefix}[{index}]")
+    else:
+        yield prefix, value
+
+
+def _key_value_table(data: dict, header: tuple[str, str] = ("parameter", "value"), none: str = "none") -> Table:
+    rows = []
+    for key, value in _flatten(data):
+        leaf = key.rsplit(".", 1)[-1].split("[", 1)[0]
+        rows.append(_row(Code(key), "{}" if value == {} else _field_value(leaf, value, none)))
+    return Table(header, tuple(rows))
+
+
+def _section(summary: dict, key: str):
+    """``summary[key]`` if it is a dict, else ``{}``: an absent section reads as empty."""
+    value = summary.get(key)
+    return value if isinstance(value, dict) else {}
+
+
+def _items(value) -> list:
+    return [v for v in value if isinstance(v, dict)] if isinstance(value, list) else []
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def _status_flag(status) -> Span:
+    tones = {"built": "ok", "current": "ok", "converged": "ok", "ok": "ok",
+             "not_converged": "warn", "skipped": "muted", "failed": "bad"}
+    if status is None:
+        return "–"
+    text = str(status).replace("_", " ")
+    tone = tones.get(str(status), "warn")
+    return Flag("FAILED" if status == "failed" else text, tone)
+
+
+def _row_tone(status) -> Tone | None:
+    return {"failed": "bad", "not_converged": "warn", "skipped": "muted"}.get(status)
+
+
+def _inputs_section(summary: dict) -> list[Block]:
+    study = _section(summary, "study")
+    source = study.get("source")
+    blocks: list[Block] = [Para(("Study: ", Code(str(study.get("name", "unnamed study"))))),
+                           Para(("Source: ", Code(str(source)) if source else "not recorded"))]
+    inputs = study.get("inputs")
+    if isinstance(inputs, dict) and inputs:
+        blocks.append(_key_value_table(inputs))
+    else:
+        blocks.append(Para(("The record lists no inputs for this study.",), "muted"))
+    return blocks
+
+
+def _frames_section(summary: dict) -> list[Block]:
+    frames = _section(summary, "frame_optimisation")
+    candidates = _items(frames.get("candidates"))
+    if not frames or not (candidates or frames.get("limits")):
+        return [Para(("No frame optimisation in this study.",), "muted")]
+    blocks: list[Block] = []
+    if isinstance(frames.get("limits"), dict) and frames["limits"]:
+        blocks += [Heading(3, "Limits"), _key_value_table(frames["limits"], ("limit", "value"), "no limit")]
+    best = frames.get("best") if isinstance(frames.get("best"), dict) else None
+    rows = []
+    for c in candidates:
+        n = c.get("n_ribs")
+        if not c.get("feasible"):
+            rows.append(_row(_count(n), Flag("infeasible", "warn"), "–", "–", "–", "–", "–",
+                             str(c.get("reason") or "no reason recorded"), tone="muted"))
+            continue
+        is_best = best is not None and best.get("n_ribs") == n
+        rows.append(_row(_count(n), Flag("best", "ok") if is_best else "feasible",
+                         _num(c.get("rim_m"), "mm"), _num(c.get("rib_m"), "mm"),
+                         _num(c.get("area_m2"), "cm2"), _num(c.get("width_m"), "mm"),
+                         _num(c.get("reach_m"), "mm"), ", ".join(map(str, c.get("active_constraints") or [])) or "none",
+                         tone="ok" if is_best else None))
+    blocks.append(Heading(3, "Candidates"))
+    if rows:
+        blocks.append(Table(("n ribs", "state", "rim b (mm)", "rib a (mm)", "area A (cm²)", "width (mm)",
+                             "reach (mm)", "active constraints / reason"), tuple(rows)))
+    else:
+        blocks.append(Para(("No candidate frames recorded.",), "muted"))
+    if best:
+        text = (f"Best frame: n = {best.get('n_ribs')} ribs, area {_quantity(best.get('area_m2'), 'cm2')}, "
+                f"rim {_quantity(best.get('rim_m'), 'mm')}, rib {_quantity(best.get('rib_m'), 'mm')}.")
+        blocks.append(Para((text,)))
+    else:
+        blocks.append(Para((Flag("no feasible frame", "bad"), ": the limits admit no frame."), "bad"))
+    return blocks
+
+
+def _preview_path(design: dict):
+    """The preview's path; ``preview: true`` (older records) means the folder's preview.png."""
+    preview = design.get("preview")
+    if preview is True and design.get("folder"):
+        return f"{design['folder']}/preview.png"
+    return preview
+
+
+def _designs_section(summary: dict, files: _Files) -> list[Block]:
+    designs = _items(summary.get("designs"))
+    if not designs:
+        return [Para(("The study has no designs.",), "muted")]
+    rows = []
+    for d in designs:
+        folder = d.get("folder")
+        record = files.link_if_present(f"{folder}/design.json", "design.json", str(folder)) if folder else ("–",)
+        note: Spans = ()
+        if d.get("status") == "failed":
+            note = _spans(str(d.get("error") or "no reason recorded"), " — log: ", files.link(d.get("log")))
+        film = d.get("film")
+        rows.append(_row(str(d.get("name", "?")), _status_flag(d.get("status")), _count(d.get("n_ribs")),
+                         _num(d.get("rim_m"), "mm"), str(film) if film else "–", str(d.get("arch") or "–"),
+                         _scalar(d.get("style")) if d.get("style") is not None else "–",
+                         _num(d.get("frontal_area_m2"), "cm2"), _num(d.get("frame_mass_kg"), "g", 3),
+                         record, note or "–", tone=_row_tone(d.get("status"))))
+    blocks: list[Block] = [Table(("design", "status", "n ribs", "rim b (mm)", "film", "arch", "style",
+                                  "frontal area (cm²)", "frame mass (g)", "record", "error"), tuple(rows)),
+                           Heading(3, "Design previews")]
+    with_preview = [d for d in designs if d.get("preview")]
+    if with_preview:
+        blocks.append(Gallery(tuple(files.picture(_preview_path(d), f"design {d.get('name', '?')}")
+                                    for d in with_preview)))
+    without = [str(d.get("name", "?")) for d in designs if not d.get("preview")]
+    if without:
+        blocks.append(Para((f"No preview for: {', '.join(without)}.",), "muted"))
+    return blocks
+
+
+def _cd_sources(summary: dict) -> list[str]:
+    rows = _items(_section(summary, "ranking").get("rows"))
+    sources: list[str] = []
+    for row in rows:
+        source = str(row.get("cd_source") or "unknown")
+        if source not in sources:
+            sources.append(source)
+    return sources
+
+
+def _cfd_section(summary: dict, files: _Files) -> list[Block]:
+    cfd = _section(summary, "cfd")
+    cases = _items(cfd.get("cases"))
+    sources = _cd_sources(summary)
+    uses = (f"the ranking uses {' / '.join(sources)} C_d values instead" if sources
+            else "there is no ranking to feed")
+    note = str(cfd.get("note") or "")
+    if not cfd:
+        reason = "CFD is not part of this study"
+    elif not cfd.get("enabled"):
+        reason = "CFD is disabled in this study"
+    elif not cfd.get("available"):
+        reason = "OpenFOAM not installed"
+    elif not cases:
+        reason = "no CFD cases were set up"
+    else:
+        reason = ""
+    blocks: list[Block] = []
+    if reason:
+        blocks.append(Para((Flag("CFD did not run", "warn"), f" — {reason}: {uses}."), "warn"))
+        if note:
+            blocks.append(Para((note,)))
+    else:
+        ran = [c for c in cases if c.get("status") in ("converged", "not_converged")]
+        preset = f", preset {cfd['preset']}" if cfd.get("preset") else ""
+        text = (f"{len(ran)} of {len(cases)} cases ran{preset}. "
+                f"C_d sources used by the ranking: {', '.join(sources) or 'none'}.")
+        blocks.append(Para((text,)))
+        if note:
+            blocks.append(Para((note,)))
+    if not cases:
+        return blocks
+    rows = []
+    for c in cases:
+        status = c.get("status")
+        detail: list[Span | Spans] = []
+        if status in ("failed", "skipped", "not_converged") or c.get("reason"):
+            detail.append(str(c.get("reason") or "no reason recorded"))
+        if c.get("log"):
+            detail += [" — log: " if detail else "log: ", files.link(c.get("log"))]
+        case = c.get("case")
+        case_cell = files.link_if_present(f"{case}/case.json", str(case), str(case)) if case else ("–",)
+        rows.append(_row(str(c.get("design", "?")), case_cell, _status_flag(status), _num(c.get("cd"), decimals=3),
+                         _count(c.get("iterations")), _count(c.get("cells")), _duration(c.get("wall_time_s")),
+                         _spans(*detail) or ("–",), tone=_row_tone(status)))
+    blocks.append(Table(("design", "case", "status", "C_d", "iterations", "cells", "wall time", "reason / log"),
+                        tuple(rows)))
+    plots = [c for c in cases if c.get("convergence_plot")]
+    if plots:
+        blocks += [Heading(3, "Convergence"),
+                   Gallery(tuple(files.picture(c["convergence_plot"], f"convergence of {c.get('design', '?')}")
+                                 for c in plots))]
+    return blocks
+
+
+_RANK_OPTIONAL = (
+    ("measured_torque_Nm", "measured (mN m)", lambda v: _num(v, "mNm")),
+    ("cd_effective", "C_dE", lambda v: _num(v, decimals=2)),
+    ("error_point", "error point", _percent),
+    ("error_distributed", "error distributed", _percent),
+    ("error_amv", "error AMV", _percent),
+)
+
+
+def _ranking_section(summary: dict, files: _Files) -> list[Block]:
+    ranking = _section(summary, "ranking")
+    rows = _items(ranking.get("rows"))
+    if not rows:
+        return [Para(("No ranking in this study.",), "muted")]
+    point = []
+    if ranking.get("omega_rad_per_s") is not None:
+        point.append(f"ω = {_quantity(ranking['omega_rad_per_s'], 'rad/s', 1)}")
+    if ranking.get("tail_radius_m") is not None:
+        point.append(f"tail radius L = {_quantity(ranking['tail_radius_m'], 'cm', 1)}")
+    if ranking.get("speed_m_per_s") is not None:
+        point.append(f"tip speed {_quantity(ranking['speed_m_per_s'], 'm/s', 2)}")
+    blocks: list[Block] = [Para((f"Ranked by {ranking.get('metric', 'an unrecorded metric')}"
+                                 + (f" at {', '.join(point)}" if point else "") + ".",)),
+                           Para(("Table as CSV: ",) + files.link(ranking.get("csv")))]
+    optional = [spec for spec in _RANK_OPTIONAL if any(r.get(spec[0]) is not None for r in rows)]
+
+    def order(row):
+        rank = row.get("rank")
+        return (0, rank) if _is_number(rank) else (1, 0)
+
+    table_rows = []
+    for r in sorted(rows, key=order):
+        status = r.get("status")
+        table_rows.append(_row(_count(r.get("rank")), str(r.get("design", "?")),
+                               _status_flag(status) if status else "–", _num(r.get("frontal_area_m2"), "cm2"),
+                               _num(r.get("cd"), decimals=3), str(r.get("cd_source") or "–"),
+                               _num(r.get("tau_point_Nm"), "mNm"), _num(r.get("tau_distributed_Nm"), "mNm"),
+                               _num(r.get("tau_amv_Nm"), "mNm"), _num(r.get("max_balance_angle_deg"), decimals=1),
+                               *(fmt(r.get(key)) for key, _, fmt in optional), tone=_row_tone(status)))
+    blocks.append(Table(("rank", "design", "status", "frontal area (cm²)", "C_d", "C_d source", "τ point (mN m)",
+                         "τ distributed (mN m)", "τ AMV (mN m)", "max balance angle (°)",
+                         *(title for _, title, _ in optional)), tuple(table_rows)))
+    if ranking.get("plot"):
+        blocks.append(Gallery((files.picture(ranking["plot"], "ranking"),)))
+    else:
+        blocks.append(Para(("No ranking chart was drawn.",), "muted"))
+    return blocks
+
+
+def _comparison_section(summary: dict) -> list[Block]:
+    agreement = _section(summary, "ranking").get("agreement")
+    if not isinstance(agreement, dict) or not agreement:
+        return [Para(("No published ranking to compare against.",), "muted")]
+    rho = agreement.get("spearman")
+    blocks: list[Block] = []
+    if agreement.get("text"):
+        blocks.append(Para((str(agreement["text"]),)))
+    blocks.append(Para(("Spearman rank correlation ρ = " + (_num(rho, decimals=3) if rho is not None
+                                                            else "not computed") + ".",)))
+    agrees = [str(v) for v in agreement.get("agrees") or []]
+    disagrees = [str(v) for v in agreement.get("disagrees") or []]
+    blocks.append(Bullets(((Flag("agrees", "ok"), ": " + (", ".join(agrees) or "none")),
+                           (Flag("disagrees", "warn" if disagrees else "ok"), ": " + (", ".join(disagrees) or "none")))))
+    return blocks
+
+
+_GEAR_PICTURES = (("pair", "gear pair"), ("ratio", "gear ratio"), ("torque", "output torque"),
+                  ("animation", "animation"))
+
+
+def _gears_section(summary: dict, files: _Files) -> list[Block]:
+    gears = _section(summary, "gears")
+    if not gears:
+        return [Para(("No gear pair in this study.",), "muted")]
+    if not gears.get("enabled"):
+        return [Para(("Gear design is disabled in this study.",), "muted")]
+    status = gears.get("status")
+    rows = [_row("status", _status_flag(status)),
+            _row("verdict", str(gears.get("verdict") or "–")),
+            _row("working range", _degrees_range(gears.get("working_range_rad"))),
+            _row("pitch-curve working range", _degrees_range(gears.get("pitch_working_range_rad"))),
+            _row("module", _quantity(gears.get("module_m"), "mm", 3)),
+            _row("folder", Code(str(gears.get("folder"))) if gears.get("folder") else "–")]
+    blocks: list[Block] = [Table(("check", "value"), tuple(rows))]
+    if isinstance(gears.get("teeth"), dict) and gears["teeth"]:
+        blocks += [Heading(3, "Teeth"), _key_value_table(gears["teeth"])]
+    for key, title, tone in (("warnings", "Warnings", "warn"), ("reasons", "Reasons", "bad")):
+        items = [str(v) for v in gears.get(key) or []]
+        if items:
+            blocks += [Heading(3, title), Bullets(tuple((Flag(key[:-1], tone), ": " + text) for text in items))]
+    pictures = gears.get("pictures") if isinstance(gears.get("pictures"), dict) else {}
+    blocks += [Heading(3, "Pictures"),
+               Gallery(tuple(files.picture(pictures.get(key), caption) for key, caption in _GEAR_PICTURES))]
+    return blocks
+
+
+def _prints_section(summary: dict, files: _Files) -> list[Block]:
+    prints = _section(summary, "prints")
+    parts = _items(prints.get("parts"))
+    if not parts:
+        return [Para(("No print-ready parts in this study.",), "muted")]
+    blocks: list[Block] = [Para(("Manifest: ",) + files.link(prints.get("manifest")))]
+    if isinstance(prints.get("printer"), dict) and prints["printer"]:
+        blocks += [Heading(3, "Printer"), _key_value_table(prints["printer"], ("setting", "value"))]
+    rows = []
+    totals: dict[str, float | None] = {"mass_kg": None, "print_time_s": None, "filament_g": None}
+    for p in parts:
+        for key, total in totals.items():
+            if _is_number(p.get(key)):
+                totals[key] = (total or 0.0) + p[key]
+        bbox = p.get("bbox_mm")
+        bbox_text = (" × ".join(f"{v:.1f}" for v in bbox)
+                     if isinstance(bbox, (list, tuple)) and all(_is_number(v) for v in bbox) else _num(bbox))
+        problems = [str(v) for v in p.get("problems") or []]
+        tone = "bad" if p.get("watertight") is False else ("warn" if problems or p.get("sliced") is False else None)
+        rows.append(_row(str(p.get("part", "?")), files.link(p.get("file")), str(p.get("material") or "–"),
+                         _num(p.get("volume_m3"), "cm3"), _num(p.get("mass_kg"), "g"), bbox_text,
+                         _yes_no(p.get("watertight")), _yes_no(p.get("sliced"), "warn"),
+                         _hours_minutes(p.get("print_time_s")), _num(p.get("filament_g"), decimals=1),
+                         _spans(Flag("problems", "warn"), ": " + "; ".join(problems)) if problems else "none",
+                         tone=tone))
+    rows.append(_row("total", "", "", "", _num(totals["mass_kg"], "g"), "", "", "",
+                     _hours_minutes(totals["print_time_s"]), _num(totals["filament_g"], decimals=1), ""))
+    blocks += [Heading(3, "Parts"),
+               Table(("part", "file", "material", "volume (cm³)", "mass (g)", "bounding box (mm)", "watertight",
+                      "sliced", "print time (h:mm)", "filament (g)", "problems"), tuple(rows))]
+    renders = prints.get("renders") if isinstance(prints.get("renders"), dict) else {}
+    if renders:
+        blocks += [Heading(3, "Renders"),
+                   Gallery(tuple(files.picture(rel, f"part {part}") for part, rel in renders.items()))]
+    return blocks
+
+
+def _warnings_section(summary: dict, files: _Files) -> list[Block]:
+    items: list[Spans] = [(Flag("warning", "warn"), ": " + str(w)) for w in summary.get("warnings") or []]
+    for d in _items(summary.get("designs")):
+        if d.get("status") == "failed":
+            items.append(_spans(Flag("FAILED", "bad"), f" design {d.get('name', '?')}: "
+                                f"{d.get('error') or 'no reason recorded'} — log: ", files.link(d.get("log"))))
+    for c in _items(_section(summary, "cfd").get("cases")):
+        if c.get("status") in ("failed", "not_converged"):
+            flag = Flag("FAILED", "bad") if c["status"] == "failed" else Flag("not converged", "warn")
+            items.append(_spans(flag, f" CFD case of {c.get('design', '?')}: "
+                                f"{c.get('reason') or 'no reason recorded'} — log: ", files.link(c.get("log"))))
+    for r in _items(_section(summary, "ranking").get("rows")):
+        if r.get("status") == "failed":
+            items.append((Flag("FAILED", "bad"), f" ranking of {r.get('design', '?')}"))
+    gears = _section(summary, "gears")
+    if gears.get("enabled") and gears.get("status") == "failed":
+        reasons = "; ".join(str(v) for v in gears.get("reasons") or []) or "no reason recorded"
+        items.append((Flag("FAILED", "bad"), f" gear pair: {reasons}"))
+    for p in _items(_section(summary, "prints").get("parts")):
+        if p.get("problems"):
+            items.append((Flag("print", "warn"), f" {p.get('part', '?')}: " + "; ".join(map(str, p["problems"]))))
+    # Last: every file looked up while building the other sections is known now.
+    for rel in files.missing:
+        items.append((Flag("missing", "bad"), " file named in the record is absent: ", Code(rel)))
+    return [Bullets(tuple(items))] if items else [Para(("No warnings.",), "ok")]
+
+
+def _timing_section(summary: dict) -> list[Block]:
+    timing = summary.get("timing")
+    stages = [(str(k), v) for k, v in timing.items()] if isinstance(timing, dict) else []
+    if not stages:
+        return [Para(("No timings recorded.",), "muted")]
+    total = sum(v for _, v in stages if _is_number(v))
+    rows = [_row(stage, _duration(seconds)) for stage, seconds in stages] + [_row("total", _duration(total))]
+    return [Table(("stage", "time"), tuple(rows))]
+
+
+def report_blocks(summary: dict, out_dir) -> list[Block]:
+    """The report as blocks, every section in :data:`SECTIONS` order.
+
+    Parameters
+    ----------
+    summary : dict
+        The study's summary record.
+    out_dir : path-like
+        The study folder; the record's paths are relative to it.  Pictures are
+        read from it here.
+    """
+    files = _Files(Path(out_dir))
+    builders = {
+        "inputs": lambda: _inputs_section(summary),
+        "frames": lambda: _frames_section(summary),
+        "designs": lambda: _designs_section(summary, files),
+        "cfd": lambda: _cfd_section(summary, files),
+        "ranking": lambda: _ranking_section(summary, files),
+        "comparison": lambda: _comparison_section(summary),
+        "gears": lambda: _gears_section(summary, files),
+        "prints": lambda: _prints_section(summary, files),
+        "warnings": lambda: _warnings_section(summary, files),
+        "timing": lambda: _timing_section(summary),
+    }
+    blocks: list[Block] = [Heading(1, f"aerotail study report: {_study_name(summary)}")]
+    for anchor, title in SECTIONS:
+        blocks.append(Heading(2, title, anchor))
+        blocks.extend(builders[anchor]())
+    return blocks
+
+
+def _study_name(summary: dict) -> str:
+    return str(_section(summary, "study").get("name") or "unnamed study")
+
+
+# --------------------------------------------------------------------------- HTML
+
+_CSS = """
+body { font: 15px/1.45 system-ui, sans-serif; color: #1d2330; background: #fff; margin: 0 auto;
+       max-width: 1200px; padding: 1em 2em 3em; }
+h1 { font-size: 1.7em; border-bottom: 2px solid #1d2330; padding-bottom: .2em; }
+h2 { font-size: 1.3em; margin-top: 1.8em; border-bottom: 1px solid #c8ccd4; }
+h3 { font-size: 1.05em; margin-bottom: .3em; }
+nav ol { columns: 2; margin: 0; }
+table { border-collapse: collapse; margin: .5em 0; font-variant-numeric: tabular-nums; }
+th, td { border: 1px solid #c8ccd4; padding: .25em .6em; text-align: left; vertical-align: top; }
+th { background: #eef0f4; }
+tr.bad td { background: #fde8e8; }
+tr.warn td { background: #fff6e0; }
+tr.ok td { background: #eaf6ec; }
+tr.muted td { color: #6b7280; }
+.flag { font-weight: 700; padding: 0 .3em; border-radius: 3px; white-space: nowrap; }
+.flag.ok { color: #17692b; } .flag.warn { color: #8a5a00; background: #fff0c2; }
+.flag.bad { color: #fff; background: #b42318; } .flag.muted { color: #6b7280; }
+p.warn { border-left: 4px solid #d99a00; padding-left: .6em; }
+p.bad { border-left: 4px solid #b42318; padding-left: .6em; }
+p.muted { color: #4b5563; font-style: italic; }
+code { font-family: ui-monospace, monospace; font-size: .92em; background: #f3f4f6; padding: 0 .2em; }
+.gallery { display: flex; flex-wrap: wrap; gap: 1em; }
+figure { margin: 0; max-width: 560px; }
+figure img { max-width: 100%; height: auto; border: 1px solid #c8ccd4; }
+figcaption { font-size: .9em; color: #4b5563; }
+.missing { border: 1px dashed #b42318; padding: .5em; color: #b42318; }
+""".strip()
+
+# Counts the pictures that decoded, for a headless browser to read off <body>.
+_SCRIPT = """
+window.addEventListener("load", function () {
+  var images = document.images, ok = 0;
+  for (var i = 0; i < images.length; i++) {
+    if (images[i].complete && images[i].naturalWidth > 0) { ok += 1; }
+  }
+  document.body.dataset.imagesTotal = String(images.length);
+  document.body.dataset.imagesOk = String(ok);
+});
+""".strip()
+
+
+def _csp_hash(text: str) -> str:
+    return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode("utf-8")).digest()).decode("ascii") + "'"
+
+
+def _esc(text: str) -> str:
+    return html.escape(text, quote=True)
+
+
+def _html_spans(spans: Spans) -> str:
+    out = []
+    for span in spans:
+        if isinstance(span, Link):
+            out.append(f'<a href="{_esc(quote(span.href))}">{_esc(span.label)}</a>')
+        elif isinstance(span, Flag):
+            out.append(f'<span class="flag {span.tone}">{_esc(span.text)}</span>')
+        elif isinstance(span, Code):
+            out.append(f"<code>{_esc(span.text)}</code>")
+        else:
+            out.append(_esc(span))
+    return "".join(out)
+
+
+def _html_block(block: Block) -> str:
+    if isinstance(block, Heading):
+        anchor = f' id="{_esc(block.anchor)}"' if block.anchor else ""
+        return f"<h{block.level}{anchor}>{_esc(block.text)}</h{block.level}>"
+    if isinstance(block, Para):
+        tone = f' class="{block.tone}"' if block.tone else ""
+        return f"<p{tone}>{_html_spans(block.spans)}</p>"
+    if isinstance(block, Bullets):
+        return "<ul>" + "".join(f"<li>{_html_spans(item)}</li>" for item in block.items) + "</ul>"
+    if isinstance(block, Table):
+        head = "".join(f"<th>{_esc(h)}</th>" for h in block.header)
+        body = []
+        for row in block.rows:
+            tone = f' class="{row.tone}"' if row.tone else ""
+            body.append(f"<tr{tone}>" + "".join(f"<td>{_html_spans(c)}</td>" for c in row.cells) + "</tr>")
+        return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+    figures = []
+    for picture in block.pictures:
+        if isinstance(picture, Picture):
+            uri = f"data:{picture.mime};base64,{base64.b64encode(picture.data).decode('ascii')}"
+            figures.append(f'<figure><img src="{uri}" alt="{_esc(picture.caption)}">'
+                           f"<figcaption>{_esc(picture.caption)} (<code>{_esc(picture.href)}</code>)"
+                           "</figcaption></figure>")
+        else:
+            where = f" <code>{_esc(picture.path)}</code>" if picture.path else ""
+            figures.append(f'<figure><div class="missing">{_esc(picture.caption)}: '
+                           f"{_esc(picture.why)}{where}</div></figure>")
+    return '<div class="gallery">' + "".join(figures) + "</div>"
+
+
+def _picture_count(blocks: list[Block]) -> int:
+    return sum(isinstance(p, Picture) for b in blocks if isinstance(b, Gallery) for p in b.pictures)
+
+
+def render_html(blocks: list[Block]) -> str:
+    """A self-contained HTML page of the report's blocks."""
+    title = next((b.text for b in blocks if isinstance(b, Heading) and b.level == 1), "aerotail study report")
+    policy = (f"default-src 'none'; img-src data:; style-src {_csp_hash(_CSS)}; "
+              f"script-src {_csp_hash(_SCRIPT)}; base-uri 'none'; form-action 'none'")
+    toc = "".join(f'<li><a href="#{_esc(b.anchor)}">{_esc(b.text)}</a></li>'
+                  for b in blocks if isinstance(b, Heading) and b.anchor)
+    body = []
+    for block in blocks:
+        body.append(_html_block(block))
+        if isinstance(block, Heading) and block.level == 1:
+            body.append(f"<nav><ol>{toc}</ol></nav>")
+    return "\n".join([
+        "<!DOCTYPE html>",
+        '<html lang="en">',
+        "<head>",
+        '<meta charset="utf-8">',
+        f'<meta http-equiv="Content-Security-Policy" content="{_esc(policy)}">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{_esc(title)}</title>",
+        f"<style>{_CSS}</style>",
+        "</head>",
+        f'<body data-images-expected="{_picture_count(blocks)}">',
+        *body,
+        f"<script>{_SCRIPT}</script>",
+        "</body>",
+        "</html>",
+        "",
+    ])
+
+
+# --------------------------------------------------------------------------- Markdown
+
+_MD_SPECIAL = str.maketrans({"\\": "\\\\", "`": "\\`", "*": "\\*", "[": "\\[", "]": "\\]", "|": "\\|",
+                             "<": "&lt;", ">": "&gt;", "&": "&amp;", "\n": " ", "\r": " "})
+
+
+def _md_text(text: str) -> str:
+    return text.translate(_MD_SPECIAL)
+
+
+def _md_code(text: str) -> str:
+    text = text.replace("\n", " ").replace("|", "\\|")
+    fence = "``" if "`" in text else "`"
+    return f"{fence} {text} {fence}" if fence == "``" else f"`{text}`"
+
+
+def _md_spans(spans: Spans) -> str:
+    out = []
+    for span in spans:
+        if isinstance(span, Link):
+            out.append(f"[{_md_text(span.label)}]({quote(span.href)})")
+        elif isinstance(span, Flag):
+            # Plain when all is well, bold when it needs a look, capitals when it failed.
+            text = _md_text(span.text)
+            out.append({"bad": f"**{text.upper()}**", "warn": f"**{text}**"}.get(span.tone, text))
+        elif isinstance(span, Code):
+            out.append(_md_code(span.text))
+        else:
+            out.append(_md_text(span))
+    return "".join(out)
+
+
+def _md_block(block: Block) -> str:
+    if isinstance(block, Heading):
+        return "#" * block.level + " " + _md_text(block.text)
+    if isinstance(block, Para):
+        return ("> " if block.tone in ("warn", "bad") else "") + _md_spans(block.spans)
+    if isinstance(block, Bullets):
+        return "\n".join("- " + _md_spans(item) for item in block.items)
+    if isinstance(block, Table):
+        lines = ["| " + " | ".join(_md_text(h) for h in block.header) + " |",
+                 "|" + "---|" * len(block.header)]
+        for row in block.rows:
+            lines.append("| " + " | ".join(_md_spans(c) or " " for c in row.cells) + " |")
+        return "\n".join(lines)
+    lines = []
+    for picture in block.pictures:
+        if isinstance(picture, Picture):
+            lines.append(f"![{_md_text(picture.caption)}]({quote(picture.href)})  \n*{_md_text(picture.caption)}*")
+        else:
+            where = f" {_md_code(picture.path)}" if picture.path else ""
+            lines.append(f"**MISSING** {_md_text(picture.caption)}: {_md_text(picture.why)}{where}")
+    return "\n\n".join(lines)
+
+
+def render_markdown(blocks: list[Block]) -> str:
+    """The report's blocks as GitHub Markdown, pictures referenced by relative path."""
+    return "\n\n".join(_md_block(block) for block in blocks) + "\n"
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def write_report(summary: dict, out_dir) -> dict:
+    """Write ``report.html`` and ``report.md`` of a study into its folder.
+
+    Parameters
+    ----------
+    summary : dict
+        The study's summary record (``study.json``); any section may be absent
+        or empty, and the report then says so.
+    out_dir : path-like
+        The study folder.  Every path in the record is relative to it.
+
+    Returns
+    -------
+    dict
+        ``{"html": Path, "markdown": Path}`` of the files written, each
+        atomically.
+    """
+    if not isinstance(summary, dict):
+        raise TypeError(f"summary must be a dict (the study's summary record), got {type(summary).__name__}")
+    out = Path(out_dir)
+    blocks = report_blocks(summary, out)
+    paths = {"html": out / "report.html", "markdown": out / "report.md"}
+    atomic_write_text(paths["html"], render_html(blocks))
+    atomic_write_text(paths["markdown"], render_markdown(blocks))
+    return paths

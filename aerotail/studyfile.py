@@ -1,0 +1,592 @@
+"""Study files: a TOML description of a whole study, read and checked.
+
+A study file has these tables; everything but at least one design is
+optional.  Quantities are strings with a unit (``"12cm"``, ``"150rad/s"``);
+a bare number is SI (metres, rad/s, N m, ...).  Unknown keys are refused so
+that a misspelt key never silently falls back to a default::
+
+    name = "my balancer"          # shown in the report
+    rig_designs = true            # include the ten rig designs a.1 .. e.2
+
+    [limits]                      # the frame optimisation (published values)
+    frame_length = "12cm"
+    max_width = "5cm"
+    max_reach = "5cm"
+    min_rim = "2mm"
+    max_ribs = 8
+
+    [operating]
+    speed = "16m/s"               # CFD free stream
+    omega = "150rad/s"            # tail speed for the torque models
+    tail_radius = "5cm"
+    pendulum_moment = "48mNm"     # optional: balancing angle
+    metric = "tau_amv"            # rank by tau_point, tau_distributed or tau_amv
+
+    [[design]]                    # any number of single designs
+    name = "wide-dome"
+    ribs = 3
+    film = "dome"                 # dome, flat or semi-cylinder (n = 2 only)
+    arch = "short"                # semi-cylinder: arches on the short or long edges
+    style = 1                     # 1 between ribs, 2 along a rib
+    rim = "1.8cm"                 # optional: else the optimal rim for that rib count
+
+    [[family]]                    # any number of sweeps: every combination
+    name = "sweep"
+    ribs = [2, 3, 4]
+    films = ["dome", "flat"]
+    arches = ["short"]
+    styles = [1, 2]
+
+    [cfd]
+    run = true                    # run the cases when OpenFOAM is installed
+    preset = "ci"
+    np = 2
+    set = { max_iterations = 600 }
+    cd = { "wide-dome" = 1.41 }   # C_d to use when the CFD does not run
+
+    [measured]                    # measured torques, for C_dE and model errors
+    torques = { "a.1" = "24.98mNm" }
+
+    [gears]                       # the leg's gear pair (gears build options)
+    g0 = 1.96
+    slope = "0.306/rad"
+    centre_distance = "3cm"
+    teeth = 20
+    pressure_angle = "14.5deg"
+    thickness = "6mm"
+    bore = "hex:5.5mm"
+
+    [prints]
+    material = "pla"
+    slice = true
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aerotail.units import KINDS, UnitError, parse_quantity
+from geomtools.errors import AerotailError
+
+__all__ = [
+    "CfdSettings",
+    "DesignEntry",
+    "GearSettings",
+    "Operating",
+    "PrintSettings",
+    "StudyFileError",
+    "StudySpec",
+    "default_study",
+    "load_study",
+    "parse_study",
+]
+
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+FILMS = ("dome", "flat", "semi-cylinder")
+ARCHES = ("short", "long")
+METRICS = ("tau_point", "tau_distributed", "tau_amv")
+MAX_DESIGNS = 200
+
+
+class StudyFileError(AerotailError, ValueError):
+    """A study file that cannot be used; the message names the file and key."""
+
+
+# --------------------------------------------------------------------------
+# The checked study
+
+
+@dataclass(frozen=True)
+class DesignEntry:
+    """One drag-inducer design of a study (SI units)."""
+
+    name: str
+    ribs: int
+    film: str
+    arch: str = "short"
+    style: int = 1
+    rim_m: float | None = None
+
+    def to_record(self) -> dict:
+        return {"name": self.name, "ribs": self.ribs, "film": self.film, "arch": self.arch,
+                "style": self.style, "rim_m": self.rim_m}
+
+
+@dataclass(frozen=True)
+class Operating:
+    speed_m_per_s: float = 16.0
+    omega_rad_per_s: float = 150.0
+    tail_radius_m: float = 0.05
+    pendulum_moment_Nm: float | None = None
+    metric: str = "tau_amv"
+
+
+@dataclass(frozen=True)
+class CfdSettings:
+    run: bool = True
+    preset: str = "ci"
+    n_procs: int = 2
+    settings: tuple[tuple[str, Any], ...] = ()
+    supplied_cd: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True)
+class GearSettings:
+    """``gears build`` parameters, SI; exactly one ratio source is set."""
+
+    centre_distance_m: float = 0.03
+    teeth: int = 20
+    pressure_angle_rad: float = math.radians(14.5)
+    thickness_m: float = 0.006
+    bore: str = "hex:5.5mm"
+    g0: float | None = 1.96
+    slope_per_rad: float | None = 0.306
+    eccentricity: float | None = None
+    ratio_table: str | None = None
+    expression: str | None = None
+    backlash_m: float = 0.1e-3
+
+    def to_record(self) -> dict:
+        return {k: v for k, v in vars(self).items()}
+
+
+@dataclass(frozen=True)
+class PrintSettings:
+    material: str = "pla"
+    slice: bool = True
+    run: bool = True
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A whole study, checked (see the module notes for the file format)."""
+
+    name: str
+    source: str
+    limits: dict
+    rig_designs: bool
+    designs: tuple[DesignEntry, ...]
+    operating: Operating
+    cfd: CfdSettings
+    measured_Nm: tuple[tuple[str, float], ...]
+    gears: GearSettings | None
+    prints: PrintSettings
+    raw: dict = field(repr=False, default_factory=dict)
+
+    def to_record(self) -> dict:
+        """Plain data for ``study.json`` and the content hashes."""
+        return {
+            "name": self.name,
+            "source": self.source,
+            "limits": dict(self.limits),
+            "rig_designs": self.rig_designs,
+            "designs": [d.to_record() for d in self.designs],
+            "operating": vars(self.operating).copy(),
+            "cfd": {"run": self.cfd.run, "preset": self.cfd.preset, "np": self.cfd.n_procs,
+                    "set": dict(self.cfd.settings), "cd": dict(self.cfd.supplied_cd)},
+            "measured_torques_Nm": dict(self.measured_Nm),
+            "gears": None if self.gears is None else self.gears.to_record(),
+            "prints": vars(self.prints).copy(),
+        }
+
+
+# --------------------------------------------------------------------------
+# Reading
+
+
+class _Reader:
+    """Takes keys out of one table, checking each; leftovers are refused."""
+
+    def __init__(self, source: str, path: str, table: Any):
+        self.source = source
+        self.path = path
+        if not isinstance(table, dict):
+            raise self.error(f"must be a table, got {_shown(table)}")
+        self.table = dict(table)
+
+    def error(self, message: str, key: str | None = None) -> StudyFileError:
+        where = self.path + (f".{key}" if key else "")
+        return StudyFileError(f"{self.source}: [{where}] {message}" if where else
+                              f"{self.source}: {message}")
+
+    def done(self) -> None:
+        if self.table:
+            raise self.error(f"unknown key {sorted(self.table)[0]!r}")
+
+    def take(self, key: str, default: Any = None) -> Any:
+        return self.table.pop(key, default)
+
+    def quantity(self, key: str, kind: str, default: Any = None, positive: bool = True,
+                 allow_none: bool = False) -> float | None:
+        value = self.take(key, default)
+        if value is None:
+            if allow_none:
+                return None
+            raise self.error("is required", key)
+        if isinstance(value, bool):
+            raise self.error(f"expected a {kind} such as '12cm', got {_shown(value)}", key)
+        if isinstance(value, (int, float)):
+            number = float(value)
+        elif isinstance(value, str):
+            try:
+                number = parse_quantity(value, kind, KINDS[kind].si_unit)
+            except UnitError as exc:
+                raise self.error(str(exc), key) from None
+            except (ValueError, TypeError, OverflowError):
+                raise self.error(f"expected a {kind}, got {_shown(value)}", key) from None
+        else:
+            raise self.error(f"expected a {kind}, got {_shown(value)}", key)
+        if not math.isfinite(number):
+            raise self.error(f"must be finite, got {_shown(value)}", key)
+        if positive and number <= 0.0:
+            raise self.error(f"must be positive, got {_shown(value)}", key)
+        return number
+
+    def integer(self, key: str, default: Any = None, low: int = 1, high: int = 10**6) -> int:
+        value = self.take(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(f"expected a whole number, got {_shown(value)}", key)
+        if not low <= value <= high:
+            raise self.error(f"must be between {low} and {high}, got {value}", key)
+        return value
+
+    def flag(self, key: str, default: bool) -> bool:
+        value = self.take(key, default)
+        if not isinstance(value, bool):
+            raise self.error(f"expected true or false, got {_shown(value)}", key)
+        return value
+
+    def text(self, key: str, default: Any = None, choices: tuple[str, ...] | None = None,
+             allow_none: bool = False) -> str | None:
+        value = self.take(key, default)
+        if value is None and allow_none:
+            return None
+        if not isinstance(value, str):
+            raise self.error(f"expected text, got {_shown(value)}", key)
+        if choices is not None and value not in choices:
+            raise self.error(f"must be one of {', '.join(choices)}, got {value!r}", key)
+        if len(value) > 2000:
+            raise self.error("is longer than 2000 characters", key)
+        return value
+
+    def name(self, key: str, default: Any = None) -> str:
+        value = self.text(key, default)
+        if not NAME_PATTERN.match(value):
+            raise self.error(f"must be 1 to 64 letters, digits, '.', '_' or '-' (starting with a "
+                             f"letter or digit), got {value!r}", key)
+        return value
+
+    def table_of(self, key: str) -> "_Reader":
+        return _Reader(self.source, f"{self.path}.{key}" if self.path else key, self.take(key, {}))
+
+    def list_of(self, key: str, kind: type, default: list) -> list:
+        value = self.take(key, default)
+        if not isinstance(value, list) or not value:
+            raise self.error(f"expected a non-empty list, got {_shown(value)}", key)
+        for item in value:
+            if isinstance(item, bool) or not isinstance(item, kind):
+                raise self.error(f"list items must be {kind.__name__}, got {_shown(item)}", key)
+        if len(value) > 50:
+            raise self.error(f"lists hold at most 50 items, got {len(value)}", key)
+        return value
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+_LIMIT_KEYS = {
+    "frame_length": ("frame_length_m", "length", "12cm"),
+    "max_width": ("max_width_m", "length", "5cm"),
+    "max_reach": ("max_reach_m", "length", "5cm"),
+    "min_rim": ("min_rim_m", "length", "2mm"),
+}
+
+
+def _limits(reader: _Reader) -> dict:
+    out = {}
+    for key, (field_name, kind, default) in _LIMIT_KEYS.items():
+        out[field_name] = reader.quantity(key, kind, default)
+    out["max_ribs"] = reader.integer("max_ribs", 8, low=2, high=12)
+    reader.done()
+    from drag_inducers.optimise import FrameLimits
+    from geomtools.errors import InvalidDesign
+
+    try:
+        FrameLimits(**out)
+    except InvalidDesign as exc:
+        raise reader.error(str(exc)) from None
+    return out
+
+
+def _design(reader: _Reader) -> DesignEntry:
+    entry = DesignEntry(
+        name=reader.name("name"),
+        ribs=reader.integer("ribs", None, low=2, high=12),
+        film=reader.text("film", None, FILMS),
+        arch=reader.text("arch", "short", ARCHES),
+        style=reader.integer("style", 1, low=1, high=2),
+        rim_m=reader.quantity("rim", "length", None, allow_none=True),
+    )
+    reader.done()
+    return entry
+
+
+def _family(reader: _Reader) -> list[DesignEntry]:
+    prefix = reader.name("name", "family")
+    ribs = reader.list_of("ribs", int, [2])
+    films = reader.list_of("films", str, ["dome"])
+    arches = reader.list_of("arches", str, ["short"])
+    styles = reader.list_of("styles", int, [1, 2])
+    reader.done()
+    for value in ribs:
+        if not 2 <= value <= 12:
+            raise reader.error(f"rib counts must be between 2 and 12, got {value}", "ribs")
+    for value in films:
+        if value not in FILMS:
+            raise reader.error(f"films must be among {', '.join(FILMS)}, got {value!r}", "films")
+    for value in arches:
+        if value not in ARCHES:
+            raise reader.error(f"arches must be among {', '.join(ARCHES)}, got {value!r}", "arches")
+    for value in styles:
+        if value not in (1, 2):
+            raise reader.error(f"styles must be 1 or 2, got {value}", "styles")
+    entries = []
+    for n, film, arch, style in itertools.product(sorted(set(ribs)), dict.fromkeys(films),
+                                                 dict.fromkeys(arches), sorted(set(styles))):
+        if film == "semi-cylinder" and n != 2:
+            continue  # the semi-cylinder needs the two-rib frame
+        if film != "semi-cylinder" and arch != arches[0]:
+            continue  # the arch only matters for semi-cylinders
+        suffix = f"-{arch}" if film == "semi-cylinder" else ""
+        entries.append(DesignEntry(f"{prefix}-n{n}-{film}{suffix}-s{style}", n, film, arch, style))
+    if not entries:
+        raise reader.error("this family has no valid combination (a semi-cylinder film needs "
+                           "two ribs)")
+    return entries
+
+
+def _gears(reader: _Reader) -> GearSettings:
+    sources = [key for key in ("slope", "ellipse", "ratio_table", "expression")
+               if key in reader.table]
+    if len(sources) > 1:
+        raise reader.error(f"give one ratio source, got {', '.join(sources)}")
+    source = sources[0] if sources else "slope"
+    settings = GearSettings(
+        centre_distance_m=reader.quantity("centre_distance", "length", "3cm"),
+        teeth=reader.integer("teeth", 20, low=1, high=1000),
+        pressure_angle_rad=reader.quantity("pressure_angle", "angle", "14.5deg"),
+        thickness_m=reader.quantity("thickness", "length", "6mm"),
+        bore=reader.text("bore", "hex:5.5mm"),
+        g0=reader.quantity("g0", "dimensionless", 1.96) if source == "slope" else None,
+        slope_per_rad=reader.quantity("slope", "per_angle", "0.306/rad", positive=False)
+        if source == "slope" else None,
+        eccentricity=reader.quantity("ellipse", "dimensionless", None, positive=False)
+        if source == "ellipse" else None,
+        ratio_table=reader.text("ratio_table") if source == "ratio_table" else None,
+        expression=reader.text("expression") if source == "expression" else None,
+        backlash_m=reader.quantity("backlash", "length", "0.1mm", positive=False),
+    )
+    reader.done()
+    return settings
+
+
+def gear_design(settings: GearSettings):
+    """The :class:`gears.pair.GearPairDesign` of a study's gear settings."""
+    from gears.body import BodySpec, Bore
+    from gears.pair import GearPairDesign
+    from gears.pitch import read_ratio_table
+
+    def length(text):
+        try:
+            return parse_quantity(text, "length", "mm")
+        except UnitError as exc:
+            from geomtools.errors import InvalidDesign
+
+            raise InvalidDesign("bore", str(exc)) from None
+
+    table = None
+    if settings.ratio_table is not None:
+        theta, ratio = read_ratio_table(settings.ratio_table)
+        table = (tuple(theta), tuple(ratio))
+    return GearPairDesign(
+        centre_distance_m=settings.centre_distance_m, teeth=settings.teeth,
+        pressure_angle_rad=settings.pressure_angle_rad,
+        body=BodySpec(settings.thickness_m, Bore.parse(settings.bore, length)),
+        g0=settings.g0, slope_per_rad=settings.slope_per_rad, eccentricity=settings.eccentricity,
+        ratio_table=table, expression=settings.expression, backlash_m=settings.backlash_m)
+
+
+def _check_gears(reader: _Reader, settings: GearSettings) -> None:
+    from geomtools.errors import InvalidDesign
+
+    try:
+        gear_design(settings)
+    except InvalidDesign as exc:
+        raise reader.error(str(exc)) from None
+
+
+def parse_study(data: Any, source: str = "study file", base_dir: Path | None = None) -> StudySpec:
+    """Check the parsed contents of a study file (a dict) and make a :class:`StudySpec`.
+
+    Raises
+    ------
+    StudyFileError
+        For anything the file format does not allow; the message names the
+        table and key.
+    """
+    top = _Reader(source, "", data)
+    name = top.text("name", "study")
+    if not 1 <= len(name) <= 200:
+        raise top.error("name must be 1 to 200 characters")
+    rig = top.flag("rig_designs", False)
+    limits = _limits(top.table_of("limits"))
+    op_reader = top.table_of("operating")
+    operating = Operating(
+        speed_m_per_s=op_reader.quantity("speed", "speed", "16m/s"),
+        omega_rad_per_s=op_reader.quantity("omega", "angular_speed", "150rad/s"),
+        tail_radius_m=op_reader.quantity("tail_radius", "length", "5cm"),
+        pendulum_moment_Nm=op_reader.quantity("pendulum_moment", "torque", None, allow_none=True),
+        metric=op_reader.text("metric", "tau_amv", METRICS),
+    )
+    op_reader.done()
+
+    designs: list[DesignEntry] = []
+    raw_designs = top.take("design", [])
+    if not isinstance(raw_designs, list):
+        raise top.error("design must be an array of tables: [[design]]")
+    for i, item in enumerate(raw_designs):
+        designs.append(_design(_Reader(source, f"design #{i + 1}", item)))
+    raw_families = top.take("family", [])
+    if not isinstance(raw_families, list):
+        raise top.error("family must be an array of tables: [[family]]")
+    for i, item in enumerate(raw_families):
+        designs.extend(_family(_Reader(source, f"family #{i + 1}", item)))
+    names = [d.name for d in designs]
+    if rig:
+        from aerotail.study import RIG_TORQUE_NM
+
+        names += list(RIG_TORQUE_NM)
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise top.error(f"design names must be unique; repeated: {', '.join(duplicates)}")
+    if not names:
+        raise top.error("the study names no designs: add [[design]] or [[family]] tables, or "
+                        "rig_designs = true")
+    if len(names) > MAX_DESIGNS:
+        raise top.error(f"the study has {len(names)} designs, more than {MAX_DESIGNS}")
+
+    cfd_reader = top.table_of("cfd")
+    run = cfd_reader.flag("run", True)
+    preset = cfd_reader.text("preset", "ci", ("ci", "standard", "accurate"))
+    n_procs = cfd_reader.integer("np", 2, low=1, high=256)
+    raw_set = cfd_reader.take("set", {})
+    if not isinstance(raw_set, dict):
+        raise cfd_reader.error(f"expected a table of preset settings, got {_shown(raw_set)}", "set")
+    for key, value in raw_set.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise cfd_reader.error(f"setting {key!r} must be a number or text, got {_shown(value)}",
+                                   "set")
+    if raw_set:
+        from cfd_cases.spec import preset as make_preset
+        from geomtools.errors import InvalidDesign
+
+        try:
+            make_preset(preset, **raw_set)
+        except (InvalidDesign, TypeError, ValueError) as exc:
+            raise cfd_reader.error(str(exc), "set") from None
+    raw_cd = cfd_reader.take("cd", {})
+    if not isinstance(raw_cd, dict):
+        raise cfd_reader.error(f"expected a table of design = C_d, got {_shown(raw_cd)}", "cd")
+    supplied = []
+    for key, value in raw_cd.items():
+        if key not in names:
+            raise cfd_reader.error(f"C_d given for {key!r}, which is not a design of the study", "cd")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+                math.isfinite(value) and 0.0 < value < 100.0):
+            raise cfd_reader.error(f"C_d of {key!r} must be a number in (0, 100), got "
+                                   f"{_shown(value)}", "cd")
+        supplied.append((key, float(value)))
+    cfd_reader.done()
+    cfd = CfdSettings(run=run, preset=preset, n_procs=n_procs,
+                      settings=tuple(sorted(raw_set.items())), supplied_cd=tuple(supplied))
+
+    measured_reader = top.table_of("measured")
+    raw_torques = measured_reader.take("torques", {})
+    if not isinstance(raw_torques, dict):
+        raise measured_reader.error(f"expected a table of design = torque, got {_shown(raw_torques)}",
+                                    "torques")
+    torque_reader = _Reader(source, "measured.torques", raw_torques)
+    measured = []
+    for key in list(raw_torques):
+        if key not in names:
+            raise torque_reader.error(f"torque given for {key!r}, which is not a design of the study")
+        measured.append((key, torque_reader.quantity(key, "torque")))
+    measured_reader.done()
+
+    gears = None
+    if "gears" in top.table:
+        gears_reader = top.table_of("gears")
+        enabled = gears_reader.flag("run", True)
+        settings = _gears(gears_reader)
+        if settings.ratio_table is not None and base_dir is not None:
+            table_path = Path(settings.ratio_table)
+            if not table_path.is_absolute():
+                table_path = base_dir / table_path
+            settings = GearSettings(**{**vars(settings), "ratio_table": str(table_path)})
+        _check_gears(gears_reader, settings)
+        gears = settings if enabled else None
+
+    prints_reader = top.table_of("prints")
+    prints = PrintSettings(material=prints_reader.text("material", "pla"),
+                           slice=prints_reader.flag("slice", True),
+                           run=prints_reader.flag("run", True))
+    prints_reader.done()
+    top.done()
+    return StudySpec(name=name, source=source, limits=limits, rig_designs=rig,
+                     designs=tuple(designs), operating=operating, cfd=cfd,
+                     measured_Nm=tuple(measured), gears=gears, prints=prints, raw=dict(data))
+
+
+def load_study(path) -> StudySpec:
+    """Read and check a study file.
+
+    Raises
+    ------
+    StudyFileError
+        For a missing or unreadable file, TOML syntax errors (with line and
+        column) and everything :func:`parse_study` refuses.
+    """
+    target = Path(path)
+    try:
+        text = target.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise StudyFileError(f"cannot read study file {target}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise StudyFileError(f"{target}: the study file is not UTF-8 text") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyFileError(f"{target}: not valid TOML: {exc}") from None
+    return parse_study(data, source=str(target), base_dir=target.parent)
+
+
+def default_study() -> StudySpec:
+    """The built-in published study: the rig's limits and ten designs at 16 m/s and
+    150 rad/s, their measured torques, and the published gear pair."""
+    from aerotail.study import RIG_TORQUE_NM
+
+    data = {
+        "name": "published rig study (built-in default)",
+        "rig_designs": True,
+        "measured": {"torques": {name: value for name, value in RIG_TORQUE_NM.items()}},
+        "gears": {},
+    }
+    return parse_study(data, source="built-in")

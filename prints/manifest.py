@@ -1,0 +1,310 @@
+"""Writing a part set for printing: STLs, slicer output and ``manifest.json``.
+
+Layout of ``out_dir`` after :func:`write_prints`::
+
+    manifest.json                      the record (below), written last, atomically
+    <part>.stl                         each part, millimetres, laid flat on the bed
+    gcode/<part>.gcode | <part>.sl1    PrusaSlicer's output (FFF G-code or SLA archive)
+    profiles/<printer>+<material>.ini  the PrusaSlicer configuration each part was sliced with
+
+``manifest.json`` holds, per part (``parts``, in order): ``part``, ``kind``,
+``file``, ``material``, ``volume_m3`` (of the stored mesh), ``mass_kg``
+(solid: volume times density), ``bbox_mm`` (extents as it lies on the bed,
+millimetres), ``watertight``, ``fits_bed``, ``min_wall_m`` (the estimated
+wall, :mod:`prints.walls`), ``required_wall_m``, ``thin_wall_ok``,
+``sliced``, ``print_time_s`` and ``filament_g`` (PrusaSlicer's estimates:
+filament for FFF, resin for SLA, infill and supports as sliced; None when
+not sliced), ``printer_profile``, ``problems`` (sentences; empty when the
+part passed everything) and the provenance: hashes, slicer output and
+config, orientation, source.  At the top: ``printer`` (name, technology,
+``bed_size_mm`` and ``config``, the ``.ini`` path, when every part used one
+profile; else None), ``printers`` (every profile used: its record and its
+config per material), ``slicer`` (binary and ``--help`` version line; None
+without slicing), ``totals`` and ``last_run`` (which parts this run sliced
+and which it kept).
+
+A part is re-sliced only when something that decides the slice changed:
+its STL bytes, the configuration text, the material or printer record, the
+wall-check settings or the slicer version; otherwise its entry, and its
+G-code file, are kept as they are.  A part that fails a check stays in the
+manifest with its problems; it is never dropped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from geomtools.errors import InvalidDesign, MeshDefect
+from geomtools.export import atomic_write_text, write_stl
+from prints.checks import check_printable
+from prints.orient import place_on_bed
+from prints.partset import PrintPart
+from prints.printers import PrinterProfile, get_printer
+from prints.slicer import (
+    SLICE_TIMEOUT_S,
+    SliceFailed,
+    find_slicer,
+    slice_stl,
+    slicer_version,
+)
+from prints.walls import WALL_PERCENTILE, WALL_SAMPLES
+
+__all__ = ["MANIFEST", "SCHEMA", "read_manifest", "write_prints"]
+
+#: File name of the record.
+MANIFEST = "manifest.json"
+
+#: Format tag of the record; bump it when the entries change meaning.
+SCHEMA = "aerotail-prints/1"
+
+#: Keys every part entry has.
+ENTRY_KEYS = ("part", "file", "material", "volume_m3", "mass_kg", "bbox_mm", "watertight", "sliced",
+              "print_time_s", "filament_g", "min_wall_m", "fits_bed", "thin_wall_ok", "printer_profile",
+              "problems")
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _plain(value):
+    """JSON-ready: numpy to Python, non-finite floats to None."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return _plain(value.item())
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def read_manifest(out_dir) -> dict | None:
+    """The manifest in ``out_dir``, or None when there is none or it cannot be read."""
+    path = Path(out_dir) / MANIFEST
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return record if isinstance(record, dict) and record.get("schema") == SCHEMA else None
+
+
+def _printer_for(part: PrintPart, printer) -> PrinterProfile:
+    profile = get_printer(printer if printer is not None else part.material.printer)
+    profile.check_material(part.material)
+    return profile
+
+
+def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool = True,
+                 progress: Callable[[str], None] | None = None, slicer=None,
+                 timeout_s: float = SLICE_TIMEOUT_S, wall_samples: int = WALL_SAMPLES,
+                 wall_percentile: float = WALL_PERCENTILE) -> dict:
+    """Write, check and slice every part; write and return ``manifest.json``.
+
+    Parameters
+    ----------
+    parts : sequence of PrintPart
+        Unique names (:mod:`prints.partset`).
+    out_dir : path-like
+    printer : PrinterProfile, str or None
+        One profile for every part, or None: each part's material's own
+        (:attr:`PrintMaterial.printer`).
+    slice : bool
+        Run PrusaSlicer on every part that passes the mesh and bed checks.
+    progress : callable(str) or None
+        Called with each part's name before it is handled.
+    slicer : path-like or None
+        The PrusaSlicer binary (default ``prusa-slicer`` on PATH).
+    timeout_s : float, s
+        Per slice.
+    wall_samples, wall_percentile
+        Of the wall estimate (:func:`prints.walls.wall_thickness`).
+
+    Returns
+    -------
+    dict
+        The manifest as written (module notes).
+
+    Raises
+    ------
+    MissingComponent
+        With ``slice``, when PrusaSlicer is not installed (before any work).
+    InvalidDesign
+        For repeated part names, or a printer that does not print a part's
+        material (an SLA printer for PLA).
+    """
+    parts = list(parts)
+    for part in parts:
+        if not isinstance(part, PrintPart):
+            raise InvalidDesign("parts", f"write_prints takes PrintPart items, got {type(part).__name__}")
+    names = [p.name for p in parts]
+    if len(set(names)) != len(names):
+        raise InvalidDesign("parts", f"part names repeat: {sorted(n for n in set(names) if names.count(n) > 1)}")
+    profiles = [_printer_for(part, printer) for part in parts]
+    binary = version = None
+    if slice:
+        binary = find_slicer(slicer)
+        version = slicer_version(binary)
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    previous = read_manifest(out) or {}
+    earlier = {e.get("part"): e for e in previous.get("parts", []) if isinstance(e, dict)}
+
+    configs: dict[tuple[str, str], tuple[str, str]] = {}   # (printer, material) -> (relative path, sha)
+    for part, profile in zip(parts, profiles):
+        key = (profile.name, part.material.name)
+        if key not in configs:
+            text = profile.slicer_config(part.material)
+            rel = f"profiles/{profile.name}+{part.material.name}.ini"
+            path = out / rel
+            if not path.is_file() or path.read_text() != text:
+                atomic_write_text(path, text)
+            configs[key] = (rel, _sha256(text.encode()))
+
+    entries, resliced, reused = [], [], []
+    for part, profile in zip(parts, profiles):
+        if progress is not None:
+            progress(part.name)
+        config_rel, config_sha = configs[(profile.name, part.material.name)]
+        entry, did_slice = _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
+                                       slice, binary, version, timeout_s, wall_samples, wall_percentile)
+        entries.append(entry)
+        if did_slice:
+            resliced.append(part.name)
+        elif entry["reused"]:
+            reused.append(part.name)
+
+    used = {}
+    for profile in profiles:
+        used.setdefault(profile.name, {**profile.to_record(), "configs": {}})
+    for (printer_name, material_name), (rel, sha) in configs.items():
+        used[printer_name]["configs"][material_name] = {"config": rel, "config_sha256": sha}
+    single = next(iter(used.values())) if len(used) == 1 else None
+    manifest = {
+        "schema": SCHEMA,
+        "units": "SI (m, m^3, kg, s) except bbox_mm, bed_size_mm (millimetres) and filament_g (grams); "
+                 "STL files in millimetres",
+        "printer": None if single is None else {
+            "name": single["name"], "technology": single["technology"], "bed_size_mm": single["bed_size_mm"],
+            "config": next(iter(single["configs"].values()))["config"] if len(single["configs"]) == 1
+            else {m: c["config"] for m, c in single["configs"].items()}},
+        "printers": used,
+        "slicer": None if binary is None else {"binary": str(binary), "version": version},
+        "sliced": bool(slice),
+        "parts": entries,
+        "totals": _totals(entries),
+        "last_run": {"sliced": resliced, "reused": reused},
+    }
+    manifest = _plain(manifest)
+    atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=2, allow_nan=False) + "\n")
+    return manifest
+
+
+def _totals(entries: list[dict]) -> dict:
+    def total(key):
+        values = [e[key] for e in entries if isinstance(e.get(key), (int, float))]
+        return float(sum(values)) if values else None
+
+    return {"parts": len(entries), "sliced": sum(1 for e in entries if e.get("sliced")),
+            "with_problems": sum(1 for e in entries if e.get("problems")),
+            "mass_kg": total("mass_kg"), "print_time_s": total("print_time_s"), "filament_g": total("filament_g")}
+
+
+def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel: str, config_sha: str,
+                before: dict | None, slice: bool, binary, version, timeout_s: float, wall_samples: int,
+                wall_percentile: float) -> tuple[dict, bool]:
+    """One part's manifest entry, and whether the slicer ran for it."""
+    mesh, turn, shift = place_on_bed(part.mesh, np.eye(3), profile.bed_size_m)
+    file_rel = f"{part.name}.stl"
+    problems: list[str] = []
+    stl_sha = None
+    try:
+        write_stl(mesh, out / file_rel, unit="mm")
+        stl_sha = _sha256((out / file_rel).read_bytes())
+    except MeshDefect:
+        # The checks below name the defects.
+        problems.append(f"{part.name}: no STL written: the mesh failed its checks")
+        file_rel = None
+    inputs = {"schema": SCHEMA, "stl_sha256": stl_sha, "config_sha256": config_sha,
+              "material": part.material.to_record(), "printer": profile.to_record(),
+              "wall_samples": wall_samples, "wall_percentile": wall_percentile}
+    inputs_sha = _sha256(json.dumps(_plain(inputs), sort_keys=True).encode())
+
+    if before is not None and stl_sha is not None and before.get("inputs_sha256") == inputs_sha:
+        output = before.get("slicer_output")
+        slice_kept = (before.get("sliced") is True and before.get("slicer_version") == version
+                      and output is not None and (out / output).is_file())
+        # Without slicing, the earlier entry stands as it is (its G-code, if
+        # any, still belongs to these very inputs); with slicing, only an
+        # earlier successful slice by the same slicer does.
+        if slice_kept or not slice:
+            return {**before, "reused": True}, False
+
+    check = check_printable(mesh, part.name, part.material, profile, wall_samples=wall_samples,
+                            wall_percentile=wall_percentile)
+    problems = list(check.problems) + problems
+    density = part.material.density_kg_per_m3
+    sliced, result, output_rel = False, None, None
+    if slice:
+        if file_rel is None or not check.fits_bed:
+            problems.append(f"{part.name}: not sliced: "
+                            + ("no STL was written" if file_rel is None else "it does not fit the bed"))
+        else:
+            suffix = ".gcode" if profile.technology == "fff" else ".sl1"
+            output_rel = f"gcode/{part.name}{suffix}"
+            try:
+                result = slice_stl(out / file_rel, out / config_rel, out / output_rel, profile.technology,
+                                   part.material.density_g_per_cm3, slicer=binary, timeout_s=timeout_s)
+                sliced = True
+            except SliceFailed as exc:
+                problems.append(f"{part.name}: {exc}")
+                output_rel = None
+    rotation = turn @ part.placement.rotation if part.placement is not None else turn
+    translation = (turn @ part.placement.translation + shift) if part.placement is not None else shift
+    entry = {
+        "part": part.name,
+        "kind": part.kind,
+        "file": file_rel,
+        "material": part.material.name,
+        "process": part.material.process,
+        "volume_m3": check.volume_m3,
+        "mass_kg": check.volume_m3 * density,
+        "bbox_mm": [float(v) * 1e3 for v in check.bbox_m],
+        "watertight": check.watertight,
+        "fits_bed": check.fits_bed,
+        "min_wall_m": check.min_wall_m,
+        "required_wall_m": check.required_wall_m,
+        "thin_wall_ok": check.thin_wall_ok,
+        "wall": check.wall.to_record(check.required_wall_m) if check.wall is not None else None,
+        "sliced": sliced,
+        "print_time_s": result.print_time_s if result else None,
+        "filament_g": result.material_g if result else None,
+        "material_ml": result.material_ml if result else None,
+        "slice_seconds": result.elapsed_s if result else None,
+        "slicer_output": output_rel,
+        "slicer_config": config_rel,
+        "slicer_version": version if sliced else None,
+        "printer_profile": profile.name,
+        "problems": problems,
+        "stl_sha256": stl_sha,
+        "config_sha256": config_sha,
+        "inputs_sha256": inputs_sha,
+        "orientation": {"rule": part.placement.rule if part.placement is not None else "as given",
+                        "rotation": rotation, "translation_m": translation,
+                        "note": "x_bed = rotation @ x_design + translation_m (metres)"},
+        "source": part.source,
+        "reused": False,
+    }
+    return _plain(entry), sliced

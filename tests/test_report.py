@@ -1,0 +1,415 @@
+"""The study report: a self-contained HTML page and its Markdown twin.
+
+The pictures are real PNG and GIF files drawn here; the browser tests run the
+real headless Chromium when it is installed (CI installs it).
+"""
+
+import base64
+import io
+import re
+import shutil
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote
+
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from PIL import Image
+
+from aerotail.report import SECTIONS, write_report
+
+EVIL = "<script>alert('x')</script> & c.1"
+CHROMIUM = shutil.which("chromium")
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="headless browser check needs the 'chromium' binary (apt-get install chromium)")
+
+
+# --------------------------------------------------------------------------- fixtures
+
+
+def _png(path: Path, title: str) -> Path:
+    figure = Figure(figsize=(2.0, 1.5), dpi=40)
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
+    axes.plot([0, 1, 2], [0, 1, 0.5])
+    axes.set_title(title)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, format="png")
+    return path
+
+
+def _gif(path: Path, frames: int = 3) -> Path:
+    images = [Image.new("RGB", (40, 30), (60 * i, 120, 255 - 60 * i)) for i in range(frames)]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=100, loop=0)
+    return path
+
+
+def _text(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def _design(name, folder, status="built", preview=True, **extra):
+    row = {"name": name, "status": status, "folder": folder,
+           "preview": f"{folder}/preview.png" if preview else None, "n_ribs": 2, "rim_m": 0.0021,
+           "film": "semi-cylinder", "arch": "short", "style": 1, "frontal_area_m2": 17.5e-4,
+           "frame_mass_kg": 0.8123e-3}
+    row.update(extra)
+    return row
+
+
+def _rank_row(design, rank, cd_source="cfd", **extra):
+    row = {"design": design, "status": "ok", "frontal_area_m2": 17.5e-4, "cd": 1.384, "cd_source": cd_source,
+           "tau_point_Nm": 24.98e-3, "tau_distributed_Nm": 27.31e-3, "tau_amv_Nm": 26.02e-3,
+           "max_balance_angle_deg": 41.25, "rank": rank}
+    row.update(extra)
+    return row
+
+
+def make_study(out: Path) -> tuple[dict, list[Path]]:
+    """A realistic study folder and its summary record; also the pictures it holds."""
+    pictures = [
+        _png(out / "designs/a.1/preview.png", "a.1"),
+        _png(out / "designs/b.1/preview.png", "b.1"),
+        _png(out / "cfd/a.1/convergence.png", "C_d"),
+        _png(out / "ranking.png", "ranking"),
+        _png(out / "gears/pair.png", "pair"),
+        _png(out / "gears/ratio.png", "ratio"),
+        _png(out / "gears/torque.png", "torque"),
+        _gif(out / "gears/animation.gif"),
+        _png(out / "prints/renders/frame.png", "frame"),
+    ]
+    for name in ("a.1", "b.1"):
+        _text(out / f"designs/{name}/design.json", "{}\n")
+    _text(out / "designs/c.1/build.log", "Traceback: boolean failed\n")
+    _text(out / "cfd/a.1/case.json", "{}\n")
+    _text(out / "cfd/b.1/log.simpleFoam", "FOAM FATAL ERROR\n")
+    _text(out / "ranking.csv", "rank,design\n1,a.1\n")
+    _text(out / "prints/manifest.json", "{}\n")
+    _text(out / "prints/frame.stl", "solid frame\nendsolid frame\n")
+    summary = {
+        "study": {"name": "rig study", "source": "studies/rig.toml",
+                  "inputs": {"limits": {"frame_length_m": 0.12, "max_width_m": 0.05, "min_rim_m": 0.002},
+                             "designs": [{"name": "a.1", "film": "semi-cylinder"}, {"name": "b.1"}],
+                             "cfd": {"enabled": True, "preset": "coarse"}, "tags": ["rig", "2024"]}},
+        "frame_optimisation": {
+            "limits": {"frame_length_m": 0.12, "max_width_m": 0.05, "max_reach_m": None, "max_ribs": 8},
+            "candidates": [
+                {"n_ribs": 2, "feasible": True, "rim_m": 0.0021, "rib_m": 0.0579, "area_m2": 17.50e-4,
+                 "width_m": 0.05, "reach_m": 0.0456, "active_constraints": ["width", "min_rim"]},
+                {"n_ribs": 3, "feasible": True, "rim_m": 0.002, "rib_m": 0.038, "area_m2": 15.1e-4,
+                 "width_m": 0.05, "reach_m": 0.05, "active_constraints": ["reach"]},
+                {"n_ribs": 8, "feasible": False, "reason": "rim tips collide"},
+            ],
+            "best": {"n_ribs": 2, "rim_m": 0.0021, "rib_m": 0.0579, "area_m2": 17.50e-4},
+        },
+        "designs": [
+            _design("a.1", "designs/a.1"),
+            _design("b.1", "designs/b.1", status="current"),
+            _design(EVIL, "designs/c.1", status="failed", preview=False, error="film boolean failed",
+                    log="designs/c.1/build.log"),
+        ],
+        "cfd": {"enabled": True, "available": True, "note": "", "preset": "coarse", "cases": [
+            {"design": "a.1", "case": "cfd/a.1", "status": "converged", "cd": 1.384, "iterations": 812,
+             "cells": 123456, "wall_time_s": 95.2, "convergence_plot": "cfd/a.1/convergence.png"},
+            {"design": "b.1", "case": "cfd/b.1", "status": "failed", "cd": None, "iterations": 12,
+             "cells": 120000, "wall_time_s": 3.1, "convergence_plot": None, "reason": "solver diverged",
+             "log": "cfd/b.1/log.simpleFoam"},
+        ]},
+        "ranking": {
+            "metric": "tau_amv_Nm", "omega_rad_per_s": 150.0, "tail_radius_m": 0.05, "speed_m_per_s": 7.5,
+            "csv": "ranking.csv", "plot": "ranking.png",
+            "rows": [_rank_row("b.1", 2, cd_source="catalogue", tau_amv_Nm=21.0e-3, measured_torque_Nm=20.56e-3,
+                               cd_effective=3.1, error_point=0.05),
+                     _rank_row("a.1", 1, measured_torque_Nm=24.98e-3, cd_effective=3.4, error_point=-0.12)],
+            "agreement": {"spearman": 0.9, "agrees": ["a.1"], "disagrees": ["b.1"],
+                          "text": "The CFD ranking matches the rig's except b.1."},
+        },
+        "gears": {"enabled": True, "status": "built", "folder": "gears", "verdict": "usable",
+                  "working_range_rad": [0.0, 2.6179938779914944], "pitch_working_range_rad": [0.1, 2.5],
+                  "module_m": 0.0005, "teeth": {"driving": 21, "driven": 19, "pressure_angle_deg": 20.0},
+                  "warnings": ["tooth 7 near undercut"], "reasons": [],
+                  "pictures": {"pair": "gears/pair.png", "ratio": "gears/ratio.png", "torque": "gears/torque.png",
+                               "animation": "gears/animation.gif"}},
+        "prints": {"manifest": "prints/manifest.json", "printer": {"name": "MK3S", "nozzle_mm": 0.4},
+                   "parts": [
+                       {"part": "frame", "file": "prints/frame.stl", "material": "PLA", "volume_m3": 1.234e-6,
+                        "mass_kg": 1.53e-3, "bbox_mm": [120.0, 50.0, 2.0], "watertight": True, "sliced": True,
+                        "print_time_s": 3720, "filament_g": 1.6, "problems": []},
+                       {"part": "film", "file": "prints/film.stl", "material": "TPU", "volume_m3": 0.5e-6,
+                        "mass_kg": 0.6e-3, "bbox_mm": [60.0, 40.0, 15.5], "watertight": False, "sliced": False,
+                        "print_time_s": None, "filament_g": None, "problems": ["not watertight"]},
+                   ],
+                   "renders": {"frame": "prints/renders/frame.png"}},
+        "warnings": ["design c.1 failed; the ranking leaves it out"],
+        "timing": {"frames": 0.4, "designs": 12.5, "cfd": 4000.0},
+    }
+    return summary, pictures
+
+
+class _Page(HTMLParser):
+    """The tags, image sources, link targets and headings of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.images, self.hrefs, self.tags, self.headings, self.body = [], [], [], [], {}
+        self._heading = None
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        self.tags.append(tag)
+        if tag == "img":
+            self.images.append(attrs.get("src", ""))
+        if tag == "a":
+            self.hrefs.append(attrs.get("href", ""))
+        if tag == "body":
+            self.body = attrs
+        if tag in ("h1", "h2"):
+            self._heading = ""
+
+    def handle_data(self, data):
+        if self._heading is not None:
+            self._heading += data
+
+    def handle_endtag(self, tag):
+        if tag in ("h1", "h2") and self._heading is not None:
+            self.headings.append(self._heading)
+            self._heading = None
+
+
+def _parse(text: str) -> _Page:
+    page = _Page()
+    page.feed(text)
+    return page
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    summary, pictures = make_study(out)
+    paths = write_report(summary, out)
+    return out, summary, pictures, paths
+
+
+# --------------------------------------------------------------------------- structure
+
+
+def test_writes_both_files_and_no_temporaries(report):
+    out, _, _, paths = report
+    assert paths == {"html": out / "report.html", "markdown": out / "report.md"}
+    assert paths["html"].is_file() and paths["markdown"].is_file()
+    assert not list(out.glob(".report.*")), "a temporary file of the atomic write was left behind"
+
+
+@pytest.mark.parametrize("kind", ["html", "markdown"])
+def test_every_section_heading_in_order(report, kind):
+    text = report[3][kind].read_text()
+    if kind == "html":
+        headings = _parse(text).headings
+    else:
+        headings = [line.lstrip("# ") for line in text.splitlines() if re.match(r"#{1,2} ", line)]
+    assert headings[0] == "aerotail study report: rig study"
+    assert headings[1:] == [title for _, title in SECTIONS]
+
+
+def test_each_picture_is_embedded_once_as_a_data_uri(report):
+    _, _, pictures, paths = report
+    page = _parse(paths["html"].read_text())
+    assert len(page.images) == len(pictures) == int(page.body["data-images-expected"])
+    embedded = []
+    for src in page.images:
+        match = re.fullmatch(r"data:(image/(?:png|gif));base64,([A-Za-z0-9+/=]+)", src)
+        assert match, src[:60]
+        data = base64.b64decode(match.group(2))
+        assert match.group(1) == ("image/gif" if data.startswith(b"GIF8") else "image/png")
+        embedded.append(data)
+    assert sorted(embedded) == sorted(p.read_bytes() for p in pictures)
+
+
+def test_nothing_is_loaded_from_elsewhere(report):
+    html = report[3]["html"].read_text()
+    page = _parse(html)
+    for attribute in ("src", "href"):
+        assert not re.search(rf'{attribute}\s*=\s*["\']?\s*(https?:|//)', html, re.IGNORECASE)
+    assert "link" not in page.tags and "iframe" not in page.tags
+    assert "url(" not in html and "@import" not in html
+    assert page.tags.count("script") == 1
+
+
+def test_every_relative_link_resolves_and_missing_files_are_not_linked(report):
+    out, _, _, paths = report
+    html = paths["html"].read_text()
+    hrefs = _parse(html).hrefs
+    anchors = {f"#{anchor}" for anchor, _ in SECTIONS}
+    files = [unquote(h) for h in hrefs if not h.startswith("#")]
+    assert {h for h in hrefs if h.startswith("#")} <= anchors
+    for href in files:
+        assert not Path(href).is_absolute()
+        assert (out / href).is_file(), href
+    for expected in ("designs/c.1/build.log", "cfd/b.1/log.simpleFoam", "ranking.csv", "prints/frame.stl",
+                     "prints/manifest.json", "designs/a.1/design.json", "cfd/a.1/case.json"):
+        assert expected in files
+    # The film's STL is named in the record but absent: listed, never linked.
+    assert "prints/film.stl" not in files
+    assert re.search(r"absent: <code>prints/film\.stl</code>", html)
+
+
+def test_record_text_is_escaped(report):
+    paths = report[3]
+    html = paths["html"].read_text()
+    assert "<script>alert" not in html
+    assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt; &amp; c.1" in html
+    assert html.count("<script") == 1
+    markdown = paths["markdown"].read_text()
+    assert "<script>" not in markdown
+    assert "&lt;script&gt;" in markdown
+
+
+def test_failed_items_are_marked(report):
+    html = report[3]["html"].read_text()
+    failed_rows = re.findall(r'<tr class="bad">(.*?)</tr>', html)
+    assert any("c.1" in row and ">FAILED<" in row and "film boolean failed" in row for row in failed_rows)
+    assert any("b.1" in row and ">FAILED<" in row and "solver diverged" in row for row in failed_rows)
+    warnings = html.split('id="warnings"')[1]
+    assert 'href="designs/c.1/build.log"' in warnings and 'href="cfd/b.1/log.simpleFoam"' in warnings
+    markdown = report[3]["markdown"].read_text()
+    assert markdown.count("**FAILED**") >= 4
+
+
+def test_numbers_carry_their_units(report):
+    html = report[3]["html"].read_text()
+    ranking = html.split('id="ranking"')[1].split('id="comparison"')[0]
+    # Rank 1 first; torques in mN m, balance angle in degrees, errors in percent.
+    assert ranking.index("<td>a.1</td>") < ranking.index("<td>b.1</td>")
+    for text in ("τ AMV (mN m)", "<td>24.98</td>", "<td>21.00</td>", "<td>41.2</td>", "-12.0 %", "+5.0 %",
+                 "ω = 150.0 rad/s", "L = 5.0 cm", "C_dE"):
+        assert text in ranking, text
+    assert "0.0° to 150.0° (span 150.0°)" in html
+    assert "0.500 mm" in html  # module
+    # A key that names its unit is shown in it, unconverted; an SI key is converted.
+    assert "<td>20°</td>" in html  # pressure_angle_deg = 20, not 20 rad
+    assert "<td>0.4 mm</td>" in html  # nozzle_mm
+    assert "<td>120 mm</td>" in html and "<td>no limit</td>" in html  # frame_length_m, max_reach_m = None
+    assert "17.50" in html.split('id="frames"')[1]  # area in cm^2
+    prints = html.split('id="prints"')[1]
+    for text in ("<td>1.23</td>", "<td>1.53</td>", "120.0 × 50.0 × 2.0", "<td>1:02</td>", "1.6", "not watertight"):
+        assert text in prints, text
+    assert "1 h 07 min" in html.split('id="timing"')[1]  # 4012.9 s in all
+
+
+def test_markdown_twin_references_pictures_by_path(report):
+    out, _, pictures, paths = report
+    markdown = paths["markdown"].read_text()
+    assert "data:" not in markdown
+    targets = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
+    assert sorted(targets) == sorted(p.relative_to(out).as_posix() for p in pictures)
+    for target in re.findall(r"(?<!!)\[[^\]]*\]\(([^)]+)\)", markdown):
+        assert (out / unquote(target)).is_file(), target
+    tables = [line for line in markdown.splitlines() if line.startswith("|---")]
+    assert len(tables) >= 8
+    assert "| rank | design | status |" in markdown
+
+
+def _empty_summary(cfd):
+    summary = {"study": {"name": "quick", "source": "built-in", "inputs": {}},
+               "designs": [_design("a.1", "designs/a.1", preview=False)],
+               "ranking": {"metric": "tau_amv_Nm", "csv": "ranking.csv", "plot": None, "agreement": None,
+                           "rows": [_rank_row("a.1", 1, cd_source="catalogue"),
+                                    _rank_row("b.1", 2, cd_source="supplied")]},
+               "gears": {"enabled": False}, "prints": {"parts": []}, "warnings": []}
+    if cfd is not None:
+        summary["cfd"] = cfd
+    return summary
+
+
+@pytest.mark.parametrize("cfd, reason", [
+    ({"enabled": True, "available": False, "note": "install openfoam2406", "preset": None, "cases": []},
+     "OpenFOAM not installed"),
+    ({"enabled": False, "available": True, "note": "", "cases": []}, "CFD is disabled in this study"),
+    (None, "CFD is not part of this study"),
+])
+def test_a_study_without_cfd_gears_or_prints_says_so(tmp_path, cfd, reason):
+    paths = write_report(_empty_summary(cfd), tmp_path)
+    for kind in ("html", "markdown"):
+        text = paths[kind].read_text()
+        assert f"{reason}: the ranking uses catalogue / supplied C_d values instead" in text
+        for statement in ("Gear design is disabled in this study.", "No print-ready parts in this study.",
+                          "No published ranking to compare against.", "No ranking chart was drawn.",
+                          "No preview for: a.1.", "No frame optimisation in this study."):
+            assert statement in text, statement
+    html = paths["html"].read_text()
+    assert "<img" not in html and 'data-images-expected="0"' in html
+    # ranking.csv is named but was never written: no link to it.
+    assert 'href="ranking.csv"' not in html and "ranking.csv</code>" in html
+    if cfd and cfd["note"]:
+        assert "install openfoam2406" in html
+
+
+def test_an_empty_record_renders(tmp_path):
+    paths = write_report({}, tmp_path / "new")
+    text = paths["html"].read_text()
+    assert "unnamed study" in text and "No gear pair in this study." in text
+    assert "CFD is not part of this study: there is no ranking to feed" in text
+
+
+# --------------------------------------------------------------------------- real browser
+
+
+def _chromium(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+    """Run headless Chromium with its own profile; its stderr chatter (D-Bus...) is ignored."""
+    command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+               f"--user-data-dir={tmp_path / 'chromium-profile'}", *args]
+    done = subprocess.run(command, check=False, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, f"{' '.join(command)} exited {done.returncode}:\n{done.stderr[-2000:]}"
+    return done
+
+
+def _body_counts(dom: str) -> dict:
+    body = re.search(r"<body([^>]*)>", dom)
+    assert body, dom[:500]
+    return dict(re.findall(r'data-images-(\w+)="(\d+)"', body.group(1)))
+
+
+@needs_chromium
+def test_chromium_screenshot_is_not_blank(report, tmp_path):
+    shot = tmp_path / "shot.png"
+    _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1280,4000", report[3]["html"].as_uri())
+    assert shot.is_file()
+    with Image.open(shot) as image:
+        assert image.size == (1280, 4000)
+        extrema = image.convert("RGB").getextrema()
+    assert any(low != high for low, high in extrema), "the screenshot is a single colour"
+
+
+@needs_chromium
+def test_chromium_decodes_every_picture(report, tmp_path):
+    dom = _chromium(tmp_path, "--virtual-time-budget=5000", "--dump-dom", report[3]["html"].as_uri()).stdout
+    counts = _body_counts(dom)
+    assert counts == {"expected": str(len(report[2])), "total": str(len(report[2])), "ok": str(len(report[2]))}
+
+
+@needs_chromium
+def test_chromium_counts_a_picture_that_does_not_decode(tmp_path):
+    # A file with a PNG signature and nothing after it is embedded but cannot
+    # be decoded: the page's own count must say so.
+    out = tmp_path / "study"
+    _text(out / "designs/a.1/preview.png", "")
+    (out / "designs/a.1/preview.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 16)
+    summary = {"study": {"name": "broken picture"}, "designs": [_design("a.1", "designs/a.1")]}
+    paths = write_report(summary, out)
+    dom = _chromium(tmp_path, "--virtual-time-budget=5000", "--dump-dom", paths["html"].as_uri()).stdout
+    assert _body_counts(dom) == {"expected": "1", "total": "1", "ok": "0"}
+
+
+def test_fixture_pictures_decode(report):
+    # Guards the fixture itself: real, decodable pictures, the GIF with 3 frames.
+    _, _, pictures, _ = report
+    for path in pictures:
+        with Image.open(io.BytesIO(path.read_bytes())) as image:
+            image.load()
+            if path.suffix == ".gif":
+                assert image.n_frames == 3
