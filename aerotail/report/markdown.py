@@ -1,0 +1,79 @@
+"""The report's Markdown twin."""
+
+from __future__ import annotations
+
+from urllib.parse import quote
+
+from aerotail.report.blocks import (
+    Block,
+    Bullets,
+    Code,
+    Flag,
+    Heading,
+    Link,
+    Para,
+    Picture,
+    Spans,
+    Table,
+)
+
+# --------------------------------------------------------------------------- Markdown
+
+_MD_SPECIAL = str.maketrans({"\\": "\\\\", "`": "\\`", "*": "\\*", "[": "\\[", "]": "\\]", "|": "\\|",
+                             "<": "&lt;", ">": "&gt;", "&": "&amp;", "\n": " ", "\r": " "})
+
+
+def _md_text(text: str) -> str:
+    return text.translate(_MD_SPECIAL)
+
+
+def _md_code(text: str) -> str:
+    text = text.replace("\n", " ").replace("|", "\\|")
+    fence = "``" if "`" in text else "`"
+    return f"{fence} {text} {fence}" if fence == "``" else f"`{text}`"
+
+
+def _md_spans(spans: Spans) -> str:
+    out = []
+    for span in spans:
+        if isinstance(span, Link):
+            out.append(f"[{_md_text(span.label)}]({quote(span.href)})")
+        elif isinstance(span, Flag):
+            # Plain when all is well, bold when it needs a look, capitals when it failed.
+            text = _md_text(span.text)
+            out.append({"bad": f"**{text.upper()}**", "warn": f"**{text}**"}.get(span.tone, text))
+        elif isinstance(span, Code):
+            out.append(_md_code(span.text))
+        else:
+            out.append(_md_text(span))
+    return "".join(out)
+
+
+def _md_block(block: Block) -> str:
+    if isinstance(block, Heading):
+        return "#" * block.level + " " + _md_text(block.text)
+    if isinstance(block, Para):
+        return ("> " if block.tone in ("warn", "bad") else "") + _md_spans(block.spans)
+    if isinstance(block, Bullets):
+        return "\n".join("- " + _md_spans(item) for item in block.items)
+    if isinstance(block, Table):
+        lines = ["| " + " | ".join(_md_text(h) for h in block.header) + " |",
+                 "|" + "---|" * len(block.header)]
+        for row in block.rows:
+            lines.append("| " + " | ".join(_md_spans(c) or " " for c in row.cells) + " |")
+        return "\n".join(lines)
+    lines = []
+    for picture in block.pictures:
+        if isinstance(picture, Picture):
+            lines.append(f"![{_md_text(picture.caption)}]({quote(picture.href)})  \n*{_md_text(picture.caption)}*")
+        else:
+            where = f" {_md_code(picture.path)}" if picture.path else ""
+            lines.append(f"**MISSING** {_md_text(picture.caption)}: {_md_text(picture.why)}{where}")
+    return "\n\n".join(lines)
+
+
+def render_markdown(blocks: list[Block]) -> str:
+    """The report's blocks as GitHub Markdown, pictures referenced by relative path."""
+    return "\n\n".join(_md_block(block) for block in blocks) + "\n"
+
+
