@@ -163,14 +163,24 @@ def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DI
     from geomtools.errors import AerotailError
     from drag_inducers.frame import FrameDesign
     from drag_inducers.build import DIDesign as _DIDesign
-    from dataclasses import replace
-
     material = _design_material(spec.prints.material)
     out = []
-    if spec.rig_designs:
-        for item in rig_designs(optimisation):
-            out.append((item.name, replace(item.design, material=material), None))
     frames = {c.n_ribs: c for c in optimisation.candidates if c.feasible}
+    if spec.rig_designs:
+        for letter, (n_ribs, film, arch) in RIG_FAMILIES.items():
+            for style in (ConnectionStyle.BETWEEN_RIBS, ConnectionStyle.ALONG_RIB):
+                name = f"{letter}.{int(style)}"
+                if n_ribs not in frames:
+                    out.append((name, None, f"no feasible optimal frame with {n_ribs} ribs under "
+                                            f"the study's limits"))
+                    continue
+                try:
+                    design = _DIDesign(frame=frames[n_ribs].design(), film=FilmDesign(film, arch),
+                                       style=style, material=material)
+                except AerotailError as exc:
+                    out.append((name, None, str(exc)))
+                    continue
+                out.append((name, design, None))
     for entry in spec.designs:
         try:
             if entry.rim_m is not None:
