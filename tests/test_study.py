@@ -318,3 +318,14 @@ def test_the_study_command_refuses_a_bad_file_in_one_line(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("aerotail: error: ")
     assert "frame_lenght" in lines[0]
     assert not (tmp_path / "out").exists()
+
+
+def test_rig_designs_under_impossible_limits_fail_with_their_reason(tmp_path):
+    text = ("rig_designs = true\n[limits]\nmin_rim = '9cm'\n[cfd]\nrun = false\n"
+            "[prints]\nrun = false\n")
+    spec = load_study(write_study(tmp_path, text))
+    summary = run_study(spec, tmp_path / "out", preview=False)
+    assert [d["status"] for d in summary["designs"]] == ["failed"] * 10
+    assert all("no feasible optimal frame" in d["error"] for d in summary["designs"])
+    assert all(r["rank"] is None for r in summary["ranking"]["rows"])
+    assert len(summary["warnings"]) >= 10
