@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +30,6 @@ from drag_inducers.build import DIDesign, build_di_set, write_di_set
 from drag_inducers.films import FilmDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import FrameLimits, FrameOptimisation, optimise_frames
-from drag_inducers.torque import effective_cd, tail_torques
 from geomtools.errors import InfeasibleDesign
 from geomtools.export import atomic_write_text
 
@@ -542,11 +540,38 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
     return summary
 
 
+def _print_parts(spec, built, gears: dict, gear_ok: bool, material) -> list:
+    """Every part the study prints: DI frames, moulds and tails, the gear bodies,
+    and the pinion and rack when asked for."""
+    from prints.partset import di_parts, gear_parts
+
+    parts = di_parts(built, material) if built else []
+    if gear_ok:
+        pair = gears.get("_built")
+        if pair is None:
+            from aerotail.studyfile import gear_design
+            from gears.pair import build_pair
+            from prints.partset import gear_design_for
+
+            pair = build_pair(gear_design_for(gear_design(spec.gears), material))
+        parts += gear_parts(pair, material, rebuild=False)
+    if spec.prints.pinion_teeth is not None and spec.gears is not None:
+        from aerotail.units import parse_quantity
+        from gears.body import Bore
+        from prints.partset import spur_rack_parts
+
+        bore = Bore.parse(spec.gears.bore, lambda text: parse_quantity(text, "length", "mm"))
+        parts += spur_rack_parts(spec.prints.pinion_teeth, spec.prints.pinion_module_m,
+                                 spec.gears.pressure_angle_rad, spec.gears.thickness_m, bore,
+                                 spec.prints.rack_teeth, material,
+                                 backlash_m=spec.gears.backlash_m, prefix="leg")
+    return parts
+
+
 def _prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: StudyProgress) -> dict:
+    from geomtools.errors import AerotailError, MissingComponent
     from prints.manifest import write_prints
     from prints.materials import get_material
-    from prints.partset import di_parts, gear_parts
-    from geomtools.errors import AerotailError, MissingComponent
 
     if not spec.prints.run:
         return {"enabled": False, "note": "print parts switched off in the study ([prints] run = false)",
@@ -556,30 +581,26 @@ def _prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: S
     gear_ok = gears.get("enabled") and gears.get("status") == "meshes"
     digest = _digest({"designs": [(name, design.to_record()) for name, design in built],
                       "gears": gears.get("inputs_sha256") if gear_ok else None,
-                      "material": material.name, "slice": spec.prints.slice})
+                      "material": material.name, "slice": spec.prints.slice,
+                      "pinion": [spec.prints.pinion_teeth, spec.prints.pinion_module_m,
+                                 spec.prints.rack_teeth]})
     folder = out / "prints"
     stamp = folder / "stage.json"
     section = {"enabled": True, "manifest": "prints/manifest.json", "material": material.name}
     current = _stage_current(stamp, digest)
     if current is None:
-        parts = di_parts(built, material) if built else []
-        if gear_ok:
-            pair = gears.get("_built")
-            if pair is None:
-                from aerotail.studyfile import gear_design
-                from gears.pair import build_pair
-                from prints.partset import gear_design_for
-
-                pair = build_pair(gear_design_for(gear_design(spec.gears), material))
-            parts += gear_parts(pair, material, rebuild=False)
+        try:
+            parts = _print_parts(spec, built, gears, gear_ok, material)
+        except AerotailError as exc:
+            return {**section, "status": "failed", "reason": str(exc), "parts": []}
         progress.stage("print parts and slicer checks", len(parts))
         note = None
         try:
-            manifest = write_prints(parts, folder, slice=spec.prints.slice,
-                                    progress=lambda name: progress.step(name))
+            write_prints(parts, folder, slice=spec.prints.slice,
+                         progress=lambda name: progress.step(name))
         except MissingComponent as exc:
             note = f"{exc}: the parts are written and checked but not sliced"
-            manifest = write_prints(parts, folder, slice=False)
+            write_prints(parts, folder, slice=False)
         except AerotailError as exc:
             return {**section, "status": "failed", "reason": str(exc), "parts": []}
         current = {"inputs_sha256": digest, "note": note}

@@ -57,8 +57,9 @@ that a misspelt key never silently falls back to a default::
     bore = "hex:5.5mm"
 
     [prints]
-    material = "pla"
+    material = "pla"              # pla, petg or tough-2000
     slice = true
+    pinion = { teeth = 12, module = "1.5mm", rack_teeth = 20 }   # optional
 """
 
 from __future__ import annotations
@@ -161,6 +162,10 @@ class PrintSettings:
     material: str = "pla"
     slice: bool = True
     run: bool = True
+    #: The leg's spur pinion and rack, printed beside the gear pair when set.
+    pinion_teeth: int | None = None
+    pinion_module_m: float | None = None
+    rack_teeth: int | None = None
 
 
 @dataclass(frozen=True)
@@ -545,9 +550,29 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         gears = settings if enabled else None
 
     prints_reader = top.table_of("prints")
-    prints = PrintSettings(material=prints_reader.text("material", "pla"),
-                           slice=prints_reader.flag("slice", True),
-                           run=prints_reader.flag("run", True))
+    pinion = None
+    if "pinion" in prints_reader.table:
+        pinion_reader = prints_reader.table_of("pinion")
+        pinion = (pinion_reader.integer("teeth", 12, low=6, high=400),
+                  pinion_reader.quantity("module", "length", "1.5mm"),
+                  pinion_reader.integer("rack_teeth", 20, low=1, high=1000))
+        pinion_reader.done()
+        if gears is None:
+            raise prints_reader.error("a pinion and rack need the [gears] table (pressure angle, "
+                                      "thickness and bore)", "pinion")
+    from prints.materials import get_material
+    from geomtools.errors import InvalidDesign
+
+    material = prints_reader.text("material", "pla")
+    try:
+        get_material(material)
+    except InvalidDesign as exc:
+        raise prints_reader.error(str(exc), "material") from None
+    prints = PrintSettings(material=material, slice=prints_reader.flag("slice", True),
+                           run=prints_reader.flag("run", True),
+                           pinion_teeth=None if pinion is None else pinion[0],
+                           pinion_module_m=None if pinion is None else pinion[1],
+                           rack_teeth=None if pinion is None else pinion[2])
     prints_reader.done()
     top.done()
     return StudySpec(name=name, source=source, limits=limits, rig_designs=rig,

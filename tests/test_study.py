@@ -62,6 +62,7 @@ bore = "hex:5.5mm"
 [prints]
 material = "pla"
 slice = true
+pinion = { teeth = 12, module = "1.5mm", rack_teeth = 10 }
 """
 
 RANKING_COLUMNS = ["design", "status", "frontal_area_m2", "cd", "cd_source", "tau_point_Nm",
@@ -153,9 +154,10 @@ def test_every_print_part_is_in_the_manifest_and_sliced(mini):
     _, out, summary, _ = mini
     manifest = json.loads((out / "prints" / "manifest.json").read_text())
     names = [p["part"] for p in manifest["parts"]]
-    # c2 and a1: frame, mould, tail each; the gear pair's two bodies.
-    assert len(names) == 8, names
-    assert {"gear-driving", "gear-driven"} <= set(names)
+    # c2 and a1: frame, mould, tail each; the gear pair's two bodies; the
+    # leg's pinion and rack.
+    assert len(names) == 10, names
+    assert {"gear-driving", "gear-driven", "leg-pinion", "leg-rack"} <= set(names)
     for part in manifest["parts"]:
         assert MANIFEST_KEYS <= set(part), part["part"]
         assert part["watertight"] is True
@@ -194,7 +196,7 @@ def test_a_rerun_does_only_stale_work(mini):
     assert (out / "prints" / "manifest.json").stat().st_mtime_ns == before
     assert second["ranking"]["rows"] == summary["ranking"]["rows"]
     # Nothing is rebuilt, so no print part is handed to the slicer again.
-    assert not any(s.startswith(("c2-", "a1-", "gear-")) for s in again.steps)
+    assert not any(s.startswith(("c2-", "a1-", "gear-", "leg-")) for s in again.steps)
     assert elapsed < summary["timing"]["prints"] + summary["timing"]["designs"]
 
 
