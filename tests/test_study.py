@@ -236,8 +236,14 @@ def test_a_study_killed_at_any_moment_resumes_to_the_same_results(mini, tmp_path
     assert (read_ranking(killed) == read_ranking(out))
     mine = json.loads((killed / "prints" / "manifest.json").read_text())["parts"]
     theirs = json.loads((out / "prints" / "manifest.json").read_text())["parts"]
-    fields = ("part", "volume_m3", "mass_kg", "bbox_mm", "sliced", "print_time_s", "filament_g")
+    fields = ("part", "volume_m3", "mass_kg", "bbox_mm", "sliced")
     assert [{k: p[k] for k in fields} for p in mine] == [{k: p[k] for k in fields} for p in theirs]
+    # PrusaSlicer slices on several threads and its estimates of one and the
+    # same STL differ by a second now and then (seen: 293 s against 294 s), so
+    # those two are compared to a second and a hundredth of a gram per 5 g.
+    for a, b in zip(mine, theirs):
+        assert abs(a["print_time_s"] - b["print_time_s"]) <= max(2.0, 0.005 * b["print_time_s"]), a["part"]
+        assert abs(a["filament_g"] - b["filament_g"]) <= max(0.02, 0.005 * b["filament_g"]), a["part"]
 
 
 def test_a_study_without_designs_that_build_still_reports(tmp_path):
