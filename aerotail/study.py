@@ -31,7 +31,7 @@ from drag_inducers.films import FilmDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import FrameLimits, FrameOptimisation, optimise_frames
 from geomtools.errors import InfeasibleDesign
-from geomtools.export import atomic_write_text
+from geomtools.export import atomic_write_text, json_ready
 
 #: The rig's limits (spec, drag_inducers section 3).
 PUBLISHED_LIMITS = FrameLimits(frame_length_m=0.12, max_width_m=0.05, max_reach_m=0.05,
@@ -125,19 +125,8 @@ def _file_digest(path: Path) -> str:
 
 
 def _write_json(path: Path, record) -> None:
-    atomic_write_text(path, json.dumps(record, indent=2, allow_nan=False, default=_plain) + "\n")
-
-
-def _plain(value):
-    import numpy as np
-
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, Path):
-        return str(value)
-    raise TypeError(f"{type(value).__name__} is not JSON data")
+    atomic_write_text(path, json.dumps(json_ready(record, what=path.name), indent=2, allow_nan=False)
+                      + "\n")
 
 
 def _stage_current(stamp: Path, digest: str) -> dict | None:

@@ -22,7 +22,7 @@ from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_ex
 from drag_inducers.materials import MATERIALS, Material
 from drag_inducers.parts import TailDesign, frame_solid, on_tail, tail_body
 from geomtools import profiles
-from geomtools.export import UNIT_SCALE, atomic_write_text, write_stl
+from geomtools.export import UNIT_SCALE, atomic_write_text, json_ready, write_stl
 from geomtools.meshcheck import check_mesh, to_trimesh
 from geomtools.render import Shown, render_parts
 from geomtools.errors import InvalidDesign
@@ -192,7 +192,7 @@ def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
     if shown is not None:
         render_parts(shown(), out / "preview.png", title=title)
         record["preview"] = "preview.png"
-    atomic_write_text(out / "design.json", json.dumps(_plain(record), indent=2) + "\n")
+    atomic_write_text(out / "design.json", json.dumps(json_ready(record, what="design record"), indent=2) + "\n")
     return out
 
 
@@ -302,18 +302,3 @@ def write_shape_set(shape_set: ShapeSet, out_dir, preview: bool = True) -> Path:
                 for i, name in enumerate(("frame", "film", "mould"))]
 
     return _write_set(shape_set.parts, shape_set.record, out_dir, shown if preview else None, title)
-
-
-def _plain(value):
-    """Numpy scalars and arrays to JSON-ready Python values."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ValueError(f"refusing to write a non-finite number ({value}) into a design record")
-    return value

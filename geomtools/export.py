@@ -5,9 +5,12 @@ Every writer checks the mesh first and refuses to write a broken one.
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 import trimesh
 
@@ -78,3 +81,30 @@ def read_stl(path, unit: str) -> trimesh.Trimesh:
     mesh = trimesh.load_mesh(Path(path), file_type="stl")
     mesh.apply_scale(1.0 / UNIT_SCALE[unit])
     return mesh
+
+
+def json_ready(value, non_finite: str = "raise", what: str = "record"):
+    """``value`` as plain JSON data: numpy scalars and arrays become Python
+    numbers and lists, paths strings, mapping keys strings.
+
+    Parameters
+    ----------
+    non_finite : {"raise", "null"}
+        What a NaN or infinity does: raise ``ValueError`` naming ``what``, or
+        become ``None`` (JSON null).
+    """
+    if isinstance(value, dict):
+        return {str(k): json_ready(v, non_finite, what) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v, non_finite, what) for v in value]
+    if isinstance(value, np.ndarray):
+        return json_ready(value.tolist(), non_finite, what)
+    if isinstance(value, np.generic):
+        return json_ready(value.item(), non_finite, what)
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        if non_finite == "null":
+            return None
+        raise ValueError(f"refusing to write a non-finite number ({value}) into a {what}")
+    return value

@@ -34,14 +34,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from geomtools.errors import InvalidDesign, MeshDefect
-from geomtools.export import atomic_write_text, write_stl
+from geomtools.export import atomic_write_text, json_ready, write_stl
 from prints.checks import check_printable
 from prints.orient import place_on_bed
 from prints.partset import PrintPart
@@ -74,20 +73,8 @@ def _sha256(data: bytes) -> str:
 
 
 def _plain(value):
-    """JSON-ready: numpy to Python, non-finite floats to None."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, np.generic):
-        return _plain(value.item())
-    if isinstance(value, Path):
-        return str(value)
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    """JSON-ready, non-finite floats to None."""
+    return json_ready(value, non_finite="null")
 
 
 def read_manifest(out_dir) -> dict | None:
