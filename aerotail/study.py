@@ -239,23 +239,21 @@ def openfoam_available() -> tuple[bool, str]:
 
 
 def _cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> dict:
-    from cfd_cases.results import case_result
     from cfd_cases.runner import run_case
-    from cfd_cases.spec import CfdCaseSpec
-    from cfd_cases.spec import preset as make_preset
-    from cfd_cases.writer import write_case
     from geomtools.errors import AerotailError
-    from geomtools.export import read_stl
 
     section = {"enabled": spec.cfd.run, "preset": spec.cfd.preset, "cases": []}
     if not spec.cfd.run:
         section.update(available=None, note="CFD switched off in the study ([cfd] run = false)")
         return section
+    built = [row for row in designs if row["status"] != "failed"]
+    section["executor"] = spec.cfd.executor
+    if spec.cfd.executor == "slurm":
+        return _slurm_cfd_stage(spec, built, out, section, progress)
     available, note = openfoam_available()
     section.update(available=available, note=note)
     if not available:
         return section
-    built = [row for row in designs if row["status"] != "failed"]
     progress.stage("running CFD cases", len(built))
     for row in built:
         name = row["name"]
@@ -263,21 +261,7 @@ def _cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) ->
         entry = {"design": name, "case": f"cases/{name}", "status": "failed", "cd": None,
                  "convergence_plot": None}
         try:
-            design_dir = out / row["folder"]
-            record = json.loads((design_dir / "design.json").read_text())
-            body_file = design_dir / record["files"]["di"]["file"]
-            mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
-            case_spec = CfdCaseSpec(name=name, frontal_area_m2=record["reference_area_m2"],
-                                    ref_length_m=record["reference_length_m"],
-                                    speed_m_per_s=spec.operating.speed_m_per_s, mesh=mesh,
-                                    preset_name=spec.cfd.preset, n_procs=spec.cfd.n_procs,
-                                    design=record)
-            digest = _digest({"case": case_spec.to_record(), "body": _file_digest(body_file)})
-            stamp = case / "study_inputs.json"
-            if _stage_current(stamp, digest) is None:
-                write_case(case_spec, read_stl(body_file, record["files"]["di"]["unit"]), case,
-                           overwrite=True)
-                _write_json(stamp, {"inputs_sha256": digest})
+            _write_study_case(spec, row, out, case)
 
             def told(step, iteration, total, name=name):
                 if iteration is not None:
@@ -286,22 +270,103 @@ def _cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) ->
                     progress.detail(f"{name}: {step}")
 
             run_case(case, on_progress=told)
-            result = case_result(case)
-            entry.update(status=result["status"], cd=result.get("cd"),
-                         cd_window_std=result.get("cd_window_std"),
-                         iterations=result.get("iterations"), cells=result.get("cells"),
-                         wall_time_s=result.get("wall_time_s"))
-            if result["status"] == "failed":
-                entry["reason"] = result.get("reason")
-                if result.get("log"):
-                    entry["log"] = str(Path(result["log"]).relative_to(out.resolve())
-                                       if Path(result["log"]).is_absolute() else
-                                       Path(result["log"]).relative_to(out))
-            plot = case / "plots" / "convergence.png"
-            if plot.is_file():
-                entry["convergence_plot"] = f"cases/{name}/plots/convergence.png"
+            entry = _case_entry(name, case, out)
         except (AerotailError, OSError, KeyError, json.JSONDecodeError) as exc:
             entry.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
+        section["cases"].append(entry)
+        progress.step(f"case {name} {entry['status']}")
+    return section
+
+
+def _write_study_case(spec, row: dict, out: Path, case: Path) -> None:
+    """Write (or keep, when its inputs are unchanged) the CFD case of a built design."""
+    from cfd_cases.spec import CfdCaseSpec
+    from cfd_cases.spec import preset as make_preset
+    from cfd_cases.writer import write_case
+    from geomtools.export import read_stl
+
+    name = row["name"]
+    design_dir = out / row["folder"]
+    record = json.loads((design_dir / "design.json").read_text())
+    body_file = design_dir / record["files"]["di"]["file"]
+    mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
+    case_spec = CfdCaseSpec(name=name, frontal_area_m2=record["reference_area_m2"],
+                            ref_length_m=record["reference_length_m"],
+                            speed_m_per_s=spec.operating.speed_m_per_s, mesh=mesh,
+                            preset_name=spec.cfd.preset, n_procs=spec.cfd.n_procs, design=record)
+    digest = _digest({"case": case_spec.to_record(), "body": _file_digest(body_file)})
+    stamp = case / "study_inputs.json"
+    if _stage_current(stamp, digest) is None:
+        write_case(case_spec, read_stl(body_file, record["files"]["di"]["unit"]), case,
+                   overwrite=True)
+        _write_json(stamp, {"inputs_sha256": digest})
+
+
+def _case_entry(name: str, case: Path, out: Path) -> dict:
+    """The study's record of one case, from its own files."""
+    import os
+
+    from cfd_cases.results import case_result
+
+    result = case_result(case)
+    entry = {"design": name, "case": f"cases/{name}", "status": result["status"],
+             "cd": result.get("cd"), "cd_window_std": result.get("cd_window_std"),
+             "iterations": result.get("iterations"), "cells": result.get("cells"),
+             "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
+    if result["status"] == "failed":
+        entry["reason"] = result.get("reason")
+        if result.get("log"):
+            entry["log"] = os.path.relpath(result["log"], out)
+    plot = case / "plots" / "convergence.png"
+    if plot.is_file():
+        entry["convergence_plot"] = f"cases/{name}/plots/convergence.png"
+    return entry
+
+
+def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict,
+                     progress: StudyProgress) -> dict:
+    """Write every case and hand the unfinished ones to Slurm as one job array.
+
+    Nothing waits for the cluster: cases still queued or running are
+    recorded as such (not ranked), and the next run of the study reads back
+    what has finished and submits only what has not.
+    """
+    import sys
+
+    from cfd_cases.slurm import BatchOptions, SlurmError, submit
+    from geomtools.errors import AerotailError, MissingComponent
+
+    section.update(available=None, note="CFD cases submitted to Slurm")
+    cases = []
+    for row in built:
+        case = out / "cases" / row["name"]
+        try:
+            _write_study_case(spec, row, out, case)
+            cases.append((row["name"], case))
+        except (AerotailError, OSError, KeyError, json.JSONDecodeError) as exc:
+            section["cases"].append({"design": row["name"], "case": f"cases/{row['name']}",
+                                     "status": "failed", "cd": None, "convergence_plot": None,
+                                     "reason": f"{type(exc).__name__}: {exc}"})
+    if cases:
+        options = BatchOptions(ntasks_per_case=spec.cfd.n_procs, max_parallel=spec.cfd.max_parallel,
+                               time_limit_s=spec.cfd.time_limit_s, partition=spec.cfd.partition)
+        command = [sys.executable, "-m", "aerotail.cli", "cfd", "run", "--np", str(spec.cfd.n_procs)]
+        try:
+            record = submit(out / "cases", [case for _, case in cases], options, command)
+        except (SlurmError, MissingComponent) as exc:
+            section.update(available=False, note=f"Slurm submission failed: {exc}")
+            record = None
+        if record is not None:
+            section["slurm"] = {"job_id": record["job_id"], "batch_dir": "cases",
+                                "submitted": [Path(c).name for c in record["submitted"]]}
+            section["note"] = (f"CFD cases on Slurm (job {record['job_id']}, "
+                               f"{len(record['submitted'])} submitted now)"
+                               if record["job_id"] else "CFD cases on Slurm: none needed a run")
+    for name, case in cases:
+        entry = _case_entry(name, case, out)
+        if entry["status"] in ("pending", "running"):
+            entry["status"] = "submitted" if entry["status"] == "pending" else "running"
+            entry["reason"] = "on Slurm; run the study again when the batch has finished"
         section["cases"].append(entry)
         progress.step(f"case {name} {entry['status']}")
     return section
@@ -365,6 +430,8 @@ def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str |
         if case["status"] in ("converged", "not_converged") and case.get("cd") is not None:
             label = "converged" if case["status"] == "converged" else "not converged: iteration cap"
             return case["status"], case["cd"], f"cfd ({spec.cfd.preset} preset, {label})", None
+        if case["status"] in ("submitted", "running"):
+            return case["status"], None, "cfd", case.get("reason")
         return "failed", None, "cfd", case.get("reason") or f"CFD case {case['status']}"
     supplied = dict(spec.cfd.supplied_cd)
     if name in supplied:
@@ -480,6 +547,9 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
         if case["status"] == "failed":
             warnings.append(f"CFD case {case['design']} failed and is not ranked: "
                             f"{case.get('reason')}")
+        elif case["status"] in ("submitted", "running"):
+            warnings.append(f"CFD case {case['design']} is {case['status']} on Slurm and not "
+                            f"ranked yet: run the study again when the batch has finished")
         elif case["status"] == "not_converged":
             warnings.append(f"CFD case {case['design']} stopped at the iteration cap without "
                             f"meeting the C_d rule; its C_d is used, labelled as such")

@@ -39,6 +39,8 @@ that a misspelt key never silently falls back to a default::
 
     [cfd]
     run = true                    # run the cases when OpenFOAM is installed
+    executor = "local"            # or "slurm": one job array, read back on a later run
+    partition = "debug"           # slurm only (optional), with max_parallel and time
     preset = "ci"
     np = 2
     set = { max_iterations = 600 }
@@ -135,6 +137,12 @@ class CfdSettings:
     n_procs: int = 2
     settings: tuple[tuple[str, Any], ...] = ()
     supplied_cd: tuple[tuple[str, float], ...] = ()
+    #: "local" runs the cases here; "slurm" submits them as one job array and
+    #: reads them back on a later run of the study.
+    executor: str = "local"
+    partition: str | None = None
+    max_parallel: int | None = None
+    time_limit_s: float = 3600.0
 
 
 @dataclass(frozen=True)
@@ -194,7 +202,9 @@ class StudySpec:
             "designs": [d.to_record() for d in self.designs],
             "operating": vars(self.operating).copy(),
             "cfd": {"run": self.cfd.run, "preset": self.cfd.preset, "np": self.cfd.n_procs,
-                    "set": dict(self.cfd.settings), "cd": dict(self.cfd.supplied_cd)},
+                    "set": dict(self.cfd.settings), "cd": dict(self.cfd.supplied_cd),
+                    "executor": self.cfd.executor, "partition": self.cfd.partition,
+                    "max_parallel": self.cfd.max_parallel, "time_limit_s": self.cfd.time_limit_s},
             "measured_torques_Nm": dict(self.measured_Nm),
             "gears": None if self.gears is None else self.gears.to_record(),
             "prints": vars(self.prints).copy(),
@@ -519,9 +529,21 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
             raise cfd_reader.error(f"C_d of {key!r} must be a number in (0, 100), got "
                                    f"{_shown(value)}", "cd")
         supplied.append((key, float(value)))
+    executor = cfd_reader.text("executor", "local", ("local", "slurm"))
+    partition = cfd_reader.text("partition", None, allow_none=True)
+    if partition is not None and not re.fullmatch(r"[A-Za-z0-9._-]+", partition):
+        raise cfd_reader.error(f"may hold only letters, digits and ._-, got {partition!r}",
+                               "partition")
+    max_parallel = cfd_reader.take("max_parallel", None)
+    if max_parallel is not None:
+        cfd_reader.table["max_parallel"] = max_parallel
+        max_parallel = cfd_reader.integer("max_parallel", None, low=1, high=10**5)
+    time_limit = cfd_reader.quantity("time", "time", "1h")
     cfd_reader.done()
     cfd = CfdSettings(run=run, preset=preset, n_procs=n_procs,
-                      settings=tuple(sorted(raw_set.items())), supplied_cd=tuple(supplied))
+                      settings=tuple(sorted(raw_set.items())), supplied_cd=tuple(supplied),
+                      executor=executor, partition=partition, max_parallel=max_parallel,
+                      time_limit_s=time_limit)
 
     measured_reader = top.table_of("measured")
     raw_torques = measured_reader.take("torques", {})

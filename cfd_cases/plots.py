@@ -7,7 +7,9 @@ display and inside a program that uses another backend.
 
 from __future__ import annotations
 
+import functools
 import json
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -25,6 +27,20 @@ from cfd_cases.gci import GciResult
 from geomtools.errors import AerotailError
 
 __all__ = ["convergence_plot", "mesh_study_plot"]
+
+#: matplotlib's text layout (mathtext parsing in tight_layout) is not
+#: thread-safe, and the runner draws plots from several threads with
+#: ``--jobs``: one figure is drawn at a time.
+_DRAWING = threading.Lock()
+
+
+def _one_at_a_time(function):
+    @functools.wraps(function)
+    def drawn(*args, **kwargs):
+        with _DRAWING:
+            return function(*args, **kwargs)
+    return drawn
+
 
 #: Picture size, inches, and resolution.
 _SIZE_IN = (8.0, 7.0)
@@ -84,6 +100,7 @@ def _running_mean(values: np.ndarray, window: int) -> np.ndarray:
     return (sums[index] - sums[start]) / (index - start)
 
 
+@_one_at_a_time
 def convergence_plot(case_dir, out_png, window: int = 50, *, drag_dir=None) -> Path:
     """Residual and drag history of a case, in two panels, written to ``out_png``.
 
@@ -160,6 +177,7 @@ def convergence_plot(case_dir, out_png, window: int = 50, *, drag_dir=None) -> P
     return _save(figure, out_png)
 
 
+@_one_at_a_time
 def mesh_study_plot(cells: Sequence[float], cd: Sequence[float], result: GciResult, out_png) -> Path:
     """``Cd`` against relative cell size ``h = N^(-1/d)``, with the grid convergence result.
 

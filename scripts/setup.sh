@@ -18,7 +18,7 @@ say() { printf 'setup: %s\n' "$*" >&2; }
 # the venv module of Debian's Python, PrusaSlicer (the print check slices
 # every part with its command line) and Chromium (the report's test opens the
 # page headless and takes a screenshot).
-debs=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libosmesa6 openfoam prusa-slicer chromium)
+debs=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglx-mesa0 libosmesa6 openfoam prusa-slicer chromium slurm-wlm munge)
 if ! "$python" -c "import ensurepip, venv" >/dev/null 2>&1; then
     debs+=(python3-venv)
 fi

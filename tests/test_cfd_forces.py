@@ -409,6 +409,21 @@ def test_convergence_plot_writes_a_picture(tmp_path):
     _assert_picture(out)
 
 
+def test_convergence_plots_drawn_from_many_threads_all_come_out(tmp_path):
+    # Regression: `cfd run --jobs 2` crashed in matplotlib's text layout
+    # (not thread-safe) when two cases finished at once.
+    from concurrent.futures import ThreadPoolExecutor
+
+    case = tmp_path / "cube"
+    shutil.copytree(REAL, case)
+    (case / "case.json").write_text('{"name": "cube, 24 mm, 16 m/s"}')
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        outs = list(pool.map(lambda i: convergence_plot(case, tmp_path / f"c{i}.png", window=3),
+                             range(8)))
+    for out in outs:
+        _assert_picture(out)
+
+
 def test_convergence_plot_falls_back_on_the_log(tmp_path):
     case = tmp_path / "case"
     shutil.copytree(REAL / "postProcessing/forces", case / "postProcessing/forces")

@@ -114,6 +114,8 @@ def test_the_default_study_is_the_published_one():
     ("rig_designs = true\n[measured]\ntorques = { 'a.1' = '3m/s' }\n", ["a.1"]),
     ("rig_designs = true\n[gears]\nellipse = 0.3\nslope = '0.3/rad'\n", ["one ratio source"]),
     ("rig_designs = true\nsurprise = 1\n", ["unknown key", "surprise"]),
+    ("rig_designs = true\n[cfd]\nexecutor = 'pbs'\n", ["executor", "slurm"]),
+    ("rig_designs = true\n[cfd]\npartition = 'a b'\n", ["partition"]),
     ("[[family]]\nribs = [3]\nfilms = ['semi-cylinder']\n", ["no valid combination"]),
     ("rig_designs = true\n[limits\n", ["not valid TOML"]),
 ])
