@@ -168,10 +168,17 @@ def get_material(name) -> PrintMaterial:
     InvalidDesign
         Field ``"material"``, naming the presets there are.
     """
-    if isinstance(name, PrintMaterial):
+    return preset(MATERIALS, name, PrintMaterial, "material", "print material")
+
+
+def preset(table: dict, name, kind: type, field: str, what: str):
+    """``name`` looked up in ``table`` (case and spaces ignored); an instance of
+    ``kind`` is returned as is.  Unknown names raise InvalidDesign on ``field``
+    listing the choices."""
+    if isinstance(name, kind):
         return name
     key = str(name).strip().lower()
-    if key not in MATERIALS:
-        raise InvalidDesign("material", f"unknown print material {name!r}; choose one of "
-                                        f"{', '.join(sorted(MATERIALS))}")
-    return MATERIALS[key]
+    if key not in table:
+        raise InvalidDesign(field, f"unknown {what} {name!r}; choose one of "
+                                   f"{', '.join(sorted(table))}")
+    return table[key]

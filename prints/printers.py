@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from geomtools.errors import InvalidDesign
-from prints.materials import PrintMaterial
+from prints.materials import PrintMaterial, preset
 
 __all__ = ["PRINTERS", "PrinterProfile", "get_printer"]
 
@@ -363,10 +363,4 @@ def get_printer(name) -> PrinterProfile:
     InvalidDesign
         Field ``"printer"``, naming the profiles there are.
     """
-    if isinstance(name, PrinterProfile):
-        return name
-    key = str(name).strip().lower()
-    if key not in PRINTERS:
-        raise InvalidDesign("printer", f"unknown printer profile {name!r}; choose one of "
-                                       f"{', '.join(sorted(PRINTERS))}")
-    return PRINTERS[key]
+    return preset(PRINTERS, name, PrinterProfile, "printer", "printer profile")
