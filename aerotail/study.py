@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from cfd_cases.results import summary_line
 from drag_inducers.build import DIDesign, build_di_set, write_di_set
 from drag_inducers.films import FilmDesign
 from drag_inducers.layout import ConnectionStyle
@@ -222,7 +224,8 @@ def _design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyP
                        preview=f"designs/{name}/preview.png" if record.get("preview") else None)
             row["_design"] = design
         rows.append(row)
-        progress.step(f"design {name} {row['status']}")
+        progress.step(f"design {name} {row['status']}"
+                      + (f": {row['error']}" if row["status"] == "failed" else ""))
     return rows
 
 
@@ -274,7 +277,7 @@ def _cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) ->
         except (AerotailError, OSError, KeyError, json.JSONDecodeError) as exc:
             entry.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
         section["cases"].append(entry)
-        progress.step(f"case {name} {entry['status']}")
+        progress.step(summary_line(entry, f"case {entry['design']}"))
     return section
 
 
@@ -368,7 +371,7 @@ def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict,
             entry["status"] = "submitted" if entry["status"] == "pending" else "running"
             entry["reason"] = "on Slurm; run the study again when the batch has finished"
         section["cases"].append(entry)
-        progress.step(f"case {name} {entry['status']}")
+        progress.step(summary_line(entry, f"case {entry['design']}"))
     return section
 
 
@@ -418,8 +421,24 @@ def _gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
         folder.mkdir(parents=True, exist_ok=True)
         atomic_write_text(folder / "error.txt", f"the gear pair could not be built:\n{exc}\n")
         section["log"] = "gears/error.txt"
-    progress.step(f"gear pair {section['status']}")
+    progress.step(_gear_line(section))
     return section
+
+
+def _gear_line(section: dict) -> str:
+    """One line on the finished gear stage."""
+    if section.get("status") == "failed":
+        return f"gear pair failed: {section.get('reason')}"
+    line = f"gear pair {section.get('status')}"
+    wr = section.get("working_range_rad")
+    if wr:
+        line += f", working range {math.degrees(wr[0]):.1f} to {math.degrees(wr[1]):.1f} deg"
+    teeth = section.get("teeth") or {}
+    if teeth:
+        line += ", teeth " + " + ".join(str(v) for v in teeth.values())
+    if section.get("reasons"):
+        line += f": {'; '.join(section['reasons'])}"
+    return line
 
 
 def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str | None]:
@@ -527,7 +546,10 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
     progress.stage("optimising frames", 1)
     optimisation = optimise_frames(FrameLimits(**spec.limits))
     _write_json(out / "frame_optimisation.json", optimisation.to_record())
-    progress.step("done")
+    best = optimisation.to_record().get("best")
+    progress.step("frame optimisation done" + (
+        f": best n = {best['n_ribs']}, rim {best['rim_m'] * 100:.3f} cm, "
+        f"area {best['area_m2'] * 1e4:.2f} cm^2" if best else ": no feasible frame"))
     timing["frame optimisation"] = time.perf_counter() - started
 
     started = time.perf_counter()
@@ -595,7 +617,7 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
     summary["report"] = {"html": str(paths["html"]), "markdown": str(paths["markdown"])}
     summary["out_dir"] = str(out)
     _write_json(out / "study.json", summary)
-    progress.step("done")
+    progress.step(f"report written: {paths['html']}")
     return summary
 
 
@@ -656,7 +678,7 @@ def _prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: S
         note = None
         try:
             write_prints(parts, folder, slice=spec.prints.slice,
-                         progress=lambda name: progress.step(name))
+                         progress=progress.step)
         except MissingComponent as exc:
             note = f"{exc}: the parts are written and checked but not sliced"
             write_prints(parts, folder, slice=False)

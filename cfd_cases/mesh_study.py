@@ -50,8 +50,11 @@ def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
 
 
 def run_mesh_study(case_dir, levels: int = 3, ratio: float = 1.5, n_procs: int | None = None,
-                   on_progress=None) -> dict:
+                   on_progress=None, on_level=None) -> dict:
     """Run every level (finished ones are not rerun) and write ``mesh_study.json`` and a plot.
+
+    ``on_progress(level, step, iteration, cap)`` is told what a level's run
+    is doing; ``on_level(row)`` gets each level's row as it finishes.
 
     Returns
     -------
@@ -71,6 +74,8 @@ def run_mesh_study(case_dir, levels: int = 3, ratio: float = 1.5, n_procs: int |
                      "cells": result.get("cells"), "cd": result.get("cd"),
                      "cd_window_std": result.get("cd_window_std"), "iterations": result.get("iterations"),
                      "wall_time_s": result.get("wall_time_s"), "reason": result.get("reason")})
+        if on_level is not None:
+            on_level(rows[-1])
     usable = [r for r in rows if r["cd"] is not None and r["cells"]]
     study = {"case": str(case), "ratio": ratio, "levels": rows}
     if len(usable) >= 3:

@@ -53,3 +53,22 @@ def case_result(case_dir) -> dict:
         result.update({"cd": cd_mean, "cd_window_std": cd_std, "drag_N": drag_mean,
                        "cd_last": float(history.cd[-1])})
     return result
+
+
+def summary_line(result: dict, label: str) -> str:
+    """One line on a finished case (a :func:`case_result` or the study's entry):
+    ``label`` (such as ``case a.1``), its status, C_d, iterations, cells and
+    seconds, or why it failed."""
+    status = str(result.get("status")).replace("_", " ")
+    if result.get("status") == "failed":
+        return f"{label} failed: {result.get('reason') or 'no reason recorded'}"
+    parts = []
+    if result.get("cd") is not None:
+        parts.append(f"C_d {result['cd']:.4g}")
+    if result.get("iterations") is not None:
+        parts.append(f"{result['iterations']} iterations")
+    if result.get("cells") is not None:
+        parts.append(f"{result['cells']:,} cells")
+    if result.get("wall_time_s") is not None:
+        parts.append(f"{result['wall_time_s']:.0f} s")
+    return f"{label} {status}" + (f": {', '.join(parts)}" if parts else "")

@@ -34,7 +34,7 @@ import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
-from manifold3d import CrossSection, FillRule, OpType
+from manifold3d import CrossSection, OpType
 from numpy.polynomial.legendre import leggauss
 from scipy.interpolate import CubicSpline
 
@@ -364,8 +364,8 @@ def cut_teeth(curve: PitchCurve, cutter: RackCutter, space_phase_m: float = 0.0,
         u = (s_k - s)[:, None] + tooth[None, :, 0]
         v = tooth[None, :, 1]
         placed = point[:, None, :] + u[..., None] * tangent[:, None, :] + v[..., None] * normal[:, None, :]
-        # Every placement has the same orientation, so non-zero filling unions them.
-        cuts.append(CrossSection([np.ascontiguousarray(poly) for poly in placed], FillRule.NonZero))
+        # Every placement has the same orientation, so the non-zero rule unions them.
+        cuts.append(CrossSection.non_zero([np.ascontiguousarray(poly) for poly in placed]))
     space_union = CrossSection.batch_boolean(cuts, OpType.Add)
     blank = _blank(curve, cutter, None if curve.closed else (spaces[0], spaces[-1]))
     section = CrossSection.batch_boolean([blank, space_union], OpType.Subtract)
@@ -387,7 +387,7 @@ def _blank(curve: PitchCurve, cutter: RackCutter, span) -> CrossSection:
     else:
         s = np.linspace(span[0], span[1], max(16, int((span[1] - span[0]) / spacing)) + 1)
         ring = np.vstack([[0.0, 0.0], curve.offset(s, cutter.addendum_m)])
-    section = CrossSection([np.ascontiguousarray(ring)], FillRule.NonZero)
+    section = CrossSection.non_zero([np.ascontiguousarray(ring)])
     if section.is_empty():
         raise InfeasibleDesign("the addendum curve encloses no area")
     return section

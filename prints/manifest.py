@@ -110,7 +110,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     slice : bool
         Run PrusaSlicer on every part that passes the mesh and bed checks.
     progress : callable(str) or None
-        Called with each part's name before it is handled.
+        Called after each part with one line on how it ended (:func:`part_summary`).
     slicer : path-like or None
         The PrusaSlicer binary (default ``prusa-slicer`` on PATH).
     timeout_s : float, s
@@ -162,12 +162,12 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
 
     entries, resliced, reused = [], [], []
     for part, profile in zip(parts, profiles):
-        if progress is not None:
-            progress(part.name)
         config_rel, config_sha = configs[(profile.name, part.material.name)]
         entry, did_slice = _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
                                        slice, binary, version, timeout_s, wall_samples, wall_percentile)
         entries.append(entry)
+        if progress is not None:
+            progress(part_summary(entry))
         if did_slice:
             resliced.append(part.name)
         elif entry["reused"]:
@@ -197,6 +197,24 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     manifest = _plain(manifest)
     atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=2, allow_nan=False) + "\n")
     return manifest
+
+
+def part_summary(entry: dict) -> str:
+    """One line on a finished manifest entry: how it ended, print time and filament."""
+    if entry.get("sliced"):
+        how = "sliced"
+        if isinstance(entry.get("print_time_s"), (int, float)):
+            how += f", {entry['print_time_s'] / 60.0:.0f} min"
+        if isinstance(entry.get("filament_g"), (int, float)):
+            how += f", {entry['filament_g']:.1f} g"
+    else:
+        how = "checked, not sliced"
+    if entry.get("reused"):
+        how += " (unchanged, kept)"
+    problems = entry.get("problems") or []
+    if problems:
+        how += f"; {len(problems)} problem(s): {problems[0]}"
+    return f"part {entry.get('part')} {how}"
 
 
 def _totals(entries: list[dict]) -> dict:

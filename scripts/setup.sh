@@ -42,18 +42,31 @@ if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
     exit 1
 fi
 
-if [ ! -x "$venv/bin/python" ]; then
+# The Python packages come from requirements.lock (exact versions, checked
+# against their hashes), so this machine gets the set CI tested.  When the
+# lock or pyproject.toml changed since the last install, .venv is made anew:
+# nothing from an older set stays behind.
+lock="$root/requirements.lock"
+if [ ! -f "$lock" ]; then
+    say "requirements.lock is missing (bash scripts/lock.sh makes it)"
+    exit 1
+fi
+stamp="$venv/.aerotail-install"
+want=$(cat pyproject.toml "$lock" | sha256sum | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! "$venv/bin/python" -c "import aerotail" 2>/dev/null; then
+    if [ -e "$venv" ]; then
+        say "the lock or pyproject.toml changed: making $venv anew"
+        rm -rf "$venv"
+    fi
     say "creating $venv"
     "$python" -m venv "$venv"
-fi
-
-# Reinstall only when the project's metadata changed since the last install.
-stamp="$venv/.aerotail-install"
-want=$(sha256sum pyproject.toml | cut -d' ' -f1)
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! "$venv/bin/python" -c "import aerotail" 2>/dev/null; then
-    say "installing aerotail and its dependencies into $venv"
-    "$venv/bin/python" -m pip install -q --upgrade pip
-    "$venv/bin/python" -m pip install -q -e ".[test]"
+    say "installing the locked packages into $venv"
+    # --no-deps: the lock is the whole set, so pip must neither add nor
+    # upgrade anything.  The package itself is built with the locked
+    # setuptools (no build isolation, which would fetch the newest one).
+    "$venv/bin/python" -m pip install -q --no-deps --require-hashes -r "$lock"
+    "$venv/bin/python" -m pip install -q --no-deps --no-build-isolation -e .
+    "$venv/bin/python" -m pip check >&2
     echo "$want" > "$stamp"
 fi
 say "ready: $venv/bin/aerotail"

@@ -8,6 +8,7 @@ checked in process.
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -320,3 +321,25 @@ def test_progress_is_silent_for_json_and_off_a_terminal(capsys, monkeypatch):
         bar.add_task("working", total=None)
     assert "working" in terminal.getvalue()
     assert capsys.readouterr().out == ""
+
+
+def test_the_item_log_writes_one_plain_line_per_item_off_a_terminal_only():
+    from aerotail.cli._common import ItemLog
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    log_file = io.StringIO()
+    log = ItemLog(False, stream=log_file)
+    assert log.enabled
+    log("case a.1 converged:\n C_d 1.521,   245 iterations")
+    log("report written: out/report.html")
+    lines = log_file.getvalue().splitlines()
+    assert len(lines) == 2
+    assert re.fullmatch(r"aerotail: \[ +\d+\.\d s\] case a\.1 converged: C_d 1\.521, 245 iterations", lines[0])
+    assert lines[1].endswith("] report written: out/report.html")
+    for stream, json_out in ((io.StringIO(), True), (Terminal(), False), (Terminal(), True)):
+        quiet = ItemLog(json_out, stream=stream)
+        quiet("anything")
+        assert not quiet.enabled and stream.getvalue() == ""

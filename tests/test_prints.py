@@ -310,7 +310,10 @@ def test_cube_slices_to_a_plausible_estimate(small_run):
 @needs_slicer
 def test_manifest_keys_and_units(small_run):
     out, parts, manifest, seen = small_run
-    assert seen == [p.name for p in parts]
+    # One line per finished part, in order, saying how it ended.
+    assert [line.split()[1] for line in seen] == [p.name for p in parts]
+    assert seen[0].startswith("part cube sliced, ") and seen[0].endswith(" g")
+    assert seen[3].startswith("part bar sliced") is False and "problem" in seen[3]
     on_disk = json.loads((out / MANIFEST).read_text())
     assert on_disk == manifest
     assert [e["part"] for e in manifest["parts"]] == ["cube", "plate", "tube", "bar"]

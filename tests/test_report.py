@@ -307,8 +307,9 @@ def test_markdown_twin_references_pictures_by_path(report):
     assert "data:" not in markdown
     targets = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", markdown)
     assert sorted(targets) == sorted(p.relative_to(out).as_posix() for p in pictures)
+    anchors = {f"#{anchor}" for anchor, _ in SECTIONS}
     for target in re.findall(r"(?<!!)\[[^\]]*\]\(([^)]+)\)", markdown):
-        assert (out / unquote(target)).is_file(), target
+        assert target in anchors or (out / unquote(target)).is_file(), target
     tables = [line for line in markdown.splitlines() if line.startswith("|---")]
     assert len(tables) >= 8
     assert "| rank | design | status |" in markdown
@@ -413,3 +414,44 @@ def test_fixture_pictures_decode(report):
             image.load()
             if path.suffix == ".gif":
                 assert image.n_frames == 3
+
+
+def test_the_first_section_is_the_summary_and_the_inputs_come_last(report):
+    _, summary, _, paths = report
+    html = paths["html"].read_text()
+    assert [anchor for anchor, _ in SECTIONS][0] == "summary"
+    assert [anchor for anchor, _ in SECTIONS][-1] == "inputs"
+    first = html.split('id="summary"')[1].split('id="frames"')[0]
+    # The ranking chart is on the first screen, and only there.
+    assert first.count("<img") == 1
+    assert html.split('id="ranking"')[1].split('id="comparison"')[0].count("<img") == 0
+    # The top designs in rank order, with the metric's torque and C_d; the
+    # CFD's window scatter beside a CFD C_d only.
+    top = first.split("Top designs")[1].split("</table>")[0]
+    assert top.index("<td>a.1</td>") < top.index("<td>b.1</td>")
+    assert "<td>26.02</td>" in top and "<td>21.00</td>" in top
+    assert "1.384</td>" in top and "±" not in top  # the record's CFD case of a.1 has no window std
+    # Failures by name, the warning count, the gear verdict and the prints.
+    assert "design" in first and "film boolean failed" in first
+    assert "CFD case b.1: solver diverged" in first
+    assert "1 warning(s)" in first
+    assert "usable" in first.lower() and "150.0°" in first
+    assert "1 of 2 parts sliced" in first
+    # The inputs table is after the timing.
+    assert html.index('id="inputs"') > html.index('id="timing"')
+
+
+def test_the_summary_gives_the_cfd_scatter_of_a_cfd_c_d(tmp_path):
+    summary, _ = make_study(tmp_path)
+    summary["cfd"]["cases"][0]["cd_window_std"] = 0.0012
+    summary["ranking"]["rows"][1]["cd_source"] = "cfd (ci preset, converged)"
+    html = write_report(summary, tmp_path)["html"].read_text()
+    top = html.split('id="summary"')[1].split("</table>")[0]
+    assert "1.384 ± 0.0012" in top
+    assert "stopping window" in html.split('id="summary"')[1].split('id="frames"')[0]
+
+
+def test_a_summary_with_nothing_ranked_says_so(tmp_path):
+    html = write_report({"study": {"name": "empty"}}, tmp_path)["html"].read_text()
+    first = html.split('id="summary"')[1].split('id="frames"')[0]
+    assert "No design was ranked." in first and "No gear pair in this study." in first

@@ -8,6 +8,7 @@ couple of minutes on two cores.
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -196,7 +197,8 @@ def test_a_rerun_does_only_stale_work(mini):
     assert (out / "prints" / "manifest.json").stat().st_mtime_ns == before
     assert second["ranking"]["rows"] == summary["ranking"]["rows"]
     # Nothing is rebuilt, so no print part is handed to the slicer again.
-    assert not any(s.startswith(("c2-", "a1-", "gear-", "leg-")) for s in again.steps)
+    assert any(s.startswith("part c2-") for s in first.steps)
+    assert not any(s.startswith("part ") for s in again.steps)
     assert elapsed < summary["timing"]["prints"] + summary["timing"]["designs"]
 
 
@@ -244,6 +246,35 @@ def test_a_study_killed_at_any_moment_resumes_to_the_same_results(mini, tmp_path
     for a, b in zip(mine, theirs):
         assert abs(a["print_time_s"] - b["print_time_s"]) <= max(2.0, 0.005 * b["print_time_s"]), a["part"]
         assert abs(a["filament_g"] - b["filament_g"]) <= max(0.02, 0.005 * b["filament_g"]), a["part"]
+
+
+@needs_slicer
+def test_a_study_run_into_a_log_writes_a_line_per_finished_item(mini, tmp_path):
+    """stderr to a file is no terminal: plain lines instead of bars; --json keeps it quiet."""
+    _, out, _, _ = mini
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    study = write_study(tmp_path, MINI)
+    command = [sys.executable, "-m", "aerotail.cli", "study", "run", str(study), "--out", str(copy),
+               "--no-preview"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    with open(tmp_path / "study.log", "w") as log:
+        finished = subprocess.run(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=log,
+                                  text=True, timeout=600)
+    lines = (tmp_path / "study.log").read_text().splitlines()
+    assert finished.returncode == 0, lines
+    assert all(re.match(r"aerotail: \[ *\d+\.\d s\] \S", line) for line in lines), lines
+    text = [line.split("] ", 1)[1] for line in lines]
+    assert text[0].startswith("frame optimisation done: best n = ")
+    assert "design c2 current" in text and "design a1 current" in text
+    assert any(t.startswith("design bad failed: ") for t in text)
+    assert any(t.startswith("gear pair meshes, working range ") for t in text)
+    assert text[-1].startswith("report written: ")
+    assert "report:" in finished.stdout  # the human summary still goes to stdout
+    quiet = subprocess.run(command + ["--json"], cwd=ROOT, env=env, capture_output=True, text=True,
+                           timeout=600)
+    assert quiet.returncode == 0 and quiet.stderr == ""
+    assert json.loads(quiet.stdout)["ranking"]["rows"]
 
 
 def test_a_study_without_designs_that_build_still_reports(tmp_path):

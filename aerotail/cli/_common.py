@@ -5,7 +5,9 @@
   states, and a unit of the wrong kind is refused.  The command receives SI.
 - ``--json`` (:data:`json_option`) prints exactly one JSON object on stdout,
   SI values with the unit in each key (``area_m2``); otherwise a rich table.
-  Progress goes to stderr (:func:`progress`), never to stdout.
+  Progress goes to stderr, never to stdout: rich bars on a terminal
+  (:func:`progress`), one plain line per finished item when stderr is a log
+  file or a pipe (:class:`ItemLog`); nothing with ``--json``.
 - Bad input ends the command with exit status 2 and one line on stderr,
   ``aerotail: error: --frame-length '-12cm': must be positive``
   (:func:`fail`, :class:`UsageFailure`, :func:`design_errors`).
@@ -19,6 +21,7 @@ import json
 import math
 import pathlib
 import sys
+import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any, NoReturn
@@ -33,6 +36,7 @@ from aerotail.units import KINDS, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 
 __all__ = [
+    "ItemLog",
     "QuantityType",
     "UsageFailure",
     "design_errors",
@@ -362,8 +366,8 @@ def progress(json_out: bool) -> Progress:
     """A rich progress display on stderr, silent when ``json_out``.
 
     Use it as a context manager; tasks with ``total=None`` show a spinner.
-    The display is transient, and also silent when stderr is no terminal
-    (a log or a pipe), so that an error stays the only line there.
+    The display is transient, and silent when stderr is no terminal (a log
+    or a pipe): there :class:`ItemLog` writes plain lines instead.
     """
     console = stderr_console()
     return Progress(
@@ -374,3 +378,32 @@ def progress(json_out: bool) -> Progress:
         transient=True,
         disable=json_out or not console.is_terminal,
     )
+
+
+class ItemLog:
+    """One plain stderr line per finished item, for logs and pipes.
+
+    Bars are for a person at a terminal; a log file needs lines that say
+    what finished and when.  The log is on only when stderr is no terminal
+    and ``--json`` is off (``--json`` keeps stderr for errors alone), so a
+    command calls it unconditionally after each item::
+
+        log = ItemLog(json_out)
+        log("case a.1 converged: C_d 1.521, 57,356 cells, 55 s")
+
+    prints ``aerotail: [   55.2 s] case a.1 converged: ...``, the time
+    counted from the log's creation.
+    """
+
+    def __init__(self, json_out: bool, stream=None):
+        self.stream = stream if stream is not None else sys.stderr
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = not json_out and not (isatty is not None and isatty())
+        self.started = time.monotonic()
+
+    def __call__(self, text: str) -> None:
+        if not self.enabled:
+            return
+        elapsed = time.monotonic() - self.started
+        self.stream.write(f"{PROG}: [{elapsed:8.1f} s] {' '.join(str(text).split())}\n")
+        self.stream.flush()

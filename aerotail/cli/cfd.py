@@ -13,7 +13,7 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import design_errors, emit, fail, json_option, option_label, progress, quantity_option
+from aerotail.cli._common import ItemLog, design_errors, emit, fail, json_option, option_label, progress, quantity_option
 
 __all__ = ["cfd_group"]
 
@@ -131,7 +131,7 @@ def _render_results(console: Console, record: dict) -> None:
 @json_option
 def run_command(cases, n_procs, jobs, force, json_out):
     """Mesh, check and solve cases, with a progress bar; failures are reported, not fatal."""
-    from cfd_cases.results import case_result
+    from cfd_cases.results import case_result, summary_line
     from cfd_cases.runner import openfoam_environment, run_case
 
     for case in cases:
@@ -147,6 +147,7 @@ def run_command(cases, n_procs, jobs, force, json_out):
         fail("--jobs", jobs, f"{jobs} cases x {width} cores exceed this machine's {cores} cores")
     openfoam_environment()
     outcomes = {}
+    log = ItemLog(json_out)
     with progress(json_out) as bar:
         overall = bar.add_task(f"{len(cases)} case(s)", total=len(cases))
         tasks = {case: bar.add_task(f"{case.name}: waiting", total=None) for case in cases}
@@ -159,6 +160,8 @@ def run_command(cases, n_procs, jobs, force, json_out):
             outcome = run_case(case, n_procs=n_procs, force=force, on_progress=report)
             bar.update(tasks[case], description=f"{case.name}: {outcome.status}")
             bar.update(overall, advance=1)
+            log(summary_line(case_result(case), f"case {case.name}")
+                + (" (finished before with the same inputs, not rerun)" if outcome.skipped else ""))
             return outcome
 
         with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -194,6 +197,7 @@ def forces_command(case, json_out):
 def mesh_study_command(case, levels, ratio, n_procs, json_out):
     """Run CASE on coarser copies of its mesh and report C_d, observed order and GCI."""
     from cfd_cases.mesh_study import run_mesh_study
+    from cfd_cases.results import summary_line
     from cfd_cases.runner import openfoam_environment
 
     if not (case / "case.json").is_file():
@@ -206,7 +210,9 @@ def mesh_study_command(case, levels, ratio, n_procs, json_out):
             text = f"level {level}: {step}" + (f" iteration {iteration}/{cap}" if iteration else "")
             bar.update(task, description=text)
 
-        study = run_mesh_study(case, levels=levels, ratio=ratio, n_procs=n_procs, on_progress=report)
+        log = ItemLog(json_out)
+        study = run_mesh_study(case, levels=levels, ratio=ratio, n_procs=n_procs, on_progress=report,
+                               on_level=lambda row: log(summary_line(row, f"level {row['level']}")))
     emit(study, json_out, render=_render_study)
 
 

@@ -10,6 +10,7 @@ from rich.console import Console
 from rich.table import Table
 
 from aerotail.cli._common import (
+    ItemLog,
     design_errors,
     emit,
     fail,
@@ -357,6 +358,17 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
     emit(record, json_out, render=_render_spur)
 
 
+def _pair_line(built) -> str:
+    """One line on a built pair: teeth, module and the mesh check's verdict."""
+    mesh = built.mesh
+    line = (f"pair cut: {len(built.driving_teeth)} + {len(built.driven_teeth)} teeth, module "
+            f"{built.cutter.module_m * 1e3:.4g} mm; mesh check: {mesh.verdict}")
+    if mesh.working_range_rad is not None:
+        lo, hi = mesh.working_range_rad
+        line += f", working range {math.degrees(lo):.1f} to {math.degrees(hi):.1f} deg"
+    return line
+
+
 def _render_build(console: Console, record: dict) -> None:
     table = Table(title=f"gear pair: {record['verdict']}")
     table.add_column("quantity")
@@ -448,17 +460,28 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
             ratio_table=None if table is None else (tuple(table[0]), tuple(table[1])),
             expression=expression, addendum_coef=addendum_coef, clearance_coef=clearance_coef,
             backlash_m=backlash_m, tip_radius_coef=tip_radius_coef)
+        log = ItemLog(json_out)
         with progress(json_out) as bar:
             state = {}
 
             def step(stage, total):
                 if stage is not None:
+                    if "stage" in state:
+                        log(f"{state['stage']}: done")
                     state["task"] = bar.add_task(stage, total=total)
+                    state["stage"] = stage
                 else:
                     bar.advance(state["task"], total)
 
             built = build_pair(design, progress=step)
+            if "stage" in state:
+                log(f"{state.pop('stage')}: done")
+            log(_pair_line(built))
             record = write_pair(built, out_dir, pictures=pictures, progress=step)
+            if "stage" in state:
+                log(f"{state.pop('stage')}: done")
+            log(f"{len(record['files'])} files written in {out_dir}"
+                + ("" if record["meshes"] else " (no STLs: the pair does not mesh)"))
     record["files"] = {key: str(out_dir / name) for key, name in record["files"].items()}
     emit(record, json_out, render=_render_build)
     if not record["meshes"]:

@@ -10,7 +10,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from aerotail.cli._common import emit, fail, json_option, progress
+from aerotail.cli._common import ItemLog, emit, fail, json_option, progress
 
 __all__ = ["study_group"]
 
@@ -60,10 +60,12 @@ def _render(console: Console, record: dict) -> None:
 
 
 class _Bars:
-    """Study progress drawn as rich progress bars (silent with --json)."""
+    """Study progress: rich bars on a terminal, one line per finished item in
+    a log (:class:`aerotail.cli._common.ItemLog`); silent with --json."""
 
-    def __init__(self, bar):
+    def __init__(self, bar, log):
         self.bar = bar
+        self.log = log
         self.task = None
 
     def stage(self, name, total):
@@ -74,6 +76,7 @@ class _Bars:
 
     def step(self, description):
         self.bar.update(self.task, advance=1, description=f"{self.name}: {description}")
+        self.log(description)
 
     def detail(self, description):
         self.bar.update(self.task, description=f"{self.name}: {description}")
@@ -108,7 +111,8 @@ def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
         spec = replace(spec, cfd=replace(spec.cfd, run=False))
     try:
         with progress(json_out) as bar:
-            summary = run_study(spec, out_dir, preview=not no_preview, progress=_Bars(bar))
+            summary = run_study(spec, out_dir, preview=not no_preview,
+                                    progress=_Bars(bar, ItemLog(json_out)))
     except AerotailError as exc:
         fail(None, None, str(exc))
     emit(summary, json_out, render=_render)

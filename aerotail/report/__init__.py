@@ -5,9 +5,11 @@ pipeline writes) and writes ``report.html`` and ``report.md`` into the study
 folder.  Both are rendered from one list of blocks (headings, paragraphs,
 tables, picture galleries), so the two always carry the same sections:
 
-1. study inputs, 2. frame optimisation, 3. designs and their previews,
-4. CFD, 5. ranking, 6. comparison with the published ranking, 7. gear pair,
-8. slicer figures, 9. warnings, 10. timing.
+1. summary (what a designer came for: the ranking chart, the top three
+designs with their torque and C_d, failures and warnings, the gear verdict,
+the prints), 2. frame optimisation, 3. designs and their previews, 4. CFD,
+5. ranking, 6. comparison with the published ranking, 7. gear pair,
+8. slicer figures, 9. warnings, 10. timing, 11. study inputs.
 
 A section whose record is absent or empty says so in words.  Every path in the
 record is relative to the study folder.  The HTML page embeds each picture as a

@@ -7,7 +7,7 @@ from typing import Literal
 
 #: Anchor and title of each section, in the order the report shows them.
 SECTIONS = (
-    ("inputs", "Study inputs"),
+    ("summary", "Summary"),
     ("frames", "Frame optimisation"),
     ("designs", "Designs"),
     ("cfd", "CFD"),
@@ -17,6 +17,7 @@ SECTIONS = (
     ("prints", "Slicer figures"),
     ("warnings", "Warnings"),
     ("timing", "Timing"),
+    ("inputs", "Study inputs"),
 )
 
 #: How a unit the conversions spell (``aerotail.units``) is written for a reader.

@@ -76,7 +76,9 @@ def _html_spans(spans: Spans) -> str:
     out = []
     for span in spans:
         if isinstance(span, Link):
-            out.append(f'<a href="{_esc(quote(span.href))}">{_esc(span.label)}</a>')
+            # A section anchor stays as it is; a file path is percent-encoded.
+            href = span.href if span.href.startswith("#") else quote(span.href)
+            out.append(f'<a href="{_esc(href)}">{_esc(span.label)}</a>')
         elif isinstance(span, Flag):
             out.append(f'<span class="flag {span.tone}">{_esc(span.text)}</span>')
         elif isinstance(span, Code):

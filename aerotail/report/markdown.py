@@ -37,7 +37,8 @@ def _md_spans(spans: Spans) -> str:
     out = []
     for span in spans:
         if isinstance(span, Link):
-            out.append(f"[{_md_text(span.label)}]({quote(span.href)})")
+            href = span.href if span.href.startswith("#") else quote(span.href)
+            out.append(f"[{_md_text(span.label)}]({href})")
         elif isinstance(span, Flag):
             # Plain when all is well, bold when it needs a look, capitals when it failed.
             text = _md_text(span.text)
@@ -51,7 +52,10 @@ def _md_spans(spans: Spans) -> str:
 
 def _md_block(block: Block) -> str:
     if isinstance(block, Heading):
-        return "#" * block.level + " " + _md_text(block.text)
+        # The explicit anchor makes the section links (#gears) work whatever
+        # slugs a Markdown viewer derives from the titles.
+        anchor = f'<a id="{block.anchor}"></a>\n\n' if block.anchor else ""
+        return anchor + "#" * block.level + " " + _md_text(block.text)
     if isinstance(block, Para):
         return ("> " if block.tone in ("warn", "bad") else "") + _md_spans(block.spans)
     if isinstance(block, Bullets):

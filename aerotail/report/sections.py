@@ -439,9 +439,90 @@ def _ranking_section(summary: dict, files: _Files) -> list[Block]:
                          "τ distributed (mN m)", "τ AMV (mN m)", "max balance angle (°)",
                          *(title for _, title, _ in optional)), tuple(table_rows)))
     if ranking.get("plot"):
-        blocks.append(Gallery((files.picture(ranking["plot"], "ranking"),)))
+        blocks.append(Para(("The ranking chart is in the ", Link("summary", "#summary"), " above.",)))
     else:
         blocks.append(Para(("No ranking chart was drawn.",), "muted"))
+    return blocks
+
+
+#: Ranking metric key -> how the summary names its torque.
+_METRIC_TEXT = {"tau_point": "τ point", "tau_distributed": "τ distributed", "tau_amv": "τ AMV"}
+
+
+def _summary_section(summary: dict, files: _Files) -> list[Block]:
+    """The first screen: ranking chart, the top three, failures, warnings, gears, prints."""
+    blocks: list[Block] = []
+    ranking = _section(summary, "ranking")
+    rows = _items(ranking.get("rows"))
+    ranked = sorted((r for r in rows if _is_number(r.get("rank"))), key=lambda r: r["rank"])
+    metric = str(ranking.get("metric") or "")
+    metric_key = metric if metric.endswith("_Nm") else f"{metric}_Nm"
+    metric_text = _METRIC_TEXT.get(metric_key[:-3], metric or "the study's metric")
+    designs = _items(summary.get("designs"))
+    if ranked:
+        blocks.append(Para((f"{len(ranked)} of {len(rows)} designs ranked by {metric_text}"
+                            + (f" ({len(designs)} in the study)." if designs else "."),)))
+        cases = {c.get("design"): c for c in _items(_section(summary, "cfd").get("cases"))}
+        top = []
+        for r in ranked[:3]:
+            case = cases.get(r.get("design")) or {}
+            std = case.get("cd_window_std")
+            cd = _num(r.get("cd"), decimals=3)
+            if _is_number(r.get("cd")) and _is_number(std) and str(r.get("cd_source", "")).startswith("cfd"):
+                cd += f" ± {_num(std, decimals=4)}"
+            top.append(_row(_count(r.get("rank")), str(r.get("design", "?")),
+                            _num(r.get(metric_key), "mNm"), cd, str(r.get("cd_source") or "–")))
+        blocks += [Heading(3, "Top designs"),
+                   Table(("rank", "design", f"{metric_text} (mN m)", "C_d", "C_d source"), tuple(top))]
+        if any("±" in row.cells[3][0] for row in top if row.cells[3]):
+            blocks.append(Para(("± is the standard deviation of C_d over the solver's stopping window "
+                                "(iterative scatter, not a discretisation error).",), "muted"))
+    else:
+        blocks.append(Para(("No design was ranked.",), "warn"))
+    if ranking.get("plot"):
+        blocks.append(Gallery((files.picture(ranking["plot"], "ranking"),)))
+
+    failed = [f"design {d.get('name', '?')}: {d.get('error') or 'no reason recorded'}"
+              for d in designs if d.get("status") == "failed"]
+    failed += [f"CFD case {c.get('design', '?')}: {c.get('reason') or 'no reason recorded'}"
+               for c in _items(_section(summary, "cfd").get("cases")) if c.get("status") == "failed"]
+    warnings = [str(w) for w in summary.get("warnings") or []]
+    blocks.append(Heading(3, "Failures and warnings"))
+    if failed:
+        blocks.append(Bullets(tuple((Flag("FAILED", "bad"), " " + text) for text in failed)))
+    blocks.append(Para((f"{len(warnings)} warning(s); see ", Link("Warnings", "#warnings"), ".")
+                       if warnings else ("No failures and no warnings.",) if not failed
+                       else ("No other warnings.",), "warn" if warnings or failed else "ok"))
+
+    gears = _section(summary, "gears")
+    blocks.append(Heading(3, "Gear pair"))
+    if gears.get("enabled"):
+        status = gears.get("status")
+        verdict = gears.get("verdict")
+        if status == "failed" or not verdict:
+            text: list[Span] = [_status_flag(status)]
+        else:
+            text = [Flag(str(verdict), "ok" if verdict == "meshes" else "warn")]
+        if gears.get("working_range_rad"):
+            text.append(f" over {_degrees_range(gears['working_range_rad'])}")
+        if isinstance(gears.get("teeth"), dict) and gears["teeth"]:
+            counts = [str(v) for k, v in gears["teeth"].items() if k in ("driving", "driven")]
+            if counts:
+                text.append(f"; teeth {' + '.join(counts)}")
+        if gears.get("reasons") or gears.get("reason"):
+            text.append("; " + "; ".join(str(v) for v in gears.get("reasons") or [gears.get("reason")]))
+        text += [" (", Link("details", "#gears"), ")"]
+        blocks.append(Para(tuple(text)))
+    else:
+        blocks.append(Para(("No gear pair in this study.",), "muted"))
+
+    parts = _items(_section(summary, "prints").get("parts"))
+    if parts:
+        sliced = sum(1 for p in parts if p.get("sliced"))
+        problems = sum(1 for p in parts if p.get("problems"))
+        blocks += [Heading(3, "Prints"),
+                   Para((f"{sliced} of {len(parts)} parts sliced, {problems} with problems (",
+                         Link("slicer figures", "#prints"), ")."), "ok" if not problems else "warn")]
     return blocks
 
 
@@ -579,6 +660,7 @@ def report_blocks(summary: dict, out_dir) -> list[Block]:
     """
     files = _Files(Path(out_dir))
     builders = {
+        "summary": lambda: _summary_section(summary, files),
         "inputs": lambda: _inputs_section(summary),
         "frames": lambda: _frames_section(summary),
         "designs": lambda: _designs_section(summary, files),
