@@ -42,6 +42,14 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     assert (case / "plots" / "convergence.png").is_file()
     again = json.loads(aerotail("cfd", "run", case, "--json").stdout)["cases"][0]
     assert again["skipped"]
+    # Into a log (stderr no terminal): one line for the case, how it ended.
+    logged = aerotail("cfd", "run", case)
+    assert logged.returncode == 0, logged.stderr
+    (line,) = logged.stderr.splitlines()
+    assert line.startswith("aerotail: [")
+    assert line.endswith(f"] case plate-case not converged: C_d {result['cd']:.4g}, 40 iterations, "
+                         f"{result['cells']:,} cells, {result['wall_time_s']:.0f} s "
+                         f"(finished before with the same inputs, not rerun)")
 
 
 def test_case_from_an_stl_checks_units(plate_design, tmp_path):
@@ -67,3 +75,26 @@ def test_bad_case_input_is_one_line(plate_design, tmp_path, args, option):
     done = aerotail("cfd", "case", *base, *args, "--out", tmp_path / "c")
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and option in done.stderr and "Traceback" not in done.stderr
+
+
+def test_mesh_study_logs_each_level_and_reports_the_grid_convergence(plate_design, tmp_path):
+    """Three meshes of a short plate run (real OpenFOAM): a line per finished
+    level in the log, and the levels and grid-convergence record in --json."""
+    case = tmp_path / "plate"
+    made = aerotail("cfd", "case", "--design", plate_design / "design.json", "--preset", "ci", *QUICK,
+                    "--out", case)
+    assert made.returncode == 0, made.stderr
+    done = aerotail("cfd", "mesh-study", case, "--levels", "3", "--ratio", "1.5", "--np", "1")
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    assert [line.split("] ", 1)[1].split(" ", 2)[:2] for line in lines] == [
+        ["level", "1"], ["level", "2"], ["level", "3"]], lines
+    study = json.loads((case / "mesh_study.json").read_text())
+    cells = [level["cells"] for level in study["levels"]]
+    assert cells[0] > cells[1] > cells[2] > 0
+    for line, level in zip(lines, study["levels"]):
+        assert f"{level['cells']:,} cells" in line and level["status"].replace("_", " ") in line
+    assert study["grid_convergence"] is not None
+    again = aerotail("cfd", "mesh-study", case, "--levels", "3", "--ratio", "1.5", "--json")
+    assert again.returncode == 0 and again.stderr == ""
+    assert [lv["cd"] for lv in json.loads(again.stdout)["levels"]] == [lv["cd"] for lv in study["levels"]]
