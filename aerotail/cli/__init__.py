@@ -6,13 +6,27 @@
 - 2: bad input of any sort (a missing or unknown option, a bad choice, a
   value of the wrong kind or out of range, an infeasible design), reported as
   one line ``aerotail: error: ...`` on stderr, without a usage block;
-- 1: any other :class:`~geomtools.errors.AerotailError`, also as one line.
+- 1: any other :class:`~geomtools.errors.AerotailError`, also as one line;
+  and an internal error (a bug): one line naming the exception and the log
+  file that holds its traceback, never a bare traceback.
+
+A file the system refuses (permission denied, a name too long, a full disk)
+is the user's to fix: exit 2, one line naming the file.  Library warnings
+(trimesh's, numpy's) are not printed on the way.
 """
 
 from __future__ import annotations
 
+import datetime
+import errno
+import logging
+import os
 import sys
+import tempfile
+import traceback
+import warnings
 from collections.abc import Sequence
+from pathlib import Path
 
 import click
 
@@ -102,6 +116,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         The exit status (0, 1 or 2; see the module docstring).
     """
+    warnings.simplefilter("ignore")
+    logging.getLogger("trimesh").setLevel(logging.CRITICAL)
     try:
         result = cli.main(
             args=list(argv) if argv is not None else None,
@@ -127,7 +143,51 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AerotailError as exc:
         click.echo(error_line(str(exc) or type(exc).__name__), err=True)
         return 1
+    except OSError as exc:
+        if exc.errno in _INTERNAL_ERRNO:
+            return _internal_error(exc)
+        click.echo(error_line(_os_message(exc)), err=True)
+        return 2
+    except KeyboardInterrupt:
+        click.echo(error_line("interrupted"), err=True)
+        return 130
+    except Exception as exc:  # a bug: one line and the traceback in a log
+        return _internal_error(exc)
     return result if isinstance(result, int) else 0
+
+
+#: OS errors that are not the user's doing (a bug in how a call was made).
+_INTERNAL_ERRNO = {errno.EINVAL, errno.EBADF, errno.EFAULT}
+
+
+def _os_message(exc: OSError) -> str:
+    """One clause for an OS error on a user's file: the file, then the reason."""
+    reason = exc.strerror or str(exc)
+    names = [name for name in (exc.filename, exc.filename2) if name]
+    return f"{' -> '.join(map(str, names))}: {reason.lower()}" if names else reason.lower()
+
+
+def crash_log_folder() -> Path:
+    """Where the tracebacks of internal errors go: ``$AEROTAIL_LOG_DIR`` or the temp folder."""
+    return Path(os.environ.get("AEROTAIL_LOG_DIR") or tempfile.gettempdir())
+
+
+def _internal_error(exc: BaseException) -> int:
+    """Report a bug as one line and write its traceback to a log file; exit 1."""
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    text = "".join(traceback.format_exception(exc))
+    summary = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    try:
+        folder = crash_log_folder()
+        folder.mkdir(parents=True, exist_ok=True)
+        handle, name = tempfile.mkstemp(prefix=f"aerotail-crash-{stamp}-", suffix=".log", dir=folder)
+        with os.fdopen(handle, "w") as log:
+            log.write(f"aerotail {__version__} {' '.join(sys.argv)}\n{text}")
+        where = f"the traceback is in {name}"
+    except OSError as log_error:
+        where = f"no log could be written ({log_error.strerror or log_error})"
+    click.echo(error_line(f"internal error ({summary}); {where}; please report it"), err=True)
+    return 1
 
 
 if __name__ == "__main__":  # pragma: no cover - python -m aerotail.cli runs __main__

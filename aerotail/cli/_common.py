@@ -34,8 +34,10 @@ from rich.table import Table
 
 from aerotail.units import KINDS, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.outdir import OutputKind, claim_folder
 
 __all__ = [
+    "OUT_FOLDER",
     "ItemLog",
     "QuantityType",
     "UsageFailure",
@@ -43,6 +45,7 @@ __all__ = [
     "emit",
     "error_line",
     "fail",
+    "claim_out",
     "json_option",
     "option_label",
     "progress",
@@ -407,3 +410,36 @@ class ItemLog:
         elapsed = time.monotonic() - self.started
         self.stream.write(f"{PROG}: [{elapsed:8.1f} s] {' '.join(str(text).split())}\n")
         self.stream.flush()
+
+
+# ---------------------------------------------------------------------------
+# Output folders
+
+
+class _OutFolder(click.Path):
+    """A ``--out`` folder: like ``click.Path(file_okay=False)``, but an empty
+    value is refused instead of becoming the current directory."""
+
+    name = "folder"
+
+    def __init__(self):
+        super().__init__(file_okay=False, path_type=pathlib.Path)
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, str) and not value.strip():
+            self.fail("the output folder is empty; name a folder", param, ctx)
+        return super().convert(value, param, ctx)
+
+
+#: The type of every ``--out`` folder option.
+OUT_FOLDER = _OutFolder()
+
+
+def claim_out(out_dir: pathlib.Path, kind: OutputKind, overwrite: bool = False,
+              option: str = "--out") -> pathlib.Path:
+    """Apply the output-folder rule (:mod:`geomtools.outdir`) to ``out_dir``,
+    refusing it as one line against ``option``."""
+    try:
+        return claim_folder(out_dir, kind, overwrite=overwrite)
+    except InvalidDesign as exc:
+        fail(option, None, str(exc))
