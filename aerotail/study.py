@@ -28,12 +28,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cfd_cases.results import summary_line
-from drag_inducers.build import DIDesign, build_di_set, write_di_set
+from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
 from drag_inducers.films import FilmDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import FrameLimits, FrameOptimisation, optimise_frames
 from geomtools.errors import InfeasibleDesign
 from geomtools.export import atomic_write_text, json_ready
+from geomtools.outdir import OutputKind, claim_folder, remove_stale
 
 #: The rig's limits (spec, drag_inducers section 3).
 PUBLISHED_LIMITS = FrameLimits(frame_length_m=0.12, max_width_m=0.05, max_reach_m=0.05,
@@ -103,6 +104,15 @@ CATALOGUE_CD = {"dome": 1.43, "flat": 1.23, "semi-cylinder": 1.385}
 
 #: Catalogue shape each film's C_d comes from, for the label.
 CATALOGUE_SHAPE = {"dome": "hemisphere cup", "flat": "flat plate", "semi-cylinder": "semi-cylinders"}
+
+
+#: What a study folder holds at its top level (``geomtools.outdir``); the
+#: frame optimisation is written first, so a study killed before its summary
+#: is still recognised as one.
+STUDY_OUTPUT = OutputKind(
+    "study folder", ("study.json", "frame_optimisation.json"),
+    ("study.json", "frame_optimisation.json", "report.html", "report.md", "ranking.csv",
+     "ranking.json", "ranking.png", "designs", "cases", "gears", "prints"))
 
 
 class StudyProgress:
@@ -212,6 +222,8 @@ def _design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyP
         if row["status"] == "failed":
             folder.mkdir(parents=True, exist_ok=True)
             atomic_write_text(folder / "error.txt", f"design {name} could not be built:\n{reason}\n")
+            # An earlier build's parts do not belong beside this failure.
+            remove_stale(folder, DESIGN_OUTPUT, {"error.txt"})
             row.update(error=reason, log=f"designs/{name}/error.txt")
         else:
             record = json.loads((folder / "design.json").read_text())
@@ -537,8 +549,7 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
     from aerotail.report import write_report
 
     progress = progress or StudyProgress()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = claim_folder(out_dir, STUDY_OUTPUT)
     timing = {}
     warnings: list[str] = []
 

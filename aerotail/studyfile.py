@@ -76,6 +76,7 @@ from typing import Any
 
 from aerotail.units import KINDS, UnitError, parse_quantity
 from geomtools.errors import AerotailError
+from geomtools.validate import MAX_CD
 
 __all__ = [
     "CfdSettings",
@@ -525,8 +526,8 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         if key not in names:
             raise cfd_reader.error(f"C_d given for {key!r}, which is not a design of the study", "cd")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                math.isfinite(value) and 0.0 < value < 100.0):
-            raise cfd_reader.error(f"C_d of {key!r} must be a number in (0, 100), got "
+                math.isfinite(value) and 0.0 < value <= MAX_CD):
+            raise cfd_reader.error(f"C_d of {key!r} must be a number in (0, {MAX_CD:g}], got "
                                    f"{_shown(value)}", "cd")
         supplied.append((key, float(value)))
     executor = cfd_reader.text("executor", "local", ("local", "slurm"))

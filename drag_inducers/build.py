@@ -26,6 +26,8 @@ from geomtools.export import UNIT_SCALE, atomic_write_text, json_ready, write_st
 from geomtools.meshcheck import check_mesh, to_trimesh
 from geomtools.render import Shown, render_parts
 from geomtools.errors import InvalidDesign
+from geomtools.outdir import OutputKind, remove_stale
+from geomtools.validate import require_count
 from geomtools.solids import swept_polyline, union
 
 #: Unit of every STL aerotail writes for printing.
@@ -43,6 +45,16 @@ PART_FILES = {
 }
 
 
+#: Most facets round a rod a design may ask for (the build time grows with
+#: their square: 128 take about 4 s).
+MAX_ROD_SEGMENTS = 128
+
+#: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
+#: is the study's note on a design that could not be built.
+DESIGN_OUTPUT = OutputKind("design folder", ("design.json",),
+                           (*PART_FILES.values(), "design.json", "preview.png", "error.txt"))
+
+
 @dataclass(frozen=True)
 class DIDesign:
     """Everything that defines one T-frame drag inducer on its tail."""
@@ -56,6 +68,7 @@ class DIDesign:
 
     def __post_init__(self):
         object.__setattr__(self, "style", ConnectionStyle.parse(self.style))
+        require_count("segments", self.segments, "facets round a rod (segments)", 8, MAX_ROD_SEGMENTS)
         self.film.check_frame(self.frame)
         self.tail.check_frame(self.frame, self.style)
         radial_extent_m(self.frame, self.style, self.tail.tail_radius_m)
@@ -186,13 +199,18 @@ def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    produced = {"design.json"}
     for name, mesh in parts.items():
         write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT)
+        produced.add(PART_FILES[name])
     record = dict(record)
     if shown is not None:
         render_parts(shown(), out / "preview.png", title=title)
         record["preview"] = "preview.png"
+        produced.add("preview.png")
     atomic_write_text(out / "design.json", json.dumps(json_ready(record, what="design record"), indent=2) + "\n")
+    # An earlier run's preview (or note of failure) does not describe this set.
+    remove_stale(out, DESIGN_OUTPUT, produced)
     return out
 
 
@@ -224,9 +242,10 @@ class ShapeDesign:
     segments: int = 64
 
     def __post_init__(self):
-        from drag_inducers.catalogue import get_shape
+        from drag_inducers.catalogue import _check_segments, get_shape
 
         get_shape(self.name)
+        _check_segments(self.segments)
         for label, value in (("perimeter_m", self.perimeter_m), ("film_thickness_m", self.thickness_m),
                              ("section_diameter_m", self.section_diameter_m)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):

@@ -159,6 +159,9 @@ PUBLISHED_PERIMETER_M = 0.12
 #: Smallest facet count round a full circle a caller may ask for.
 MIN_SEGMENTS = 16
 
+#: Most facets round a full circle (the build time grows with their square).
+MAX_SEGMENTS = 512
+
 #: A polyhedral cup's cavity must hold a ball of this radius, metres; a
 #: thinner cavity means the film would be solid there.
 MIN_CAVITY_RADIUS_M = 1e-4
@@ -306,9 +309,9 @@ def _check_thickness(thickness_m) -> float:
 def _check_segments(segments) -> int:
     if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
         raise InvalidDesign("segments", f"segments must be an integer, got {segments!r}")
-    if segments < MIN_SEGMENTS or segments % 4:
-        raise InvalidDesign("segments", f"segments must be a multiple of 4 and at least {MIN_SEGMENTS}, "
-                            f"got {segments}")
+    if not MIN_SEGMENTS <= segments <= MAX_SEGMENTS or segments % 4:
+        raise InvalidDesign("segments", f"segments must be a multiple of 4 from {MIN_SEGMENTS} to "
+                            f"{MAX_SEGMENTS}, got {segments}")
     return int(segments)
 
 

@@ -66,6 +66,10 @@ FilmKind.FIELD = "film"
 Arch.FIELD = "arch"
 
 
+#: Most facets of a half circle (arch) or rings of a dome a film may have.
+MAX_FILM_SEGMENTS = 512
+
+
 @dataclass(frozen=True)
 class FilmDesign:
     """The film over a frame.
@@ -94,9 +98,14 @@ class FilmDesign:
         object.__setattr__(self, "arch", Arch.parse(self.arch))
         require_positive("film_thickness_m", self.thickness_m, "film thickness", "m")
         if self.dome_depth_m is not None:
+            if self.kind is not FilmKind.DOME:
+                raise InvalidDesign("dome_depth_m", f"a dome depth applies to a dome film only, "
+                                                    f"not to a {self.kind.value} film")
             require_positive("dome_depth_m", self.dome_depth_m, "dome depth", "m")
-        if isinstance(self.segments, bool) or not isinstance(self.segments, numbers.Integral) or self.segments < 8:
-            raise InvalidDesign("segments", f"segments must be an integer of at least 8, got {self.segments!r}")
+        if isinstance(self.segments, bool) or not isinstance(self.segments, numbers.Integral) or \
+                not 8 <= self.segments <= MAX_FILM_SEGMENTS:
+            raise InvalidDesign("segments", f"segments must be an integer from 8 to {MAX_FILM_SEGMENTS}, "
+                                            f"got {self.segments!r}")
 
     def check_frame(self, frame: FrameDesign) -> None:
         """Cross-field rules between a film and the frame it covers."""
@@ -112,6 +121,10 @@ class FilmDesign:
             raise InvalidDesign("rim_m", f"the film's mouth, {mouth * 1e3:.3g} mm across inside a "
                                 f"{smallest * 1e3:.3g} mm opening, is no wider than the frame section "
                                 f"{frame.section_diameter_m * 1e3:.3g} mm: the ribs would seal the cup shut")
+        if self.kind is FilmKind.DOME and self.dome_depth_m is not None and \
+                self.dome_depth_m > frame.frame_length_m:
+            raise InvalidDesign("dome_depth_m", f"dome depth {self.dome_depth_m * 1e3:.4g} mm is deeper than "
+                                f"the frame is long ({frame.frame_length_m * 1e3:.4g} mm)")
         if self.kind is FilmKind.DOME and self.dome_depth_m is not None and self.dome_depth_m <= 2 * self.thickness_m:
             raise InvalidDesign("dome_depth_m", f"dome depth {self.dome_depth_m * 1e3:.3g} mm must exceed twice "
                                 f"the film thickness {self.thickness_m * 1e3:.3g} mm")

@@ -29,7 +29,7 @@ from drag_inducers.layout import placed_polygon as _placed_polygon
 from drag_inducers.layout import radial_extent_m as _radial_extent_m
 from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_positive
+from geomtools.validate import require_cd, require_positive
 
 __all__ = [
     "RHO_AIR_KG_PER_M3",
@@ -43,10 +43,13 @@ __all__ = [
 #: Air density of the published study, kg/m^3.
 RHO_AIR_KG_PER_M3 = 1.225
 
+#: Most DIs a tail may carry in the torque models.
+MAX_DI_COUNT = 16
+
 
 def _count(count) -> int:
-    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 1:
-        raise InvalidDesign("count", f"DI count must be an integer >= 1, got {count!r}")
+    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or not 1 <= count <= MAX_DI_COUNT:
+        raise InvalidDesign("count", f"DI count must be an integer from 1 to {MAX_DI_COUNT}, got {count!r}")
     return int(count)
 
 
@@ -220,7 +223,7 @@ def polygon_torques(placed_polygon, *, cd: float, omega_rad_per_s: float, tail_r
         (``placed_polygon``), or a DI centre outside the outline
         (``tail_radius_m``).
     """
-    cd = require_positive("cd", cd, "drag coefficient Cd", "")
+    cd = require_cd("cd", cd, "drag coefficient Cd")
     omega = require_positive("omega_rad_per_s", omega_rad_per_s, "tail speed omega", "rad/s")
     L = require_positive("tail_radius_m", tail_radius_m, "tail radius L", "m")
     n = _count(count)

@@ -31,3 +31,39 @@ def require_positive(field: str, value, what: str, unit: str = "") -> float:
         unit_text = f" {unit}" if unit else ""
         raise InvalidDesign(field, f"{what} must be positive, got {value:g}{unit_text}")
     return float(value)
+
+
+#: The largest drag coefficient any input may claim.  Bluff bodies reach
+#: about 2 to 3 in uniform flow and the rig's effective values of a spinning
+#: tail 2.8 to 4.9; a C_d above this is a typing error, not a design.
+MAX_CD = 10.0
+
+
+def require_cd(field: str, value, what: str = "C_d") -> float:
+    """``value`` as a float if it is a drag coefficient in (0, :data:`MAX_CD`].
+
+    Raises
+    ------
+    InvalidDesign
+        For a non-number, NaN or infinity, zero or a negative value, or one
+        above :data:`MAX_CD`.
+    """
+    cd = require_positive(field, value, what)
+    if cd > MAX_CD:
+        raise InvalidDesign(field, f"{what} {cd:g} is above {MAX_CD:g}, beyond any drag coefficient")
+    return cd
+
+
+def require_count(field: str, value, what: str, low: int, high: int) -> int:
+    """``value`` as an int if it is an integer in ``[low, high]``.
+
+    Raises
+    ------
+    InvalidDesign
+        For a bool, a non-integer, or one outside the range (quoting both).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InvalidDesign(field, f"{what} must be an integer, got {value!r}")
+    if not low <= value <= high:
+        raise InvalidDesign(field, f"{what} must be from {low} to {high}, got {value}")
+    return int(value)

@@ -151,6 +151,8 @@ class QuantityType(click.ParamType):
         Unit of a bare number.
     positive, nonnegative : bool
         Refuse values ``<= 0`` / ``< 0``.
+    maximum : float or None
+        Refuse values above it (SI), quoting it in ``unit``.
 
     Notes
     -----
@@ -159,7 +161,8 @@ class QuantityType(click.ParamType):
     taken as already SI.
     """
 
-    def __init__(self, kind: str, unit: str, positive: bool = False, nonnegative: bool = False):
+    def __init__(self, kind: str, unit: str, positive: bool = False, nonnegative: bool = False,
+                 maximum: float | None = None):
         if kind not in KINDS:
             raise ValueError(f"unknown kind {kind!r}; known kinds: {', '.join(KINDS)}")
         parse_quantity("1", kind, unit)  # the unit must be of the kind
@@ -167,6 +170,7 @@ class QuantityType(click.ParamType):
         self.unit = unit
         self.positive = positive
         self.nonnegative = nonnegative
+        self.maximum = maximum
         self.name = "number" if kind == "dimensionless" else kind
 
     def convert(self, value: Any, param: click.Parameter | None,
@@ -189,6 +193,9 @@ class QuantityType(click.ParamType):
             fail(option, shown, "must be positive")
         if self.nonnegative and value_si < 0.0:
             fail(option, shown, "must not be negative")
+        if self.maximum is not None and value_si > self.maximum:
+            top = f"{to_unit(self.maximum, self.unit):g}" + (self.unit if self.unit not in ("", "1") else "")
+            fail(option, shown, f"must be at most {top}")
         return value_si
 
 
@@ -231,7 +238,7 @@ def quantity_help(kind: str, unit: str, default: Any = None, positive: bool = Fa
 
 def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = False,
                     nonnegative: bool = False, example: str | None = None,
-                    **click_kwargs: Any) -> Callable:
+                    maximum: float | None = None, **click_kwargs: Any) -> Callable:
     """A ``click.option`` for a physical quantity, delivering SI floats.
 
     Parameters
@@ -247,6 +254,8 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     example : str, optional
         A typical value (``"12cm"``) for the "e.g." of the help text; the
         default, or one ``unit``, otherwise.
+    maximum : float, optional
+        Largest value accepted, SI; stated in the help.
     **click_kwargs
         Passed on to :func:`click.option`.  ``default`` may be a string with
         a unit (``"2mm"``, parsed) or a float (taken as SI).
@@ -256,9 +265,12 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     callable
         The decorator.
     """
-    qtype = QuantityType(kind, unit, positive=positive, nonnegative=nonnegative)
+    qtype = QuantityType(kind, unit, positive=positive, nonnegative=nonnegative, maximum=maximum)
     bracket = quantity_help(kind, unit, click_kwargs.get("default"), positive, nonnegative,
                             example)
+    if maximum is not None:
+        top = f"{to_unit(maximum, unit):g}" + ("" if unit.strip() in ("", "1") else unit)
+        bracket = bracket.replace("; bare", f", at most {top}; bare", 1)
     text = click_kwargs.pop("help", None)
     click_kwargs["help"] = f"{text} {bracket}" if text else bracket
     return click.option(*param_decls, type=qtype, **click_kwargs)

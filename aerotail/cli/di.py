@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import design_errors, emit, fail, json_option, progress, quantity_option
+from aerotail.cli._common import (
+    OUT_FOLDER,
+    claim_out,
+    design_errors,
+    emit,
+    fail,
+    json_option,
+    progress,
+    quantity_option,
+)
 from aerotail.cli.di_torque import frame_options, torque_command
+from drag_inducers.build import MAX_ROD_SEGMENTS
+from drag_inducers.catalogue import MAX_SEGMENTS, MIN_SEGMENTS
+from geomtools.validate import MAX_CD
 
 __all__ = ["di_group"]
 
@@ -89,12 +100,14 @@ def _render_set(console: Console, record: dict) -> None:
 @frame_options
 @click.option("--film", default="semi-cylinder", show_default=True,
               help="Film: semi-cylinder (two-rib frames), dome or flat.")
-@click.option("--arch", default="short", show_default=True,
-              help="Semi-cylinder arches on the short edges (configuration a) or the long ones (b).")
+@click.option("--arch", default=None,
+              help="Semi-cylinder only: arches on the short edges (configuration a, the default) or the "
+                   "long ones (b).")
 @quantity_option("--film-thickness", "film_thickness_m", kind="length", unit="mm", positive=True,
                  default="1mm", show_default=True, help="Film shell thickness.")
 @quantity_option("--dome-depth", "dome_depth_m", kind="length", unit="cm", positive=True, default=None,
-                 help="Dome depth (default: radius of the circle of the frontal area).")
+                 help="Dome only: its depth, up to the frame length (default: radius of the circle of "
+                      "the frontal area).")
 @click.option("--style", default="2", show_default=True,
               help="Connection style: 1 (tail between two T shapes) or 2 (tail along one T).")
 @quantity_option("--tail-radius", "tail_radius_m", kind="length", unit="cm", positive=True,
@@ -107,32 +120,36 @@ def _render_set(console: Console, record: dict) -> None:
               help="Frame material: tough-2000, pla, petg or abs.")
 @quantity_option("--density", "density_kg_per_m3", kind="density", unit="g/cm3", positive=True,
                  default=None, help="Frame material density (overrides --material's).")
-@click.option("--segments", type=int, default=24, show_default=True, help="Facets round a rod.")
+@click.option("--segments", type=int, default=24, show_default=True,
+              help=f"Facets round a rod, 8 to {MAX_ROD_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), required=True,
-              help="Folder for the part set.")
+@click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
+              help="Folder for the part set: new, empty, or an earlier part set's (its design.json).")
 @json_option
 def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch, film_thickness_m,
                   dome_depth_m, style, tail_radius_m, rod_diameter_m, shaft_diameter_m, material,
                   density_kg_per_m3, segments, no_preview, out_dir, json_out):
     """Build a T-frame DI: frame, film, mould, CFD body, tail, design.json and preview.png."""
-    from drag_inducers.build import DIDesign, build_di_set, write_di_set
+    from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
     from drag_inducers.films import FilmDesign
     from drag_inducers.frame import FrameDesign
     from drag_inducers.parts import TailDesign
 
-    if segments < 8:
-        fail("--segments", segments, "must be at least 8")
+    if not 8 <= segments <= MAX_ROD_SEGMENTS:
+        fail("--segments", segments, f"must be from 8 to {MAX_ROD_SEGMENTS}")
+    if arch is not None and str(film).strip().lower() != "semi-cylinder":
+        fail("--arch", arch, f"applies to a semi-cylinder film only, not to --film {film}")
     with design_errors(FIELD_TO_OPTION):
         design = DIDesign(
             frame=FrameDesign(n_ribs, rim_m, frame_length_m, section_diameter_m),
-            film=FilmDesign(film, arch, film_thickness_m, dome_depth_m),
+            film=FilmDesign(film, arch or "short", film_thickness_m, dome_depth_m),
             style=style,
             tail=TailDesign(tail_radius_m=tail_radius_m, rod_diameter_m=rod_diameter_m,
                             shaft_diameter_m=shaft_diameter_m),
             material=_material(material, density_kg_per_m3),
             segments=segments,
         )
+    claim_out(out_dir, DESIGN_OUTPUT)
     with progress(json_out) as bar:
         task = bar.add_task("building the DI part set", total=None)
         di_set = build_di_set(design)
@@ -151,10 +168,12 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
                  default="2mm", show_default=True, help="Round section of the rim ring (frame.stl).")
 @click.option("--set", "settings", multiple=True, metavar="PARAM=VALUE",
               help="Shape parameter (see --list); repeatable.")
-@click.option("--segments", type=int, default=64, show_default=True, help="Facets of a full circle.")
+@click.option("--segments", type=int, default=64, show_default=True,
+              help=f"Facets of a full circle: a multiple of 4 from {MIN_SEGMENTS} to {MAX_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Folder for the part set (required unless NAME is 'list').")
+@click.option("--out", "out_dir", type=OUT_FOLDER, default=None,
+              help="Folder for the part set (required unless NAME is 'list'): new, empty, or an "
+                   "earlier part set's.")
 @json_option
 def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, settings, segments,
                   no_preview, out_dir, json_out):
@@ -179,10 +198,11 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
             params[key.strip().replace("-", "_")] = float(value)
         except ValueError:
             params[key.strip().replace("-", "_")] = value.strip()
-    from drag_inducers.build import ShapeDesign, build_shape_set, write_shape_set
+    from drag_inducers.build import DESIGN_OUTPUT, ShapeDesign, build_shape_set, write_shape_set
 
     with design_errors({**FIELD_TO_OPTION, **{k: f"--set {k}" for k in params}}):
         design = ShapeDesign(name, perimeter_m, film_thickness_m, section_diameter_m, params, segments)
+        claim_out(out_dir, DESIGN_OUTPUT)
         shape_set = build_shape_set(design)
     write_shape_set(shape_set, out_dir, preview=not no_preview)
     emit({"out_dir": str(out_dir), "design": shape_set.record}, json_out, render=_render_set)
@@ -205,6 +225,7 @@ def _render_shape_list(console: Console, record: dict) -> None:
 @quantity_option("--torque", "torque_Nm", kind="torque", unit="mNm", positive=True, required=True,
                  help="Required righting torque.")
 @quantity_option("--cd", "cd", kind="dimensionless", unit="", positive=True, required=True,
+                 maximum=MAX_CD,
                  help="Drag coefficient.")
 @quantity_option("--area", "area_m2", kind="area", unit="cm2", positive=True, required=True,
                  help="Frontal area of the DI.")

@@ -9,7 +9,8 @@ from rich.table import Table
 from aerotail.cli._common import design_errors, emit, json_option, quantity_option
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.torque import RHO_AIR_KG_PER_M3, tail_torques
+from drag_inducers.torque import MAX_DI_COUNT, RHO_AIR_KG_PER_M3, tail_torques
+from geomtools.validate import MAX_CD
 
 __all__ = ["frame_options", "torque_command"]
 
@@ -84,12 +85,14 @@ def _render(console: Console, record: dict) -> None:
 @click.option("--style", default="2", show_default=True,
               help="Connection style: 1 (between-ribs) or 2 (along-rib).")
 @quantity_option("--cd", "cd", kind="dimensionless", unit="", positive=True, required=True,
+                 maximum=MAX_CD,
                  help="Drag coefficient of the DI.")
 @quantity_option("--omega", "omega_rad_per_s", kind="angular_speed", unit="rad/s", positive=True,
                  required=True, help="Tail speed.")
 @quantity_option("--tail-radius", "tail_radius_m", kind="length", unit="cm", positive=True,
                  default="5cm", show_default=True, help="Distance L of each DI centre from the axis.")
-@click.option("--count", type=int, default=2, show_default=True, help="Number of DIs on the tail.")
+@click.option("--count", type=int, default=2, show_default=True,
+              help=f"Number of DIs on the tail, 1 to {MAX_DI_COUNT}.")
 @quantity_option("--rho", "rho_kg_per_m3", kind="density", unit="kg/m3", positive=True,
                  default=f"{RHO_AIR_KG_PER_M3:g}kg/m3", show_default=True, help="Air density.")
 @quantity_option("--measured-torque", "measured_torque_Nm", kind="torque", unit="mNm", positive=True,

@@ -10,7 +10,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from aerotail.cli._common import ItemLog, emit, fail, json_option, progress
+from aerotail.cli._common import OUT_FOLDER, ItemLog, claim_out, emit, fail, json_option, progress
 
 __all__ = ["study_group"]
 
@@ -84,8 +84,9 @@ class _Bars:
 
 @study_group.command("run")
 @click.argument("study_file", required=False, type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=Path("study-out"),
-              show_default=True, help="Folder for the study's results.")
+@click.option("--out", "out_dir", type=OUT_FOLDER, default=Path("study-out"),
+              show_default=True, help="Folder for the study's results: new, empty, or an earlier run's "
+                                      "of a study (re-run: only what changed is redone).")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered previews of the designs.")
 @click.option("--no-cfd", is_flag=True, help="Do not run CFD cases, even when OpenFOAM is installed.")
 @json_option
@@ -109,6 +110,9 @@ def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
         fail(None, None, str(exc))
     if no_cfd:
         spec = replace(spec, cfd=replace(spec.cfd, run=False))
+    from aerotail.study import STUDY_OUTPUT
+
+    claim_out(out_dir, STUDY_OUTPUT)
     try:
         with progress(json_out) as bar:
             summary = run_study(spec, out_dir, preview=not no_preview,
