@@ -179,6 +179,22 @@ class Kind:
         return _with_article(_words(self.name))
 
 
+#: The largest magnitude (SI) any input of a kind may have: far beyond a
+#: small robot, its prints, its CFD and its test rig, so that a value above
+#: it can only be a slip of the keyboard (``1km`` for ``1cm``, ``1e300``).
+#: A command refuses it in one line rather than build or solve nonsense.
+SANITY_MAX_SI = {
+    "length": 100.0, "area": 1e4, "volume": 1e6, "angle": 1e4, "mass": 1e5, "density": 1e5,
+    "time": 1e7, "speed": 1e4, "angular_speed": 1e6, "force": 1e7, "torque": 1e6,
+    "linear_stiffness": 1e9, "torsional_stiffness": 1e6, "per_length": 1e9, "per_angle": 1e6,
+    "damping": 1e9, "moment_of_inertia": 1e6, "dimensionless": 1e6,
+}
+
+#: The smallest non-zero magnitude (SI) an input may have (a picometre, a
+#: picogram, a picosecond...): below it a value is noise, not a design.
+SANITY_MIN_SI = 1e-12
+
+
 def _words(name: str) -> str:
     return "dimensionless number" if name == "dimensionless" else name.replace("_", " ")
 

@@ -220,3 +220,16 @@ def test_an_os_error_on_a_users_file_is_exit_2(capsys, monkeypatch):
     finally:
         cli.commands.pop("deny")
     assert line == "aerotail: error: /srv/data/results.csv: permission denied"
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["gears", "design", "--body-mass", "1", "--jump-height", "1", "--stroke", "1e300"],
+     "--stroke '1e300': is beyond any sensible length (at most 100m in size)"),
+    (["gears", "design", "--body-mass", "1e-300", "--jump-height", "1", "--stroke", "1"],
+     "--body-mass '1e-300': is too small to mean anything (below 1e-12 kg)"),
+    (["frame", "budget", "--balancer-mass", "5g", "--fraction", "1e7", "--section-diameter", "2mm",
+      "--density", "1.11g/cm3"], "--fraction '1e7': is beyond any sensible number (at most 1e+06 in size)"),
+    (TORQUE + ["--cd", "1.4", "--tail-radius", "1km"], "--tail-radius '1km': is beyond any sensible length"),
+])
+def test_quantities_beyond_any_sense_are_refused(capsys, args, expected):
+    assert expected in one_error(capsys, *args)

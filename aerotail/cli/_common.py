@@ -32,7 +32,7 @@ from rich.console import Console
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from aerotail.units import KINDS, UnitError, parse_quantity, to_unit
+from aerotail.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.outdir import OutputKind, claim_folder
 
@@ -194,9 +194,22 @@ class QuantityType(click.ParamType):
         if self.nonnegative and value_si < 0.0:
             fail(option, shown, "must not be negative")
         if self.maximum is not None and value_si > self.maximum:
-            top = f"{to_unit(self.maximum, self.unit):g}" + (self.unit if self.unit not in ("", "1") else "")
-            fail(option, shown, f"must be at most {top}")
+            fail(option, shown, f"must be at most {to_unit(self.maximum, self.unit):g}{self._unit_text()}")
+        top = SANITY_MAX_SI[self.kind]
+        if abs(value_si) > top:
+            fail(option, shown, f"is beyond any sensible {_kind_words(self.kind)} "
+                                f"(at most {to_unit(top, self.unit):g}{self._unit_text()} in size)")
+        if 0.0 < abs(value_si) < SANITY_MIN_SI:
+            fail(option, shown, f"is too small to mean anything (below {SANITY_MIN_SI:g} "
+                                f"{KINDS[self.kind].si_unit})")
         return value_si
+
+    def _unit_text(self) -> str:
+        return "" if self.unit.strip() in ("", "1") else self.unit
+
+
+def _kind_words(kind: str) -> str:
+    return "number" if kind == "dimensionless" else kind.replace("_", " ")
 
 
 def _example_values(kind: str, unit: str, sample_si: float) -> list[str]:

@@ -1,0 +1,322 @@
+"""Hypothesis-generated invocations of every command, as a hostile user types them.
+
+Each command's options are read from the command itself, so a new option is
+fuzzed without a change here.  Every value is drawn from a pool of good and
+bad values of the option's type (quantities with and without units, wrong
+units, nan, inf, zero, negative, huge, empty; counts; names; corrupt record
+files; hostile output paths).  Each invocation runs through ``main`` in a
+fresh copy of a sandbox folder, and must:
+
+- end with status 0, 2 or 3 (3 only for ``gears build``), never a traceback;
+- on failure print exactly one stderr line ``aerotail: error: ...``, and on
+  success print on stderr nothing but ``aerotail:`` lines (progress);
+- write and remove nothing in the sandbox outside the paths it was given to
+  write (``--out``, ``--plot``, ``--batch-dir``, a study's default folder).
+
+Commands whose good inputs start minutes of work (OpenFOAM runs, a whole
+study, a non-circular gear pair) always get one input that must be refused,
+so the fuzz covers their checks without starting that work.  Every test
+counts the invocations it made; the counts add up to more than a thousand.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import click
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from aerotail.cli import cli, main
+from aerotail.cli._common import QuantityType, _OutFolder
+from aerotail.units import KINDS
+
+# --------------------------------------------------------------------------- pools
+
+HOSTILE_PATHS = ["", ".", "..", "user", "user/keep.txt", "afile.txt", "afile.txt/sub", "missing",
+                 "x" * 300, "/proc/aerotail-fuzz", "bin.dat", "empty.json", "list.json"]
+OUT_PATHS = ["out", "out/deeper", "", ".", "..", "user", "afile.txt", "afile.txt/sub", "x" * 300,
+             "/proc/aerotail-fuzz", "old-out"]
+RECORD_FILES = ["empty.json", "list.json", "string.json", "object.json", "truncated.json", "bin.dat",
+                "text.stl", "empty.stl", "afile.txt", "user", "missing.json"]
+CASE_FOLDERS = ["case-corrupt", "case-list", "case-empty-status", "case-nothing", "user", "afile.txt",
+                "missing", ""]
+BAD_STUDIES = ["bad.toml", "unknown-key.toml", "empty.json", "bin.dat", "missing.toml", "user",
+               "afile.txt", "wrong-types.toml"]
+COUNTS = ["-1", "0", "1", "2", "3", "5", "8", "24", "100000", "1e3", "x", "", "2.5"]
+FLOATS = ["1.5", "1.3", "1.0", "0", "-2", "nan", "inf", "1e9", "x", ""]
+WORDS = ["", "x", "bogus", "x" * 300, "ü", "1", "-"]
+
+#: Known good values of string options, beside the hostile words.
+CHOICES = {
+    "--film": ["dome", "flat", "semi-cylinder"],
+    "--arch": ["short", "long"],
+    "--style": ["1", "2", "3"],
+    "--material": ["pla", "petg", "tough-2000", "abs"],
+    "--preset": ["ci", "standard"],
+    "--actuator": ["ideal", "linear-motor"],
+    "--method": ["event", "rk4"],
+    "--bore": ["hex:5.5mm", "round:5mm", "none", "hex:-1mm", "square:3mm"],
+    "--expression": ["1.96 - 0.306*theta", "theta**", "0*theta", "__import__('os')"],
+    "--set": ["max_iterations=40", "wake_levl=3", "=", "depth=2cm", "max_iterations=-1"],
+    "--name": ["case-a", ""],
+    "--partition": ["debug", "a b"],
+    "--time": ["01:00:00", "99:99:99", "90min", "-1", "x", "0"],
+    "--metric": ["tau_amv", "tau_point", "bogus"],
+    "--extents": ["exact", "spec", "bogus"],
+    "--stl-unit": ["m", "mm", "inch"],
+    "--format": ["full", "rank", "bogus"],
+    "name": ["hemisphere", "plate", "list", "bogus"],
+}
+
+#: Arguments of commands whose good values would start long work: only these.
+ARGUMENT_POOLS = {
+    ("study", "run"): {"study_file": BAD_STUDIES},
+    ("cfd", "run"): {"cases": CASE_FOLDERS},
+    ("cfd", "forces"): {"case": CASE_FOLDERS},
+    ("cfd", "mesh-study"): {"case": CASE_FOLDERS},
+    ("cfd", "submit"): {"cases": CASE_FOLDERS},
+    ("cfd", "status"): {"batch_dir": CASE_FOLDERS + ["batch-corrupt"]},
+    ("cfd", "collect"): {"batch_dir": CASE_FOLDERS + ["batch-corrupt"]},
+    ("rank",): {"results": ["cds.csv", "cds-bad.csv", "cds-huge-cd.csv", "case-corrupt", "user",
+                            "empty.json", "bin.dat", "missing.csv"]},
+}
+
+#: One input each invocation of these commands gets, that must be refused.
+POISON = {
+    ("gears", "build"): [("--teeth", ["0", "-3", "x", "2.5"]),
+                         ("--centre-distance", ["0", "-3cm", "nan", "inf", "12kg"])],
+    ("cfd", "run"): [("--jobs", ["0", "-1", "x"])],
+    ("cfd", "mesh-study"): [("--levels", ["0", "2", "x"])],
+}
+
+#: Paths a command may write into, by option; the study's default folder.
+OUTPUT_OPTIONS = {"--out", "--plot", "--batch-dir"}
+DEFAULT_OUTPUTS = {("study", "run"): ["study-out"]}
+
+#: Examples per command: enough to cover its options, bounded in time.
+EXAMPLES = {
+    ("frame", "budget"): 100, ("frame", "optimise"): 70, ("di", "torque"): 100, ("di", "speed"): 100,
+    ("di", "build"): 45, ("di", "shape"): 45, ("study", "run"): 50, ("cfd", "case"): 50,
+    ("cfd", "run"): 40, ("cfd", "forces"): 40, ("cfd", "mesh-study"): 40, ("cfd", "submit"): 40,
+    ("cfd", "status"): 30, ("cfd", "collect"): 30, ("gears", "design"): 100,
+    ("gears", "simulate"): 50, ("gears", "spur"): 30, ("gears", "build"): 50, ("rank",): 50,
+}
+
+
+def quantity_pool(qtype: QuantityType) -> list[str]:
+    examples = KINDS[qtype.kind].examples
+    wrong = "12kg" if qtype.kind != "mass" else "12cm"
+    return ["1", "0.5", "3", "20", f"2{examples[0]}", f"15{examples[-1]}", "0", "-1", "nan", "inf",
+            "-inf", "", " ", "1e300", "1e-300", wrong, "abc", "1..2"]
+
+
+def pool_for(path: tuple[str, ...], param: click.Parameter) -> list[str]:
+    label = param.opts[0] if param.opts else param.name
+    if isinstance(param, click.Argument) and param.name in ARGUMENT_POOLS.get(path, {}):
+        return ARGUMENT_POOLS[path][param.name]
+    if label in OUTPUT_OPTIONS or isinstance(param.type, _OutFolder):
+        return OUT_PATHS
+    if isinstance(param.type, QuantityType):
+        return quantity_pool(param.type)
+    if label in ("--design",):
+        return RECORD_FILES + ["plate/design.json"]
+    if label in ("--stl",):
+        return RECORD_FILES + ["plate/di.stl"]
+    if label in ("--measured", "--ratio-table"):
+        return RECORD_FILES + ["measured.csv", "ratio.csv"]
+    if isinstance(param.type, click.Path):
+        return HOSTILE_PATHS
+    if isinstance(param.type, click.types.IntParamType):
+        return COUNTS
+    if isinstance(param.type, click.types.FloatParamType):
+        return FLOATS
+    if isinstance(param.type, click.Choice):
+        return list(param.type.choices) + WORDS[:3]
+    return CHOICES.get(label, []) + WORDS
+
+
+def leaf_commands():
+    out = []
+
+    def walk(command, path):
+        if isinstance(command, click.Group):
+            for name, sub in sorted(command.commands.items()):
+                walk(sub, path + (name,))
+        else:
+            out.append((path, command))
+
+    walk(cli, ())
+    return out
+
+
+COMMANDS = leaf_commands()
+
+
+# --------------------------------------------------------------------------- the sandbox
+
+
+@pytest.fixture(scope="module")
+def sandbox(tmp_path_factory):
+    """The folder every invocation starts from a copy of."""
+    root = tmp_path_factory.mktemp("fuzz-sandbox")
+    (root / "user").mkdir()
+    (root / "user" / "keep.txt").write_text("a user's file\n")
+    (root / "old-out").mkdir()
+    (root / "afile.txt").write_text("just a file\n")
+    texts = {"empty.json": "", "list.json": "[1, 2]", "string.json": '"a string"', "object.json": "{}",
+             "truncated.json": '{"inputs": {"name": ', "text.stl": "this is not an STL\n", "empty.stl": "",
+             "bad.toml": "name = [unclosed\n", "unknown-key.toml": 'name = "x"\nflavour = "mint"\n',
+             "wrong-types.toml": 'name = 3\n[limits]\nframe_length = "12kg"\n',
+             "cds.csv": "design,cd\nd1,1.4\nd2,1.2\nd3,1.5\n", "cds-bad.csv": "design,cd\nd1,abc\n",
+             "cds-huge-cd.csv": "design,cd\nd1,1e300\nd2,1.2\n",
+             "measured.csv": "design,torque_Nm\nd1,0.02\nd9,0.01\n",
+             "ratio.csv": "theta_rad,ratio\n0,1.96\n1,1.6\n2,1.3\n3,1.0\n"}
+    for name, text in texts.items():
+        (root / name).write_text(text)
+    (root / "bin.dat").write_bytes(bytes(range(256)) * 8)
+    for folder, files in {"case-corrupt": {"case.json": "{", "status.json": "{"},
+                          "case-list": {"case.json": "[1]", "status.json": "[]"},
+                          "case-empty-status": {"case.json": "{}", "status.json": ""},
+                          "case-nothing": {},
+                          "batch-corrupt": {"batch.json": "{not json"}}.items():
+        (root / folder).mkdir()
+        for name, text in files.items():
+            (root / folder / name).write_text(text)
+    # A real design, for cfd case: the smallest catalogue shape.
+    status = main(["di", "shape", "plate", "--perimeter", "8cm", "--no-preview", "--out", str(root / "plate"),
+                   "--json"])
+    assert status == 0
+    return root
+
+
+def snapshot(root: Path) -> dict[str, tuple[int, int]]:
+    state = {}
+    for folder, dirs, files in os.walk(root):
+        for name in dirs + files:
+            path = Path(folder) / name
+            rel = path.relative_to(root).as_posix()
+            info = path.lstat()
+            state[rel] = (info.st_size if path.is_file() else -1, info.st_mtime_ns if path.is_file() else 0)
+    return state
+
+
+def allowed(rel: str, roots: list[str]) -> bool:
+    for root in roots:
+        if not root or root.startswith("/"):
+            continue
+        root = os.path.normpath(root)
+        if root in (".", "..") or root.startswith(".."):
+            continue
+        if rel == root or rel.startswith(root + "/"):
+            return True
+    return False
+
+
+@contextlib.contextmanager
+def inside(folder: Path):
+    before = os.getcwd()
+    os.chdir(folder)
+    try:
+        yield
+    finally:
+        os.chdir(before)
+
+
+def invoke(args: list[str], where: Path) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with inside(where), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main(args)
+    return status, out.getvalue(), err.getvalue()
+
+
+# --------------------------------------------------------------------------- the fuzz
+
+
+def draw_invocation(data, path, command) -> tuple[list[str], list[str]]:
+    """The argument list, and the paths it may write."""
+    args: list[str] = list(path)
+    roots = list(DEFAULT_OUTPUTS.get(path, []))
+    poisoned = POISON.get(path)
+    if poisoned:
+        option, values = data.draw(st.sampled_from(poisoned))
+        args += [option, data.draw(st.sampled_from(values))]
+    for param in command.params:
+        if isinstance(param, click.Option) and param.opts[0] in ("--help", "-h"):
+            continue
+        chance = 0.85 if param.required else 0.3
+        if not data.draw(st.booleans() if chance == 0.3 else st.sampled_from([True] * 6 + [False])):
+            continue
+        if chance == 0.3 and data.draw(st.booleans()):
+            continue
+        if isinstance(param, click.Option) and param.is_flag:
+            args.append(param.opts[0])
+            continue
+        pool = pool_for(path, param)
+        if isinstance(param, click.Argument):
+            count = 1 if param.nargs == 1 else data.draw(st.integers(1, 2))
+            values = [data.draw(st.sampled_from(pool)) for _ in range(count)]
+            args += values
+            continue
+        repeats = data.draw(st.integers(1, 2)) if param.multiple else 1
+        for _ in range(repeats):
+            value = data.draw(st.sampled_from(pool))
+            args += [param.opts[0], value]
+            if param.opts[0] in OUTPUT_OPTIONS:
+                roots.append(value)
+    return args, roots
+
+
+def check(args, roots, status, out, err, before, after, path):
+    shown = " ".join(repr(a) if not a or " " in a else a for a in args)
+    assert status in ({0, 2, 3} if path == ("gears", "build") else {0, 2}), (shown, status, err)
+    assert "Traceback" not in err, (shown, err)
+    lines = err.splitlines()
+    if status != 0:
+        assert len(lines) == 1 and lines[0].startswith("aerotail: error: "), (shown, err)
+    else:
+        assert all(line.startswith("aerotail: ") for line in lines), (shown, err)
+    changed = {rel for rel in before.keys() | after.keys() if before.get(rel) != after.get(rel)}
+    outside = sorted(rel for rel in changed if not allowed(rel, roots))
+    assert outside == [], (shown, outside)
+    if status != 0:
+        # A refused invocation leaves no new folder behind either (beyond its --out).
+        assert all(rel in before or allowed(rel, roots) for rel in after), shown
+
+
+@pytest.mark.parametrize("path, command", COMMANDS, ids=[" ".join(p) for p, _ in COMMANDS])
+def test_fuzzed_invocations_fail_cleanly_and_write_only_their_output(sandbox, tmp_path, path, command):
+    budget = EXAMPLES.get(path)
+    assert budget, f"no fuzz budget for the new command {' '.join(path)}"
+    count = {"n": 0}
+    work = tmp_path / "w"
+
+    @settings(max_examples=budget, deadline=None, database=None,
+              suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
+                                     HealthCheck.data_too_large])
+    @given(data=st.data())
+    def fuzz(data):
+        if work.exists():
+            shutil.rmtree(work)
+        shutil.copytree(sandbox, work, symlinks=True)
+        args, roots = draw_invocation(data, path, command)
+        before = snapshot(work)
+        status, out, err = invoke(args, work)
+        after = snapshot(work)
+        count["n"] += 1
+        check(args, roots, status, out, err, before, after, path)
+
+    fuzz()
+    sys.stdout.write(f"\n{' '.join(path)}: {count['n']} invocations\n")
+    assert count["n"] >= budget * 0.9
+
+
+def test_the_budgets_add_up_to_over_a_thousand_invocations():
+    assert {p for p, _ in COMMANDS} == set(EXAMPLES)
+    assert sum(EXAMPLES.values()) >= 1000
