@@ -18,6 +18,7 @@ import trimesh
 from drag_inducers.cups import film_solid, mould_solid
 from drag_inducers.films import FilmDesign, frame_cup
 from drag_inducers.frame import FrameDesign
+from drag_inducers.limits import MAX_ROD_SEGMENTS
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m, width_profile
 from drag_inducers.materials import MATERIALS, Material
 from drag_inducers.parts import TailDesign, frame_solid, on_tail, tail_body
@@ -44,10 +45,6 @@ PART_FILES = {
     "tail": "tail.stl",
 }
 
-
-#: Most facets round a rod a design may ask for (the build time grows with
-#: their square: 128 take about 4 s).
-MAX_ROD_SEGMENTS = 128
 
 #: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
 #: is the study's note on a design that could not be built.

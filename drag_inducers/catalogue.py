@@ -136,6 +136,7 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 from drag_inducers.cups import Cup
 from drag_inducers.films import dome_cup, flat_cup, semi_cylinder_cup
+from drag_inducers.limits import MAX_SHAPE_SEGMENTS, MIN_SHAPE_SEGMENTS
 from geomtools import profiles
 from geomtools.errors import GeometryError, InvalidDesign
 from geomtools.validate import require_positive
@@ -156,11 +157,9 @@ __all__ = [
 #: Opening perimeter at which the catalogue's frontal areas are published, m.
 PUBLISHED_PERIMETER_M = 0.12
 
-#: Smallest facet count round a full circle a caller may ask for.
-MIN_SEGMENTS = 16
-
-#: Most facets round a full circle (the build time grows with their square).
-MAX_SEGMENTS = 512
+#: Smallest and largest facet counts round a full circle a caller may ask for.
+MIN_SEGMENTS = MIN_SHAPE_SEGMENTS
+MAX_SEGMENTS = MAX_SHAPE_SEGMENTS
 
 #: A polyhedral cup's cavity must hold a ball of this radius, metres; a
 #: thinner cavity means the film would be solid there.

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import placed_polygon as _placed_polygon
 from drag_inducers.layout import radial_extent_m as _radial_extent_m
+from drag_inducers.limits import MAX_DI_COUNT
 from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_cd, require_positive
@@ -42,9 +43,6 @@ __all__ = [
 
 #: Air density of the published study, kg/m^3.
 RHO_AIR_KG_PER_M3 = 1.225
-
-#: Most DIs a tail may carry in the torque models.
-MAX_DI_COUNT = 16
 
 
 def _count(count) -> int:

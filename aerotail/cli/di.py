@@ -18,8 +18,9 @@ from aerotail.cli._common import (
     quantity_option,
 )
 from aerotail.cli.di_torque import frame_options, torque_command
-from drag_inducers.build import MAX_ROD_SEGMENTS
-from drag_inducers.catalogue import MAX_SEGMENTS, MIN_SEGMENTS
+from drag_inducers.limits import MAX_ROD_SEGMENTS
+from drag_inducers.limits import MAX_SHAPE_SEGMENTS as MAX_SEGMENTS
+from drag_inducers.limits import MIN_SHAPE_SEGMENTS as MIN_SEGMENTS
 from geomtools.validate import MAX_CD
 
 __all__ = ["di_group"]

@@ -9,7 +9,8 @@ from rich.table import Table
 from aerotail.cli._common import design_errors, emit, json_option, quantity_option
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.torque import MAX_DI_COUNT, RHO_AIR_KG_PER_M3, tail_torques
+from drag_inducers.limits import MAX_DI_COUNT
+from drag_inducers.torque import RHO_AIR_KG_PER_M3, tail_torques
 from geomtools.validate import MAX_CD
 
 __all__ = ["frame_options", "torque_command"]
