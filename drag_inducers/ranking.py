@@ -25,6 +25,18 @@ Choices, stated once:
   effective C_d (the point model inverted) and each model's relative error
   ``(model - measured) / measured``; :func:`compare_rankings` sets the model
   ranking against the measured one.
+* A C_d must be a finite number in (0, 10] (``geomtools.validate.MAX_CD``),
+  a measured torque a positive finite one; an operating point at which a
+  design's torques are not positive finite numbers (an overflow) is refused.
+
+Scale: nothing here is quadratic in the number ``n`` of designs.  The
+torques of every design are computed at once (:func:`_batch_torques`: the
+placed outlines' moments ``int l^k w(l) dl`` by Green's theorem, the closed
+forms of ``drag_inducers.torque.polygon_torques``); ranks and Spearman's rho
+are sorts, the discordant pairs a vectorised merge count (``O(n log^2 n)``),
+and a comparison lists only its first :data:`LISTED_MAX` discordant pairs
+(it counts all of them).  :func:`plot_ranking` draws the top
+:data:`PLOT_MAX_DESIGNS` designs.
 
 Everything here is pure but :func:`write_ranking_csv` and :func:`plot_ranking`.
 SI throughout; torques in N m.
@@ -35,34 +47,43 @@ from __future__ import annotations
 import csv
 import io
 import math
-import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from drag_inducers.frame import FrameDesign
-from drag_inducers.layout import ConnectionStyle
-from drag_inducers.torque import RHO_AIR_KG_PER_M3, TorqueResult, effective_cd, tail_torques
+from drag_inducers.frame import FrameDesign, rim_vertex_coefficients
+from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m
+from drag_inducers.torque import (
+    MAX_DI_COUNT,
+    RHO_AIR_KG_PER_M3,
+    max_balance_angle_deg,
+    tail_torques,
+)
 from geomtools.errors import InvalidDesign
 from geomtools.export import atomic_write_bytes, atomic_write_text
-from geomtools.validate import require_positive
+from geomtools.validate import MAX_CD, require_cd, require_count, require_positive
 
 __all__ = [
     "AREA_REL_TOL",
     "CSV_COLUMNS",
     "DEFAULT_METRIC",
+    "LISTED_MAX",
+    "MAX_CD",
     "METRICS",
     "MODEL_KEYS",
     "MODEL_NAMES",
+    "PLOT_MAX_DESIGNS",
     "RANKABLE_STATUSES",
     "TIE_REL_TOL",
+    "DesignTorques",
     "OperatingPoint",
     "RankComparison",
     "RankRow",
     "RankedDesign",
     "Ranking",
+    "chart_record",
     "compare_rankings",
     "plot_ranking",
     "rank_designs",
@@ -103,6 +124,15 @@ TIE_REL_TOL = 1e-9
 CSV_COLUMNS = ("design", "status", "frontal_area_m2", "cd", "cd_source", "tau_point_Nm",
                "tau_distributed_Nm", "tau_amv_Nm", "max_balance_angle_deg", "rank")
 
+#: Most designs :func:`plot_ranking` draws (the top ones by rank): four bars
+#: each stay readable on one chart, and a chart of thousands would take
+#: minutes to draw and show nothing.
+PLOT_MAX_DESIGNS = 20
+
+#: Most discordant pairs a :class:`RankComparison` lists, and most names its
+#: summary spells out per list; it counts all of them.
+LISTED_MAX = 20
+
 
 def _check_metric(metric) -> str:
     if metric not in METRICS:
@@ -111,9 +141,16 @@ def _check_metric(metric) -> str:
 
 
 def _check_count(count) -> int:
-    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 1:
-        raise InvalidDesign("count", f"DI count must be an integer >= 1, got {count!r}")
-    return int(count)
+    return require_count("count", count, "DI count", 1, MAX_DI_COUNT)
+
+
+def _listing(names, limit: int = LISTED_MAX) -> str:
+    """``names`` joined by commas, the first ``limit`` of them and "and N more"."""
+    names = list(names)
+    shown = ", ".join(names[:limit])
+    if len(names) > limit:
+        shown += f" and {len(names) - limit:,} more"
+    return shown
 
 
 @dataclass(frozen=True)
@@ -138,7 +175,8 @@ class OperatingPoint:
     ------
     InvalidDesign
         For a value that is not a positive finite number (a count that is
-        not an integer >= 1), the field named as here.
+        not an integer from 1 to ``drag_inducers.torque.MAX_DI_COUNT``), the
+        field named as here.
     """
 
     omega_rad_per_s: float
@@ -175,8 +213,8 @@ class RankRow:
     frame : FrameDesign
     style : ConnectionStyle or anything ``ConnectionStyle.parse`` reads
     cd : float or None
-        Drag coefficient referred to the frame's frontal area; required when
-        ``status`` is rankable.
+        Drag coefficient referred to the frame's frontal area, in
+        ``(0, MAX_CD]``; required when ``status`` is rankable.
     cd_source : str
         Where the C_d came from (``"cfd (ci preset)"``, ``"csv"``).
     status : str
@@ -196,7 +234,8 @@ class RankRow:
     InvalidDesign
         ``design`` for an empty name, ``frame`` for a frame that is not a
         ``FrameDesign``, ``style`` for an unknown style, ``status`` for an
-        empty status, ``cd`` for a rankable row without a positive C_d,
+        empty status, ``cd`` for a rankable row without a C_d or a C_d
+        that is not a finite number in ``(0, MAX_CD]``,
         ``frontal_area_m2`` for a reference area that is not the frame's.
         Each message names the design.
     """
@@ -229,7 +268,7 @@ class RankRow:
                 raise InvalidDesign("cd", f"{who}: status {self.status!r} is ranked and needs a C_d, got none")
         else:
             try:
-                object.__setattr__(self, "cd", require_positive("cd", self.cd, "drag coefficient C_d"))
+                object.__setattr__(self, "cd", require_cd("cd", self.cd, "drag coefficient C_d"))
             except InvalidDesign as exc:
                 raise InvalidDesign("cd", f"{who}: {exc}") from exc
         if self.reference_area_m2 is not None:
@@ -253,6 +292,43 @@ class RankRow:
 
 
 @dataclass(frozen=True)
+class DesignTorques:
+    """Every model's torque of one design at the operating point (SI).
+
+    The figures of ``drag_inducers.torque.TorqueResult`` that a ranking
+    needs, without the width profile.
+
+    Attributes
+    ----------
+    area_m2 : float
+        Frontal area of one DI, from its placed outline.
+    radial_extent_m : (float, float)
+        ``(L1, L0)``, inner and outer radius of the outline.
+    tau_point_Nm, tau_distributed_Nm, tau_amv_Nm : float
+        Point, distributed and mass-averaged-velocity torques of all DIs.
+    u_mass_avg_m_per_s : float
+        ``U_avg``.
+    lever_arm_m : float
+        ``R = U_avg / omega``, from the rotation axis.
+    lever_arm_from_inner_edge_m : float
+        ``R - L1``.
+    max_balance_angle_by_model_deg : dict or None
+        ``theta_max`` per model (``point``, ``distributed``, ``amv``), with a
+        pendulum moment.
+    """
+
+    area_m2: float
+    radial_extent_m: tuple[float, float]
+    tau_point_Nm: float
+    tau_distributed_Nm: float
+    tau_amv_Nm: float
+    u_mass_avg_m_per_s: float
+    lever_arm_m: float
+    lever_arm_from_inner_edge_m: float
+    max_balance_angle_by_model_deg: dict | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
 class RankedDesign:
     """A design with its torques and its rank; torques ``None`` when not ranked.
 
@@ -262,7 +338,7 @@ class RankedDesign:
         The input.
     frontal_area_m2 : float
         Frontal area of one DI (the frame's hull).
-    torques : TorqueResult or None
+    torques : DesignTorques or None
         Every model's torque at the operating point (``None`` if not ranked).
     metric : str
         The ranking metric.
@@ -282,7 +358,7 @@ class RankedDesign:
 
     row: RankRow
     frontal_area_m2: float
-    torques: TorqueResult | None
+    torques: DesignTorques | None
     metric: str
     rank: int | None
     rank_by_metric: dict = field(default_factory=dict, compare=False)
@@ -320,9 +396,9 @@ class RankedDesign:
             "frontal_area_m2": self.frontal_area_m2,
             "cd": self.row.cd,
             "cd_source": self.row.cd_source,
-            "tau_point_Nm": self.torque_Nm("tau_point"),
-            "tau_distributed_Nm": self.torque_Nm("tau_distributed"),
-            "tau_amv_Nm": self.torque_Nm("tau_amv"),
+            "tau_point_Nm": None if t is None else t.tau_point_Nm,
+            "tau_distributed_Nm": None if t is None else t.tau_distributed_Nm,
+            "tau_amv_Nm": None if t is None else t.tau_amv_Nm,
             "lever_arm_m": None if t is None else t.lever_arm_m,
             "u_mass_avg_m_per_s": None if t is None else t.u_mass_avg_m_per_s,
             "radial_extent_m": None if t is None else list(t.radial_extent_m),
@@ -357,46 +433,73 @@ def _tied(a: float, b: float) -> bool:
     return abs(a - b) <= TIE_REL_TOL * max(abs(a), abs(b))
 
 
+def _tie_starts(descending: np.ndarray) -> np.ndarray:
+    """Where each group of tied values starts, in values sorted from the largest down.
+
+    A value joins the group before it when it is tied (within
+    :data:`TIE_REL_TOL`) with that group's first, largest value.  Neighbours
+    that are not even tied with each other start groups, so the rule is
+    applied one value at a time only along runs of near-equal neighbours.
+
+    Returns
+    -------
+    (n,) bool
+        True where a group starts.
+    """
+    values = np.asarray(descending, float)
+    starts = np.ones(len(values), bool)
+    if len(values) < 2:
+        return starts
+    before, after = values[:-1], values[1:]
+    close = np.abs(before - after) <= TIE_REL_TOL * np.maximum(np.abs(before), np.abs(after))
+    if not close.any():
+        return starts
+    first = 0
+    for k in (np.flatnonzero(close) + 1).tolist():
+        if starts[k - 1]:
+            first = k - 1
+        starts[k] = not _tied(float(values[k]), float(values[first]))
+    return starts
+
+
+def _group_bounds(starts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Group index of each position, and each group's first and last position."""
+    group = np.cumsum(starts) - 1
+    first = np.flatnonzero(starts)
+    last = np.append(first[1:], len(starts)) - 1
+    return group, first, last
+
+
 def _average_ranks(values: np.ndarray) -> np.ndarray:
     """Ranks 1..n of ``values`` from the largest down; ties (within
     :data:`TIE_REL_TOL` of a group's largest value) get their mean rank."""
+    values = np.asarray(values, float)
     order = np.argsort(-values, kind="stable")
+    group, first, last = _group_bounds(_tie_starts(values[order]))
     ranks = np.empty(len(values), float)
-    sorted_values = values[order]
-    start = 0
-    while start < len(values):
-        stop = start
-        while stop + 1 < len(values) and _tied(sorted_values[stop + 1], sorted_values[start]):
-            stop += 1
-        ranks[order[start:stop + 1]] = 0.5 * (start + stop) + 1.0
-        start = stop + 1
+    ranks[order] = (0.5 * (first + last) + 1.0)[group]
     return ranks
 
 
 def _competition_ranks(values: Mapping[str, float]) -> dict[str, int]:
     """Rank 1 for the largest value; values tied (within :data:`TIE_REL_TOL` of
-    their group's largest) share the group's rank.  Ties are listed by name."""
-    ordered = sorted(values.items(), key=lambda item: -item[1])
-    groups: list[list[tuple[str, float]]] = []
-    for name, value in ordered:
-        if groups and _tied(value, groups[-1][0][1]):
-            groups[-1].append((name, value))
-        else:
-            groups.append([(name, value)])
-    ranks = {}
-    position = 1
-    for group in groups:
-        for name, _ in group:
-            ranks[name] = position
-        position += len(group)
-    return ranks
+    their group's largest) share the group's rank, and the next rank skips."""
+    names = list(values)
+    if not names:
+        return {}
+    numbers_ = np.fromiter((values[name] for name in names), float, len(names))
+    order = np.argsort(-numbers_, kind="stable")
+    group, first, _ = _group_bounds(_tie_starts(numbers_[order]))
+    rank = (first + 1)[group]
+    return {names[i]: r for i, r in zip(order.tolist(), rank.tolist())}
 
 
 def spearman_rho(x, y) -> float | None:
     """Spearman rank correlation of two samples of the same designs.
 
     The Pearson correlation of their ranks, tied values (within
-    :data:`TIE_REL_TOL`) taking their mean rank; without ties it equals ``1 - 6 sum d^2 / (n (n^2 - 1))``.
+    :data:`TIE_REL_TOL`) taking their mean rank; without ties it equals
+    ``1 - 6 sum d^2 / (n (n^2 - 1))``.  Vectorised: a sort per sample.
 
     Parameters
     ----------
@@ -417,7 +520,63 @@ def spearman_rho(x, y) -> float | None:
     norm = math.sqrt(float(dx @ dx) * float(dy @ dy))
     if norm == 0.0:
         return None
-    return float(dx @ dy) / norm
+    return max(-1.0, min(1.0, float(dx @ dy) / norm))
+
+
+def _smaller_later(values: np.ndarray) -> np.ndarray:
+    """For each position, how many later positions hold a smaller value.
+
+    A bottom-up merge count, vectorised: at the level of blocks of size
+    ``s``, each element of a left block counts the smaller elements of the
+    right block beside it, all blocks at once (the right blocks' values,
+    offset by their block number, are sorted once and searched).  Every pair
+    of positions meets at exactly one level, so the sums over the
+    ``ceil(log2 n)`` levels are the counts; ``O(n log^2 n)`` in numpy.
+    """
+    values = np.asarray(values, np.int64)
+    n = len(values)
+    counts = np.zeros(n, np.int64)
+    if n < 2:
+        return counts
+    shifted = values - values.min()
+    span = int(shifted.max()) + 1
+    position = np.arange(n)
+    size = 1
+    while size < n:
+        pair = position // (2 * size)
+        right = (position // size) % 2 == 1
+        keys = np.sort(pair[right] * span + shifted[right])
+        left = ~right
+        base = pair[left] * span
+        counts[left] += (np.searchsorted(keys, base + shifted[left], "left")
+                         - np.searchsorted(keys, base, "left"))
+        size *= 2
+    return counts
+
+
+def _discordant_counts(measured_rank, model_rank) -> np.ndarray:
+    """Per item, how many items the measurement puts strictly below it and the
+    model strictly above it.
+
+    Parameters
+    ----------
+    measured_rank, model_rank : (n,) int
+        Competition ranks of the same ``n`` items.
+
+    Returns
+    -------
+    (n,) int
+        ``c[i] = #{j : measured_rank[j] > measured_rank[i], model_rank[j] < model_rank[i]}``;
+        their sum is the number of discordant pairs.  The items are put in
+        measured order, measured ties by model rank (so no measured tie is
+        counted) and :func:`_smaller_later` counts, ``O(n log^2 n)``.
+    """
+    measured = np.asarray(measured_rank, np.int64)
+    model = np.asarray(model_rank, np.int64)
+    order = np.lexsort((model, measured))
+    counts = np.empty(len(model), np.int64)
+    counts[order] = _smaller_later(model[order])
+    return counts
 
 
 @dataclass(frozen=True)
@@ -436,10 +595,14 @@ class RankComparison:
         Spearman rank correlation of model and measured torques.
     n_pairs : int
         ``n (n - 1) / 2``.
+    n_discordant : int
+        Pairs the model orders the other way round from the measurement.  A
+        pair that shares a rank in one of the two orders (equal within
+        :data:`TIE_REL_TOL`) is not discordant.
     discordant_pairs : tuple of (str, str)
-        Pairs the model orders the other way round from the measurement,
-        each as (measured higher, measured lower).  A pair tied in one of the
-        two orders (within :data:`TIE_REL_TOL`) is not counted as discordant.
+        The first :data:`LISTED_MAX` of them, each as (measured higher,
+        measured lower), in measured order of the first design, then of the
+        second.
     same_place : tuple of str
         Designs at the same rank in both orders, in measured order.
     moved : tuple of str
@@ -452,6 +615,7 @@ class RankComparison:
     measured_rank: dict
     spearman_rho: float | None
     n_pairs: int
+    n_discordant: int
     discordant_pairs: tuple[tuple[str, str], ...]
     same_place: tuple[str, ...]
     moved: tuple[str, ...]
@@ -459,25 +623,28 @@ class RankComparison:
     @property
     def agrees(self) -> bool:
         """The model orders every pair as the measurement does."""
-        return not self.discordant_pairs
+        return self.n_discordant == 0
 
     def summary(self) -> str:
-        """One paragraph a report can print."""
+        """One paragraph a report can print; long lists name their first
+        :data:`LISTED_MAX` items and count the rest."""
         name = MODEL_NAMES.get(self.metric, self.metric)
         rho = "undefined" if self.spearman_rho is None else f"{self.spearman_rho:.3f}"
-        head = (f"The {name} model against the measurement, {len(self.designs)} designs: "
+        head = (f"The {name} model against the measurement, {len(self.designs):,} designs: "
                 f"Spearman rho = {rho}; ")
-        if not self.discordant_pairs:
-            head += f"all {self.n_pairs} pairs ordered alike."
+        if not self.n_discordant:
+            head += f"all {self.n_pairs:,} pairs ordered alike."
         else:
             pairs = ", ".join(f"{low} above {high}" for high, low in self.discordant_pairs)
-            head += (f"{len(self.discordant_pairs)} of {self.n_pairs} pairs ordered differently "
+            if self.n_discordant > len(self.discordant_pairs):
+                pairs += f" and {self.n_discordant - len(self.discordant_pairs):,} more"
+            head += (f"{self.n_discordant:,} of {self.n_pairs:,} pairs ordered differently "
                      f"(the model puts {pairs}).")
-        agree = ", ".join(f"{d} ({self.measured_rank[d]})" for d in self.same_place) or "none"
+        agree = _listing(f"{d} ({self.measured_rank[d]})" for d in self.same_place) or "none"
         text = f"{head} Agrees on {agree}"
         if self.moved:
-            disagree = ", ".join(f"{d} (model {self.model_rank[d]}, measured {self.measured_rank[d]})"
-                                 for d in self.moved)
+            disagree = _listing(f"{d} (model {self.model_rank[d]}, measured {self.measured_rank[d]})"
+                                for d in self.moved)
             text += f"; disagrees on {disagree}"
         return text + "."
 
@@ -485,7 +652,9 @@ class RankComparison:
         return {"metric": self.metric, "designs": list(self.designs),
                 "model_rank": dict(self.model_rank), "measured_rank": dict(self.measured_rank),
                 "spearman_rho": self.spearman_rho, "n_pairs": self.n_pairs,
+                "n_discordant_pairs": self.n_discordant,
                 "discordant_pairs": [list(pair) for pair in self.discordant_pairs],
+                "discordant_pairs_listed_max": LISTED_MAX,
                 "same_place": list(self.same_place), "moved": list(self.moved),
                 "agrees": self.agrees, "text": self.summary()}
 
@@ -493,6 +662,8 @@ class RankComparison:
 def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, float],
                      metric: str = DEFAULT_METRIC) -> RankComparison:
     """Set a model's torques against measured ones, over the designs in both.
+
+    ``O(n log n)`` in the number of designs compared.
 
     Parameters
     ----------
@@ -509,26 +680,29 @@ def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, fl
     """
     names = [name for name in measured_Nm if name in model_Nm]
     if len(names) < 2:
-        raise ValueError(f"a ranking comparison needs two designs in both, got {names}")
+        shown = _listing(names) or "none"
+        raise ValueError(f"a ranking comparison needs two designs in both, got {len(names)} ({shown})")
     model = {n: float(model_Nm[n]) for n in names}
     measured = {n: float(measured_Nm[n]) for n in names}
     model_rank = _competition_ranks(model)
     measured_rank = _competition_ranks(measured)
     ordered = sorted(names, key=lambda n: (measured_rank[n], n))
-    discordant = []
-    for i, a in enumerate(ordered):
-        for b in ordered[i + 1:]:
-            if _tied(measured[a], measured[b]) or _tied(model[a], model[b]):
-                continue
-            if (measured[a] - measured[b]) * (model[a] - model[b]) < 0:
-                discordant.append((a, b) if measured[a] > measured[b] else (b, a))
+    by_measured = np.array([measured_rank[n] for n in ordered])
+    by_model = np.array([model_rank[n] for n in ordered])
+    counts = _discordant_counts(by_measured, by_model)
+    listed: list[tuple[str, str]] = []
+    for i in np.flatnonzero(counts).tolist():
+        below = np.flatnonzero((by_measured[i + 1:] > by_measured[i]) & (by_model[i + 1:] < by_model[i]))
+        listed += [(ordered[i], ordered[i + 1 + j]) for j in below[:LISTED_MAX - len(listed)].tolist()]
+        if len(listed) >= LISTED_MAX:
+            break
     rho = spearman_rho([model[n] for n in ordered], [measured[n] for n in ordered])
     same = tuple(n for n in ordered if model_rank[n] == measured_rank[n])
     moved = tuple(n for n in ordered if model_rank[n] != measured_rank[n])
     return RankComparison(metric=_check_metric(metric), designs=tuple(ordered), model_rank=model_rank,
                           measured_rank=measured_rank, spearman_rho=rho,
-                          n_pairs=len(names) * (len(names) - 1) // 2,
-                          discordant_pairs=tuple(discordant), same_place=same, moved=moved)
+                          n_pairs=len(names) * (len(names) - 1) // 2, n_discordant=int(counts.sum()),
+                          discordant_pairs=tuple(listed), same_place=same, moved=moved)
 
 
 # ---------------------------------------------------------------------------
@@ -559,6 +733,10 @@ class Ranking:
     designs: tuple[RankedDesign, ...]
     comparisons: dict = field(default_factory=dict, compare=False)
     mean_abs_rel_error: dict | None = field(default=None, compare=False)
+    _by_name: dict = field(init=False, repr=False, compare=False, default=None)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_by_name", {item.design: item for item in self.designs})
 
     @property
     def ranked(self) -> tuple[RankedDesign, ...]:
@@ -578,10 +756,18 @@ class Ranking:
         return any(d.measured_torque_Nm is not None for d in self.designs)
 
     def design(self, name: str) -> RankedDesign:
-        for item in self.designs:
-            if item.design == name:
-                return item
-        raise KeyError(f"no design {name!r} in the ranking; designs: {', '.join(d.design for d in self.designs)}")
+        """The design called ``name``.
+
+        Raises
+        ------
+        KeyError
+            If there is none; the message lists the first designs.
+        """
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise KeyError(f"no design {name!r} in the ranking; designs: "
+                           f"{_listing(d.design for d in self.designs)}") from None
 
     def to_record(self) -> dict:
         """Plain-data record of the whole ranking (what ``ranking.json`` holds)."""
@@ -613,9 +799,146 @@ def _check_measured(measured) -> dict[str, float]:
     return checked
 
 
+def _point_factor(area_m2: float, point: OperatingPoint) -> float:
+    """``N 0.5 rho (omega L)^2 A L``: the point-model torque per unit C_d, N m,
+    as ``drag_inducers.torque.effective_cd`` divides by it."""
+    L = point.tail_radius_m
+    return point.count * 0.5 * point.rho_kg_per_m3 * (point.omega_rad_per_s * L) ** 2 * area_m2 * L
+
+
+def _outline_moments(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Moments ``int x^j dA``, ``j = 0..3``, of counter-clockwise polygons.
+
+    Parameters
+    ----------
+    x, y : (g, m) float
+        Vertices of ``g`` polygons of ``m`` vertices each.
+
+    Returns
+    -------
+    (g, 4) float
+
+    Notes
+    -----
+    By Green's theorem ``int x^j dA = (1/(j+1)) oint x^(j+1) dy``; along an
+    edge from ``(x0, y0)`` to ``(x1, y1)``,
+    ``int_0^1 ((1-t) x0 + t x1)^p dt = sum_{i=0}^{p} x0^i x1^(p-i) / (p+1)``,
+    so each moment is a sum over the edges, exact for the polygon.  The
+    polygons are given about their DI centre, where the terms are small, and
+    moved to the tail radius by the binomial theorem (:func:`_batch_torques`).
+    """
+    x1 = np.roll(x, -1, axis=1)
+    dy = np.roll(y, -1, axis=1) - y
+    moments = np.empty((x.shape[0], 4))
+    for j in range(4):
+        p = j + 1
+        powers = sum(x ** i * x1 ** (p - i) for i in range(p + 1))
+        moments[:, j] = np.sum(dy * powers, axis=1) / ((j + 1) * (j + 2))
+    return moments
+
+
+def _batch_torques(rows: list[RankRow], point: OperatingPoint) -> list[DesignTorques]:
+    """Every model's torque of each (rankable) row at ``point``, all at once.
+
+    The same closed forms as ``drag_inducers.torque.tail_torques``, which
+    takes one design at a time: with the moments ``M_k = int l^k w(l) dl``
+    of the outline placed at the tail radius ``L``,
+    ``tau_point = q (omega L)^2 M_0 L``, ``tau_dist = q omega^2 M_3`` and
+    ``tau_amv = q U_avg^2 M_0 R`` with ``U_avg = omega M_2 / M_1``,
+    ``R = M_2 / M_1`` and ``q = N 0.5 rho C_d``.  The outlines of all frames
+    with the same rib count and style are built together from
+    ``rim_vertex_coefficients`` (the end points ``(l/n) u + b (-u +/- v/2)``
+    are linear in the centre-line length ``l`` and the rim ``b``) and turned
+    by ``placement_angle_rad``, as ``placed_polygon`` places one.
+
+    Raises
+    ------
+    InvalidDesign
+        ``tail_radius_m`` (from ``radial_extent_m``) for a DI that reaches
+        across the rotation axis; ``operating_point`` for torques that are
+        not positive finite numbers (an overflow or underflow at an extreme
+        operating point); each naming the design.
+    """
+    count = len(rows)
+    if not count:
+        return []
+    # numpy scalars, so that an overflow gives inf (refused below), not an exception.
+    L = np.float64(point.tail_radius_m)
+    omega = np.float64(point.omega_rad_per_s)
+    groups: dict[tuple[int, ConnectionStyle], list[int]] = {}
+    for i, row in enumerate(rows):
+        groups.setdefault((int(row.frame.n_ribs), row.style), []).append(i)
+    mu = np.empty((count, 4))
+    inner = np.empty(count)
+    outer = np.empty(count)
+    for (n_ribs, style), members in groups.items():
+        c0, c1 = rim_vertex_coefficients(n_ribs, 1.0)
+        length = np.array([rows[i].frame.frame_length_m for i in members], float)
+        rim = np.array([rows[i].frame.rim_m for i in members], float)
+        own = length[:, None, None] * c0[None] + rim[:, None, None] * c1[None]
+        theta = placement_angle_rad(n_ribs, style)
+        c, s = math.cos(theta), math.sin(theta)
+        x = own[..., 0] * c - own[..., 1] * s
+        y = own[..., 0] * s + own[..., 1] * c
+        inner[members] = L + x.min(axis=1)
+        outer[members] = L + x.max(axis=1)
+        mu[members] = _outline_moments(x, y)
+    for i in np.flatnonzero(~(inner > 0)).tolist()[:1]:
+        row = rows[i]
+        try:
+            radial_extent_m(row.frame, row.style, L)
+        except InvalidDesign as exc:
+            raise InvalidDesign(exc.field, f"design {row.design}: {exc}") from exc
+        raise InvalidDesign("tail_radius_m", f"design {row.design}: its inner edge at "
+                                             f"{inner[i] * 1e3:.4g} mm is not off the rotation axis")
+    for i in np.flatnonzero(~((inner <= L) & (L <= outer))).tolist()[:1]:
+        row = rows[i]  # the outline misses its own centre: let the one-design models say why
+        try:
+            tail_torques(row.frame, row.style, cd=row.cd, omega_rad_per_s=omega, tail_radius_m=L,
+                         count=point.count, rho_kg_per_m3=point.rho_kg_per_m3)
+        except InvalidDesign as exc:
+            raise InvalidDesign(exc.field, f"design {row.design}: {exc}") from exc
+    cd = np.array([row.cd for row in rows], float)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+        m0 = mu[:, 0]
+        m1 = L * mu[:, 0] + mu[:, 1]
+        m2 = L * L * mu[:, 0] + 2.0 * L * mu[:, 1] + mu[:, 2]
+        m3 = L ** 3 * mu[:, 0] + 3.0 * L * L * mu[:, 1] + 3.0 * L * mu[:, 2] + mu[:, 3]
+        q = point.count * 0.5 * point.rho_kg_per_m3 * cd
+        tau_point = q * (omega * L) ** 2 * m0 * L
+        tau_dist = q * omega ** 2 * m3
+        u_avg = omega * m2 / m1
+        lever = m2 / m1
+        tau_amv = q * u_avg ** 2 * m0 * lever
+        table = np.column_stack([tau_point, tau_dist, tau_amv, u_avg, lever, m0])
+        good = np.all(np.isfinite(table) & (table > 0), axis=1)
+    for i in np.flatnonzero(~good).tolist()[:1]:
+        raise InvalidDesign(
+            "operating_point",
+            f"design {rows[i].design}: at omega = {omega:g} rad/s, L = {L:g} m, rho = "
+            f"{point.rho_kg_per_m3:g} kg/m^3 and C_d {cd[i]:g} the torque models give "
+            f"{tau_point[i]:g}, {tau_dist[i]:g} and {tau_amv[i]:g} N m, not positive finite torques; "
+            "the operating point is beyond any the models can represent")
+    results = []
+    for i, row in enumerate(rows):
+        by_model = None
+        if point.pendulum_moment_Nm is not None:
+            by_model = {"point": max_balance_angle_deg(float(tau_point[i]), point.pendulum_moment_Nm),
+                        "distributed": max_balance_angle_deg(float(tau_dist[i]), point.pendulum_moment_Nm),
+                        "amv": max_balance_angle_deg(float(tau_amv[i]), point.pendulum_moment_Nm)}
+        results.append(DesignTorques(
+            area_m2=float(m0[i]), radial_extent_m=(float(inner[i]), float(outer[i])),
+            tau_point_Nm=float(tau_point[i]), tau_distributed_Nm=float(tau_dist[i]),
+            tau_amv_Nm=float(tau_amv[i]), u_mass_avg_m_per_s=float(u_avg[i]), lever_arm_m=float(lever[i]),
+            lever_arm_from_inner_edge_m=float(lever[i] - inner[i]), max_balance_angle_by_model_deg=by_model))
+    return results
+
+
 def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str = DEFAULT_METRIC,
                  measured_torques_Nm: Mapping[str, float] | None = None) -> Ranking:
     """Torques of every design at ``point`` and their rank by ``metric``.
+
+    ``O(n log n)`` in the number of designs (see the module notes).
 
     Parameters
     ----------
@@ -627,7 +950,8 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
         the module notes).
     measured_torques_Nm : mapping of str to float, optional
         Design name -> measured torque of all DIs, N m.  Names not among the
-        rows are ignored; rows without one get no measured columns.
+        rows are ignored (a command that reads them from a file refuses
+        them); rows without one get no measured columns.
 
     Returns
     -------
@@ -638,8 +962,10 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
     InvalidDesign
         ``metric`` for an unknown metric, ``design`` for no rows or a
         repeated name, ``measured_torque_Nm`` for a measurement that is not
-        positive, and the torque models' errors (``tail_radius_m`` for a DI
-        that reaches across the rotation axis), each naming the design.
+        a positive finite number or whose effective C_d is not finite, the
+        torque models' errors (``tail_radius_m`` for a DI that reaches across
+        the rotation axis) and ``operating_point`` for torques that are not
+        positive finite numbers, each naming the design.
     """
     metric = _check_metric(metric)
     if not isinstance(point, OperatingPoint):
@@ -656,18 +982,8 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
         seen.add(row.design)
     measured = _check_measured(measured_torques_Nm)
 
-    torques: dict[str, TorqueResult] = {}
-    for row in rows:
-        if not row.rankable:
-            continue
-        try:
-            torques[row.design] = tail_torques(
-                row.frame, row.style, cd=row.cd, omega_rad_per_s=point.omega_rad_per_s,
-                tail_radius_m=point.tail_radius_m, count=point.count, rho_kg_per_m3=point.rho_kg_per_m3,
-                pendulum_moment_Nm=point.pendulum_moment_Nm)
-        except InvalidDesign as exc:
-            raise InvalidDesign(exc.field, f"design {row.design}: {exc}") from exc
-
+    rankable = [row for row in rows if row.rankable]
+    torques = dict(zip((row.design for row in rankable), _batch_torques(rankable, point)))
     ranks = {m: _competition_ranks({name: getattr(t, f"{m}_Nm") for name, t in torques.items()})
              for m in METRICS}
     items = []
@@ -677,13 +993,22 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
         tau_e = measured.get(row.design)
         cd_e = None
         if tau_e is not None:
-            cd_e = effective_cd(tau_e, area, point.omega_rad_per_s, point.tail_radius_m, point.count,
-                                point.rho_kg_per_m3)
+            # effective_cd's Cd_E = tau_e / (N 0.5 rho (omega L)^2 A L), with
+            # the operating point checked once rather than for every design.
+            cd_e = tau_e / _point_factor(area, point)
+            if not (math.isfinite(cd_e) and cd_e > 0):
+                raise InvalidDesign(
+                    "measured_torque_Nm",
+                    f"design {row.design}: a measured torque of {tau_e:g} N m gives an effective C_d of "
+                    f"{cd_e:g} at omega = {point.omega_rad_per_s:g} rad/s, L = {point.tail_radius_m:g} m; "
+                    "no torque the operating point can give")
         angle = errors = None
         if t is not None and t.max_balance_angle_by_model_deg is not None:
             angle = t.max_balance_angle_by_model_deg[MODEL_KEYS[metric]]
         if t is not None and tau_e is not None:
-            errors = {m: (getattr(t, f"{m}_Nm") - tau_e) / tau_e for m in METRICS}
+            errors = {"tau_point": (t.tau_point_Nm - tau_e) / tau_e,
+                      "tau_distributed": (t.tau_distributed_Nm - tau_e) / tau_e,
+                      "tau_amv": (t.tau_amv_Nm - tau_e) / tau_e}
         items.append(RankedDesign(
             row=row, frontal_area_m2=float(area), torques=t, metric=metric,
             rank=ranks[metric].get(row.design),
@@ -719,16 +1044,22 @@ def _csv_value(value) -> str:
     return str(value)
 
 
-def ranking_csv(ranking: Ranking) -> str:
+def ranking_csv(ranking: Ranking, records: list[dict] | None = None) -> str:
     """The text of ``ranking.csv``: :data:`CSV_COLUMNS`, one row per design in
     the ranking's order, SI numbers written round-trip exact, empty cells for
-    missing values."""
+    missing values.
+
+    ``records`` are the designs' records if already made (the ``rows`` of
+    :meth:`Ranking.to_record`), to save making them twice.
+    """
+    if records is None:
+        records = [item.to_record() for item in ranking.designs]
+    elif len(records) != len(ranking.designs):
+        raise ValueError(f"{len(records)} records for a ranking of {len(ranking.designs)} designs")
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
-    for item in ranking.designs:
-        record = item.to_record()
-        writer.writerow([_csv_value(record[column]) for column in CSV_COLUMNS])
+    writer.writerows([_csv_value(record[column]) for column in CSV_COLUMNS] for record in records)
     return buffer.getvalue()
 
 
@@ -745,23 +1076,38 @@ _LABELS = {"tau_point": "point", "tau_distributed": "distributed", "tau_amv": "m
            "measured": "measured"}
 
 
-def plot_ranking(ranking: Ranking, out_png, title: str | None = None) -> Path:
+def chart_record(ranking: Ranking, max_designs: int = PLOT_MAX_DESIGNS) -> dict:
+    """What :func:`plot_ranking` draws of ``ranking``: ``designs_shown`` (the
+    top ones by rank), ``designs_ranked``, ``max_designs`` and whether the
+    chart is ``capped``."""
+    max_designs = require_count("max_designs", max_designs, "designs on the chart", 1, 10 ** 6)
+    ranked = sum(1 for d in ranking.designs if d.ranked)
+    return {"designs_shown": min(ranked, max_designs), "designs_ranked": ranked,
+            "max_designs": max_designs, "capped": ranked > max_designs}
+
+
+def plot_ranking(ranking: Ranking, out_png, title: str | None = None,
+                 max_designs: int = PLOT_MAX_DESIGNS) -> Path:
     """Grouped bar chart of torque by design and model, written as PNG.
 
     Three bars per ranked design (point, distributed, mass-averaged
     velocity) and, where a design was measured, a fourth, hatched, for the
-    measurement; designs in rank order, torques in mN m.  Unranked designs
-    are listed under the chart with their status.  Drawn on a
+    measurement; designs in rank order, torques in mN m.  Only the top
+    ``max_designs`` designs are drawn; the title then says so ("top 20 of
+    10,000 ranked designs").  Unranked designs are listed under the chart
+    with their status (the first few, and how many more).  Drawn on a
     :class:`matplotlib.figure.Figure` with an Agg canvas (no pyplot), and
     written atomically.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    ranked = ranking.ranked
+    extent = chart_record(ranking, max_designs)
+    ranked = ranking.ranked[:extent["designs_shown"]]
     series = list(METRICS) + (["measured"] if any(d.measured_torque_Nm is not None for d in ranked) else [])
     width = 0.8 / len(series)
-    figure = Figure(figsize=(max(6.0, 1.0 + 0.9 * len(ranked)), 4.8))
+    width_in, height_in = max(6.0, 1.0 + 0.9 * len(ranked)), 4.8
+    figure = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(figure)
     axes = figure.add_subplot(1, 1, 1)
     x = np.arange(len(ranked))
@@ -778,8 +1124,11 @@ def plot_ranking(ranking: Ranking, out_png, title: str | None = None) -> Path:
     axes.set_xticks(x, [f"{d.design}\n#{d.rank}" for d in ranked])
     axes.set_ylabel("torque of all DIs (mN m)")
     p = ranking.point
-    axes.set_title(title or (f"torque by design and model: omega = {p.omega_rad_per_s:g} rad/s, "
-                             f"L = {p.tail_radius_m * 100:g} cm, {p.count} DIs"))
+    text = title or (f"torque by design and model: omega = {p.omega_rad_per_s:g} rad/s, "
+                     f"L = {p.tail_radius_m * 100:g} cm, {p.count} DIs")
+    if extent["capped"]:
+        text += f" (top {extent['designs_shown']:,} of {extent['designs_ranked']:,} ranked designs)"
+    axes.set_title(text, fontsize="medium")
     axes.grid(axis="y", alpha=0.3)
     axes.set_axisbelow(True)
     if ranked:
@@ -788,10 +1137,16 @@ def plot_ranking(ranking: Ranking, out_png, title: str | None = None) -> Path:
         axes.legend(loc="upper right", fontsize="small", ncol=2)
     else:
         axes.text(0.5, 0.5, "no design could be ranked", ha="center", va="center", transform=axes.transAxes)
-    if ranking.unranked:
-        listed = ", ".join(f"{d.design} ({d.status})" for d in ranking.unranked)
+    unranked = ranking.unranked
+    if unranked:
+        listed = _listing((f"{d.design} ({d.status})" for d in unranked), 8)
         figure.text(0.01, 0.01, f"not ranked: {listed}", fontsize="small", ha="left", va="bottom")
-    figure.tight_layout(rect=(0, 0.04 if ranking.unranked else 0, 1, 1))
+    # Fixed margins in inches (tick labels of two lines, the y label, the
+    # title, the note of unranked designs): tight_layout would draw the
+    # figure once more to measure them.
+    bottom_in = 0.75 + (0.3 if unranked else 0.0)
+    figure.subplots_adjust(left=0.9 / width_in, right=1.0 - 0.25 / width_in, bottom=bottom_in / height_in,
+                           top=1.0 - 0.45 / height_in)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110)
     out = Path(out_png)

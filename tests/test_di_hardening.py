@@ -136,7 +136,8 @@ def test_a_rebuild_without_preview_removes_the_old_preview(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("args, expected", [
-    (C2_DOME + ["--dome-depth", "1km"], "--dome-depth: dome depth 1e+06 mm is deeper than the frame is long (120 mm)"),
+    (C2_DOME + ["--dome-depth", "50cm"], "--dome-depth: dome depth 500 mm is deeper than the frame is long (120 mm)"),
+    (C2_DOME + ["--dome-depth", "1km"], "--dome-depth '1km': is beyond any sensible length (at most 10000cm in size)"),
     (C2_DOME[:-1] + ["flat", "--dome-depth", "1cm"], "--dome-depth: a dome depth applies to a dome film only"),
     (C2_DOME + ["--arch", "long"], "--arch 'long': applies to a semi-cylinder film only, not to --film dome"),
     (A2 + ["--segments", "100000"], "--segments '100000': must be from 8 to 128"),

@@ -9,14 +9,33 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import design_errors, emit, fail, json_option, quantity_option
-from drag_inducers.ranking import DEFAULT_METRIC, METRICS
+from aerotail.cli._common import (
+    OUT_FOLDER,
+    claim_out,
+    design_errors,
+    emit,
+    fail,
+    json_option,
+    quantity_option,
+)
+from drag_inducers.ranking import DEFAULT_METRIC, MAX_CD, METRICS, PLOT_MAX_DESIGNS
 from drag_inducers.torque import RHO_AIR_KG_PER_M3
+from geomtools.outdir import OutputKind, remove_stale
 
-__all__ = ["rank_command"]
+__all__ = ["RANK_OUTPUT", "rank_command"]
 
 #: Files the command writes into --out.
 OUTPUTS = {"csv": "ranking.csv", "json": "ranking.json", "plot": "ranking.png"}
+
+#: The --out folder of a ranking: recognised by its ranking.json.
+RANK_OUTPUT = OutputKind("ranking folder", records=(OUTPUTS["json"],), owned=tuple(OUTPUTS.values()))
+
+#: Most designs the chart may be asked to show (--plot-top).
+PLOT_TOP_MAX = 200
+
+#: Rows of the human table, and notes of each kind, printed before "N more".
+TABLE_MAX_ROWS = 40
+NOTES_MAX = 10
 
 #: Record field -> the option (or argument) that sets it.
 FIELD_TO_OPTION = {
@@ -34,8 +53,31 @@ FIELD_TO_OPTION = {
 _HEADS = {"tau_point": "point", "tau_distributed": "distributed", "tau_amv": "mass-avg"}
 
 
+def _json_text(record: dict) -> str:
+    """``ranking.json``: one line per top-level field and per row.
+
+    Readable at any size and written by the C encoder (an indented dump goes
+    through the pure-Python one, 20 times slower on 10,000 rows).  Raises
+    ``ValueError`` on a non-finite number, as ``allow_nan=False`` does.
+    """
+    dump = json.JSONEncoder(allow_nan=False).encode
+
+    lines = []
+    for key, value in record.items():
+        if isinstance(value, list) and value and all(isinstance(item, dict) for item in value):
+            body = ",\n".join(f"    {dump(item)}" for item in value)
+            lines.append(f"  {dump(key)}: [\n{body}\n  ]")
+        else:
+            lines.append(f"  {dump(key)}: {dump(value)}")
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
 def _number(value, scale: float = 1.0, digits: str = ".2f") -> str:
     return "-" if value is None else format(value * scale, digits)
+
+
+def _more(count: int, what: str) -> str:
+    return f"... and {count:,} more {what}"
 
 
 def _render(console: Console, record: dict) -> None:
@@ -43,11 +85,16 @@ def _render(console: Console, record: dict) -> None:
     point = ranking["operating_point"]
     metric = ranking["metric"]
     measured = ranking["measured"]
+    rows = ranking["rows"]
     angle = point["pendulum_moment_Nm"] is not None
+    shown = rows[:TABLE_MAX_ROWS]
+    caption = (f"torques of all DIs in mN m; * ranked by the {ranking['metric_model']} model, "
+               "rank 1 = largest torque")
+    if len(rows) > len(shown):
+        caption += f"; the first {len(shown)} of {len(rows):,} designs (all in ranking.csv)"
     table = Table(title=f"ranking by {metric} at omega = {point['omega_rad_per_s']:g} rad/s, "
                         f"L = {point['tail_radius_m'] * 100:g} cm, {point['count']} DIs",
-                  caption=f"torques of all DIs in mN m; * ranked by the {ranking['metric_model']} model, "
-                          "rank 1 = largest torque")
+                  caption=caption)
     columns = ["rank", "design", "status", "A cm^2", "C_d", "C_d source"]
     columns += [_HEADS[m] + (" *" if m == metric else "") for m in METRICS]
     if angle:
@@ -59,7 +106,7 @@ def _render(console: Console, record: dict) -> None:
         table.add_column(col, justify="left" if left else "right", no_wrap=left)
     error_key = {"tau_point": "rel_error_point", "tau_distributed": "rel_error_distributed",
                  "tau_amv": "rel_error_amv"}[metric]
-    for row in ranking["rows"]:
+    for row in shown:
         cells = ["-" if row["rank"] is None else str(row["rank"]), row["design"], row["status"],
                  _number(row["frontal_area_m2"], 1e4), _number(row["cd"], 1, ".3f"), row["cd_source"]]
         cells += [_number(row[f"{m}_Nm"], 1e3) for m in METRICS]
@@ -70,28 +117,60 @@ def _render(console: Console, record: dict) -> None:
                       _number(row[error_key], 100, "+.1f")]
         table.add_row(*cells)
     console.print(table)
-    for row in ranking["rows"]:
-        if row["rank"] is None:
-            console.print(f"not ranked: {row['design']} ({row['status']}"
-                          + (f": {row['reason']}" if row.get("reason") else "") + ")")
-        elif row["status"] == "not_converged":
-            console.print(f"note: {row['design']}: the CFD reached its iteration cap without meeting the "
-                          "stopping rule; its C_d is the mean of the last window")
+    unranked = [row for row in rows if row["rank"] is None]
+    for row in unranked[:NOTES_MAX]:
+        console.print(f"not ranked: {row['design']} ({row['status']}"
+                      + (f": {row['reason']}" if row.get("reason") else "") + ")", markup=False)
+    if len(unranked) > NOTES_MAX:
+        console.print(_more(len(unranked) - NOTES_MAX, "designs not ranked (ranking.csv lists them)"))
+    capped = [row for row in rows if row["rank"] is not None and row["status"] == "not_converged"]
+    for row in capped[:NOTES_MAX]:
+        console.print(f"note: {row['design']}: the CFD reached its iteration cap without meeting the "
+                      "stopping rule; its C_d is the mean of the last window", markup=False)
+    if len(capped) > NOTES_MAX:
+        console.print(_more(len(capped) - NOTES_MAX, "designs whose CFD reached its iteration cap"))
     if ranking["mean_abs_rel_error"]:
         errors = ", ".join(f"{_HEADS[m]} {100 * e:.1f} %" for m, e in ranking["mean_abs_rel_error"].items())
         console.print(f"mean |error| against the measurement: {errors}")
     if ranking["agreement"]:
-        console.print(ranking["agreement"]["text"])
-    console.print(f"written to {record['out_dir']} ({', '.join(OUTPUTS.values())})")
+        console.print(ranking["agreement"]["text"], markup=False)
+    chart = ranking["plot"]
+    if chart is not None and chart["capped"]:
+        console.print(f"the chart shows the top {chart['designs_shown']} of {chart['designs_ranked']:,} "
+                      "ranked designs")
+    names = ", ".join(Path(path).name for path in record["files"].values())
+    console.print(f"written to {record['out_dir']} ({names})", markup=False)
+
+
+def _check_effective_cd(ranking, option: str, value) -> None:
+    """Refuse a measurement whose effective C_d is above ``MAX_CD``.
+
+    Such a torque is no drag the operating point can give: most often one in
+    mN m written as N m, or a measurement at another tail speed or radius.
+    """
+    point = ranking.point
+    for item in ranking.designs:
+        if item.cd_effective is not None and item.cd_effective > MAX_CD:
+            if option == "--measured-rig":
+                from aerotail.study import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M
+
+                hint = f"the rig ran at omega = {RIG_OMEGA_RAD_PER_S:g} rad/s, L = {RIG_TAIL_RADIUS_M * 100:g} cm"
+            else:
+                hint = "is it in mN m rather than N m, or measured at another speed?"
+            fail(option, value,
+                 f"design {item.design}: a measured torque of {item.measured_torque_Nm:g} N m gives an "
+                 f"effective C_d of {item.cd_effective:.4g} at omega = {point.omega_rad_per_s:g} rad/s, "
+                 f"L = {point.tail_radius_m * 100:g} cm: above {MAX_CD:g}, beyond any drag coefficient; "
+                 f"{hint}")
 
 
 @click.command("rank")
-@click.argument("results", type=click.Path(path_type=Path))
+@click.argument("results", type=click.Path())
 @quantity_option("--omega", "omega_rad_per_s", kind="angular_speed", unit="rad/s", positive=True,
                  required=True, example="150rad/s", help="Tail speed.")
 @quantity_option("--tail-radius", "tail_radius_m", kind="length", unit="cm", positive=True,
                  default="5cm", show_default=True, help="Distance L of each DI centre from the axis.")
-@click.option("--count", type=int, default=2, show_default=True, help="Number of DIs on the tail.")
+@click.option("--count", type=int, default=2, show_default=True, help="Number of DIs on the tail (1 to 16).")
 @quantity_option("--rho", "rho_kg_per_m3", kind="density", unit="kg/m3", positive=True,
                  default=f"{RHO_AIR_KG_PER_M3:g}kg/m3", show_default=True, help="Air density.")
 @click.option("--metric", type=click.Choice(METRICS), default=DEFAULT_METRIC, show_default=True,
@@ -99,15 +178,19 @@ def _render(console: Console, record: dict) -> None:
 @quantity_option("--pendulum-moment", "pendulum_moment_Nm", kind="torque", unit="mNm", positive=True,
                  default=None, example="48mNm",
                  help="Gravity moment of the pendulum at horizontal; adds each design's balancing angle.")
-@click.option("--measured", "measured_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="CSV of measured torques (columns design, torque_Nm) to compare the ranking with.")
+@click.option("--measured", "measured_path", type=click.Path(dir_okay=False), default=None,
+              help="CSV of measured torques (columns design, torque_Nm) to compare the ranking with; "
+                   "every design in it must be among RESULTS.")
 @click.option("--measured-rig", is_flag=True,
               help="Compare with the rig's published torques of designs a.1 .. e.2 (spec section 7).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), required=True,
-              help="Folder for ranking.csv, ranking.json and ranking.png.")
+@click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
+              help="Folder for ranking.csv, ranking.json and ranking.png: new, empty, or one a ranking wrote.")
+@click.option("--no-plot", is_flag=True, help="Do not draw ranking.png (an older one is removed).")
+@click.option("--plot-top", type=click.IntRange(1, PLOT_TOP_MAX), default=PLOT_MAX_DESIGNS, show_default=True,
+              help=f"Designs the chart shows, the top ones by rank (at most {PLOT_TOP_MAX}).")
 @json_option
 def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, metric,
-                 pendulum_moment_Nm, measured_path, measured_rig, out_dir, json_out):
+                 pendulum_moment_Nm, measured_path, measured_rig, out_dir, no_plot, plot_top, json_out):
     """Rank DI designs by their drag torque on the spinning tail.
 
     RESULTS is a CFD results folder (a case folder, or a folder of case
@@ -115,19 +198,25 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
     columns design and cd, plus ribs, rim_m, frame_length_m and style for
     designs other than the rig's a.1 .. e.2 (optional: section_diameter_m,
     frontal_area_m2).  Failed or unfinished cases are listed, not ranked.
+    A C_d must lie in (0, 10].  The chart shows the top --plot-top designs.
     """
     from aerotail.rank_inputs import read_measured_csv, read_results
-    from drag_inducers.ranking import OperatingPoint, plot_ranking, rank_designs, write_ranking_csv
+    from drag_inducers.ranking import OperatingPoint, chart_record, plot_ranking, rank_designs, ranking_csv
     from geomtools.export import atomic_write_text
 
+    if not results.strip():
+        fail("RESULTS", results, "empty; name a results CSV file or a CFD results folder")
+    results = Path(results)
     if not results.exists():
         fail("RESULTS", str(results), "no such file or folder")
     if measured_path is not None and measured_rig:
         fail("--measured-rig", None, "give at most one of --measured and --measured-rig")
-    if measured_path is not None and not measured_path.is_file():
-        fail("--measured", str(measured_path), "no such file")
-    if out_dir.exists() and not out_dir.is_dir():
-        fail("--out", str(out_dir), "exists and is not a folder")
+    if measured_path is not None:
+        if not measured_path.strip():
+            fail("--measured", measured_path, "empty; name a CSV file of measured torques")
+        measured_path = Path(measured_path)
+        if not measured_path.exists():
+            fail("--measured", str(measured_path), "no such file")
     with design_errors(FIELD_TO_OPTION):
         point = OperatingPoint(omega_rad_per_s=omega_rad_per_s, tail_radius_m=tail_radius_m, count=count,
                                rho_kg_per_m3=rho_kg_per_m3, pendulum_moment_Nm=pendulum_moment_Nm)
@@ -135,7 +224,7 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
         measured = None
         source = None
         if measured_path is not None:
-            measured = read_measured_csv(measured_path)
+            measured = read_measured_csv(measured_path, designs=[row.design for row in rows])
             source = str(measured_path)
         elif measured_rig:
             from aerotail.study import RIG_TORQUE_NM
@@ -143,10 +232,29 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
             measured = dict(RIG_TORQUE_NM)
             source = "rig (spec section 7)"
         ranking = rank_designs(rows, point, metric=metric, measured_torques_Nm=measured)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    files = {key: str(out_dir / name) for key, name in OUTPUTS.items()}
-    record = {"results": str(results), "measured_source": source, **ranking.to_record()}
-    write_ranking_csv(ranking, out_dir / OUTPUTS["csv"])
-    plot_ranking(ranking, out_dir / OUTPUTS["plot"])
-    atomic_write_text(out_dir / OUTPUTS["json"], json.dumps(record, indent=2, allow_nan=False) + "\n")
-    emit({"out_dir": str(out_dir), "files": files, "ranking": record}, json_out, render=_render)
+    if measured is not None:
+        _check_effective_cd(ranking, "--measured-rig" if measured_rig else "--measured",
+                            None if measured_rig else str(measured_path))
+    chart = None if no_plot else {"file": OUTPUTS["plot"], **chart_record(ranking, plot_top)}
+    record = {"results": str(results), "measured_source": source, "plot": chart, **ranking.to_record()}
+    csv_text = ranking_csv(ranking, records=record["rows"])
+    json_text = _json_text(record)
+
+    out_dir = claim_out(out_dir, RANK_OUTPUT)
+    produced = {"csv": OUTPUTS["csv"]}
+    atomic_write_text(out_dir / OUTPUTS["csv"], csv_text)
+    if not no_plot:
+        plot_ranking(ranking, out_dir / OUTPUTS["plot"], max_designs=plot_top)
+        produced["plot"] = OUTPUTS["plot"]
+    atomic_write_text(out_dir / OUTPUTS["json"], json_text)
+    produced["json"] = OUTPUTS["json"]
+    remove_stale(out_dir, RANK_OUTPUT, produced=produced.values())
+    files = {key: str(out_dir / name) for key, name in OUTPUTS.items() if key in produced}
+    result = {"out_dir": str(out_dir), "files": files, "ranking": record}
+    if json_out:
+        # The record is plain JSON data already (ranking.json was dumped from
+        # it with allow_nan=False), so emit's conversion, slow on 10,000
+        # rows, has nothing to do: print the same one object directly.
+        click.echo(json.dumps(result, allow_nan=False))
+        return
+    emit(result, json_out, render=_render)
