@@ -76,6 +76,7 @@ from typing import Any
 
 from aerotail.units import KINDS, UnitError, parse_quantity
 from geomtools.errors import AerotailError
+from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
 from geomtools.validate import MAX_CD
 
 __all__ = [
@@ -397,7 +398,7 @@ def _gears(reader: _Reader) -> GearSettings:
     source = sources[0] if sources else "slope"
     settings = GearSettings(
         centre_distance_m=reader.quantity("centre_distance", "length", "3cm"),
-        teeth=reader.integer("teeth", 20, low=1, high=1000),
+        teeth=reader.integer("teeth", 20, low=1, high=MAX_TEETH),
         pressure_angle_rad=reader.quantity("pressure_angle", "angle", "14.5deg"),
         thickness_m=reader.quantity("thickness", "length", "6mm"),
         bore=reader.text("bore", "hex:5.5mm"),
@@ -576,9 +577,9 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
     pinion = None
     if "pinion" in prints_reader.table:
         pinion_reader = prints_reader.table_of("pinion")
-        pinion = (pinion_reader.integer("teeth", 12, low=6, high=400),
+        pinion = (pinion_reader.integer("teeth", 12, low=MIN_SPUR_TEETH, high=MAX_SPUR_TEETH),
                   pinion_reader.quantity("module", "length", "1.5mm"),
-                  pinion_reader.integer("rack_teeth", 20, low=1, high=1000))
+                  pinion_reader.integer("rack_teeth", 20, low=1, high=MAX_RACK_TEETH))
         pinion_reader.done()
         if gears is None:
             raise prints_reader.error("a pinion and rack need the [gears] table (pressure angle, "

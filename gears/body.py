@@ -19,15 +19,36 @@ from dataclasses import dataclass
 
 from manifold3d import CrossSection, JoinType, Manifold, OpType
 
+from gears.limits import (
+    BORE_SIZE_RANGE_M,
+    MAX_BODY_LENGTH_M,
+    MAX_BORE_CLEARANCE_M,
+    MIN_HUB_WALL_M,
+    MIN_THICKNESS_M,
+)
 from geomtools.errors import InvalidDesign
 from geomtools.solids import checked
 from geomtools.validate import require_positive
 
-__all__ = ["BODY_SIMPLIFY_M", "BodySpec", "Bore", "BoreKind", "gear_body"]
+__all__ = ["BODY_SIMPLIFY_M", "BORE_SIZE_RANGE_M", "MAX_BODY_LENGTH_M", "MAX_BORE_CLEARANCE_M",
+           "MIN_HUB_WALL_M", "MIN_THICKNESS_M", "BodySpec", "Bore", "BoreKind", "gear_body"]
 
 #: Outline vertices closer than this to the line through their neighbours are
 #: dropped before a body is made, m.
 BODY_SIMPLIFY_M = 1e-6
+
+
+
+def _shown(length_m: float) -> str:
+    """A length for a message: millimetres under a metre, metres above."""
+    return f"{length_m * 1e3:.6g} mm" if abs(length_m) < 1.0 else f"{length_m:.6g} m"
+
+
+def _length_within(field: str, value: float, low: float, high: float, what: str) -> None:
+    """InvalidDesign on ``field`` unless ``low <= value <= high`` (lengths in m)."""
+    if not low <= value <= high:
+        raise InvalidDesign(field, f"{what} {_shown(value)} is outside the range {_shown(low)} "
+                                   f"to {_shown(high)}")
 
 
 class BoreKind(enum.Enum):
@@ -45,7 +66,14 @@ class Bore:
     size_m : float, m
         Across flats of the hexagon, or the diameter of the round bore.
     clearance_m : float, m
-        Added to each side (print clearance), >= 0.
+        Added to each side (print clearance), 0 to :data:`MAX_BORE_CLEARANCE_M`.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``bore`` for an unknown kind or a size outside
+        :data:`BORE_SIZE_RANGE_M`, on ``bore_clearance_m`` for a clearance
+        out of range.
     """
 
     kind: BoreKind
@@ -56,10 +84,13 @@ class Bore:
         if not isinstance(self.kind, BoreKind):
             raise InvalidDesign("bore", f"bore kind must be hex or round, got {self.kind!r}")
         require_positive("bore", self.size_m, "bore size", "m")
+        _length_within("bore", self.size_m, *BORE_SIZE_RANGE_M, "bore size")
         if not (isinstance(self.clearance_m, (int, float)) and math.isfinite(self.clearance_m)
                 and self.clearance_m >= 0.0):
             raise InvalidDesign("bore_clearance_m", f"bore clearance must be a finite number "
                                                     f">= 0, got {self.clearance_m!r}")
+        _length_within("bore_clearance_m", self.clearance_m, 0.0, MAX_BORE_CLEARANCE_M,
+                       "bore clearance")
 
     @classmethod
     def parse(cls, text: str, parse_length, clearance_m: float = 0.1e-3) -> Bore:
@@ -100,17 +131,24 @@ class BodySpec:
     Parameters
     ----------
     thickness_m : float
-        Face width of the toothed slab.
+        Face width of the toothed slab, :data:`MIN_THICKNESS_M` to
+        :data:`MAX_BODY_LENGTH_M`.
     bore : Bore or None
         None: a solid body without hole or hub boss.
     hub_wall_m : float
-        Material between the bore's corners and the hub's rim.
+        Material between the bore's corners and the hub's rim,
+        :data:`MIN_HUB_WALL_M` to :data:`MAX_BODY_LENGTH_M`.
     hub_length_m : float
-        Boss above the top face, >= 0 (0: no boss).
+        Boss above the top face, 0 (no boss) to :data:`MAX_BODY_LENGTH_M`.
     chamfer_m : float
         Edge chamfer, >= 0, under a third of the thickness.
     chamfer_steps : int
         Offsets making each chamfer, >= 1.
+
+    Raises
+    ------
+    InvalidDesign
+        For a value out of its range (the field is named, the value quoted).
     """
 
     thickness_m: float
@@ -123,6 +161,9 @@ class BodySpec:
     def __post_init__(self) -> None:
         require_positive("thickness_m", self.thickness_m, "gear thickness", "m")
         require_positive("hub_wall_m", self.hub_wall_m, "hub wall", "m")
+        _length_within("thickness_m", self.thickness_m, MIN_THICKNESS_M, MAX_BODY_LENGTH_M,
+                       "gear thickness")
+        _length_within("hub_wall_m", self.hub_wall_m, MIN_HUB_WALL_M, MAX_BODY_LENGTH_M, "hub wall")
         if self.bore is not None and not isinstance(self.bore, Bore):
             raise InvalidDesign("bore", f"bore must be a Bore or None, got {self.bore!r}")
         for name, what in (("hub_length_m", "hub length"), ("chamfer_m", "chamfer")):
@@ -130,6 +171,7 @@ class BodySpec:
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or value < 0.0:
                 raise InvalidDesign(name, f"{what} must be a finite number >= 0, got {value!r}")
+        _length_within("hub_length_m", self.hub_length_m, 0.0, MAX_BODY_LENGTH_M, "hub length")
         if self.chamfer_m >= self.thickness_m / 3.0:
             raise InvalidDesign("chamfer_m", f"chamfer {self.chamfer_m * 1e3:g} mm must be under a "
                                              f"third of the thickness {self.thickness_m * 1e3:g} mm")

@@ -45,19 +45,28 @@ from gears.pitch import (
     table_ratio,
     write_pitch_csv,
 )
+from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M
 from gears.rack import RackCutter
 from gears.teeth import PitchCurve, ToothedProfile, cut_teeth, single_contour
 from gears.toothcheck import ToothReport, check_teeth
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.export import atomic_write_text, write_stl
 from geomtools.meshcheck import to_trimesh
+from geomtools.outdir import OutputKind, remove_stale
 
-__all__ = ["FRAME_CONVENTION", "MIN_TEETH", "GearPair", "GearPairDesign", "build_pair", "write_pair"]
+__all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MIN_TEETH", "PAIR_OUTPUT", "GearPair", "GearPairDesign",
+           "build_pair", "write_pair"]
 
 TWO_PI = 2.0 * math.pi
 
-#: Fewest pitches a pair may have along the driving curve.
-MIN_TEETH = 6
+#: What :func:`write_pair` writes into its folder (``mesh_check.json`` marks it).
+PAIR_OUTPUT = OutputKind(
+    what="gear pair folder",
+    records=("mesh_check.json",),
+    owned=("driving.stl", "driven.stl", "pitch_curves.csv", "driving_profile.csv",
+           "driven_profile.csv", "mesh_check.json", "pair.png", "ratio.png", "torque.png",
+           "animation.gif"),
+)
 
 FRAME_CONVENTION = (
     "driving gear centre at the origin, driven gear centre at (A, 0); at theta = 0 the pitch "
@@ -79,9 +88,13 @@ class GearPairDesign:
     ------
     InvalidDesign
         For a missing or doubled transmission function, one the pitch module
-        refuses (ratio reaching zero inside the turn, an open driven turn
-        over 360 deg, ...), ``teeth`` not a whole number >= :data:`MIN_TEETH`,
-        a centre distance <= 0, or a rack or body value out of range.
+        refuses (ratio reaching zero inside the turn or leaving
+        :data:`~gears.limits.RATIO_RANGE`, an open driven turn over 360 deg,
+        ...), ``teeth`` not a whole number from :data:`MIN_TEETH` to
+        :data:`MAX_TEETH` (on either gear), a centre distance outside
+        :data:`~gears.limits.CENTRE_DISTANCE_RANGE_M`, teeth that make a
+        module outside :data:`~gears.limits.MODULE_RANGE_M`, or a rack or body
+        value out of range.
     """
 
     centre_distance_m: float
@@ -120,6 +133,9 @@ class GearPairDesign:
             raise InvalidDesign("teeth", f"{self.teeth} teeth are too few: a pair needs at least "
                                          f"{MIN_TEETH} pitches along the driving curve to keep a "
                                          f"tooth in contact")
+        if self.teeth > MAX_TEETH:
+            raise InvalidDesign("teeth", f"{self.teeth} teeth are too many: a pair may have at "
+                                         f"most {MAX_TEETH} pitches along the driving curve")
         if not isinstance(self.body, BodySpec):
             raise InvalidDesign("body", f"body must be a BodySpec, got {type(self.body).__name__}")
         if self.body.bore is None:
@@ -128,8 +144,39 @@ class GearPairDesign:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 8:
                 raise InvalidDesign(name, f"{name} must be a whole number >= 8, got {value!r}")
-        self.rack_at(1e-3)   # the rack's own ranges, at a nominal module
-        self.pitch_pair()    # the transmission function and the centre distance
+        pair = self.pitch_pair()  # the transmission function and the centre distance
+        self.rack_at(self.module_m(pair))  # the rack's own ranges, at the pair's module
+        if pair.closed:
+            turns = int(round(TWO_PI / float(pair.phi[-1] - pair.phi[0])))
+            if self.teeth * turns > MAX_TEETH:
+                raise InvalidDesign(
+                    "teeth", f"the driven gear of this closed pair closes after {turns} driving "
+                             f"turns and would carry {turns} x {self.teeth} = "
+                             f"{turns * self.teeth} teeth, more than the {MAX_TEETH} a gear may "
+                             f"carry; use at most {MAX_TEETH // turns} teeth")
+
+    def module_m(self, pair: PitchPair | None = None) -> float:
+        """The module ``L / (pi teeth)`` of the driving pitch curve of length ``L``, m.
+
+        Raises
+        ------
+        InvalidDesign
+            On ``teeth`` when the module is outside
+            :data:`~gears.limits.MODULE_RANGE_M` (the curve's length and the
+            count are quoted).
+        """
+        pair = self.pitch_pair() if pair is None else pair
+        length = float(pair.arc_length_driving()[-1])
+        module = length / (math.pi * self.teeth)
+        low, high = MODULE_RANGE_M
+        if not low <= module <= high:
+            advice = ("use fewer teeth or a larger centre distance" if module < low
+                      else "use more teeth or a smaller centre distance")
+            raise InvalidDesign(
+                "teeth", f"{self.teeth} pitches along the {length * 1e3:.4g} mm driving pitch "
+                         f"curve make a module of {module * 1e3:.4g} mm, outside the range "
+                         f"{low * 1e3:g} to {high * 1e3:g} mm; {advice}")
+        return module
 
     # -- the transmission ------------------------------------------------------
     @property
@@ -449,8 +496,16 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     ``mesh_check.json`` and, with ``pictures``, the pictures of
     :mod:`gears.pictures`.  ``driving.stl`` and ``driven.stl`` (millimetres)
     only when the pair meshes: a pair that does not is never written as parts.
+
+    ``mesh_check.json`` is written last.  Then every file of
+    :data:`PAIR_OUTPUT` that this call did not write is removed from
+    ``out_dir`` (the STLs of an earlier pair that meshed, the pictures of a
+    run with pictures), so that the folder holds one result only; other
+    files are left alone.
     """
     out = Path(out_dir)
+    # The bodies first: one the chamfer consumes is refused before a file is written.
+    bodies = built.bodies() if built.mesh.meshes else ()
     out.mkdir(parents=True, exist_ok=True)
     files = {}
     write_pitch_csv(built.pitch, out / "pitch_curves.csv")
@@ -461,7 +516,7 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     record = built.check_record()
     parts = {}
     if built.mesh.meshes:
-        for name, solid in zip(("driving", "driven"), built.bodies()):
+        for name, solid in zip(("driving", "driven"), bodies):
             report = write_stl(to_trimesh(solid), out / f"{name}.stl", unit="mm")
             parts[name] = {"file": f"{name}.stl", "volume_m3": report.volume,
                            "watertight": report.watertight, "faces": report.faces}
@@ -474,4 +529,5 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     files["mesh_check"] = "mesh_check.json"
     record["files"] = files
     atomic_write_text(out / "mesh_check.json", json.dumps(record, indent=2, allow_nan=False) + "\n")
+    remove_stale(out, PAIR_OUTPUT, produced=files.values())
     return record

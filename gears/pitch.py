@@ -41,10 +41,14 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
+from gears.limits import CENTRE_DISTANCE_RANGE_M, MAX_TABLE_BYTES, RATIO_RANGE
 from geomtools.errors import InvalidDesign
 
 __all__ = [
+    "CENTRE_DISTANCE_RANGE_M",
+    "MAX_TABLE_BYTES",
     "PITCH_TOL",
+    "RATIO_RANGE",
     "PitchPair",
     "PitchTolerances",
     "RatioProfile",
@@ -193,6 +197,24 @@ def _closes(ratio_start: float, ratio_end: float, turn: float, driven_turn: floa
     return round(m) >= 1 and abs(m - round(m)) * driven_turn < 1e3 * PITCH_TOL.angle_rad
 
 
+#: Why ratios are held to :data:`RATIO_RANGE`, for the messages.
+_RATIO_WHY = (f"a pitch point dividing the line of centres more unevenly than "
+              f"1 : {RATIO_RANGE[1]:g} leaves one gear no radius to carry teeth")
+
+
+def _check_ratio_range(field: str, theta: np.ndarray, ratio: np.ndarray, what: str) -> None:
+    """Every ratio within :data:`RATIO_RANGE`, or InvalidDesign on ``field`` quoting the first outside."""
+    low, high = RATIO_RANGE
+    outside = (ratio < low) | (ratio > high)
+    if np.any(outside):
+        j = int(np.argmax(outside))
+        raise InvalidDesign(
+            field,
+            f"{what}: Gr = {ratio[j]:.4g} at theta = {theta[j]:.6g} rad "
+            f"({math.degrees(theta[j]):.5g} deg) is outside the range {low:g} to {high:g} "
+            f"({_RATIO_WHY})")
+
+
 def _check_open_driven_turn(field: str, driven_turn: float, what: str) -> None:
     """An open pair's driven gear may turn at most one full turn."""
     if driven_turn > TWO_PI + PITCH_TOL.angle_rad:
@@ -225,9 +247,10 @@ def linear_ratio(g0, slope_per_rad, turn_rad=TWO_PI) -> RatioProfile:
     Raises
     ------
     InvalidDesign
-        ``g0`` not > 0; ``slope_per_rad`` making the ratio reach zero inside
-        the turn (the angle is quoted) or the driven gear turn more than
-        360 deg; ``turn_rad`` outside ``(0, 2 pi]``.
+        ``g0`` not > 0 or outside :data:`RATIO_RANGE`; ``slope_per_rad``
+        making the ratio reach zero inside the turn (the angle is quoted),
+        leave :data:`RATIO_RANGE` at its end, or the driven gear turn more
+        than 360 deg; ``turn_rad`` outside ``(0, 2 pi]``.
 
     Notes
     -----
@@ -237,6 +260,9 @@ def linear_ratio(g0, slope_per_rad, turn_rad=TWO_PI) -> RatioProfile:
     g0 = _finite("g0", g0, "ratio g0")
     if g0 <= 0.0:
         raise InvalidDesign("g0", f"ratio g0 must be positive, got {g0:g}")
+    if not RATIO_RANGE[0] <= g0 <= RATIO_RANGE[1]:
+        raise InvalidDesign("g0", f"ratio g0 = {g0:g} is outside the range {RATIO_RANGE[0]:g} to "
+                                  f"{RATIO_RANGE[1]:g} ({_RATIO_WHY})")
     slope = _finite("slope_per_rad", slope_per_rad, "slope slope_per_rad")
     turn = _turn(turn_rad)
     end_ratio = g0 - slope * turn
@@ -248,6 +274,8 @@ def linear_ratio(g0, slope_per_rad, turn_rad=TWO_PI) -> RatioProfile:
             f"({math.degrees(zero):.5g} deg), inside the driving turn of {turn:.6g} rad "
             f"({math.degrees(turn):.5g} deg): the gears would jam; lower the slope or "
             f"raise g0 (G0 = (Theta + rho) R with a margin rho > 0)")
+    _check_ratio_range("slope_per_rad", np.array([turn]), np.array([end_ratio]),
+                       f"Gr = {g0:g} - {slope:g} theta at the end of the turn")
     driven_turn = g0 * turn - 0.5 * slope * turn**2
     closed = slope == 0.0 and _closes(g0, end_ratio, turn, driven_turn)
     if not closed:
@@ -286,9 +314,9 @@ def table_ratio(theta_rad, ratio) -> RatioProfile:
     ------
     InvalidDesign
         ``theta_rad`` not (n,) strictly increasing or spanning over a turn;
-        ``ratio`` of the wrong shape, not finite or not positive (the first
-        bad row is quoted); an open pair whose driven gear would turn more
-        than 360 deg.
+        ``ratio`` of the wrong shape, not finite, not positive or outside
+        :data:`RATIO_RANGE` (the first bad row is quoted); an open pair whose
+        driven gear would turn more than 360 deg.
     """
     theta = np.asarray(theta_rad, float)
     values = np.asarray(ratio, float)
@@ -310,8 +338,14 @@ def table_ratio(theta_rad, ratio) -> RatioProfile:
         i = int(np.argmax(bad))
         raise InvalidDesign("ratio", f"ratios must be finite and positive: row {i} has "
                                      f"Gr = {values[i]:g} at theta = {theta[i]:g} rad")
+    _check_ratio_range("ratio", theta, values, "ratio table")
     span = float(theta[-1] - theta[0])
-    _turn(span)
+    if span > TWO_PI + PITCH_TOL.angle_rad:
+        raise InvalidDesign(
+            "theta_rad",
+            f"the table spans theta = {theta[0]:g} to {theta[-1]:g} rad, {span:.6g} rad "
+            f"({math.degrees(span):.5g} deg), more than one turn: beyond one turn the driving "
+            f"pitch curve overlaps itself")
 
     closed = False
     if abs(span - TWO_PI) <= PITCH_TOL.angle_rad and values.size >= 3:
@@ -328,6 +362,7 @@ def table_ratio(theta_rad, ratio) -> RatioProfile:
                 raise InvalidDesign(
                     "ratio", f"the periodic spline through the table dips to Gr = {low[j]:.3g} "
                              f"at theta = {fine[j]:.4g} rad; add rows there")
+            _check_ratio_range("ratio", fine, low, "the periodic spline through the ratio table")
             interpolant = spline
     if not closed:
         interpolant = PchipInterpolator(theta, values)
@@ -434,8 +469,9 @@ def expression_ratio(text: str, turn_rad=TWO_PI) -> RatioProfile:
     InvalidDesign
         On ``expression`` for text that is not a valid expression, uses
         anything outside the whitelist, or gives a ratio that is not finite
-        and positive on the whole turn (the angle is quoted), or an open
-        pair whose driven gear turns more than 360 deg; on ``turn_rad``.
+        and positive on the whole turn or leaves :data:`RATIO_RANGE` (the
+        angle is quoted), or an open pair whose driven gear turns more than
+        360 deg; on ``turn_rad``.
     """
     if not isinstance(text, str):
         raise InvalidDesign("expression", f"expression must be a string, got {text!r}")
@@ -463,6 +499,7 @@ def expression_ratio(text: str, turn_rad=TWO_PI) -> RatioProfile:
             "expression",
             f"Gr = {text} must be finite and positive on [0, {turn:.6g}] rad; it is "
             f"{values[j]:.6g} at theta = {fine[j]:.6g} rad ({math.degrees(fine[j]):.5g} deg)")
+    _check_ratio_range("expression", fine, values, f"Gr = {text}")
     driven_turn = float(cumulative_trapezoid(values, fine)[-1])
     profile = RatioProfile(ratio_fn=ratio_fn, domain=(0.0, turn), closed=False,
                            description=f"expression: Gr = {text}, theta in [0, {turn:.6g}] rad")
@@ -706,6 +743,12 @@ def _centre_distance(value) -> float:
     if a <= 0.0:
         raise InvalidDesign("centre_distance_m",
                             f"centre distance centre_distance_m must be positive, got {a:g} m")
+    low, high = CENTRE_DISTANCE_RANGE_M
+    if not low <= a <= high:
+        shown = f"{a * 1e3:.6g} mm" if a < 1.0 else f"{a:.6g} m"
+        raise InvalidDesign("centre_distance_m",
+                            f"centre distance {shown} is outside the range "
+                            f"{low * 1e3:g} mm to {high:g} m")
     return a
 
 
@@ -731,8 +774,9 @@ def pitch_pair(func: TransmissionFunction, centre_distance_m, samples: int = 200
     Raises
     ------
     InvalidDesign
-        ``centre_distance_m <= 0``; ``samples`` not a whole number >= 4;
-        a ratio that is not positive at a sample.
+        ``centre_distance_m`` not in :data:`CENTRE_DISTANCE_RANGE_M`;
+        ``samples`` not a whole number >= 4; a ratio that is not positive,
+        or outside :data:`RATIO_RANGE`, at a sample.
     """
     a = _centre_distance(centre_distance_m)
     if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < 4:
@@ -744,6 +788,7 @@ def pitch_pair(func: TransmissionFunction, centre_distance_m, samples: int = 200
         j = int(np.argmax(~(np.isfinite(gr) & (gr > 0.0))))
         raise InvalidDesign("ratio", f"Gr must be positive, got {gr[j]:g} at theta = "
                                      f"{theta[j]:g} rad")
+    _check_ratio_range("ratio", theta, gr, "transmission function")
     if hasattr(func, "driven_angle"):
         phi = np.asarray(func.driven_angle(theta), float)
     else:
@@ -774,7 +819,9 @@ def elliptical_pair(eccentricity, centre_distance_m, samples: int = 2000) -> Pit
     Raises
     ------
     InvalidDesign
-        ``eccentricity`` outside ``[0, 1)``, ``centre_distance_m <= 0``.
+        ``eccentricity`` outside ``[0, 1)`` or so large that the ratio
+        ``(1 + e) / (1 - e)`` leaves :data:`RATIO_RANGE` (``e`` over
+        0.9802), ``centre_distance_m`` not in :data:`CENTRE_DISTANCE_RANGE_M`.
 
     Notes
     -----
@@ -795,6 +842,14 @@ def elliptical_pair(eccentricity, centre_distance_m, samples: int = 2000) -> Pit
     e = _finite("eccentricity", eccentricity, "eccentricity")
     if not 0.0 <= e < 1.0:
         raise InvalidDesign("eccentricity", f"eccentricity must be in [0, 1), got {e:g}")
+    low, high = RATIO_RANGE
+    if (1.0 + e) / (1.0 - e) > high or (1.0 - e) / (1.0 + e) < low:
+        raise InvalidDesign(
+            "eccentricity",
+            f"ellipses of eccentricity {e:g} turn with ratios from (1 - e) / (1 + e) = "
+            f"{(1.0 - e) / (1.0 + e):.4g} to (1 + e) / (1 - e) = {(1.0 + e) / (1.0 - e):.4g}, "
+            f"outside the range {low:g} to {high:g} ({_RATIO_WHY}); e may be at most "
+            f"{(high - 1.0) / (high + 1.0):.4f}")
     a_total = _centre_distance(centre_distance_m)
     semi = a_total / 2.0
     gain = (1.0 + e) / (1.0 - e)
@@ -858,6 +913,9 @@ def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
     Parameters
     ----------
     path : str or os.PathLike
+        A regular file of UTF-8 text (a byte-order mark is allowed), at most
+        :data:`MAX_TABLE_BYTES` long; blank lines and lines starting with
+        ``#`` are skipped.
 
     Returns
     -------
@@ -866,16 +924,40 @@ def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
     Raises
     ------
     InvalidDesign
-        On ``ratio_table`` for a missing or unreadable file, a wrong header,
-        or a row that is not two finite numbers (``file:line`` is quoted);
-        the values themselves are checked by :func:`table_ratio`.
+        On ``ratio_table`` for a missing or unreadable file, a folder, a
+        device or pipe, a file that is too long or not text, a wrong
+        header, a row that is not two finite numbers (``file:line`` is
+        quoted), or fewer than two rows; every message names the file.
+        The values themselves are checked by :func:`table_ratio`.
     """
+    import stat
+
     target = os.fspath(path)
     try:
-        with open(target, encoding="utf-8") as handle:
-            lines = handle.read().splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidDesign("ratio_table", f"cannot read ratio table {target}: {exc}") from None
+        info = os.stat(target)
+        if stat.S_ISDIR(info.st_mode):
+            raise InvalidDesign("ratio_table", f"ratio table {target} is a folder, not a file")
+        if not stat.S_ISREG(info.st_mode):
+            raise InvalidDesign("ratio_table", f"ratio table {target} is not a regular file "
+                                               f"(a device or a pipe)")
+        if info.st_size > MAX_TABLE_BYTES:
+            raise InvalidDesign("ratio_table", f"ratio table {target} is {info.st_size:,} bytes "
+                                               f"long, more than the {MAX_TABLE_BYTES:,} a table "
+                                               f"may hold")
+        with open(target, "rb") as handle:
+            data = handle.read(MAX_TABLE_BYTES + 1)
+    except OSError as exc:
+        raise InvalidDesign("ratio_table", f"cannot read ratio table {target}: "
+                                           f"{(exc.strerror or str(exc)).lower()}") from None
+    if b"\0" in data:
+        raise InvalidDesign("ratio_table", f"ratio table {target} is not text (it holds NUL "
+                                           f"bytes); expected CSV with the header theta_rad,ratio")
+    try:
+        lines = data.decode("utf-8-sig").splitlines()
+    except UnicodeDecodeError as exc:
+        raise InvalidDesign("ratio_table", f"ratio table {target} is not UTF-8 text (byte "
+                                           f"{exc.start}); expected CSV with the header "
+                                           f"theta_rad,ratio") from None
     rows = [(number, line) for number, line in enumerate(lines, start=1)
             if line.strip() and not line.lstrip().startswith("#")]
     if not rows:
@@ -884,7 +966,7 @@ def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
     names = [part.strip() for part in header.split(",")]
     if names != ["theta_rad", "ratio"]:
         raise InvalidDesign("ratio_table", f"{target}:{number}: header must be theta_rad,ratio, "
-                                           f"got {header.strip()!r}")
+                                           f"got {_excerpt(header)}")
     theta, ratio = [], []
     for number, line in rows[1:]:
         parts = [part.strip() for part in line.split(",")]
@@ -894,13 +976,19 @@ def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
             t, r = float(parts[0]), float(parts[1])
         except ValueError:
             raise InvalidDesign("ratio_table", f"{target}:{number}: expected two numbers "
-                                               f"theta_rad,ratio, got {line.strip()!r}") from None
+                                               f"theta_rad,ratio, got {_excerpt(line)}") from None
         if not (math.isfinite(t) and math.isfinite(r)):
             raise InvalidDesign("ratio_table", f"{target}:{number}: values must be finite, got "
-                                               f"{line.strip()!r}")
+                                               f"{_excerpt(line)}")
         theta.append(t)
         ratio.append(r)
     if len(theta) < 2:
         raise InvalidDesign("ratio_table", f"{target} holds {len(theta)} data rows; at least 2 "
                                            f"are needed")
     return np.array(theta), np.array(ratio)
+
+
+def _excerpt(line: str, chars: int = 60) -> str:
+    """``line`` quoted for a message, cut to ``chars`` characters."""
+    text = line.strip()
+    return repr(text if len(text) <= chars else text[:chars] + "...")

@@ -27,12 +27,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gears.limits import MAX_RACK_LENGTH_M, MAX_RACK_TEETH, MODULE_RANGE_M
 from geomtools.errors import InvalidDesign
 
-__all__ = ["PRESSURE_ANGLE_RANGE_DEG", "RackCutter"]
+__all__ = ["MAX_RACK_LENGTH_M", "MAX_RACK_TEETH", "MODULE_RANGE_M", "PRESSURE_ANGLE_RANGE_DEG",
+           "RackCutter"]
 
 #: Pressure angles accepted, degrees (14.5 and 20 are the standard ones).
 PRESSURE_ANGLE_RANGE_DEG = (5.0, 35.0)
+
 
 #: Segments of each rounded tip corner of the cutter.
 _CORNER_SEGMENTS = 8
@@ -203,6 +206,30 @@ class RackCutter:
         left = right[::-1] * np.array([-1.0, 1.0])
         return np.vstack([right, left])
 
+    def check_rack_teeth(self, teeth: int) -> int:
+        """``teeth`` if a mating rack of that many teeth can be made.
+
+        Raises
+        ------
+        InvalidDesign
+            On ``rack_teeth`` unless ``teeth`` is a whole number from 1 to
+            :data:`MAX_RACK_TEETH` and the rack, ``teeth`` pitches long, is no
+            longer than :data:`MAX_RACK_LENGTH_M`.
+        """
+        if isinstance(teeth, bool) or not isinstance(teeth, numbers.Integral) or teeth < 1:
+            raise InvalidDesign("rack_teeth", f"a rack needs a whole number of teeth >= 1, "
+                                              f"got {teeth!r}")
+        if teeth > MAX_RACK_TEETH:
+            raise InvalidDesign("rack_teeth", f"{teeth} rack teeth are too many: a rack may have "
+                                              f"at most {MAX_RACK_TEETH}")
+        length = teeth * self.pitch_m
+        if length > MAX_RACK_LENGTH_M:
+            raise InvalidDesign("rack_teeth", f"{teeth} rack teeth of pitch {self.pitch_m * 1e3:.4g} mm "
+                                              f"make a rack {length:.4g} m long, more than "
+                                              f"{MAX_RACK_LENGTH_M:g} m; use at most "
+                                              f"{int(MAX_RACK_LENGTH_M / self.pitch_m)} teeth")
+        return int(teeth)
+
     def mating_rack_outline(self, teeth: int, base_m: float | None = None) -> np.ndarray:
         """Outline of a rack that meshes with gears cut by this cutter.
 
@@ -222,10 +249,14 @@ class RackCutter:
         -------
         (k, 2) float, m
             Counter-clockwise ``(u, v)`` vertices.
+
+        Raises
+        ------
+        InvalidDesign
+            On ``rack_teeth`` (:meth:`check_rack_teeth`), on ``base_m`` for a
+            base that is not positive.
         """
-        if isinstance(teeth, bool) or not isinstance(teeth, numbers.Integral) or teeth < 1:
-            raise InvalidDesign("rack_teeth", f"a rack needs a whole number of teeth >= 1, "
-                                              f"got {teeth!r}")
+        self.check_rack_teeth(teeth)
         m = self.module_m
         base = 2.0 * m if base_m is None else _real("base_m", base_m, "rack base")
         if base <= 0.0:

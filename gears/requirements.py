@@ -16,9 +16,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gears.limits import (
+    BODY_MASS_RANGE_KG,
+    JUMP_HEIGHT_RANGE_M,
+    MAX_TURN_RAD,
+    RATIO_RANGE,
+    STROKE_RANGE_M,
+)
 from geomtools.errors import InvalidDesign
 
-__all__ = ["JumpRequirements", "rotational_profile"]
+__all__ = [
+    "BODY_MASS_RANGE_KG",
+    "JUMP_HEIGHT_RANGE_M",
+    "MAX_TURN_RAD",
+    "RATIO_RANGE",
+    "STROKE_RANGE_M",
+    "JumpRequirements",
+    "check_range",
+    "rotational_profile",
+]
 
 #: Standard gravity used unless a requirement says otherwise, m/s^2.
 STANDARD_GRAVITY_M_PER_S2 = 9.81
@@ -33,6 +49,31 @@ def _positive(field: str, value: float) -> float:
     if not (math.isfinite(number) and number > 0.0):
         raise InvalidDesign(field, f"{field} = {value!r} must be a finite number > 0")
     return number
+
+
+def check_range(field: str, value: float, bounds: tuple[float, float], what: str,
+                unit: str = "") -> float:
+    """``value`` if it lies in ``bounds`` (both ends included), else InvalidDesign.
+
+    Parameters
+    ----------
+    field : str
+        The record field at fault.
+    value : float
+        The value, already known to be finite.
+    bounds : (float, float)
+        The accepted range, in the unit of ``value``.
+    what : str
+        The quantity in words, for the message ("body mass").
+    unit : str
+        Unit of ``value`` and ``bounds`` in the message ("kg"); none for a ratio.
+    """
+    low, high = bounds
+    if not low <= value <= high:
+        space = " " if unit else ""
+        raise InvalidDesign(field, f"{what} {value:.6g}{space}{unit} is outside the range "
+                                   f"{low:g} to {high:g}{space}{unit}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -53,7 +94,9 @@ class JumpRequirements:
     Raises
     ------
     InvalidDesign
-        If a value is not a finite number > 0 (the field is named).
+        If a value is not a finite number > 0, or the body mass, height or
+        stroke is outside :data:`BODY_MASS_RANGE_KG`, :data:`JUMP_HEIGHT_RANGE_M`
+        or :data:`STROKE_RANGE_M` (the field is named).
     """
 
     body_mass_kg: float
@@ -64,6 +107,10 @@ class JumpRequirements:
     def __post_init__(self) -> None:
         for field in ("body_mass_kg", "jump_height_m", "stroke_m", "g"):
             object.__setattr__(self, field, _positive(field, getattr(self, field)))
+        for field, bounds, what, unit in (("body_mass_kg", BODY_MASS_RANGE_KG, "body mass", "kg"),
+                                          ("jump_height_m", JUMP_HEIGHT_RANGE_M, "jump height", "m"),
+                                          ("stroke_m", STROKE_RANGE_M, "stroke", "m")):
+            check_range(field, getattr(self, field), bounds, what, unit)
 
     @property
     def spring_rate_N_per_m(self) -> float:
@@ -160,7 +207,9 @@ def rotational_profile(turn_rad: float = 2.0 * math.pi,
     Raises
     ------
     InvalidDesign
-        If ``turn_rad`` or ``margin_rad`` is not a finite number > 0.
+        If ``turn_rad`` or ``margin_rad`` is not a finite number > 0, or
+        ``turn_rad`` exceeds one revolution (:data:`MAX_TURN_RAD`), which no
+        gear pair can turn through.
 
     Notes
     -----
@@ -173,6 +222,12 @@ def rotational_profile(turn_rad: float = 2.0 * math.pi,
     ``R = 1 / (Theta / 2 + rho)``.
     """
     theta = _positive("turn_rad", turn_rad)
+    if theta > MAX_TURN_RAD + 1e-9:  # as gears.pitch: angles 1e-9 rad apart are one angle
+        raise InvalidDesign(
+            "turn_rad",
+            f"driving turn turn_rad = {theta:g} rad ({math.degrees(theta):.4g} deg) must be in "
+            f"(0, 2 pi]: beyond one turn the driving pitch curve overlaps itself")
+    theta = min(theta, MAX_TURN_RAD)
     rho = _positive("margin_rad", margin_rad)
     slope = 1.0 / (theta / 2.0 + rho)
     return (theta + rho) * slope, slope

@@ -20,6 +20,16 @@ The hybrid system is integrated piecewise between its events (leaving the
 ground, reaching and leaving the stop, lift-off) with
 :func:`scipy.integrate.solve_ivp`, or with a fixed-step RK4 that locates the
 same events inside a step.
+
+The work of a stroke is bounded.  A stroke is simulated for at most
+:attr:`_Tolerances.max_steps` steps of the sampling step (and at most
+:attr:`_Tolerances.max_time_s`), and the adaptive solver may evaluate the
+model at most :attr:`_Tolerances.evaluations_per_step` times per step on
+average.  Before integrating, :func:`simulate_stroke` refuses a step too
+small for the stroke's time scale, an actuator that cannot cover its stroke
+within the simulated time (a linear motor damped so much that its no-load
+speed is a crawl, or an actuator too heavy for its force), and an actuator
+whose time scales are too short to resolve in that many steps.
 """
 
 from __future__ import annotations
@@ -32,7 +42,14 @@ from typing import Literal
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gears.requirements import STANDARD_GRAVITY_M_PER_S2, JumpRequirements
+from gears.limits import (
+    ACTUATOR_MASS_RANGE_KG,
+    BODY_MASS_RANGE_KG,
+    MAX_STROKE_STEPS,
+    MIN_STROKE_STEPS,
+    RATIO_RANGE,
+)
+from gears.requirements import STANDARD_GRAVITY_M_PER_S2, JumpRequirements, check_range
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 
 __all__ = [
@@ -40,6 +57,7 @@ __all__ = [
     "VARIANTS",
     "StrokeModel",
     "StrokeResult",
+    "check_work",
     "simulate_stroke",
     "simulate_variants",
 ]
@@ -64,6 +82,11 @@ class _Tolerances:
     event_time_s: float = 1e-13  # RK4 event location: bracket width
     max_segments: int = 10_000  # more hybrid switches than this is chattering
     max_time_s: float = 10.0  # no lift-off by then: the actuator cannot lift the body
+    max_steps: int = MAX_STROKE_STEPS  # steps of the sampling step a stroke may take
+    min_steps: int = MIN_STROKE_STEPS  # fewest steps in the stroke's time scale
+    evaluations_per_step: float = 16.0  # model evaluations per step the solver may spend on average
+    stroke_allowance: float = 2.0  # a stroke may last this many times 2 sqrt(M / k)
+    time_scales_per_step: float = 4.0  # an explicit step spans about this many fastest time scales
 
 
 TOL = _Tolerances()
@@ -107,8 +130,11 @@ class StrokeModel:
     Raises
     ------
     InvalidDesign
-        For a value out of range (the field is named), an unknown actuator,
-        or a profile whose ratio reaches zero within the output stroke.
+        For a value out of range (the field is named): a mass outside
+        :data:`~gears.limits.BODY_MASS_RANGE_KG`, an actuator that
+        cannot lift its own weight (``m2 g >= F0``), an unknown actuator,
+        or a profile whose ratio reaches zero within the output stroke or
+        leaves :data:`~gears.limits.RATIO_RANGE` along it.
     """
 
     body_mass_kg: float
@@ -130,6 +156,19 @@ class StrokeModel:
         if not math.isfinite(slope):
             raise InvalidDesign("slope_per_m", f"slope_per_m = {self.slope_per_m!r} is not finite")
         object.__setattr__(self, "slope_per_m", slope)
+        check_range("body_mass_kg", self.body_mass_kg, BODY_MASS_RANGE_KG, "body mass", "kg")
+        check_range("actuator_mass_kg", self.actuator_mass_kg, ACTUATOR_MASS_RANGE_KG,
+                    "actuator mass", "kg")
+        weight = self.actuator_mass_kg * self.g
+        if weight >= self.actuator_force_N:
+            raise InvalidDesign(
+                "actuator_mass_kg",
+                f"an actuator of {self.actuator_mass_kg:g} kg weighs {weight:.4g} N, no less than "
+                f"its force F0 = {self.actuator_force_N:.4g} N: it cannot even lift itself")
+        low, high = RATIO_RANGE
+        if not low <= self.g0 <= high:
+            raise InvalidDesign("g0", f"ratio g0 = {self.g0:g} is outside the range {low:g} to "
+                                      f"{high:g} a gearbox can make")
         if self.actuator not in ACTUATORS:
             raise InvalidDesign("actuator", f"actuator {self.actuator!r} is unknown; "
                                             f"expected one of {', '.join(ACTUATORS)}")
@@ -150,6 +189,13 @@ class StrokeModel:
                 f"with g0 = {self.g0:g} and slope_per_m = {self.slope_per_m:g} the output stroke "
                 f"{self.stroke_m:g} m {reach} (G0 - R x_in <= 0 within the stroke; need "
                 f"slope_per_m < g0^2 / (2 stroke_m) = {self.g0**2 / (2.0 * self.stroke_m):g})")
+        end_ratio = math.sqrt(disc)
+        if not low <= end_ratio <= high:
+            raise InvalidDesign(
+                "slope_per_m",
+                f"with g0 = {self.g0:g} and slope_per_m = {self.slope_per_m:g} the ratio at the end "
+                f"of the {self.stroke_m:g} m stroke is Gr = {end_ratio:.4g}, outside the range "
+                f"{low:g} to {high:g} a gearbox can make")
 
     @classmethod
     def from_requirements(cls, requirements: JumpRequirements, actuator_mass_kg: float,
@@ -172,6 +218,60 @@ class StrokeModel:
         if self.actuator == "ideal":
             return math.inf
         return self.actuator_force_N / self.motor_damping_N_s_per_m
+
+    @property
+    def stroke_time_scale_s(self) -> float:
+        """``2 sqrt(M / k)``: about how long the spring takes to throw the body, s.
+
+        An ideal spring of rate ``k`` releasing ``k x_max^2 / 2`` into the body
+        gives it ``v = x_max sqrt(k / M)``; at half that speed on average the
+        stroke takes ``2 x_max / v``.  The published stroke (0.0903 s) lasts
+        0.117 s with the CVT and 0.0915 s without.
+        """
+        return 2.0 * math.sqrt(self.body_mass_kg / self.spring_rate_N_per_m)
+
+    def input_travel_m(self) -> float:
+        """Spring-end travel ``x_in`` at which the body leaves the stroke's end, m.
+
+        The smaller of the CVT's (``2 x_max / (G0 + Gr(x_max))``) and the plain
+        SEA's (``x_max``): the actuator must at least cover it for a lift-off.
+        """
+        end_ratio = math.sqrt(self.g0**2 - 2.0 * self.slope_per_m * self.stroke_m)
+        return min(self.stroke_m, 2.0 * self.stroke_m / (self.g0 + end_ratio))
+
+    def shortest_liftoff_time_s(self) -> tuple[float, str, str]:
+        """A lower bound on the lift-off time, with the field and the reason that set it.
+
+        The actuator must travel at least :meth:`input_travel_m` before the
+        body can leave: no faster than under its whole force less its weight
+        (``sqrt(2 m2 x / (F0 - m2 g))``), and for the linear motor no faster
+        than its no-load speed (``x / (F0 / k_m)``).
+        """
+        travel = self.input_travel_m()
+        net = self.actuator_force_N - self.actuator_mass_kg * self.g
+        bounds = [(math.sqrt(2.0 * self.actuator_mass_kg * travel / net), "actuator_mass_kg",
+                   f"an actuator of {self.actuator_mass_kg:g} kg under its whole force less its "
+                   f"weight, F0 - m2 g = {net:.4g} N, needs sqrt(2 m2 x / (F0 - m2 g))")]
+        if self.actuator == "linear":
+            bounds.append((travel / self.no_load_speed_m_per_s, "motor_damping_N_s_per_m",
+                           f"with k_m = {self.motor_damping_N_s_per_m:g} N s/m the motor's no-load "
+                           f"speed F0 / k_m is {self.no_load_speed_m_per_s:.4g} m/s, so it needs "
+                           f"x / (F0 / k_m)"))
+        return max(bounds, key=lambda item: item[0])
+
+    def fastest_time_scale_s(self) -> tuple[float, str, str]:
+        """The shortest time scale of the actuator, with its field and its name.
+
+        The actuator mass on the spring oscillates with ``sqrt(m2 / k)``
+        (over 2 pi of its period); the linear motor damps its speed with
+        ``m2 / k_m``.  An explicit solver must resolve both.
+        """
+        scales = [(math.sqrt(self.actuator_mass_kg / self.spring_rate_N_per_m),
+                   "actuator_mass_kg", "sqrt(m2 / k), the actuator's swing on the spring")]
+        if self.actuator == "linear":
+            scales.append((self.actuator_mass_kg / self.motor_damping_N_s_per_m,
+                           "motor_damping_N_s_per_m", "m2 / k_m, the motor's damping time"))
+        return min(scales, key=lambda item: item[0])
 
 
 @dataclass(frozen=True)
@@ -238,6 +338,10 @@ class _Event:
     direction: int  # +1: rising through zero, -1: falling
 
 
+class _OverBudget(Exception):
+    """The solver spent the stroke's whole budget of model evaluations."""
+
+
 class _Powertrain:
     """One variant of a :class:`StrokeModel` as a hybrid system in y = (x_u, v_u, x_out, v_out)."""
 
@@ -249,6 +353,9 @@ class _Powertrain:
         self.cvt = variant == "csea"
         self.g0 = model.g0 if self.cvt else 1.0
         self.slope = model.slope_per_m if self.cvt else 0.0
+        #: Model evaluations so far, and how many the stroke may take.
+        self.evaluations = 0
+        self.max_evaluations: int | None = None
 
     # Kinematics of the massless gearbox ----------------------------------
     def input_and_ratio(self, x_out: float) -> tuple[float, float]:
@@ -295,6 +402,9 @@ class _Powertrain:
 
     def rhs(self, mode: _Mode, y: np.ndarray) -> np.ndarray:
         m = self.model
+        self.evaluations += 1
+        if self.max_evaluations is not None and self.evaluations > self.max_evaluations:
+            raise _OverBudget()
         _, _, f_in, f_out = self.forces(y)
         dy = np.zeros(4)
         if not mode.at_stop:
@@ -403,14 +513,29 @@ def _ivp_rhs(train: _Powertrain, mode: _Mode) -> Callable[[float, np.ndarray], n
     return rhs
 
 
+def _horizon_s(step_s: float) -> float:
+    """How long a stroke is simulated at most with steps of ``step_s``, s."""
+    return min(TOL.max_time_s, TOL.max_steps * step_s)
+
+
+def _not_within(step_s: float) -> str:
+    """Why a stroke that has not lifted off by the horizon is given up."""
+    horizon = _horizon_s(step_s)
+    if horizon >= TOL.max_time_s:
+        return f"not within {TOL.max_time_s:g} s"
+    return (f"not within {horizon:.4g} s, the {TOL.max_steps} steps of {step_s:g} s simulated "
+            f"(a longer stroke needs a larger step)")
+
+
 def _integrate_events(train: _Powertrain, variant: str, sample_s: float) -> StrokeResult:
     mode, t, y = _Mode(True, False), 0.0, np.zeros(4)
     record = _Recorder(train)
     record.add(np.array([t]), y[:, None])
+    horizon = _horizon_s(sample_s)
     for _ in range(TOL.max_segments):
         events = train.events(mode)
         funcs = [_ivp_event(event) for event in events]
-        sol = solve_ivp(_ivp_rhs(train, mode), (t, TOL.max_time_s), y,
+        sol = solve_ivp(_ivp_rhs(train, mode), (t, horizon), y,
                         method="DOP853", rtol=TOL.rtol, atol=TOL.atol, events=funcs,
                         dense_output=True, max_step=sample_s)
         if sol.status == -1:  # pragma: no cover - solver failure
@@ -426,7 +551,7 @@ def _integrate_events(train: _Powertrain, variant: str, sample_s: float) -> Stro
             record.events.append(("peak_body_speed", float(tp)))
         y = np.array(sol.y[:, -1])
         if sol.status == 0:
-            raise _no_liftoff(train, t_end, y, f"not within {TOL.max_time_s:g} s")
+            raise _no_liftoff(train, t_end, y, _not_within(sample_s))
         fired = [events[k].name for k in range(len(events))
                  if funcs[k].terminal and sol.t_events[k].size]
         name = fired[0]
@@ -482,8 +607,13 @@ def _integrate_rk4(train: _Powertrain, variant: str, step_s: float) -> StrokeRes
     record = _Recorder(train)
     record.add(np.array([t]), y[:, None])
     switches = 0
-    while t < TOL.max_time_s:
+    horizon = _horizon_s(step_s)
+    while t < horizon * (1.0 - 1e-12):
         y_new = _rk4_step(train, mode, y, step_s)
+        if not np.all(np.isfinite(y_new)):
+            raise _no_liftoff(train, t, y, f"the RK4 step of {step_s:g} s is unstable for this "
+                                           f"model (the state grows without bound); use a "
+                                           f"smaller step or the events method")
         first, first_h = None, step_s
         for event in train.events(mode):
             if _crosses(event, event.function(y), event.function(y_new)):
@@ -503,7 +633,7 @@ def _integrate_rk4(train: _Powertrain, variant: str, step_s: float) -> StrokeRes
         switches += 1
         if switches > TOL.max_segments:
             raise _no_liftoff(train, t, y, f"more than {TOL.max_segments} switches (chattering)")
-    raise _no_liftoff(train, t, y, f"not within {TOL.max_time_s:g} s")
+    raise _no_liftoff(train, t, y, _not_within(step_s))
 
 
 def simulate_stroke(model: StrokeModel, variant: Variant = "csea", method: Method = "events",
@@ -529,17 +659,95 @@ def simulate_stroke(model: StrokeModel, variant: Variant = "csea", method: Metho
     Raises
     ------
     InvalidDesign
-        For an unknown variant or method, or a step that is not > 0.
+        For an unknown variant or method, a step that is not > 0, or work
+        the stroke cannot finish in bounded time (:func:`check_work`).
     InfeasibleDesign
-        If the body does not reach the end of the stroke.
+        If the body does not reach the end of the stroke within the
+        simulated time, or the solver spends its budget of model
+        evaluations first.
     """
     step = _positive("step_s", step_s)
     train = _Powertrain(model, variant)
-    if method == "events":
-        return _integrate_events(train, variant, step)
-    if method == "rk4":
+    if method not in ("events", "rk4"):
+        raise InvalidDesign("method", f"method {method!r} is unknown; expected events or rk4")
+    check_work(model, step)
+    train.max_evaluations = max(1, int(TOL.max_steps * TOL.evaluations_per_step))
+    try:
+        if method == "events":
+            return _integrate_events(train, variant, step)
         return _integrate_rk4(train, variant, step)
-    raise InvalidDesign("method", f"method {method!r} is unknown; expected events or rk4")
+    except _OverBudget:
+        scale, _, name = model.fastest_time_scale_s()
+        raise InfeasibleDesign(
+            f"no lift-off: the solver spent its {train.max_evaluations} model evaluations "
+            f"({TOL.evaluations_per_step} per step of {step:g} s) before the stroke ended; the "
+            f"model is too stiff to integrate (its fastest time scale, {name}, is "
+            f"{scale:.3g} s)") from None
+
+
+def check_work(model: StrokeModel, step_s: float) -> None:
+    """Refuse a stroke that cannot be simulated in :attr:`_Tolerances.max_steps` steps.
+
+    Parameters
+    ----------
+    model : StrokeModel
+    step_s : float, s
+        The sampling (and RK4) step.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``step_s`` when a stroke of ``stroke_allowance`` times its time
+        scale (:attr:`StrokeModel.stroke_time_scale_s`) needs more than
+        ``max_steps`` steps, or the time scale is fewer than ``min_steps``
+        steps (the series would not show the stroke, and RK4 not follow it); on ``actuator_mass_kg`` or
+        ``motor_damping_N_s_per_m`` when the actuator cannot cover its
+        travel within the simulated time (``max_steps`` steps, at most
+        ``max_time_s``; :meth:`StrokeModel.shortest_liftoff_time_s`), or when
+        the solver would need more than ``max_steps`` steps to resolve its
+        fastest time scale (:meth:`StrokeModel.fastest_time_scale_s`) over
+        the stroke.  Each message gives the numbers.
+
+    Notes
+    -----
+    An explicit solver (DOP853 here) steps about ``time_scales_per_step``
+    times the fastest time scale: measured, a damping time
+    ``m2 / k_m = 1e-6 s`` took 43,000 steps for a 0.25 s stroke.
+    """
+    step = _positive("step_s", step_s)
+    limit = TOL.max_steps
+    stroke = model.stroke_time_scale_s
+    longest = TOL.stroke_allowance * stroke
+    if stroke / step < TOL.min_steps:
+        raise InvalidDesign(
+            "step_s",
+            f"a step of {step:g} s is too large: the stroke lasts about 2 sqrt(M / k) = "
+            f"{stroke:.4g} s, fewer than {TOL.min_steps} steps; use a step of at most "
+            f"{stroke / TOL.min_steps:.3g} s")
+    if longest / step > limit:
+        raise InvalidDesign(
+            "step_s",
+            f"a step of {step:g} s is too small: the stroke lasts about 2 sqrt(M / k) = "
+            f"{stroke:.4g} s, and {TOL.stroke_allowance:g} times that is {longest / step:.3g} "
+            f"steps, more than the {limit} simulated; use a step of at least "
+            f"{longest / limit:.3g} s")
+    horizon = _horizon_s(step)
+    shortest, field, why = model.shortest_liftoff_time_s()
+    if shortest > horizon:
+        longer = "" if horizon >= TOL.max_time_s else " (a larger step simulates longer)"
+        raise InvalidDesign(
+            field,
+            f"no lift-off possible within the {horizon:.4g} s simulated{longer}: {why} = "
+            f"{shortest:.4g} s to travel the {model.input_travel_m():.4g} m the body needs")
+    scale, field, name = model.fastest_time_scale_s()
+    span = max(stroke, shortest)
+    needed = span / (TOL.time_scales_per_step * scale)
+    if needed > limit:
+        raise InvalidDesign(
+            field,
+            f"the actuator's fastest time scale, {name}, is {scale:.3g} s: the solver steps "
+            f"about {TOL.time_scales_per_step:g} of it at a time, so a stroke of about "
+            f"{span:.4g} s takes about {needed:.3g} steps, more than the {limit} simulated")
 
 
 def simulate_variants(model: StrokeModel, method: Method = "events",

@@ -15,23 +15,32 @@ which the test suite checks the cut profile against.
 
 from __future__ import annotations
 
+import json
 import math
 import numbers
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from manifold3d import CrossSection, OpType
 
 from gears.body import BodySpec, gear_body
+from gears.limits import MAX_SPUR_DIAMETER_M, MAX_SPUR_TEETH, MIN_SPUR_TEETH, MODULE_RANGE_M
 from gears.rack import RackCutter
 from gears.teeth import ToothedProfile, circle_curve, cut_teeth, single_contour
 from gears.toothcheck import ToothReport, check_teeth
 from geomtools.errors import InvalidDesign
+from geomtools.outdir import OutputKind, remove_stale
 
-__all__ = ["SpurGear", "involute_thickness", "spur_gear"]
+__all__ = ["MAX_SPUR_DIAMETER_M", "MAX_SPUR_TEETH", "MIN_SPUR_TEETH", "SPUR_OUTPUT", "SpurGear",
+           "check_spur", "involute_thickness", "spur_gear", "write_spur"]
 
-#: Fewest teeth of a spur gear.
-MIN_SPUR_TEETH = 6
+#: What :func:`write_spur` writes into its folder (``gear.json`` marks it).
+SPUR_OUTPUT = OutputKind(
+    what="spur gear folder",
+    records=("gear.json",),
+    owned=("profile.csv", "gear.stl", "rack_profile.csv", "rack.stl", "gear.json"),
+)
 
 
 def involute_thickness(radius_m, pitch_radius_m: float, pressure_angle_rad: float,
@@ -94,6 +103,38 @@ class SpurGear:
         }
 
 
+def check_spur(teeth: int, cutter: RackCutter) -> None:
+    """Refuse a spur gear that :func:`spur_gear` would not cut, before any work.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``teeth`` for a count that is not a whole number from
+        :data:`MIN_SPUR_TEETH` to :data:`MAX_SPUR_TEETH`, on ``module_m`` for
+        a module outside :data:`~gears.limits.MODULE_RANGE_M` or a gear wider
+        than :data:`MAX_SPUR_DIAMETER_M` across its tips.
+    """
+    if isinstance(teeth, bool) or not isinstance(teeth, numbers.Integral):
+        raise InvalidDesign("teeth", f"teeth must be a whole number, got {teeth!r}")
+    if teeth < MIN_SPUR_TEETH:
+        raise InvalidDesign("teeth", f"{teeth} teeth are too few: a spur gear needs at least "
+                                     f"{MIN_SPUR_TEETH}")
+    if teeth > MAX_SPUR_TEETH:
+        raise InvalidDesign("teeth", f"{teeth} teeth are too many: a spur gear may have at most "
+                                     f"{MAX_SPUR_TEETH}")
+    m = cutter.module_m
+    low, high = MODULE_RANGE_M
+    if not low <= m <= high:
+        shown = f"{m * 1e3:.6g} mm" if m < 1.0 else f"{m:.6g} m"
+        raise InvalidDesign("module_m", f"module {shown} is outside the range "
+                                        f"{low * 1e3:g} to {high * 1e3:g} mm")
+    tip_diameter = teeth * m + 2.0 * cutter.addendum_m
+    if tip_diameter > MAX_SPUR_DIAMETER_M:
+        raise InvalidDesign("module_m", f"{teeth} teeth of module {m * 1e3:.4g} mm make a gear "
+                                        f"{tip_diameter:.4g} m across its tips, more than "
+                                        f"{MAX_SPUR_DIAMETER_M:g} m")
+
+
 def spur_gear(teeth: int, cutter: RackCutter, body: BodySpec | None = None,
               placements_per_pitch: int = 32) -> SpurGear:
     """Cut a spur gear of ``teeth`` teeth with ``cutter``.
@@ -101,14 +142,10 @@ def spur_gear(teeth: int, cutter: RackCutter, body: BodySpec | None = None,
     Raises
     ------
     InvalidDesign
-        For ``teeth`` not a whole number >= :data:`MIN_SPUR_TEETH`, or a
-        bore whose hub would reach the roots.
+        For a gear :func:`check_spur` refuses, or a bore whose hub would
+        reach the roots.
     """
-    if isinstance(teeth, bool) or not isinstance(teeth, numbers.Integral):
-        raise InvalidDesign("teeth", f"teeth must be a whole number, got {teeth!r}")
-    if teeth < MIN_SPUR_TEETH:
-        raise InvalidDesign("teeth", f"{teeth} teeth are too few: a spur gear needs at least "
-                                     f"{MIN_SPUR_TEETH}")
+    check_spur(teeth, cutter)
     radius = teeth * cutter.module_m / 2.0
     samples = max(720, 36 * int(teeth))
     profile = cut_teeth(circle_curve(radius, samples), cutter, space_phase_m=cutter.pitch_m / 2.0,
@@ -125,3 +162,64 @@ def spur_gear(teeth: int, cutter: RackCutter, body: BodySpec | None = None,
     reports = check_teeth(profile, single_contour(outline, "spur gear outline"))
     return SpurGear(teeth=int(teeth), cutter=cutter, profile=profile, outline=outline,
                     tooth_reports=reports, body_spec=body)
+
+
+def _write_outline(points: np.ndarray, path: Path) -> None:
+    from geomtools.export import atomic_write_text
+
+    rows = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in points]
+    atomic_write_text(path, "\n".join(rows) + "\n")
+
+
+def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
+    """Write a spur gear (and its mating rack) into ``out_dir``; return its record.
+
+    Parameters
+    ----------
+    gear : SpurGear
+        Made with a body (:meth:`SpurGear.body`).
+    out_dir : path-like
+        An existing folder.
+    rack_teeth : int
+        Also write the mating rack of this many teeth (0: none), as thick
+        as the gear.
+
+    Returns
+    -------
+    dict
+        :meth:`SpurGear.to_record` with the body's ``volume_m3`` and
+        ``watertight``, and ``files`` (key to the path written).
+
+    Notes
+    -----
+    Writes ``profile.csv`` (``x_mm,y_mm``, the closed outline), ``gear.stl``
+    (millimetres), with a rack ``rack_profile.csv`` and ``rack.stl`` (in the
+    rack's own frame: pitch line on ``y = 0``, teeth pointing to ``+y``, the
+    first tooth centred on ``x = 0``), and last ``gear.json``, the record.
+    Then every file of :data:`SPUR_OUTPUT` this call did not write (the rack
+    of an earlier run) is removed from ``out_dir``.
+    """
+    from geomtools.export import atomic_write_text, write_stl
+    from geomtools.meshcheck import to_trimesh
+    from geomtools.solids import extrude
+
+    out = Path(out_dir)
+    # All the geometry first: a body the chamfer consumes is refused before
+    # a file is written.
+    outline = gear.outline_points()
+    body = to_trimesh(gear.body())
+    rack = gear.cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
+    rack_body = None if rack is None else to_trimesh(extrude(rack, 0.0, gear.body_spec.thickness_m))
+    record = gear.to_record()
+    _write_outline(outline, out / "profile.csv")
+    report = write_stl(body, out / "gear.stl", unit="mm")
+    files = {"profile": "profile.csv", "gear": "gear.stl"}
+    record.update(volume_m3=report.volume, watertight=report.watertight)
+    if rack is not None:
+        _write_outline(rack, out / "rack_profile.csv")
+        write_stl(rack_body, out / "rack.stl", unit="mm")
+        files.update(rack_profile="rack_profile.csv", rack="rack.stl")
+    record["files"] = {key: str(out / name) for key, name in files.items()}
+    atomic_write_text(out / "gear.json", json.dumps(record, indent=2) + "\n")
+    remove_stale(out, SPUR_OUTPUT, produced=[*files.values(), "gear.json"])
+    return record

@@ -1,25 +1,44 @@
-"""``aerotail gears``: ratio profiles, stroke simulation, spur gears and checked non-circular pairs."""
+"""``aerotail gears``: ratio profiles, stroke simulation, spur gears and checked non-circular pairs.
+
+Every input is held to the ranges of :mod:`gears.limits` (each option's help
+states its own); a value outside them, or an option that does not apply to
+the chosen variant, is refused with one line before any work.  ``spur`` and
+``build`` write into an ``--out`` folder under the output-folder rule
+(:mod:`geomtools.outdir`): a folder holding anything but an earlier result
+of the same command is refused, and a result never stands beside files of
+an earlier run that this one did not write.
+"""
 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import click
+from click.core import ParameterSource
 from rich.console import Console
 from rich.table import Table
 
 from aerotail.cli._common import (
+    OUT_FOLDER,
     ItemLog,
+    claim_out,
     design_errors,
     emit,
+    error_line,
     fail,
     json_option,
     progress,
     quantity_option,
 )
+from gears import limits
+from geomtools.errors import InvalidDesign
 
-__all__ = ["gears_group"]
+__all__ = ["PLOT_SUFFIXES", "gears_group"]
 
 #: Design-record field -> the option that sets it.
 FIELD_TO_OPTION = {
@@ -38,6 +57,32 @@ FIELD_TO_OPTION = {
 }
 
 
+def _length(value_m: float) -> str:
+    """A length for a help text: ``0.1 mm``, ``1 m``."""
+    return f"{value_m * 1e3:g} mm" if value_m < 1.0 else f"{value_m:g} m"
+
+
+def _mass(value_kg: float) -> str:
+    """A mass for a help text: ``10 mg``, ``100 kg``."""
+    if value_kg < 1e-3:
+        return f"{value_kg * 1e6:g} mg"
+    return f"{value_kg * 1e3:g} g" if value_kg < 1.0 else f"{value_kg:g} kg"
+
+
+def _span(bounds, unit=_length) -> str:
+    """A range for a help text: ``0.1 mm to 1 m``."""
+    return f"{unit(bounds[0])} to {unit(bounds[1])}"
+
+
+_RATIOS = f"{limits.RATIO_RANGE[0]:g} to {limits.RATIO_RANGE[1]:g}"
+
+
+def _given(name: str) -> bool:
+    """True when the current command's parameter ``name`` was set by the user."""
+    source = click.get_current_context().get_parameter_source(name)
+    return source not in (None, ParameterSource.DEFAULT, ParameterSource.DEFAULT_MAP)
+
+
 @click.group("gears")
 def gears_group():
     """Non-circular gear ratio profiles for a CVT series-elastic leg."""
@@ -47,11 +92,14 @@ def requirement_options(command):
     """The jump-requirement options shared by ``design`` and ``simulate``."""
     for decorator in reversed((
         quantity_option("--body-mass", "body_mass_kg", kind="mass", unit="g", positive=True,
-                        required=True, example="100g", help="Body mass M."),
+                        required=True, example="100g",
+                        help=f"Body mass M, {_span(limits.BODY_MASS_RANGE_KG, _mass)}."),
         quantity_option("--jump-height", "jump_height_m", kind="length", unit="m", positive=True,
-                        required=True, example="1m", help="Target apex height h."),
+                        required=True, example="1m",
+                        help=f"Target apex height h, {_span(limits.JUMP_HEIGHT_RANGE_M)}."),
         quantity_option("--stroke", "stroke_m", kind="length", unit="m", positive=True,
-                        required=True, example="0.2m", help="Spring and leg stroke x_max."),
+                        required=True, example="0.2m",
+                        help=f"Spring and leg stroke x_max, {_span(limits.STROKE_RANGE_M)}."),
     )):
         command = decorator(command)
     return command
@@ -84,7 +132,8 @@ def _render_design(console: Console, record: dict) -> None:
 @quantity_option("--margin", "margin_rad", kind="angle", unit="rad", positive=True,
                  default="0.13", show_default=True, help="Ratio margin rho of the gear pair.")
 @quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True,
-                 default="360deg", show_default=True, help="Driving-gear turn Theta.")
+                 default="360deg", show_default=True,
+                 help="Driving-gear turn Theta, at most one revolution (as for gears build).")
 @json_option
 def design_command(body_mass_kg, jump_height_m, stroke_m, margin_rad, turn_rad, json_out):
     """Spring, take-off speed and ratio profiles (linear and gear pair) for a jump."""
@@ -119,10 +168,68 @@ def _render_simulation(console: Console, record: dict) -> None:
         console.print(f"plot: {record['plot']}")
 
 
-def write_plot(results: dict, path: Path) -> None:
-    """Forces and speeds against time of both variants, as an image at ``path``."""
+#: Image formats ``--plot`` writes, named by the file's suffix.
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
+
+
+def _os_reason(exc: OSError) -> str:
+    """An OS error's reason as a clause: ``permission denied``."""
+    return (exc.strerror or str(exc)).lower()
+
+
+def plot_target(text: str, option: str = "--plot") -> Path:
+    """The image file ``text`` names, checked before any work is done.
+
+    The path is used exactly as given: its suffix names the format (one of
+    :data:`PLOT_SUFFIXES`), its folder must exist (it is not created), and
+    an existing file there must be a regular file (never a device).  A
+    temporary file is made and removed beside it, so that a folder the
+    command cannot write into is refused now rather than after the work.
+
+    Raises
+    ------
+    UsageFailure
+        One line against ``option`` naming the value and the reason.
+    """
+    if not text.strip():
+        fail(option, text, "names no file")
+    path = Path(text)
+    if path.suffix.lower() not in PLOT_SUFFIXES:
+        fail(option, text, f"the file's suffix names the image format; use one of "
+                           f"{', '.join(PLOT_SUFFIXES)}")
+    try:
+        if path.is_dir():
+            fail(option, text, "is a folder; name an image file")
+        if path.exists() and not path.is_file():
+            fail(option, text, "exists and is not a regular file")
+        folder = path.parent
+        if not folder.is_dir():
+            fail(option, text, f"the folder {folder} does not exist (it is not created)")
+        handle, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as exc:
+        fail(option, text, f"cannot be written: {_os_reason(exc)}")
+    return path
+
+
+def write_plot(results: dict, path: Path, option: str = "--plot") -> None:
+    """Forces and speeds against time of both variants, as an image at ``path``.
+
+    The format is the one ``path``'s suffix names (:data:`PLOT_SUFFIXES`);
+    the file is written whole or not at all.
+
+    Raises
+    ------
+    UsageFailure
+        When the file cannot be written (one line against ``option``).
+    """
+    from io import BytesIO
+
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from geomtools.export import atomic_write_bytes
 
     figure = Figure(figsize=(8, 7), layout="constrained")
     FigureCanvasAgg(figure)
@@ -143,31 +250,50 @@ def write_plot(results: dict, path: Path) -> None:
     speeds.set_xlabel("time (ms)")
     speeds.legend(fontsize="small")
     speeds.grid(alpha=0.3)
-    figure.savefig(path, dpi=120)
+    buffer = BytesIO()
+    figure.savefig(buffer, format=path.suffix[1:].lower(), dpi=120)
+    try:
+        atomic_write_bytes(path, buffer.getvalue())
+    except OSError as exc:
+        fail(option, str(path), f"cannot be written: {_os_reason(exc)}")
 
 
 @gears_group.command("simulate")
 @requirement_options
 @quantity_option("--actuator-mass", "actuator_mass_kg", kind="mass", unit="g", positive=True,
-                 default="10g", show_default=True, help="Actuator moving mass m2.")
+                 default="10g", show_default=True,
+                 help=f"Actuator moving mass m2, {_span(limits.ACTUATOR_MASS_RANGE_KG, _mass)}, "
+                      f"lighter than its force F0 can lift.")
 @quantity_option("--slope", "slope_per_m", kind="per_length", unit="1/m", required=True,
-                 example="9.9/m", help="Slope R of the ratio Gr = G0 - R x_in.")
+                 example="9.9/m",
+                 help=f"Slope R of the ratio Gr = G0 - R x_in; Gr stays within {_RATIOS} over "
+                      f"the stroke.")
 @quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, default=2.0,
-                 show_default=True, help="Ratio G0 at the start of the stroke.")
+                 show_default=True, help=f"Ratio G0 at the start of the stroke, {_RATIOS}.")
 @click.option("--actuator", default="ideal", show_default=True,
               help="ideal (constant force F0) or linear (F0 - k_m v).")
 @quantity_option("--motor-damping", "motor_damping_N_s_per_m", kind="damping", unit="N*s/m",
                  positive=True, default=None, example="2N*s/m",
-                 help="k_m of the linear motor (required with --actuator linear).")
+                 help="k_m of the linear motor (required with --actuator linear, refused "
+                      "otherwise); refused when its no-load speed F0 / k_m cannot carry the "
+                      "actuator through its travel within the simulated time, or its damping "
+                      "time m2 / k_m is too short to resolve in that many steps.")
 @click.option("--method", default="events", show_default=True,
               help="events (adaptive, located events) or rk4 (fixed step).")
 @quantity_option("--step", "step_s", kind="time", unit="ms", positive=True, default="0.1ms",
-                 show_default=True, help="RK4 step; sampling of the time series.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write forces and speeds against time to this image (PNG).")
+                 show_default=True,
+                 help=f"RK4 step; sampling of the time series.  A stroke is simulated for at "
+                      f"most {limits.MAX_STROKE_STEPS:,} steps (and 10 s): the step must lie "
+                      f"between 2 x 2 sqrt(M / k) / {limits.MAX_STROKE_STEPS:,} and "
+                      f"2 sqrt(M / k) / {limits.MIN_STROKE_STEPS} (9 us to 9 ms for the "
+                      f"published jump).")
+@click.option("--plot", "plot_text", default=None, metavar="FILE",
+              help=f"Write forces and speeds against time to this image file, exactly as "
+                   f"named: its suffix names the format ({', '.join(PLOT_SUFFIXES)}); its folder "
+                   f"must exist.")
 @json_option
 def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, slope_per_m, g0,
-                     actuator, motor_damping_N_s_per_m, method, step_s, plot_path, json_out):
+                     actuator, motor_damping_N_s_per_m, method, step_s, plot_text, json_out):
     """Simulate the stroke with the CVT (csea) and without it (sea), rest to lift-off."""
     from gears.requirements import JumpRequirements
     from gears.simulate import StrokeModel, simulate_variants
@@ -176,6 +302,7 @@ def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, sl
         fail("--motor-damping", None, "required with --actuator linear")
     if actuator == "ideal" and motor_damping_N_s_per_m is not None:
         fail("--motor-damping", None, "applies to --actuator linear only")
+    plot_path = plot_target(plot_text) if plot_text is not None else None
     with design_errors(FIELD_TO_OPTION):
         model = StrokeModel.from_requirements(
             JumpRequirements(body_mass_kg, jump_height_m, stroke_m), actuator_mass_kg,
@@ -187,7 +314,7 @@ def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, sl
     record = {variant: result.to_record() for variant, result in results.items()}
     if plot_path is not None:
         write_plot(results, plot_path)
-        record["plot"] = str(plot_path)
+        record["plot"] = plot_text
     emit(record, json_out, render=_render_simulation)
 
 
@@ -225,30 +352,41 @@ TOOTH_FIELDS = {
 
 def tooth_options(command):
     """Rack and body options shared by ``spur`` and ``build``."""
+    body_lengths = _span((limits.MIN_THICKNESS_M, limits.MAX_BODY_LENGTH_M))
     for decorator in reversed((
         quantity_option("--addendum", "addendum_coef", kind="dimensionless", unit="", positive=True,
-                        default=1.0, show_default=True, help="Addendum coefficient ha (tips ha m proud)."),
+                        default=1.0, show_default=True,
+                        help="Addendum coefficient ha (tips ha m proud), up to 2."),
         quantity_option("--clearance", "clearance_coef", kind="dimensionless", unit="",
                         nonnegative=True, default=0.25, show_default=True,
-                        help="Root clearance coefficient c (roots (ha + c) m deep)."),
+                        help="Root clearance coefficient c (roots (ha + c) m deep), 0 to 1."),
         quantity_option("--tip-radius", "tip_radius_coef", kind="dimensionless", unit="",
                         nonnegative=True, default=0.25, show_default=True,
                         help="Cutter tip radius over the module (the root fillet)."),
         quantity_option("--thickness", "thickness_m", kind="length", unit="mm", positive=True,
-                        default="6mm", show_default=True, help="Face width of the gear body."),
+                        default="6mm", show_default=True,
+                        help=f"Face width of the gear body, {body_lengths}."),
         click.option("--bore", "bore_text", default="hex:5.5mm", show_default=True,
-                     help="Shaft hole: hex:ACROSS_FLATS (the nut glued in), round:DIAMETER, or none."),
+                     help=f"Shaft hole: hex:ACROSS_FLATS (the nut glued in), round:DIAMETER, or "
+                          f"none; the size {_span(limits.BORE_SIZE_RANGE_M)}."),
         quantity_option("--bore-clearance", "bore_clearance_m", kind="length", unit="mm",
                         nonnegative=True, default="0.1mm", show_default=True,
-                        help="Print clearance added to each side of the bore."),
+                        help=f"Print clearance added to each side of the bore, up to "
+                             f"{_length(limits.MAX_BORE_CLEARANCE_M)}."),
         quantity_option("--hub-wall", "hub_wall_m", kind="length", unit="mm", positive=True,
-                        default="2mm", show_default=True, help="Material around the bore's corners."),
+                        default="2mm", show_default=True,
+                        help=f"Material around the bore's corners, "
+                             f"{_span((limits.MIN_HUB_WALL_M, limits.MAX_BODY_LENGTH_M))}."),
         quantity_option("--hub-length", "hub_length_m", kind="length", unit="mm", nonnegative=True,
-                        default="2mm", show_default=True, help="Hub boss above the top face (0: none)."),
+                        default="2mm", show_default=True,
+                        help=f"Hub boss above the top face, 0 (none) to "
+                             f"{_length(limits.MAX_BODY_LENGTH_M)}."),
         quantity_option("--chamfer", "chamfer_m", kind="length", unit="mm", nonnegative=True,
-                        default="0.3mm", show_default=True, help="Chamfer of the body's outer edges."),
-        click.option("--out", "out_dir", required=True,
-                     type=click.Path(file_okay=False, path_type=Path), help="Output folder."),
+                        default="0.3mm", show_default=True,
+                        help="Chamfer of the body's outer edges, under a third of the thickness."),
+        click.option("--out", "out_dir", required=True, type=OUT_FOLDER,
+                     help="Output folder: new, empty, or the folder of an earlier run of the "
+                          "same command (its files are replaced)."),
     )):
         command = decorator(command)
     return command
@@ -256,6 +394,11 @@ def tooth_options(command):
 
 def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m,
                allow_none: bool):
+    """The :class:`gears.body.BodySpec` of the body options.
+
+    ``--bore none`` (where ``allow_none``) makes a solid body: then the
+    hub options, which shape the hub around a bore, are refused if given.
+    """
     from aerotail.units import UnitError, parse_quantity
     from gears.body import BodySpec, Bore
 
@@ -268,6 +411,11 @@ def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_
     if bore_text.strip().lower() == "none":
         if not allow_none:
             fail("--bore", bore_text, "a gear pair needs a bore on each shaft (hex:SIZE or round:SIZE)")
+        for name, option in (("bore_clearance_m", "--bore-clearance"), ("hub_wall_m", "--hub-wall"),
+                             ("hub_length_m", "--hub-length")):
+            if _given(name):
+                fail(option, None, f"applies to a bore; --bore {bore_text} makes a solid body "
+                                   f"without hub")
         bore = None
     else:
         bore = Bore.parse(bore_text, length, bore_clearance_m)
@@ -275,11 +423,33 @@ def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_
                     chamfer_m=chamfer_m)
 
 
-def _write_outline_csv(points, path: Path) -> None:
-    from geomtools.export import atomic_write_text
+def _exists(folder: Path) -> bool:
+    try:
+        return folder.exists()
+    except OSError:  # a name too long: claim_out reports it
+        return True
 
-    rows = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in points]
-    atomic_write_text(path, "\n".join(rows) + "\n")
+
+@contextmanager
+def claimed(out_dir: Path, kind) -> Iterator[Path]:
+    """:func:`~aerotail.cli._common.claim_out` for a block that may still refuse its input.
+
+    The folder is claimed (and made) before the block's work, so that a
+    folder the command may not write into is refused first; if the block
+    then fails, the folders the claim made are removed again while empty,
+    and refused input leaves nothing behind.
+    """
+    made = [folder for folder in (out_dir, *out_dir.parents) if not _exists(folder)]
+    claim_out(out_dir, kind)
+    try:
+        yield out_dir
+    except BaseException:
+        for folder in made:  # the deepest first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        raise
 
 
 def _render_spur(console: Console, record: dict) -> None:
@@ -303,58 +473,45 @@ def _render_spur(console: Console, record: dict) -> None:
 
 
 @gears_group.command("spur")
-@click.option("--teeth", type=int, required=True, help="Number of teeth z.")
+@click.option("--teeth", type=int, required=True,
+              help=f"Number of teeth z, {limits.MIN_SPUR_TEETH} to {limits.MAX_SPUR_TEETH}.")
 @quantity_option("--module", "module_m", kind="length", unit="mm", positive=True, required=True,
-                 example="2mm", help="Module m (pitch diameter z m).")
+                 example="2mm",
+                 help=f"Module m (pitch diameter z m), {_span(limits.MODULE_RANGE_M)}; the gear "
+                      f"at most {_length(limits.MAX_SPUR_DIAMETER_M)} across its tips.")
 @quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
-                 default="20deg", show_default=True, help="Pressure angle of the rack.")
+                 default="20deg", show_default=True, help="Pressure angle of the rack, 5 to 35 deg.")
 @quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
                  default="0mm", show_default=True,
-                 help="Backlash allowance j of a pair (each gear thinned by j/2).")
+                 help="Backlash allowance j of a pair (each gear thinned by j/2), up to a quarter "
+                      "pitch.")
 @click.option("--rack-teeth", type=int, default=0, show_default=True,
-              help="Also write the mating rack with this many teeth (0: none).")
+              help=f"Also write the mating rack with this many teeth: 0 (none) or 1 to "
+                   f"{limits.MAX_RACK_TEETH}, the rack at most {_length(limits.MAX_RACK_LENGTH_M)} "
+                   f"long.")
 @tooth_options
 @json_option
 def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, addendum_coef,
                  clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
                  hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
-    """An involute spur gear cut by its rack: profile.csv and gear.stl (mm)."""
+    """An involute spur gear cut by its rack: profile.csv, gear.stl (mm) and gear.json."""
     from gears.rack import RackCutter
-    from gears.spur import spur_gear
-    from geomtools.export import write_stl
-    from geomtools.meshcheck import to_trimesh
-    from geomtools.solids import extrude
+    from gears.spur import SPUR_OUTPUT, check_spur, spur_gear, write_spur
 
     if rack_teeth < 0:
         fail("--rack-teeth", rack_teeth, "must not be negative")
     with design_errors(TOOTH_FIELDS):
         cutter = RackCutter(module_m, pressure_angle_rad, addendum_coef, clearance_coef,
                             backlash_m, tip_radius_coef)
+        check_spur(teeth, cutter)
+        if rack_teeth:
+            cutter.check_rack_teeth(rack_teeth)
         body = _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
                           chamfer_m, allow_none=True)
-        with progress(json_out) as bar:
+        with claimed(out_dir, SPUR_OUTPUT), progress(json_out) as bar:
             bar.add_task("cutting the gear", total=None)
             gear = spur_gear(teeth, cutter, body)
-            solid = gear.body()
-            rack = cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
-    out_dir.mkdir(parents=True, exist_ok=True)
-    record = gear.to_record()
-    _write_outline_csv(gear.outline_points(), out_dir / "profile.csv")
-    report = write_stl(to_trimesh(solid), out_dir / "gear.stl", unit="mm")
-    files = {"profile": "profile.csv", "gear": "gear.stl"}
-    record.update(volume_m3=report.volume, watertight=report.watertight)
-    if rack is not None:
-        # In the rack's own frame: pitch line on y = 0, teeth pointing to +y,
-        # the first tooth centred on x = 0.
-        _write_outline_csv(rack, out_dir / "rack_profile.csv")
-        write_stl(to_trimesh(extrude(rack, 0.0, thickness_m)), out_dir / "rack.stl", unit="mm")
-        files.update(rack_profile="rack_profile.csv", rack="rack.stl")
-    record["files"] = {key: str(out_dir / name) for key, name in files.items()}
-    import json as _json
-
-    from geomtools.export import atomic_write_text
-
-    atomic_write_text(out_dir / "gear.json", _json.dumps(record, indent=2) + "\n")
+            record = write_spur(gear, out_dir, rack_teeth=rack_teeth)
     emit(record, json_out, render=_render_spur)
 
 
@@ -405,28 +562,53 @@ def _render_build(console: Console, record: dict) -> None:
     console.print("files: " + ", ".join(record["files"].values()))
 
 
+def _ratio_table(text: str | None):
+    """The rows of ``--ratio-table`` (None without one)."""
+    from gears.pitch import read_ratio_table
+
+    if text is None:
+        return None
+    if not text.strip():
+        fail("--ratio-table", text, "names no file")
+    theta, ratio = read_ratio_table(text)
+    return tuple(theta), tuple(ratio)
+
+
 @gears_group.command("build")
 @quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, default=None,
-                 example="1.96", help="Linear ratio Gr = G0 - R theta: G0.")
+                 example="1.96", help=f"Linear ratio Gr = G0 - R theta: G0, {_RATIOS}.")
 @quantity_option("--slope", "slope_per_rad", kind="per_angle", unit="1/rad", default=None,
-                 example="0.306/rad", help="Linear ratio: slope R.")
+                 example="0.306/rad",
+                 help=f"Linear ratio: slope R; Gr stays within {_RATIOS} over the turn.")
 @quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True, default="360deg",
-                 show_default=True, help="Driving turn of a linear or expression ratio.")
+                 show_default=True,
+                 help="Driving turn of a linear or expression ratio, at most one revolution "
+                      "(refused with --ellipse and --ratio-table, which set their own).")
 @quantity_option("--ellipse", "eccentricity", kind="dimensionless", unit="", nonnegative=True,
                  default=None, example="0.3",
-                 help="Closed pair of identical ellipses of this eccentricity about their foci.")
-@click.option("--ratio-table", "ratio_table", type=click.Path(dir_okay=False, path_type=Path),
-              default=None, help="CSV with columns theta_rad,ratio.")
-@click.option("--expression", default=None, help="Ratio as an expression in theta, e.g. '1 + 0.2*sin(theta)'.")
+                 help="Closed pair of identical ellipses of this eccentricity about their foci, "
+                      "0 to 0.98 (ratios within 0.01 to 100).")
+@click.option("--ratio-table", "ratio_table", default=None, metavar="FILE",
+              help=f"CSV with the header theta_rad,ratio: at least 2 rows, angles strictly "
+                   f"increasing over at most one turn, ratios {_RATIOS}; at most "
+                   f"{limits.MAX_TABLE_BYTES // 1_000_000} MB.")
+@click.option("--expression", default=None,
+              help=f"Ratio as an expression in theta, e.g. '1 + 0.2*sin(theta)', {_RATIOS} over "
+                   f"the turn.")
 @quantity_option("--centre-distance", "centre_distance_m", kind="length", unit="mm", required=True,
-                 example="3cm", help="Distance A between the gear axes.")
+                 example="3cm",
+                 help=f"Distance A between the gear axes, {_span(limits.CENTRE_DISTANCE_RANGE_M)}.")
 @click.option("--teeth", type=int, required=True,
-              help="Circular pitches along the driving pitch curve (its whole domain).")
+              help=f"Circular pitches along the driving pitch curve (its whole domain), "
+                   f"{limits.MIN_TEETH} to {limits.MAX_TEETH} on either gear (a closed pair's "
+                   f"driven gear carries them times the driving turns it takes to close); the "
+                   f"module they make must be {_span(limits.MODULE_RANGE_M)}.")
 @quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
-                 default="14.5deg", show_default=True, help="Pressure angle of the rack.")
+                 default="14.5deg", show_default=True, help="Pressure angle of the rack, 5 to 35 deg.")
 @quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
                  default="0.1mm", show_default=True,
-                 help="Backlash and print clearance j of the pair (each gear thinned by j/2).")
+                 help="Backlash and print clearance j of the pair (each gear thinned by j/2), up "
+                      "to a quarter pitch.")
 @click.option("--pictures/--no-pictures", default=True, show_default=True,
               help="Write pair.png, ratio.png, torque.png and animation.gif.")
 @tooth_options
@@ -438,11 +620,11 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
     """A checked non-circular gear pair: STLs (mm), profiles, pitch curves, mesh check, pictures.
 
     Exit status 0 when the pair meshes over its working range, 3 when it does
-    not (mesh_check.json and the pictures are written, the STLs are not),
-    2 for bad input or a pair on which no teeth fit.
+    not (mesh_check.json and the pictures are written, the STLs are not, and
+    those of an earlier run are removed), 2 for bad input or a pair on which
+    no teeth fit.
     """
-    from gears.pair import GearPairDesign, build_pair, write_pair
-    from gears.pitch import read_ratio_table
+    from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
 
     sources = [name for name, value in (("--g0/--slope", g0 if g0 is not None else slope_per_rad),
                                         ("--ellipse", eccentricity), ("--ratio-table", ratio_table),
@@ -450,18 +632,27 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
     if len(sources) != 1:
         fail(None, None, "give exactly one ratio: --g0 with --slope, --ellipse, --ratio-table or "
                          f"--expression (got {', '.join(sources) if sources else 'none'})")
+    if sources[0] in ("--ellipse", "--ratio-table") and _given("turn_rad"):
+        fail("--turn", None, f"applies to --g0/--slope and --expression only; {sources[0]} sets "
+                             f"its own turn")
     with design_errors(TOOTH_FIELDS):
-        table = read_ratio_table(ratio_table) if ratio_table is not None else None
-        design = GearPairDesign(
-            centre_distance_m=centre_distance_m, teeth=teeth, pressure_angle_rad=pressure_angle_rad,
-            body=_body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
-                            chamfer_m, allow_none=False),
-            g0=g0, slope_per_rad=slope_per_rad, turn_rad=turn_rad, eccentricity=eccentricity,
-            ratio_table=None if table is None else (tuple(table[0]), tuple(table[1])),
-            expression=expression, addendum_coef=addendum_coef, clearance_coef=clearance_coef,
-            backlash_m=backlash_m, tip_radius_coef=tip_radius_coef)
+        table = _ratio_table(ratio_table)
+        try:
+            design = GearPairDesign(
+                centre_distance_m=centre_distance_m, teeth=teeth,
+                pressure_angle_rad=pressure_angle_rad,
+                body=_body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
+                                chamfer_m, allow_none=False),
+                g0=g0, slope_per_rad=slope_per_rad, turn_rad=turn_rad, eccentricity=eccentricity,
+                ratio_table=table, expression=expression, addendum_coef=addendum_coef,
+                clearance_coef=clearance_coef, backlash_m=backlash_m,
+                tip_radius_coef=tip_radius_coef)
+        except InvalidDesign as exc:
+            if table is not None and exc.field in ("ratio", "theta_rad"):
+                fail("--ratio-table", ratio_table, str(exc))
+            raise
         log = ItemLog(json_out)
-        with progress(json_out) as bar:
+        with claimed(out_dir, PAIR_OUTPUT), progress(json_out) as bar:
             state = {}
 
             def step(stage, total):
@@ -485,8 +676,6 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
     record["files"] = {key: str(out_dir / name) for key, name in record["files"].items()}
     emit(record, json_out, render=_render_build)
     if not record["meshes"]:
-        from aerotail.cli._common import error_line
-
         click.echo(error_line(f"the pair does not mesh: {'; '.join(record['reasons'])}; "
                               f"no STLs written, see {out_dir / 'mesh_check.json'}"), err=True)
         raise SystemExit(3)
