@@ -1,4 +1,10 @@
 """OpenFOAM wind-tunnel cases for drag inducers.
 
-Not built yet: this package holds no code so far.
+:mod:`~cfd_cases.spec` (presets and their ranges), :mod:`~cfd_cases.writer`
+(the case folder, with its body checks), :mod:`~cfd_cases.intersections`
+(faces that pass through each other), :mod:`~cfd_cases.records` (checked
+reading of ``case.json``, ``status.json`` and ``batch.json``),
+:mod:`~cfd_cases.runner`, :mod:`~cfd_cases.forces`, :mod:`~cfd_cases.results`,
+:mod:`~cfd_cases.mesh_study`, :mod:`~cfd_cases.gci`, :mod:`~cfd_cases.plots`
+and :mod:`~cfd_cases.slurm`.
 """

@@ -4,7 +4,8 @@ The given case is the finest mesh.  Level ``i`` (1 the finest) has every cell
 size, base, body and wake alike, ``ratio^(i-1)`` times larger: only the base
 cell count per reference length changes, the refinement levels stay.  Each
 level is a sibling case folder ``<case>-mesh<i>`` written from the same
-body, run, and read back; C_d on the three meshes gives the observed order
+body, run, and read back (a sibling that holds anything but a case is
+refused, never overwritten); C_d on the three meshes gives the observed order
 and Roache's grid convergence index (:mod:`cfd_cases.gci`).
 """
 
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from cfd_cases.gci import grid_convergence
 from cfd_cases.plots import mesh_study_plot
+from cfd_cases.records import RecordFileError, read_case_record
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import CfdCaseSpec, MeshPreset
@@ -23,17 +25,53 @@ from geomtools.errors import InvalidDesign
 from geomtools.export import atomic_write_text, read_stl
 
 
+#: Meshes a study may have (the case itself and its coarser copies).
+LEVELS_RANGE = (3, 6)
+#: Cell-size ratios between neighbouring levels, ends excluded / included:
+#: Celik et al. ask for more than 1.1 (closer meshes give differences
+#: drowned by iteration error); beyond 2 the coarse levels lose the body.
+RATIO_RANGE = (1.1, 2.0)
+
+
+def level_folder(case: Path, level: int) -> Path:
+    """The folder of level ``level`` (2 and on) of a study of ``case``: its sibling ``<case>-mesh<level>``."""
+    here = case if case.name not in ("", ".", "..") else case.resolve()
+    return here.parent / f"{here.name}-mesh{level}"
+
+
 def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
-    """Write the coarser siblings of a case and return all levels, finest first."""
-    if levels < 3:
-        raise InvalidDesign("levels", f"a grid convergence study needs at least 3 meshes, got {levels}")
-    if not ratio > 1.1:
-        raise InvalidDesign("ratio", f"the refinement ratio must exceed 1.1 (Celik et al.), got {ratio:g}")
+    """Write the coarser siblings of a case and return all levels, finest first.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``levels`` or ``ratio`` out of :data:`LEVELS_RANGE` and
+        :data:`RATIO_RANGE`, or when the coarsest level would leave the
+        range of ``base_cells_per_length``; a
+        :class:`~cfd_cases.records.RecordFileError` for a broken case;
+        on ``out`` when a sibling folder holds something other than a case.
+    """
+    from cfd_cases.spec import SETTING_RANGES
+
+    low, high = LEVELS_RANGE
+    if isinstance(levels, bool) or not isinstance(levels, int) or not low <= levels <= high:
+        raise InvalidDesign("levels", f"a mesh study has from {low} to {high} meshes (at least 3 for a grid "
+                                      f"convergence index), got {levels!r}")
+    low, high = RATIO_RANGE
+    if isinstance(ratio, bool) or not isinstance(ratio, (int, float)) or not low < ratio <= high:
+        raise InvalidDesign("ratio", f"the refinement ratio must exceed {low:g} (Celik et al.) and be at most "
+                                     f"{high:g}, got {ratio!r}")
     case = Path(case_dir)
-    record = json.loads((case / "case.json").read_text())
+    record = read_case_record(case)
     inputs = record["inputs"]
     mesh = MeshPreset(**inputs["mesh"])
-    body = read_stl(case / "constant" / "triSurface" / "body.stl", "m")
+    coarsest = mesh.base_cells_per_length / ratio ** (levels - 1)
+    least = SETTING_RANGES["base_cells_per_length"][0]
+    if coarsest < least:
+        raise InvalidDesign("levels", f"level {levels} would have {coarsest:.3g} base cells per reference length "
+                                      f"({mesh.base_cells_per_length:g} / {ratio:g}^{levels - 1}), fewer than "
+                                      f"{least:g}: use fewer levels or a smaller ratio")
+    body = read_stl(case / "constant" / "triSurface" / "body.stl", "m", field="case")
     folders = [case]
     for level in range(2, levels + 1):
         coarse = mesh.refined(1 / ratio ** (level - 1))
@@ -41,12 +79,21 @@ def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
                            ref_length_m=inputs["ref_length_m"], speed_m_per_s=inputs["speed_m_per_s"],
                            mesh=coarse, preset_name=inputs["preset"], n_procs=inputs["n_procs"],
                            design=record.get("design"))
-        folder = case.parent / f"{case.name}-mesh{level}"
-        if not (folder / "case.json").is_file() or \
-                json.loads((folder / "case.json").read_text())["inputs"] != spec.to_record():
+        folder = level_folder(case, level)
+        if not _holds(folder, spec):
             write_case(spec, body, folder, overwrite=True)
         folders.append(folder)
     return folders
+
+
+def _holds(folder: Path, spec: CfdCaseSpec) -> bool:
+    """``folder`` holds the case of ``spec`` already (a broken record counts as not)."""
+    if not (folder / "case.json").is_file():
+        return False
+    try:
+        return read_case_record(folder)["inputs"] == spec.to_record()
+    except RecordFileError:
+        return False
 
 
 def run_mesh_study(case_dir, levels: int = 3, ratio: float = 1.5, n_procs: int | None = None,

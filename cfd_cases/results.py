@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
-from cfd_cases.forces import force_history, window_stats
-from cfd_cases.runner import read_status
+from cfd_cases.forces import ForceFileError, force_history, window_stats
+from cfd_cases.records import RecordFileError, read_case_record, read_status
+from cfd_cases.spec import MeshPreset
 from cfd_cases.writer import COEFFS, FORCES
 
 
@@ -28,9 +28,15 @@ def case_result(case_dir) -> dict:
 
     ``cd`` and ``drag_N`` are means over the stopping rule's window (the last
     ``cd_window`` iterations), ``cd_window_std`` the spread of C_d there.
+
+    Raises
+    ------
+    RecordFileError
+        For a broken ``case.json`` or ``status.json``, or a finished case
+        whose force files are missing or malformed.
     """
     case = Path(case_dir)
-    record = json.loads((case / "case.json").read_text())
+    record = read_case_record(case)
     status = read_status(case)
     state = status.get("state", "pending")
     result = {"case": str(case), "name": record["inputs"]["name"], "status": state,
@@ -45,11 +51,21 @@ def case_result(case_dir) -> dict:
         result["reason"] = status.get("reason")
         result["log"] = str(case / status["log"]) if status.get("log") else None
     if state in ("converged", "not_converged"):
-        window = int(record["inputs"]["mesh"]["cd_window"])
-        history = force_history(case, forces_name=FORCES, coeffs_name=COEFFS,
-                                drag_dir=tuple(record["flow_direction"]))
+        window = MeshPreset(**record["inputs"]["mesh"]).cd_window
+        try:
+            history = force_history(case, forces_name=FORCES, coeffs_name=COEFFS,
+                                    drag_dir=tuple(record["flow_direction"]))
+        except ForceFileError as exc:
+            raise RecordFileError(exc.path or case / "postProcessing",
+                                  f"the status says {state} but the force files cannot be read: "
+                                  f"{str(exc).removeprefix(f'{exc.path}').lstrip(', :')}") from None
+        if history.cd is None or len(history.cd) == 0:
+            raise RecordFileError(case / "postProcessing" / COEFFS, f"the status says {state} but there "
+                                  "is no drag coefficient history (no rows of Cd)")
         cd_mean, cd_std = window_stats(history.cd, min(window, len(history.cd)))
-        drag_mean, _ = window_stats(history.drag_N, min(window, len(history.drag_N)))
+        drag_mean = None
+        if history.drag_N is not None and len(history.drag_N):
+            drag_mean, _ = window_stats(history.drag_N, min(window, len(history.drag_N)))
         result.update({"cd": cd_mean, "cd_window_std": cd_std, "drag_N": drag_mean,
                        "cd_last": float(history.cd[-1])})
     return result

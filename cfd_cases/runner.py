@@ -31,7 +31,8 @@ from pathlib import Path
 
 from foamlib import FoamFile
 
-from cfd_cases.spec import decomposition
+from cfd_cases.records import RecordFileError, read_case_record, read_status
+from cfd_cases.spec import MeshPreset, decomposition
 from cfd_cases.writer import COEFFS, case_steps
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.export import atomic_write_text
@@ -80,18 +81,22 @@ def openfoam_version(env: dict | None = None) -> str:
 
 
 def inputs_hash(case: Path) -> str:
-    """Hash of what defines a case's result: its inputs record and its body."""
-    record = json.loads((case / "case.json").read_text())
+    """Hash of what defines a case's result: its inputs record and its body.
+
+    Raises
+    ------
+    RecordFileError
+        For a broken ``case.json`` or a missing or unreadable body STL.
+    """
+    record = read_case_record(case)
     digest = hashlib.sha256(json.dumps(record["inputs"], sort_keys=True).encode())
-    digest.update((case / "constant" / "triSurface" / "body.stl").read_bytes())
+    body = Path(case) / "constant" / "triSurface" / "body.stl"
+    try:
+        digest.update(body.read_bytes())
+    except OSError as exc:
+        raise RecordFileError(body, f"the case's body cannot be read ({(exc.strerror or str(exc)).lower()}); "
+                                    "write the case again") from None
     return digest.hexdigest()
-
-
-def read_status(case: Path) -> dict:
-    path = Path(case) / "status.json"
-    if not path.is_file():
-        return {"state": "pending"}
-    return json.loads(path.read_text())
 
 
 def _write_status(case: Path, **status) -> None:
@@ -200,18 +205,24 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     -------
     RunOutcome
         A failed case is an outcome, not an exception: batches go on.
+
+    Raises
+    ------
+    RecordFileError
+        For a broken ``case.json`` or ``status.json`` (before anything runs).
     """
     case = Path(case_dir)
-    record = json.loads((case / "case.json").read_text())
+    record = read_case_record(case)
     env = openfoam_environment()
     digest = inputs_hash(case)
     status = read_status(case)
     if not force and status.get("state") in FINISHED and status.get("inputs_sha256") == digest:
-        return RunOutcome(case, status["state"], None, True, status.get("wall_time_s", 0.0))
+        return RunOutcome(case, status["state"], None, True, status.get("wall_time_s") or 0.0)
     procs = n_procs or record["inputs"]["n_procs"]
     if procs != record["inputs"]["n_procs"] and procs > 1:
         _set_procs(case, procs)
-    max_iterations = int(record["inputs"]["mesh"]["max_iterations"])
+    mesh = MeshPreset(**record["inputs"]["mesh"])
+    max_iterations = mesh.max_iterations
     started = time.time()
     # A rerun starts clean: stale processor folders or force files would mix
     # an earlier run's history into this one's.
@@ -267,7 +278,7 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     latest = _latest_cd(case)
     iterations = latest[0] if latest else 0
     state = "converged" if 0 < iterations < max_iterations else "not_converged"
-    plot = _convergence_plot(case, int(record["inputs"]["mesh"]["cd_window"]))
+    plot = _convergence_plot(case, mesh.cd_window)
     wall = time.time() - started
     _write_status(case, state=state, step=None, iterations=iterations, wall_time_s=wall,
                   openfoam_time_s=openfoam_seconds, plot=plot, **base)

@@ -56,6 +56,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from cfd_cases.records import read_batch_record, read_case_record
 from cfd_cases.runner import FINISHED, inputs_hash, read_status
 from geomtools.errors import AerotailError, InvalidDesign, MissingComponent
 from geomtools.export import atomic_write_text
@@ -101,16 +102,47 @@ class SlurmError(AerotailError, RuntimeError):
 
 _TIME = re.compile(r"^(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?$")
 
+#: The forms of a Slurm time limit, for messages and help texts.
+TIME_FORMS = "MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS"
+#: Time limits a command line may ask for, seconds: at least a minute (Slurm
+#: counts limits in minutes, rounding a shorter one up) and at most a year.
+#: :class:`BatchOptions` takes any positive limit up to a year.
+TIME_LIMIT_RANGE_S = (60.0, 365 * 86400.0)
+
 
 def parse_time_limit(text: str) -> float:
     """Seconds of a Slurm time limit: ``MM``, ``MM:SS``, ``HH:MM:SS``, ``D-HH``,
-    ``D-HH:MM`` or ``D-HH:MM:SS`` (as ``sbatch --time`` reads them)."""
-    match = _TIME.match(str(text).strip())
+    ``D-HH:MM`` or ``D-HH:MM:SS`` (as ``sbatch --time`` reads them).
+
+    The first field may be any count (``90`` minutes, ``36:00:00``); the
+    fields after it are refused out of their range: minutes and seconds
+    from 0 to 59, and hours from 0 to 23 after a day count.
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``time_limit_s``, for text of another form or a field out of
+        its range.
+    """
+    shown = str(text).strip()
+    match = _TIME.match(shown)
     if not match:
-        raise InvalidDesign("time_limit_s", f"time limit {text!r} is not of Slurm's forms MM, MM:SS, "
-                            "HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS")
+        raise InvalidDesign("time_limit_s", f"time limit {text!r} is not of Slurm's forms {TIME_FORMS}")
     days, a, b, c = match.groups()
     a, b, c = int(a), int(b) if b else None, int(c) if c else None
+    if days is not None:
+        form = "D-HH" + (":MM" if b is not None else "") + (":SS" if c is not None else "")
+        named = [("hours", a, 24), ("minutes", b, 60), ("seconds", c, 60)]
+    elif c is not None:
+        form, named = "HH:MM:SS", [("minutes", b, 60), ("seconds", c, 60)]
+    elif b is not None:
+        form, named = "MM:SS", [("seconds", b, 60)]
+    else:
+        form, named = "MM", []
+    for what, value, limit in named:
+        if value is not None and value >= limit:
+            raise InvalidDesign("time_limit_s", f"time limit {text!r}: the {what} ({value}) must be below "
+                                                f"{limit} in {form}")
     if days is not None:
         seconds = int(days) * 86400 + a * 3600 + (b or 0) * 60 + (c or 0)
     elif c is not None:
@@ -131,6 +163,11 @@ def format_time_limit(seconds: float) -> str:
     return f"{days}-{hours:02d}:{minutes:02d}:{secs:02d}"
 
 
+#: Ranges of the counts of a batch: MPI ranks of a case (as ``cfd run
+#: --np``), and array tasks running at once.
+COUNT_RANGES = {"ntasks_per_case": (1, 256), "max_parallel": (1, 100_000)}
+
+
 @dataclass(frozen=True)
 class BatchOptions:
     """How a batch is submitted.
@@ -140,9 +177,11 @@ class BatchOptions:
     ntasks_per_case : int
         MPI ranks of each case's solver, all on one node (``--ntasks``).
     max_parallel : int, optional
-        Array tasks running at once (``--array=0-(n-1)%K``); no limit by default.
+        Array tasks running at once (``--array=0-(n-1)%K``); no limit by
+        default.  Ranges of both counts: :data:`COUNT_RANGES`.
     time_limit_s : float
-        Wall-time limit of each array task, seconds (``--time``).
+        Wall-time limit of each array task, seconds (``--time``): positive,
+        at most a year.
     partition : str, optional
         Slurm partition; the cluster's default partition otherwise.
     job_name : str
@@ -160,13 +199,17 @@ class BatchOptions:
             value = getattr(self, name)
             if value is None and name == "max_parallel":
                 continue
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise InvalidDesign(name, f"{name} must be a whole number >= 1, got {value!r}")
-        if not (math.isfinite(self.time_limit_s) and self.time_limit_s > 0):
-            raise InvalidDesign("time_limit_s", f"the time limit must be positive, got {self.time_limit_s!r} s")
+            low, high = COUNT_RANGES[name]
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                raise InvalidDesign(name, f"{name} must be a whole number from {low} to {high}, got {value!r}")
+        high = TIME_LIMIT_RANGE_S[1]
+        if isinstance(self.time_limit_s, bool) or not isinstance(self.time_limit_s, (int, float)) or \
+                not 0 < self.time_limit_s <= high:
+            raise InvalidDesign("time_limit_s", f"the time limit must be positive and at most "
+                                f"{format_time_limit(high)}, got {self.time_limit_s!r} s")
         for name in ("partition", "job_name"):
             value = getattr(self, name)
-            if value is not None and not re.fullmatch(r"[A-Za-z0-9._-]+", value):
+            if value is not None and not (isinstance(value, str) and re.fullmatch(r"[A-Za-z0-9._-]+", value)):
                 raise InvalidDesign(name, f"{name} {value!r} may hold only letters, digits and ._-")
 
 
@@ -191,15 +234,9 @@ def default_batch_dir(cases: Sequence[Path]) -> Path:
 
 def _read_batch(batch_dir: Path) -> dict:
     path = batch_dir / BATCH_FILE
-    if not path.is_file():
+    if not path.exists():
         return {"kind": "aerotail-cfd-batch", "scheduler": "slurm", "cases": [], "submissions": []}
-    try:
-        record = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise InvalidDesign("batch_dir", f"{path}:{exc.lineno}: not JSON ({exc.msg})") from exc
-    if record.get("kind") != "aerotail-cfd-batch":
-        raise InvalidDesign("batch_dir", f"{path} is not an aerotail batch record")
-    return record
+    return read_batch_record(path)
 
 
 def _write_batch(batch_dir: Path, record: dict) -> None:
@@ -225,14 +262,17 @@ def _latest_tasks(record: dict) -> dict[str, tuple[str, int, str]]:
 
 
 def _finished(case: Path) -> bool:
-    """The case finished from its current inputs (the runner would skip it)."""
+    """The case finished from its current inputs (the runner would skip it).
+
+    A case folder without ``case.json`` has not; a broken ``case.json`` or
+    ``status.json`` raises :class:`~cfd_cases.records.RecordFileError`.
+    """
+    if not (case / "case.json").is_file():
+        return False
     status = read_status(case)
     if status.get("state") not in FINISHED:
         return False
-    try:
-        return status.get("inputs_sha256") == inputs_hash(case)
-    except (OSError, KeyError, json.JSONDecodeError):
-        return False
+    return status.get("inputs_sha256") == inputs_hash(case)
 
 
 # ---------------------------------------------------------------------------
@@ -476,12 +516,14 @@ def _case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | Non
     entry = {"case": str(case), "name": case.name, "status": file_state, "step": status.get("step"),
              "slurm_task": key, "slurm_state": slurm["state"] if slurm else None,
              "slurm_log": str(slurm_log) if slurm_log else None, "reason": None, "log": None, "log_tail": []}
-    try:
-        entry["name"] = json.loads((case / "case.json").read_text())["inputs"]["name"]
-    except (OSError, KeyError, json.JSONDecodeError):
-        pass
+    gone = not (case / "case.json").is_file()
+    if not gone:
+        entry["name"] = read_case_record(case)["inputs"]["name"]
     alive = slurm is not None and slurm["state"] in ALIVE
-    if _finished(case):
+    if gone and not alive:
+        entry["state"] = "failed"
+        entry["reason"] = f"{case} holds no case.json: the case folder was moved or deleted"
+    elif _finished(case):
         entry["state"] = "done"
     elif alive and slurm["state"] == "PENDING":
         entry["state"] = "pending"
@@ -567,12 +609,14 @@ def collect(batch_dir) -> list[dict]:
     rows = []
     for entry in report["cases"]:
         case = Path(entry["case"])
-        record = json.loads((case / "case.json").read_text())
-        row = {"design": record["inputs"]["name"], "state": entry["state"], "status": entry["state"],
-               "cd": None, "cd_window_std": None, "cd_source": f"cfd ({record['inputs']['preset']} preset)",
-               "frontal_area_m2": record["inputs"]["frontal_area_m2"], "iterations": None, "cells": None,
+        record = read_case_record(case) if (case / "case.json").is_file() else None
+        inputs = record["inputs"] if record else {}
+        row = {"design": inputs.get("name", case.name), "state": entry["state"], "status": entry["state"],
+               "cd": None, "cd_window_std": None,
+               "cd_source": f"cfd ({inputs['preset']} preset)" if record else None,
+               "frontal_area_m2": inputs.get("frontal_area_m2"), "iterations": None, "cells": None,
                "wall_time_s": None, "reason": entry["reason"], "case": str(case),
-               "design_record": record.get("design")}
+               "design_record": record.get("design") if record else None}
         if entry["state"] == "done":
             result = case_result(case)
             row.update({"status": result["status"], "cd": result.get("cd"),

@@ -22,6 +22,8 @@ D / (base * 2^surface_level).
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import asdict, dataclass, field, fields, replace
 
 from geomtools.errors import InvalidDesign
@@ -34,6 +36,42 @@ NU_AIR_M2_PER_S = 1.5e-5
 
 #: k-epsilon models of OpenFOAM v1912 that share the wall functions written here.
 TURBULENCE_MODELS = ("realizableKE", "kEpsilon", "RNGkEpsilon")
+
+
+#: The range of every number of a preset, ends included (floats must also be
+#: positive).  Refinement levels past 7 at the body or 6 in the wake are
+#: beyond what a desktop meshes; a window of one iteration is no average;
+#: clearances and the wake box are bounded only against typing errors (the
+#: tunnel's cell count is checked when a case is written).
+SETTING_RANGES = {
+    "base_cells_per_length": (0.25, 64.0),
+    "surface_level": (0, 7),
+    "wake_level": (0, 6),
+    "max_iterations": (1, 100_000),
+    "cd_window": (2, 10_000),
+    "cd_tolerance": (1e-15, 1.0),
+    "cd_rule_start": (0, 100_000),
+    "wake_upstream": (0.0, 50.0),
+    "wake_downstream": (0.0, 50.0),
+    "wake_half_width": (0.0, 50.0),
+    "side_clearance_m": (0.0, 10.0),
+    "upstream_m": (0.0, 10.0),
+    "downstream_m": (0.0, 10.0),
+    "turbulence_intensity": (0.0, 1.0),
+    "viscosity_ratio": (0.0, 1e5),
+    "cells_between_levels": (1, 10),
+    "relaxation_u": (0.0, 2.0),
+    "relaxation_turbulence": (0.0, 2.0),
+}
+
+#: Settings whose upper end is excluded: a relaxation factor of 2 or more
+#: reverses the correction instead of damping it.
+_BELOW_HIGH = ("relaxation_u", "relaxation_turbulence")
+
+#: Inlet speeds a case may have, m/s: above about 100 m/s (Mach 0.3) air is
+#: no longer incompressible, and below 0.1 m/s the flow round a centimetre
+#: body is laminar, outside the k-epsilon model's range.
+SPEED_RANGE_M_PER_S = (0.1, 100.0)
 
 
 @dataclass(frozen=True)
@@ -76,8 +114,8 @@ class MeshPreset:
     #: Model of the k-epsilon family (two transport equations, k and epsilon,
     #: with the same wall functions).
     turbulence_model: str = "realizableKE"
-    #: SIMPLEC under-relaxation of the U and of the k and epsilon equations.
-    #: Values above 1 over-relax and, as a rule, diverge.
+    #: SIMPLEC under-relaxation of the U and of the k and epsilon equations,
+    #: below 2; values above 1 over-relax and, as a rule, diverge.
     relaxation_u: float = 0.9
     relaxation_turbulence: float = 0.7
 
@@ -86,23 +124,24 @@ class MeshPreset:
             value = getattr(self, item.name)
             if item.type in ("str", str):
                 continue
+            low, high = SETTING_RANGES[item.name]
             if item.type in ("int", int):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                    raise InvalidDesign(item.name, f"{item.name} must be a whole number >= 0, got {value!r}")
+                if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
+                    raise InvalidDesign(item.name, f"{item.name} must be a whole number from {low} to {high}, "
+                                                   f"got {value!r}")
             else:
                 require_positive(item.name, value, item.name)
-        if self.turbulence_model not in TURBULENCE_MODELS:
+                if item.name in _BELOW_HIGH and not value < high:
+                    raise InvalidDesign(item.name, f"{item.name} must be below {high:g} (above 1 it over-relaxes "
+                                                   f"and, as a rule, diverges), got {value!r}")
+                if not low <= value <= high:
+                    raise InvalidDesign(item.name, f"{item.name} must be from {low:g} to {high:g}, got {value!r}")
+        if not isinstance(self.turbulence_model, str) or self.turbulence_model not in TURBULENCE_MODELS:
             raise InvalidDesign("turbulence_model", f"unknown turbulence model {self.turbulence_model!r}; "
                                 f"choose one of {', '.join(TURBULENCE_MODELS)}")
-        for name in ("relaxation_u", "relaxation_turbulence"):
-            if not getattr(self, name) < 2:
-                raise InvalidDesign(name, f"{name} must be below 2, got {getattr(self, name)!r}")
         if self.max_iterations <= self.cd_rule_start + self.cd_window:
             raise InvalidDesign("max_iterations", f"max_iterations {self.max_iterations} must exceed the "
                                 f"stopping rule's start {self.cd_rule_start} plus its window {self.cd_window}")
-        if self.wake_level > 6 or self.surface_level > 7:
-            raise InvalidDesign("surface_level", f"refinement levels {self.surface_level}/{self.wake_level} "
-                                "are beyond what a desktop meshes")
 
     def cell_sizes(self, ref_length_m: float) -> dict:
         """Base, surface and wake cell sizes for a body of reference length D, metres."""
@@ -111,7 +150,13 @@ class MeshPreset:
                 "wake_cell_m": base / 2 ** self.wake_level}
 
     def refined(self, factor: float) -> "MeshPreset":
-        """The same preset with every cell ``factor`` times smaller (for a mesh study)."""
+        """The same preset with every cell ``factor`` times smaller (for a mesh study).
+
+        Raises
+        ------
+        InvalidDesign
+            On ``base_cells_per_length`` when the result leaves its range.
+        """
         return replace(self, base_cells_per_length=self.base_cells_per_length * factor)
 
 
@@ -127,6 +172,36 @@ PRESETS = {
     "standard": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=3, max_iterations=1000),
     "accurate": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=4, max_iterations=1500),
 }
+
+
+def parse_setting(name: str, text: str):
+    """The value of setting ``name`` typed as text (``--set NAME=TEXT``), as its field's type.
+
+    Whole-number settings take ``300`` or ``3e2``; the others any finite
+    number; ``turbulence_model`` the text itself.  Ranges are checked by
+    :class:`MeshPreset`.
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``name``: an unknown setting, or text that is not a number
+        of the setting's kind.
+    """
+    kinds = {item.name: item.type for item in fields(MeshPreset)}
+    if name not in kinds:
+        raise InvalidDesign(name, f"preset has no setting {name!r}; settings: {', '.join(sorted(kinds))}")
+    kind = kinds[name]
+    text = text.strip()
+    if kind in ("str", str):
+        return text
+    whole = kind in ("int", int)
+    try:
+        number = float(text)
+    except ValueError:
+        number = math.nan
+    if not math.isfinite(number) or (whole and not number.is_integer()):
+        raise InvalidDesign(name, f"{name} must be {'a whole' if whole else 'a finite'} number, got {text!r}")
+    return int(number) if whole else number
 
 
 def preset(name: str, **overrides) -> MeshPreset:
@@ -178,6 +253,10 @@ class CfdCaseSpec:
         require_positive("frontal_area_m2", self.frontal_area_m2, "frontal area", "m^2")
         require_positive("ref_length_m", self.ref_length_m, "reference length", "m")
         require_positive("speed_m_per_s", self.speed_m_per_s, "flow speed", "m/s")
+        low, high = SPEED_RANGE_M_PER_S
+        if not low <= self.speed_m_per_s <= high:
+            raise InvalidDesign("speed_m_per_s", f"flow speed must be from {low:g} to {high:g} m/s (incompressible "
+                                f"and turbulent round a small body), got {self.speed_m_per_s:g} m/s")
         if isinstance(self.n_procs, bool) or not isinstance(self.n_procs, int) or not 1 <= self.n_procs <= 256:
             raise InvalidDesign("n_procs", f"core count must be a whole number in 1..256, got {self.n_procs!r}")
 

@@ -13,7 +13,7 @@ four walls, slip) and the body, ``body`` (a wall).
 from __future__ import annotations
 
 import json
-import shutil
+import re
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -22,9 +22,11 @@ import numpy as np
 import trimesh
 from foamlib import FoamFieldFile, FoamFile
 
+from cfd_cases.intersections import crossing_faces
 from cfd_cases.spec import NU_AIR_M2_PER_S, RHO_AIR_KG_PER_M3, CfdCaseSpec, decomposition
-from geomtools.errors import InvalidDesign
+from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.export import atomic_write_text, write_stl
+from geomtools.outdir import OutputKind, claim_folder, remove_stale
 
 #: Function-object names; the read-back looks for these.
 FORCES = "forces"
@@ -55,6 +57,49 @@ def case_steps(n_procs: int) -> list[tuple[str, list[str]]]:
     return MESH_STEPS + solve_steps(n_procs)
 
 
+#: The record that marks a folder as a case.
+CASE_RECORD = "case.json"
+#: What :func:`write_case` writes at the top of a case folder.
+WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", CASE_RECORD)
+#: Logs of every step a case can run (``log.<step>``).
+STEP_LOGS = tuple(dict.fromkeys(f"log.{name}" for name, _ in case_steps(2) + solve_steps(1)))
+
+
+@dataclass(frozen=True)
+class CaseFolderKind(OutputKind):
+    """A case folder (:class:`geomtools.outdir.OutputKind`): what the writer,
+    the runner, the plots, a mesh study and a study put at its top level,
+    plus the runner's ``processor<N>`` folders.
+
+    OpenFOAM's time folders (``40``, ``600``) are not counted as the case's:
+    a folder of numbered sub-folders is too likely someone else's to be
+    emptied on the strength of their names.
+    """
+
+    def is_own(self, name: str) -> bool:
+        """``name`` is one a case writes, a ``processor<N>`` folder, or the
+        temporary of an atomic write of one of them (``.case.json.x1y2z3ab``)."""
+        if super().is_own(name) or re.fullmatch(r"processor[0-9]+", name):
+            return True
+        return bool(re.fullmatch(r"\.(.+)\.[a-z0-9_]{8}", name)) and name[1:-9] in self.owned
+
+
+#: Every case folder (``geomtools.outdir``): ``case.json`` marks one.
+CASE_FOLDER = CaseFolderKind(
+    what="CFD case folder",
+    records=(CASE_RECORD,),
+    owned=(*WRITTEN, "status.json", "postProcessing", "plots", *STEP_LOGS, "mesh_study.json",
+           "mesh_study.png", "study_inputs.json"),
+)
+
+#: Base (blockMesh) cells a tunnel may have: more is a setting gone wrong
+#: (snappyHexMesh's own limit, maxLocalCells, is 5 million after refinement).
+MAX_BASE_CELLS = 5_000_000
+#: Crossings of the body's faces shallower than this fraction of its size are
+#: rounding, not a fold (a boolean's slivers cross a neighbour by nanometres).
+CROSSING_DEPTH = 1e-5
+
+
 @dataclass(frozen=True)
 class BodyInfo:
     """What the case writer measured on the body mesh (metres)."""
@@ -76,15 +121,26 @@ def check_body(mesh_m: trimesh.Trimesh, spec: CfdCaseSpec) -> BodyInfo:
     """Check a body in metres before any file is written.
 
     It must be closed, consistently oriented and one solid (the mesh checks of
-    the export), and its units must agree with the spec: the area of its
+    the export), must not pass through itself (:mod:`cfd_cases.intersections`),
+    and its units must agree with the spec: the area of its
     outline seen along the flow must be within a factor 1.5 of the given
     frontal area (a millimetre STL read as metres is off by a million), and
     its size across the flow within a factor 1.5 of the reference length.
     """
-    from geomtools.meshcheck import check_mesh
+    from geomtools.meshcheck import as_stored, check_mesh
     from geomtools.solids import from_arrays
 
     check_mesh(mesh_m, "body STL", single_body=True, file_scale=1.0)
+    stored = as_stored(mesh_m, 1.0)
+    size = float(np.linalg.norm(np.ptp(stored.vertices, axis=0)))
+    crossings = crossing_faces(stored.vertices, stored.faces, depth=CROSSING_DEPTH * size)
+    if len(crossings):
+        first = stored.vertices[stored.faces[crossings[0]]].reshape(-1, 3).mean(axis=0)
+        raise MeshDefect(
+            f"body STL: refusing to use a broken mesh: it intersects itself ({len(crossings)} pair(s) of "
+            f"faces pass through each other, the first, faces {crossings[0][0] + 1} and "
+            f"{crossings[0][1] + 1}, near ({first[0]:.4g}, {first[1]:.4g}, {first[2]:.4g}) m); "
+            "snappyHexMesh cannot tell its inside from its outside")
     solid = from_arrays(mesh_m.vertices, mesh_m.faces, "body")
     projected = float(solid.project().area())
     bounds = np.asarray(mesh_m.bounds)
@@ -112,21 +168,41 @@ def _vector(v) -> list[float]:
 def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: bool = False) -> Path:
     """Write the case for ``spec`` with ``body_m`` (metres) into ``out_dir``.
 
-    The body is checked first; nothing is written for a broken body.  An
-    existing case folder is refused unless ``overwrite``, which replaces it.
-    ``case.json`` is written last.
+    The body and the tunnel's size are checked first; nothing is written for
+    a broken body.  The folder follows the output-folder rule
+    (:func:`geomtools.outdir.claim_folder` with :data:`CASE_FOLDER`): it may
+    be new, empty, or a case folder; one holding a case (``case.json``) is
+    refused unless ``overwrite``, which empties it first, and a folder that
+    holds anything else is never written into nor emptied.  Names of a case
+    that this write does not produce (the logs and results of an interrupted
+    earlier case) are removed afterwards.  ``case.json`` is written last.
+
+    Raises
+    ------
+    MeshDefect
+        For a body that is open, inconsistently oriented, more than one
+        solid or passing through itself.
+    InvalidDesign
+        On ``frontal_area_m2`` or ``ref_length_m`` when the body's size
+        disagrees with them, on ``base_cells_per_length`` for a tunnel of
+        more than :data:`MAX_BASE_CELLS` cells, and on ``out`` for a folder
+        the rule refuses.
     """
     info = check_body(body_m, spec)
+    geometry = _tunnel(spec, info)
     case = Path(out_dir)
-    if case.exists():
-        if not overwrite:
-            raise InvalidDesign("out", f"case folder {case} exists; choose another or overwrite it")
-        shutil.rmtree(case)
+    try:
+        holds_case = (case / CASE_RECORD).is_file()
+    except OSError:
+        holds_case = False  # a name too long, say: claim_folder says what is wrong
+    if holds_case and not overwrite:
+        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_RECORD}); choose another "
+                                   "folder or overwrite it (--overwrite)")
+    case = claim_folder(case, CASE_FOLDER, overwrite=overwrite)
     for sub in ("0", "constant/triSurface", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
     write_stl(body_m, case / "constant" / "triSurface" / "body.stl", unit="m")
 
-    geometry = _tunnel(spec, info)
     _write_block_mesh(case, spec, geometry)
     _write_feature_extract(case)
     _write_snappy(case, spec, info, geometry)
@@ -151,7 +227,8 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
                              "stop_rule": STOP_RULE},
         "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs)],
     }
-    atomic_write_text(case / "case.json", json.dumps(record, indent=2) + "\n")
+    remove_stale(case, CASE_FOLDER, WRITTEN)
+    atomic_write_text(case / CASE_RECORD, json.dumps(record, indent=2) + "\n")
     return case
 
 
@@ -162,7 +239,15 @@ def _tunnel(spec: CfdCaseSpec, info: BodyInfo) -> dict:
     box_lo = np.array([lo[0] - m.side_clearance_m, lo[1] - m.side_clearance_m, lo[2] - m.upstream_m])
     box_hi = np.array([hi[0] + m.side_clearance_m, hi[1] + m.side_clearance_m, hi[2] + m.downstream_m])
     base = m.cell_sizes(spec.ref_length_m)["base_cell_m"]
-    cells = np.maximum(1, np.ceil((box_hi - box_lo) / base)).astype(int)
+    counts = np.maximum(1.0, np.ceil((box_hi - box_lo) / base))
+    total = float(np.prod(counts))
+    if not total <= MAX_BASE_CELLS:
+        raise InvalidDesign(
+            "base_cells_per_length",
+            f"the tunnel would have {total:,.0f} base cells ({' x '.join(f'{c:.0f}' for c in counts)}), more than "
+            f"{MAX_BASE_CELLS:,}: base_cells_per_length {m.base_cells_per_length:g} makes base cells of "
+            f"{base:.3g} m in a tunnel of {' x '.join(f'{e:.3g}' for e in box_hi - box_lo)} m")
+    cells = counts.astype(int)
     D = spec.ref_length_m
     centre = 0.5 * (lo + hi)
     # Measured from the body's centre along the flow, as in the mesh study

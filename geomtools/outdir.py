@@ -63,9 +63,9 @@ class OutputKind:
         """``name`` is one this kind writes, or a temporary of an atomic write of one."""
         if name in self.owned:
             return True
-        # atomic_write_* leave ".NAME.*.tmp" only when killed mid-write.
-        return name.startswith(".") and name.endswith(".tmp") and any(
-            name[1:].startswith(own + ".") for own in self.owned)
+        # geomtools.export.atomic_write_* leave ".NAME.<random>" only when
+        # killed mid-write.
+        return name.startswith(".") and any(name[1:].startswith(own + ".") for own in self.owned)
 
 
 def _protected(folder: Path) -> str | None:

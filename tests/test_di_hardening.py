@@ -50,7 +50,7 @@ def test_an_absent_folder_is_made_and_an_empty_or_own_one_is_taken(tmp_path):
     assert claim_folder(tmp_path / "own", KIND) == tmp_path / "own"
     (tmp_path / "killed").mkdir()
     (tmp_path / "killed" / "part.stl").write_text("solid")
-    (tmp_path / "killed" / ".picture.png.1234.tmp").write_text("")
+    (tmp_path / "killed" / ".picture.png.k3x9_q").write_text("")  # an atomic write cut short
     assert claim_folder(tmp_path / "killed", KIND) == tmp_path / "killed"
 
 
