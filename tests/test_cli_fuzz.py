@@ -297,7 +297,7 @@ def test_fuzzed_invocations_fail_cleanly_and_write_only_their_output(sandbox, tm
     count = {"n": 0}
     work = tmp_path / "w"
 
-    @settings(max_examples=budget, deadline=None, database=None,
+    @settings(max_examples=budget, deadline=None, database=None, derandomize=True,
               suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
                                      HealthCheck.data_too_large])
     @given(data=st.data())
