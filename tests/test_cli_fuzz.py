@@ -250,11 +250,15 @@ def draw_invocation(data, path, command) -> tuple[list[str], list[str]]:
     for param in command.params:
         if isinstance(param, click.Option) and param.opts[0] in ("--help", "-h"):
             continue
+        # An argument with a pool of its own is always given: left out, it
+        # would start the long work (the built-in study, for one).
+        forced = isinstance(param, click.Argument) and param.name in ARGUMENT_POOLS.get(path, {})
         chance = 0.85 if param.required else 0.3
-        if not data.draw(st.booleans() if chance == 0.3 else st.sampled_from([True] * 6 + [False])):
-            continue
-        if chance == 0.3 and data.draw(st.booleans()):
-            continue
+        if not forced:
+            if not data.draw(st.booleans() if chance == 0.3 else st.sampled_from([True] * 6 + [False])):
+                continue
+            if chance == 0.3 and data.draw(st.booleans()):
+                continue
         if isinstance(param, click.Option) and param.is_flag:
             args.append(param.opts[0])
             continue
