@@ -5,7 +5,7 @@ that importing one light module (the budget) does not pay for cvxpy or the
 mesh kernel.
 """
 
-import importlib
+from geomtools.lazy import lazy_public
 
 _PUBLIC = {
     "max_frame_length_m": "budget",
@@ -46,10 +46,4 @@ _PUBLIC = {
     "plot_ranking": "ranking",
 }
 
-__all__ = sorted(_PUBLIC)
-
-
-def __getattr__(name):
-    if name in _PUBLIC:
-        return getattr(importlib.import_module(f"drag_inducers.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'drag_inducers' has no attribute {name!r}")
+__all__, __getattr__ = lazy_public(__name__, _PUBLIC)

@@ -10,7 +10,7 @@ from its design record to files and pictures (``pair``, ``pictures``).
 The public surface is listed in ``__all__``; names are loaded on first use.
 """
 
-import importlib
+from geomtools.lazy import lazy_public
 
 _PUBLIC = {
     "JumpRequirements": "requirements",
@@ -50,10 +50,4 @@ _PUBLIC = {
     "write_pair": "pair",
 }
 
-__all__ = sorted(_PUBLIC)
-
-
-def __getattr__(name):
-    if name in _PUBLIC:
-        return getattr(importlib.import_module(f"gears.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'gears' has no attribute {name!r}")
+__all__, __getattr__ = lazy_public(__name__, _PUBLIC)

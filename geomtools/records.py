@@ -19,6 +19,7 @@ on these.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import numbers
@@ -28,7 +29,8 @@ from pathlib import Path, PurePosixPath
 from geomtools.errors import InvalidDesign
 from geomtools.export import atomic_write_text, json_ready
 
-__all__ = ["Fields", "RecordFileError", "Schema", "read_json", "read_record", "write_record"]
+__all__ = ["Fields", "RecordFileError", "Schema", "file_digest", "json_digest", "read_json", "read_record",
+           "write_record"]
 
 
 class RecordFileError(InvalidDesign):
@@ -268,3 +270,15 @@ class Fields:
         if PurePosixPath(value).is_absolute() or ".." in parts or "\\" in value:
             self.fail(f"'{key}' must name a file inside the folder, got {shown(value)}")
         return value
+
+
+def json_digest(payload) -> str:
+    """SHA-256 (hex) of ``payload`` as sorted-key JSON: the content hash that
+    tells a record's inputs from another's.  Values JSON cannot hold (a path,
+    an enum) are hashed by their ``str``."""
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def file_digest(path) -> str:
+    """SHA-256 (hex) of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -12,7 +12,7 @@ The public surface is listed in ``__all__``; names are loaded on first use,
 so that importing the package does not pay for the geometry or for VTK.
 """
 
-import importlib
+from geomtools.lazy import lazy_public
 
 _PUBLIC = {
     "PrintMaterial": "materials",
@@ -45,10 +45,4 @@ _PUBLIC = {
     "read_manifest": "manifest",
 }
 
-__all__ = sorted(_PUBLIC)
-
-
-def __getattr__(name):
-    if name in _PUBLIC:
-        return getattr(importlib.import_module(f"prints.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'prints' has no attribute {name!r}")
+__all__, __getattr__ = lazy_public(__name__, _PUBLIC)
