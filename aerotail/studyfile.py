@@ -75,9 +75,17 @@ from pathlib import Path
 from typing import Any
 
 from aerotail.units import KINDS, UnitError, parse_quantity
-from geomtools.errors import AerotailError
+from cfd_cases.spec import preset as make_preset
+from drag_inducers.films import Arch, FilmKind
+from drag_inducers.optimise import FrameLimits
+from drag_inducers.rig import RIG_TORQUE_NM
+from gears.body import BodySpec, Bore
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
+from gears.pair import GearPairDesign
+from gears.pitch import read_ratio_table
+from geomtools.errors import AerotailError, InvalidDesign
 from geomtools.validate import MAX_CD
+from prints.materials import get_material
 
 __all__ = [
     "CfdSettings",
@@ -93,8 +101,8 @@ __all__ = [
 ]
 
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
-FILMS = ("dome", "flat", "semi-cylinder")
-ARCHES = ("short", "long")
+FILMS = tuple(sorted(kind.value for kind in FilmKind))
+ARCHES = tuple(arch.value for arch in Arch)
 METRICS = ("tau_point", "tau_distributed", "tau_amv")
 MAX_DESIGNS = 200
 
@@ -333,9 +341,6 @@ def _limits(reader: _Reader) -> dict:
         out[field_name] = reader.quantity(key, kind, default)
     out["max_ribs"] = reader.integer("max_ribs", 8, low=2, high=12)
     reader.done()
-    from drag_inducers.optimise import FrameLimits
-    from geomtools.errors import InvalidDesign
-
     try:
         FrameLimits(**out)
     except InvalidDesign as exc:
@@ -417,16 +422,11 @@ def _gears(reader: _Reader) -> GearSettings:
 
 def gear_design(settings: GearSettings):
     """The :class:`gears.pair.GearPairDesign` of a study's gear settings."""
-    from gears.body import BodySpec, Bore
-    from gears.pair import GearPairDesign
-    from gears.pitch import read_ratio_table
 
     def length(text):
         try:
             return parse_quantity(text, "length", "mm")
         except UnitError as exc:
-            from geomtools.errors import InvalidDesign
-
             raise InvalidDesign("bore", str(exc)) from None
 
     table = None
@@ -442,8 +442,6 @@ def gear_design(settings: GearSettings):
 
 
 def _check_gears(reader: _Reader, settings: GearSettings) -> None:
-    from geomtools.errors import InvalidDesign
-
     try:
         gear_design(settings)
     except InvalidDesign as exc:
@@ -488,8 +486,6 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         designs.extend(_family(_Reader(source, f"family #{i + 1}", item)))
     names = [d.name for d in designs]
     if rig:
-        from aerotail.study import RIG_TORQUE_NM
-
         names += list(RIG_TORQUE_NM)
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
@@ -512,9 +508,6 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
             raise cfd_reader.error(f"setting {key!r} must be a number or text, got {_shown(value)}",
                                    "set")
     if raw_set:
-        from cfd_cases.spec import preset as make_preset
-        from geomtools.errors import InvalidDesign
-
         try:
             make_preset(preset, **raw_set)
         except (InvalidDesign, TypeError, ValueError) as exc:
@@ -584,9 +577,6 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         if gears is None:
             raise prints_reader.error("a pinion and rack need the [gears] table (pressure angle, "
                                       "thickness and bore)", "pinion")
-    from prints.materials import get_material
-    from geomtools.errors import InvalidDesign
-
     material = prints_reader.text("material", "pla")
     try:
         get_material(material)
@@ -630,8 +620,6 @@ def load_study(path) -> StudySpec:
 def default_study() -> StudySpec:
     """The built-in published study: the rig's limits and ten designs at 16 m/s and
     150 rad/s, their measured torques, and the published gear pair."""
-    from aerotail.study import RIG_TORQUE_NM
-
     data = {
         "name": "published rig study (built-in default)",
         "rig_designs": True,

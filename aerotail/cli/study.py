@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import click
@@ -11,6 +12,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, ItemLog, claim_out, emit, fail, json_option, progress
+from aerotail.study import STUDY_OUTPUT, run_study
+from aerotail.studyfile import StudyFileError, default_study, load_study
+from geomtools.errors import AerotailError
 
 __all__ = ["study_group"]
 
@@ -98,20 +102,12 @@ def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
     their slicer checks, and report.html / report.md.  A re-run does only the
     work whose inputs changed; a killed run resumes.
     """
-    from dataclasses import replace
-
-    from aerotail.study import run_study
-    from aerotail.studyfile import StudyFileError, default_study, load_study
-    from geomtools.errors import AerotailError
-
     try:
         spec = default_study() if study_file is None else load_study(study_file)
     except StudyFileError as exc:
         fail(None, None, str(exc))
     if no_cfd:
         spec = replace(spec, cfd=replace(spec.cfd, run=False))
-    from aerotail.study import STUDY_OUTPUT
-
     claim_out(out_dir, STUDY_OUTPUT)
     try:
         with progress(json_out) as bar:

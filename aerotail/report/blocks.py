@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
+from urllib.parse import quote
 
 #: Anchor and title of each section, in the order the report shows them.
 SECTIONS = (
@@ -137,6 +139,26 @@ def _spans(*parts: Span | Spans) -> Spans:
     for part in parts:
         out.extend(part if isinstance(part, tuple) else (part,))
     return tuple(out)
+
+
+def write_spans(spans: Spans, link: Callable[[str, str], str], flag: Callable[["Flag"], str],
+                code: Callable[[str], str], text: Callable[[str], str]) -> str:
+    """``spans`` in one output format, each span written by the function for its kind.
+
+    ``link(label, href)`` gets the href as the page uses it: a section anchor
+    (``#gears``) as it is, a file path percent-encoded.
+    """
+    out = []
+    for span in spans:
+        if isinstance(span, Link):
+            out.append(link(span.label, span.href if span.href.startswith("#") else quote(span.href)))
+        elif isinstance(span, Flag):
+            out.append(flag(span))
+        elif isinstance(span, Code):
+            out.append(code(span.text))
+        else:
+            out.append(text(span))
+    return "".join(out)
 
 
 def _row(*cells: Span | Spans, tone: Tone | None = None) -> Row:

@@ -5,21 +5,8 @@ from __future__ import annotations
 import base64
 import hashlib
 import html
-from urllib.parse import quote
 
-from aerotail.report.blocks import (
-    Block,
-    Bullets,
-    Code,
-    Flag,
-    Gallery,
-    Heading,
-    Link,
-    Para,
-    Picture,
-    Spans,
-    Table,
-)
+from aerotail.report.blocks import Block, Bullets, Gallery, Heading, Para, Picture, Spans, Table, write_spans
 
 # --------------------------------------------------------------------------- HTML
 
@@ -73,19 +60,9 @@ def _esc(text: str) -> str:
 
 
 def _html_spans(spans: Spans) -> str:
-    out = []
-    for span in spans:
-        if isinstance(span, Link):
-            # A section anchor stays as it is; a file path is percent-encoded.
-            href = span.href if span.href.startswith("#") else quote(span.href)
-            out.append(f'<a href="{_esc(href)}">{_esc(span.label)}</a>')
-        elif isinstance(span, Flag):
-            out.append(f'<span class="flag {span.tone}">{_esc(span.text)}</span>')
-        elif isinstance(span, Code):
-            out.append(f"<code>{_esc(span.text)}</code>")
-        else:
-            out.append(_esc(span))
-    return "".join(out)
+    return write_spans(spans, link=lambda label, href: f'<a href="{_esc(href)}">{_esc(label)}</a>',
+                       flag=lambda span: f'<span class="flag {span.tone}">{_esc(span.text)}</span>',
+                       code=lambda text: f"<code>{_esc(text)}</code>", text=_esc)
 
 
 def _html_block(block: Block) -> str:

@@ -4,18 +4,7 @@ from __future__ import annotations
 
 from urllib.parse import quote
 
-from aerotail.report.blocks import (
-    Block,
-    Bullets,
-    Code,
-    Flag,
-    Heading,
-    Link,
-    Para,
-    Picture,
-    Spans,
-    Table,
-)
+from aerotail.report.blocks import Block, Bullets, Heading, Para, Picture, Spans, Table, write_spans
 
 # --------------------------------------------------------------------------- Markdown
 
@@ -33,21 +22,15 @@ def _md_code(text: str) -> str:
     return f"{fence} {text} {fence}" if fence == "``" else f"`{text}`"
 
 
+def _md_flag(span) -> str:
+    # Plain when all is well, bold when it needs a look, capitals when it failed.
+    text = _md_text(span.text)
+    return {"bad": f"**{text.upper()}**", "warn": f"**{text}**"}.get(span.tone, text)
+
+
 def _md_spans(spans: Spans) -> str:
-    out = []
-    for span in spans:
-        if isinstance(span, Link):
-            href = span.href if span.href.startswith("#") else quote(span.href)
-            out.append(f"[{_md_text(span.label)}]({href})")
-        elif isinstance(span, Flag):
-            # Plain when all is well, bold when it needs a look, capitals when it failed.
-            text = _md_text(span.text)
-            out.append({"bad": f"**{text.upper()}**", "warn": f"**{text}**"}.get(span.tone, text))
-        elif isinstance(span, Code):
-            out.append(_md_code(span.text))
-        else:
-            out.append(_md_text(span))
-    return "".join(out)
+    return write_spans(spans, link=lambda label, href: f"[{_md_text(label)}]({href})", flag=_md_flag,
+                       code=_md_code, text=_md_text)
 
 
 def _md_block(block: Block) -> str:

@@ -1,0 +1,90 @@
+"""The ranking stage: every built design ranked by the rotating-tail torque models."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from drag_inducers.ranking import CSV_COLUMNS, OperatingPoint, RankRow, plot_ranking, rank_designs, ranking_csv
+from drag_inducers.rig import CATALOGUE_CD, CATALOGUE_SHAPE
+from geomtools.export import atomic_write_text
+from geomtools.records import Schema, write_record
+
+__all__ = ["RANKING_SCHEMA", "rank_stage"]
+
+#: Schema of ``ranking.json``.
+RANKING_SCHEMA = Schema("aerotail-ranking", 1)
+
+
+def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str | None]:
+    """``(status, cd, cd_source, reason)`` the ranking uses for a built design."""
+    name = row["name"]
+    case = cases.get(name)
+    if case is not None:
+        if case["status"] in ("converged", "not_converged") and case.get("cd") is not None:
+            label = "converged" if case["status"] == "converged" else "not converged: iteration cap"
+            return case["status"], case["cd"], f"cfd ({spec.cfd.preset} preset, {label})", None
+        if case["status"] in ("submitted", "running"):
+            return case["status"], None, "cfd", case.get("reason")
+        return "failed", None, "cfd", case.get("reason") or f"CFD case {case['status']}"
+    supplied = dict(spec.cfd.supplied_cd)
+    if name in supplied:
+        return "ok", supplied[name], "supplied in the study file", None
+    film = row["film"]
+    return ("ok", CATALOGUE_CD[film],
+            f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})", None)
+
+
+def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
+    """Rank the built designs on their C_d; write ``ranking.csv``, ``.json`` and ``.png``."""
+    op = spec.operating
+    point = OperatingPoint(omega_rad_per_s=op.omega_rad_per_s, tail_radius_m=op.tail_radius_m,
+                           pendulum_moment_Nm=op.pendulum_moment_Nm)
+    cases = {c["design"]: c for c in cfd.get("cases", [])}
+    rows = []
+    for row in designs:
+        if row["status"] == "failed":
+            continue
+        status, cd, source, reason = _cd_for(spec, row, cases)
+        design = row["_design"]
+        rows.append(RankRow(design=row["name"], frame=design.frame, style=design.style, cd=cd,
+                            cd_source=source, status=status, reason=reason,
+                            origin=cases[row["name"]]["case"] if row["name"] in cases else None))
+    measured = {k: v for k, v in spec.measured_Nm if any(r.design == k for r in rows)}
+    if rows:
+        ranking = rank_designs(rows, point, metric=op.metric, measured_torques_Nm=measured or None)
+        record = ranking.to_record()
+        csv_text = ranking_csv(ranking)
+    else:
+        ranking = None
+        record = {"rows": [], "agreement": None}
+        csv_text = ",".join(CSV_COLUMNS) + "\n"
+    # Designs that could not be built have no frame: they are listed, unranked.
+    for row in designs:
+        if row["status"] == "failed":
+            cells = {"design": row["name"], "status": "failed"}
+            csv_text += ",".join(cells.get(column, "") for column in CSV_COLUMNS) + "\n"
+            record["rows"].append({"design": row["name"], "status": "failed", "rank": None,
+                                   "cd": None, "cd_source": None, "reason": row.get("error")})
+    atomic_write_text(out / "ranking.csv", csv_text)
+    write_record(out / "ranking.json", RANKING_SCHEMA, record)
+    plot = None
+    if ranking is not None and ranking.ranked:
+        plot_ranking(ranking, out / "ranking.png",
+                     title=f"{spec.name}: torque at {op.omega_rad_per_s:g} rad/s, L = "
+                           f"{op.tail_radius_m * 100:g} cm")
+        plot = "ranking.png"
+    for item in record["rows"]:
+        for model in ("point", "distributed", "amv"):
+            if f"rel_error_{model}" in item:
+                item[f"error_{model}"] = item[f"rel_error_{model}"]
+    agreement = None
+    if record.get("agreement"):
+        a = record["agreement"]
+        agreement = {"text": "Against the measured torques: " + a["text"],
+                     "spearman": a["spearman_rho"], "agrees": a["same_place"],
+                     "disagrees": a["moved"], "discordant_pairs": a["discordant_pairs"]}
+    return {"metric": op.metric, "omega_rad_per_s": op.omega_rad_per_s,
+            "tail_radius_m": op.tail_radius_m, "speed_m_per_s": op.speed_m_per_s,
+            "csv": "ranking.csv", "json": "ranking.json", "plot": plot, "rows": record["rows"],
+            "agreement": agreement, "agreement_by_metric": record.get("agreement_by_metric"),
+            "mean_abs_rel_error": record.get("mean_abs_rel_error")}
