@@ -30,8 +30,11 @@ What is refused, always with the file (and line) at fault:
   repeated design name, a file with no design rows;
 * in a case folder, a ``case.json`` or ``status.json`` that is not a JSON
   object of the expected fields and types (a truncated file, a list, a
-  missing key), a case state that is none of :data:`CASE_STATES`, and force
-  files that give no C_d for a finished case.
+  missing key, a case state that is none of
+  :class:`cfd_cases.records.CaseState`), and force files that give no C_d
+  for a finished case.  These records are read and checked by
+  ``cfd_cases.records``; this module only puts its refusals in the words
+  the ranking has always used (:data:`_RECORD_WORDS`).
 
 Numbers in a CSV are SI, as the column names say; a cell may also carry its
 unit (``3.5cm``, ``24.98mNm``).  Blank lines and lines starting with ``#``
@@ -43,23 +46,26 @@ with the file and line (or the case folder) at fault.
 from __future__ import annotations
 
 import csv
-import json
 import math
-import numbers
 import re
 from collections.abc import Collection
 from functools import lru_cache
 from pathlib import Path
 
 from aerotail.units import UnitError, parse_quantity
+from cfd_cases.records import CaseRecord, CaseStatus
+from cfd_cases.results import case_result
+from drag_inducers.agreement import listing
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.ranking import RankRow
+from drag_inducers.optimise import optimise_frames
+from drag_inducers.rank_rows import RankRow
+from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
 from geomtools.errors import AerotailError, InvalidDesign
-from geomtools.validate import MAX_CD
+from geomtools.records import read_json
+from geomtools.validate import require_cd, require_positive
 
 __all__ = [
-    "CASE_STATES",
     "MEASURED_COLUMNS",
     "MEASURED_FIELD",
     "RESULTS_COLUMNS",
@@ -86,13 +92,6 @@ MEASURED_COLUMNS = ("design", "torque_Nm")
 #: The design-record kind that holds a T frame.
 _T_FRAME_KIND = "t-frame-di"
 
-#: The states a case's ``status.json`` may record (no file: ``pending``).
-CASE_STATES = ("pending", "running", "failed", "converged", "not_converged")
-
-#: Optional ``status.json`` fields and the JSON types they may hold (or null).
-_STATUS_FIELDS = {"step": str, "iterations": int, "wall_time_s": numbers.Real, "openfoam_time_s": numbers.Real,
-                  "openfoam_version": str, "n_procs": int, "reason": str, "log": str, "inputs_sha256": str}
-
 #: How many unknown names a message lists before it says "and N more".
 _SHOWN = 5
 
@@ -101,28 +100,8 @@ def _error(field: str, where, message: str) -> InvalidDesign:
     return InvalidDesign(field, f"{where}: {message}")
 
 
-def _names(names) -> str:
-    """The first few of ``names``, quoted, and how many more."""
-    names = list(names)
-    shown = ", ".join(repr(n) for n in names[:_SHOWN])
-    return shown + (f" and {len(names) - _SHOWN:,} more" if len(names) > _SHOWN else "")
-
-
-def _type_name(value) -> str:
-    """How a JSON value's type reads in a message."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "a boolean"
-    return {dict: "an object", list: "a list", str: "a string", int: "a number",
-            float: "a number"}.get(type(value), type(value).__name__)
-
-
 @lru_cache(maxsize=1)
 def _rig_frames() -> tuple[tuple[str, FrameDesign, ConnectionStyle], ...]:
-    from aerotail.study import PUBLISHED_LIMITS, rig_designs
-    from drag_inducers.optimise import optimise_frames
-
     return tuple((item.name, item.design.frame, item.design.style)
                  for item in rig_designs(optimise_frames(PUBLISHED_LIMITS)))
 
@@ -258,15 +237,22 @@ def _csv_frame(path: Path, line: int, name: str, cells: dict) -> tuple[FrameDesi
         raise _error(RESULTS_FIELD, where, f"design {name}: {exc}") from exc
 
 
-def _cd(where: str, name: str, text: str) -> float:
-    """The C_d of a results cell, in ``(0, MAX_CD]``."""
-    cd = _quantity(RESULTS_FIELD, where, "cd", text, "dimensionless", "")
-    if not cd > 0:
-        raise _error(RESULTS_FIELD, where, f"design {name}: cd {text!r} must be positive")
-    if cd > MAX_CD:
-        raise _error(RESULTS_FIELD, where, f"design {name}: cd {text!r} is above {MAX_CD:g}, beyond any "
-                                           "drag coefficient")
-    return cd
+def _checked(field: str, where: str, name: str, check, value: float, *args) -> float:
+    """``check(field, value, *args)`` (a ``geomtools.validate`` check), its
+    refusal naming the file, the line and the design."""
+    try:
+        return check(field, value, *args)
+    except InvalidDesign as exc:
+        raise _error(field, where, f"design {name}: {exc}") from exc
+
+
+def _named_rows(path: Path, field: str, columns: tuple[str, ...], required: tuple[str, ...]):
+    """Yield ``(line, where, name, cells)`` of a CSV of designs; an empty name is an error."""
+    for line, cells in _csv_rows(path, field, columns, required):
+        where = f"{path}:{line}"
+        if not cells["design"]:
+            raise _error(field, where, "empty design name")
+        yield line, where, cells["design"], cells
 
 
 def read_results_csv(path) -> list[RankRow]:
@@ -274,15 +260,13 @@ def read_results_csv(path) -> list[RankRow]:
     path = Path(path)
 
     def rows():
-        for line, cells in _csv_rows(path, RESULTS_FIELD, RESULTS_COLUMNS, _REQUIRED):
-            where = f"{path}:{line}"
-            name = cells["design"]
-            if not name:
-                raise _error(RESULTS_FIELD, where, "empty design name")
+        for line, where, name, cells in _named_rows(path, RESULTS_FIELD, RESULTS_COLUMNS, _REQUIRED):
             frame, style = _csv_frame(path, line, name, cells)
             cd = None
             if cells["cd"]:
-                cd = _cd(where, name, cells["cd"])
+                cd = _checked(RESULTS_FIELD, where, name, require_cd,
+                              _quantity(RESULTS_FIELD, where, "cd", cells["cd"], "dimensionless", ""),
+                              f"cd {cells['cd']!r}")
             area = None
             if cells.get("frontal_area_m2", ""):
                 area = _quantity(RESULTS_FIELD, where, "frontal_area_m2", cells["frontal_area_m2"], "area", "m2")
@@ -319,21 +303,16 @@ def read_measured_csv(path, designs: Collection[str] | None = None) -> dict[str,
     known = None if designs is None else set(designs)
 
     def rows():
-        for line, cells in _csv_rows(path, MEASURED_FIELD, MEASURED_COLUMNS, MEASURED_COLUMNS):
-            where = f"{path}:{line}"
-            name = cells["design"]
-            if not name:
-                raise _error(MEASURED_FIELD, where, "empty design name")
+        for line, where, name, cells in _named_rows(path, MEASURED_FIELD, MEASURED_COLUMNS, MEASURED_COLUMNS):
             if known is not None and name not in known:
                 raise _error(MEASURED_FIELD, where,
                              f"design {name!r} is not among the {len(known):,} designs being ranked "
-                             f"({_names(sorted(known))}); a measurement must name one of them")
+                             f"({listing(map(repr, sorted(known)), _SHOWN)}); a measurement must name one of them")
             if not cells["torque_Nm"]:
                 raise _error(MEASURED_FIELD, where, f"design {name}: empty torque_Nm")
-            torque = _quantity(MEASURED_FIELD, where, "torque_Nm", cells["torque_Nm"], "torque", "Nm")
-            if not torque > 0:
-                raise _error(MEASURED_FIELD, where,
-                             f"design {name}: torque_Nm {cells['torque_Nm']!r} must be positive")
+            torque = _checked(MEASURED_FIELD, where, name, require_positive,
+                              _quantity(MEASURED_FIELD, where, "torque_Nm", cells["torque_Nm"], "torque", "Nm"),
+                              f"torque_Nm {cells['torque_Nm']!r}", "N m")
             yield line, where, name, (name, torque)
 
     found = dict(_unique(rows(), MEASURED_FIELD))
@@ -346,8 +325,7 @@ def read_measured_csv(path, designs: Collection[str] | None = None) -> dict[str,
 # CFD case folders
 
 
-def _design_frame(case: Path, name: str, record: dict) -> tuple[FrameDesign, ConnectionStyle]:
-    design = record.get("design")
+def _design_frame(case: Path, name: str, design: dict | None) -> tuple[FrameDesign, ConnectionStyle]:
     if not isinstance(design, dict):
         raise _error(RESULTS_FIELD, case,
                      f"case {name} has no design record in case.json (written from an STL, not with "
@@ -369,85 +347,84 @@ def _design_frame(case: Path, name: str, record: dict) -> tuple[FrameDesign, Con
     return frame, style
 
 
-def _read_json_object(path: Path, what: str) -> dict:
-    """The JSON object in ``path``; any other content is an error naming the file."""
+#: Translations of the shared case-record reader's refusals
+#: (``cfd_cases.records``, built on ``geomtools.records.Fields``) into the
+#: words ``aerotail rank`` has always used, which its tests and users quote:
+#: ``(pattern of the reason, replacement)``, the first match applies.
+_RECORD_WORDS = (
+    (re.compile(r"^is not valid JSON \((?P<msg>.*): line (?P<line>\d+) column (?P<col>\d+).*$"),
+     r"the {what} is not valid JSON (\g<msg>, column \g<col>)"),
+    (re.compile(r"^is not a text file (?P<why>\(.*?\)).*$"), r"the {what} is not text \g<why>"),
+    (re.compile(r"^is a folder.*$"), r"the {what} is not a regular file (it is a folder)"),
+    (re.compile(r"^the file holds (?P<type>.+?) where an object is expected.*$"),
+     r"the {what} holds \g<type>, not a JSON object"),
+    (re.compile(r"^has no '(?P<key>[^']+)'$"), r"no \g<key>; not a record 'aerotail cfd' wrote"),
+    (re.compile(r"^'(?P<key>[^']+)' must be (?P<expected>.+), got (?P<value>.+)$"),
+     r"\g<key> is \g<value>, expected \g<expected>"),
+    (re.compile(r"^'(?P<key>[^']+)': (?P<key2>\w+) must be (?P<expected>.+), got (?P<value>.+)$"),
+     r"\g<key>.\g<key2> is \g<value>, expected \g<expected>"),
+)
+
+
+def _results_error(exc: InvalidDesign, what: str) -> InvalidDesign:
+    """A case-record refusal (``RecordFileError``) as a ``results`` error in rank's words.
+
+    The checks are those of ``cfd_cases.records``; only the wording is
+    translated (:data:`_RECORD_WORDS`), and a JSON syntax error is placed at
+    ``file:line``.
+    """
+    path = getattr(exc, "path", None)
+    reason = getattr(exc, "reason", str(exc))
+    where = path if path is not None else "case"
+    for pattern, replacement in _RECORD_WORDS:
+        match = pattern.match(reason)
+        if match:
+            if "line" in match.groupdict():
+                where = f"{path}:{match['line']}"
+            reason = match.expand(replacement.replace("{what}", what))
+            break
+    return _error(RESULTS_FIELD, where, reason)
+
+
+#: A case record of no T-frame design (``design`` not an object), in the shared reader's words.
+_NOT_A_DESIGN = re.compile(r"^'design' holds (?P<type>.+?) where an object is expected")
+
+
+def _case_record(case: Path) -> CaseRecord:
+    """``case.json`` of a case folder, checked by ``cfd_cases.records``.
+
+    Two refusals are put as the ranking sees them, which needs a look at the
+    record as it is: one that is no case record at all names the keys it
+    lacks, and one whose ``design`` is no object is a case without a design
+    record (named by its case name).
+    """
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise _error(RESULTS_FIELD, path, f"the {what} cannot be read ({exc.strerror or exc})") from exc
-    except UnicodeDecodeError as exc:
-        raise _error(RESULTS_FIELD, path, f"the {what} is not text (byte {exc.start} is not UTF-8)") from exc
-    if not text.strip():
-        raise _error(RESULTS_FIELD, path, f"the {what} is empty; expected a JSON object")
+        return CaseRecord.from_record(case)
+    except InvalidDesign as exc:
+        reason = getattr(exc, "reason", "")
+        raw = read_json(case / "case.json") if reason.startswith(("is not an aerotail", "'design'")) else None
+        if isinstance(raw, dict) and reason.startswith("is not an aerotail"):
+            missing = [key for key in ("kind", "inputs") if key not in raw]
+            if missing:
+                raise _error(RESULTS_FIELD, exc.path, ", ".join(f"no {key}" for key in missing)
+                             + "; not a record 'aerotail cfd' wrote") from exc
+        match = _NOT_A_DESIGN.match(reason)
+        if isinstance(raw, dict) and match:
+            inputs = raw.get("inputs")
+            name = inputs.get("name") if isinstance(inputs, dict) else None
+            raise _error(RESULTS_FIELD, case,
+                         f"case {name if isinstance(name, str) else case.name} has no design record in "
+                         f"case.json ('design' holds {match['type']}), so its frame and connection style "
+                         "are unknown") from exc
+        raise _results_error(exc, "case record") from exc
+
+
+def _case_status(case: Path) -> CaseStatus:
+    """``status.json`` of a case folder (``pending`` without one), checked by ``cfd_cases.records``."""
     try:
-        record = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise _error(RESULTS_FIELD, f"{path}:{exc.lineno}",
-                     f"the {what} is not valid JSON ({exc.msg}, column {exc.colno})") from exc
-    except RecursionError:
-        raise _error(RESULTS_FIELD, path, f"the {what} is nested too deeply to be a case record") from None
-    if not isinstance(record, dict):
-        raise _error(RESULTS_FIELD, path, f"the {what} holds {_type_name(record)}, not a JSON object")
-    return record
-
-
-def _require(path: Path, record: dict, key: str, check, expected: str, prefix: str = ""):
-    """``record[key]`` if ``check`` accepts it, else an error naming the key and the value."""
-    if key not in record:
-        raise _error(RESULTS_FIELD, path, f"no {prefix}{key} (expected {expected}); "
-                                          "not a record 'aerotail cfd' wrote")
-    value = record[key]
-    if not check(value):
-        shown = json.dumps(value)
-        shown = shown if len(shown) <= 60 else shown[:57] + "..."
-        raise _error(RESULTS_FIELD, path, f"{prefix}{key} is {shown}, expected {expected}")
-    return value
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _is_name(value) -> bool:
-    return isinstance(value, str) and bool(value.strip())
-
-
-def _case_record(case: Path) -> dict:
-    """``case.json`` of a case folder, checked for what the ranking reads."""
-    path = case / "case.json"
-    record = _read_json_object(path, "case record")
-    inputs = _require(path, record, "inputs", lambda v: isinstance(v, dict), "an object")
-    _require(path, inputs, "name", _is_name, "a design name", "inputs.")
-    _require(path, inputs, "preset", _is_name, "a preset name", "inputs.")
-    _require(path, inputs, "frontal_area_m2", lambda v: _is_number(v) and v > 0, "a positive number",
-             "inputs.")
-    _require(path, inputs, "speed_m_per_s", _is_number, "a number", "inputs.")
-    mesh = _require(path, inputs, "mesh", lambda v: isinstance(v, dict), "an object", "inputs.")
-    _require(path, mesh, "cd_window", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
-             "a whole number >= 1", "inputs.mesh.")
-    _require(path, record, "flow_direction",
-             lambda v: isinstance(v, list) and len(v) == 3 and all(map(_is_number, v)) and any(v),
-             "a non-zero list of 3 numbers")
-    return record
-
-
-def _case_status(case: Path) -> dict:
-    """``status.json`` of a case folder (``pending`` without one), checked."""
-    path = case / "status.json"
-    if not path.exists() and not path.is_symlink():
-        return {"state": "pending"}
-    if not path.is_file():
-        raise _error(RESULTS_FIELD, path, "the case status is not a regular file")
-    status = _read_json_object(path, "case status")
-    _require(path, status, "state", lambda v: v in CASE_STATES, f"one of {', '.join(CASE_STATES)}")
-    for key, kind in _STATUS_FIELDS.items():
-        if status.get(key) is None:
-            continue
-        _require(path, status, key,
-                 lambda v, kind=kind: isinstance(v, kind) and not isinstance(v, bool)
-                 and (not isinstance(v, float) or math.isfinite(v)),
-                 f"{'a string' if kind is str else 'a number'} or null")
-    return status
+        return CaseStatus.from_record(case)
+    except InvalidDesign as exc:
+        raise _results_error(exc, "case status") from exc
 
 
 def read_case(case_dir) -> RankRow:
@@ -461,13 +438,10 @@ def read_case(case_dir) -> RankRow:
         writes, a case of no T frame, and a finished case whose force files
         give no C_d or one outside ``(0, MAX_CD]``.
     """
-    from cfd_cases.results import case_result
-
     case = Path(case_dir)
     record = _case_record(case)
-    name = record["inputs"]["name"]
-    preset = record["inputs"]["preset"]
-    frame, style = _design_frame(case, name, record)
+    name, preset = record.name, record.preset
+    frame, style = _design_frame(case, name, record.design)
     _case_status(case)
     try:
         result = case_result(case)

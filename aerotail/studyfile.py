@@ -78,14 +78,15 @@ from aerotail.units import KINDS, UnitError, parse_quantity
 from cfd_cases.spec import preset as make_preset
 from drag_inducers.films import Arch, FilmKind
 from drag_inducers.optimise import FrameLimits
+from drag_inducers.rank_rows import DEFAULT_METRIC, METRICS
 from drag_inducers.rig import RIG_TORQUE_NM
 from gears.body import BodySpec, Bore
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
 from gears.pair import GearPairDesign
-from gears.pitch import read_ratio_table
+from gears.tables import read_ratio_table
 from geomtools.errors import AerotailError, InvalidDesign
 from geomtools.validate import MAX_CD
-from prints.materials import get_material
+from geomtools.materials import get_material
 
 __all__ = [
     "CfdSettings",
@@ -103,7 +104,6 @@ __all__ = [
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 FILMS = tuple(sorted(kind.value for kind in FilmKind))
 ARCHES = tuple(arch.value for arch in Arch)
-METRICS = ("tau_point", "tau_distributed", "tau_amv")
 MAX_DESIGNS = 200
 
 
@@ -137,7 +137,7 @@ class Operating:
     omega_rad_per_s: float = 150.0
     tail_radius_m: float = 0.05
     pendulum_moment_Nm: float | None = None
-    metric: str = "tau_amv"
+    metric: str = DEFAULT_METRIC
 
 
 @dataclass(frozen=True)
@@ -364,7 +364,7 @@ def _design(reader: _Reader) -> DesignEntry:
 def _family(reader: _Reader) -> list[DesignEntry]:
     prefix = reader.name("name", "family")
     ribs = reader.list_of("ribs", int, [2])
-    films = reader.list_of("films", str, ["dome"])
+    films = reader.list_of("films", str, [FilmKind.DOME.value])
     arches = reader.list_of("arches", str, ["short"])
     styles = reader.list_of("styles", int, [1, 2])
     reader.done()
@@ -383,11 +383,11 @@ def _family(reader: _Reader) -> list[DesignEntry]:
     entries = []
     for n, film, arch, style in itertools.product(sorted(set(ribs)), dict.fromkeys(films),
                                                  dict.fromkeys(arches), sorted(set(styles))):
-        if film == "semi-cylinder" and n != 2:
+        if film == FilmKind.SEMI_CYLINDER and n != 2:
             continue  # the semi-cylinder needs the two-rib frame
-        if film != "semi-cylinder" and arch != arches[0]:
+        if film != FilmKind.SEMI_CYLINDER and arch != arches[0]:
             continue  # the arch only matters for semi-cylinders
-        suffix = f"-{arch}" if film == "semi-cylinder" else ""
+        suffix = f"-{arch}" if film == FilmKind.SEMI_CYLINDER else ""
         entries.append(DesignEntry(f"{prefix}-n{n}-{film}{suffix}-s{style}", n, film, arch, style))
     if not entries:
         raise reader.error("this family has no valid combination (a semi-cylinder film needs "
@@ -469,7 +469,7 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         omega_rad_per_s=op_reader.quantity("omega", "angular_speed", "150rad/s"),
         tail_radius_m=op_reader.quantity("tail_radius", "length", "5cm"),
         pendulum_moment_Nm=op_reader.quantity("pendulum_moment", "torque", None, allow_none=True),
-        metric=op_reader.text("metric", "tau_amv", METRICS),
+        metric=op_reader.text("metric", DEFAULT_METRIC, tuple(METRICS)),
     )
     op_reader.done()
 

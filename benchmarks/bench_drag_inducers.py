@@ -24,7 +24,7 @@ def main() -> None:
     args = parser.parse_args()
 
     t0 = time.perf_counter()
-    from aerotail.study import PUBLISHED_LIMITS, rig_designs
+    from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
     from drag_inducers.build import build_di_set, preview_parts, write_di_set
     from drag_inducers.optimise import optimise_frames
     from geomtools.render import render_parts

@@ -19,6 +19,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from gears.body import BodySpec, Bore, BoreKind
+from gears.pair import GearPairDesign, build_pair
+from gears.pictures import write_pictures
+from gears.rack import RackCutter
+from gears.spur import spur_gear
+from geomtools.export import write_stl
+from geomtools.meshcheck import to_trimesh
+
 
 def timed(function, *args, **kwargs):
     start = time.perf_counter()
@@ -27,11 +35,6 @@ def timed(function, *args, **kwargs):
 
 
 def bench_pair(label: str, design, repeat: int) -> None:
-    from gears.pair import build_pair
-    from gears.pictures import write_pictures
-    from geomtools.export import write_stl
-    from geomtools.meshcheck import to_trimesh
-
     stages: dict[str, list[float]] = {}
 
     def note(stage: str, seconds: float) -> None:
@@ -77,12 +80,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-
-    from gears.body import BodySpec, Bore, BoreKind
-    from gears.pair import GearPairDesign
-    from gears.rack import RackCutter
-    from gears.spur import spur_gear
-
     body = BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3))
     print(f"median of {args.repeat} runs")
     bench_pair("published pair (1.96 - 0.306 theta, 3 cm, 20 teeth, 14.5 deg)",

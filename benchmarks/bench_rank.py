@@ -27,6 +27,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from aerotail.rank_inputs import read_measured_csv, read_results
+from drag_inducers.rank_rows import OperatingPoint
+from drag_inducers.ranking import rank_designs
+from drag_inducers.ranking_io import chart_record, plot_ranking, ranking_csv, ranking_json_text
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Operating point of the runs; 8 cm keeps every drawn DI off the rotation axis.
@@ -65,10 +70,6 @@ def run(args: list[str]) -> tuple[float, int, str]:
 
 def phases(results: Path, measured: Path, folder: Path) -> None:
     """Time each step of one ranking in this process."""
-    from aerotail.cli.rank import _json_text
-    from aerotail.rank_inputs import read_measured_csv, read_results
-    from drag_inducers.ranking import OperatingPoint, chart_record, plot_ranking, rank_designs, ranking_csv
-
     steps = []
 
     def timed(name, call):
@@ -83,7 +84,7 @@ def phases(results: Path, measured: Path, folder: Path) -> None:
                     lambda: rank_designs(rows, OperatingPoint(150.0, 0.08), measured_torques_Nm=torques))
     record = timed("records", lambda: {"plot": chart_record(ranking), **ranking.to_record()})
     timed("ranking.csv text", lambda: ranking_csv(ranking, records=record["rows"]))
-    timed("ranking.json text", lambda: _json_text(record))
+    timed("ranking.json text", lambda: ranking_json_text(record))
     timed("chart (matplotlib import and draw)", lambda: plot_ranking(ranking, folder / "phases.png"))
     print(f"\nsteps in one process, {len(rows):,} designs:")
     for name, seconds in steps:

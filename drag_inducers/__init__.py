@@ -22,8 +22,6 @@ _PUBLIC = {
     "placed_polygon": "layout",
     "width_profile": "layout",
     "TailDesign": "parts",
-    "Material": "materials",
-    "MATERIALS": "materials",
     "DIDesign": "build",
     "build_di_set": "build",
     "write_di_set": "build",
@@ -37,13 +35,13 @@ _PUBLIC = {
     "polygon_torques": "torque",
     "effective_cd": "torque",
     "max_balance_angle_deg": "torque",
-    "OperatingPoint": "ranking",
-    "RankRow": "ranking",
+    "OperatingPoint": "rank_rows",
+    "RankRow": "rank_rows",
     "Ranking": "ranking",
     "rank_designs": "ranking",
-    "compare_rankings": "ranking",
-    "write_ranking_csv": "ranking",
-    "plot_ranking": "ranking",
+    "compare_rankings": "agreement",
+    "write_ranking_csv": "ranking_io",
+    "plot_ranking": "ranking_io",
 }
 
 __all__, __getattr__ = lazy_public(__name__, _PUBLIC)

@@ -7,29 +7,30 @@ it into meshes (metres) and a record; ``write_di_set`` writes the STLs
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from drag_inducers.catalogue import _check_segments, get_shape, reference_length_m, shape_cup
 from drag_inducers.cups import film_solid, mould_solid
+from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind
 from drag_inducers.films import FilmDesign, frame_cup
 from drag_inducers.frame import FrameDesign
-from drag_inducers.limits import MAX_ROD_SEGMENTS
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m, width_profile
-from drag_inducers.materials import MATERIALS, Material
+from drag_inducers.limits import MAX_ROD_SEGMENTS
 from drag_inducers.parts import TailDesign, frame_solid, on_tail, tail_body
 from geomtools import profiles
-from geomtools.export import UNIT_SCALE, atomic_write_text, json_ready, write_stl
-from geomtools.meshcheck import check_mesh, to_trimesh
-from geomtools.render import Shown, render_parts
 from geomtools.errors import InvalidDesign
+from geomtools.export import UNIT_SCALE, write_stl
+from geomtools.materials import Material, get_material
+from geomtools.meshcheck import MeshReport, check_mesh, to_trimesh
 from geomtools.outdir import OutputKind, remove_stale
-from geomtools.validate import require_count
+from geomtools.records import write_record
+from geomtools.render import Shown, render_parts
 from geomtools.solids import swept_polyline, union
+from geomtools.validate import require_count, require_positive
 
 #: Unit of every STL aerotail writes for printing.
 STL_UNIT = "mm"
@@ -48,8 +49,8 @@ PART_FILES = {
 
 #: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
 #: is the study's note on a design that could not be built.
-DESIGN_OUTPUT = OutputKind("design folder", ("design.json",),
-                           (*PART_FILES.values(), "design.json", "preview.png", "error.txt"))
+DESIGN_OUTPUT = OutputKind("design folder", (DESIGN_FILE,),
+                           (*PART_FILES.values(), DESIGN_FILE, "preview.png", "error.txt"))
 
 
 @dataclass(frozen=True)
@@ -60,11 +61,14 @@ class DIDesign:
     film: FilmDesign
     style: ConnectionStyle = ConnectionStyle.ALONG_RIB
     tail: TailDesign = field(default_factory=TailDesign)
-    material: Material = MATERIALS["tough-2000"]
+    material: Material = get_material("tough-2000")
     segments: int = 24
 
     def __post_init__(self):
         object.__setattr__(self, "style", ConnectionStyle.parse(self.style))
+        if not isinstance(self.material, Material):
+            raise InvalidDesign("material", f"a design's material must be a Material "
+                                            f"(geomtools.materials.get_material), got {self.material!r}")
         require_count("segments", self.segments, "facets round a rod (segments)", 8, MAX_ROD_SEGMENTS)
         self.film.check_frame(self.frame)
         self.tail.check_frame(self.frame, self.style)
@@ -82,21 +86,24 @@ class DIDesign:
             "style": int(self.style),
             "style_name": self.style.name.lower().replace("_", "-"),
             "tail": {k: v for k, v in vars(self.tail).items()},
-            "material": self.material.to_record(),
+            # The masses need only the density; the print settings are the
+            # prints manifest's.
+            "material": {"name": self.material.name, "density_kg_per_m3": self.material.density_kg_per_m3},
             "segments": self.segments,
         }
 
 
 @dataclass(frozen=True)
-class DISet:
-    """The built parts (trimesh, metres) and the design record."""
+class PartSet:
+    """A built design: its parts (trimesh, metres, keyed as :data:`PART_FILES`)
+    and its design record (written as ``design.json``)."""
 
-    design: DIDesign
+    design: DIDesign | ShapeDesign
     parts: dict[str, trimesh.Trimesh]
     record: dict
 
 
-def build_di_set(design: DIDesign) -> DISet:
+def build_di_set(design: DIDesign) -> PartSet:
     """Build frame, film, mould, CFD body and tail of a design, all checked.
 
     Every mesh is watertight, oriented and one body before it is returned.
@@ -113,16 +120,15 @@ def build_di_set(design: DIDesign) -> DISet:
         "di": union([frame_plain, film], "DI body (frame and film)"),
         "tail": tail_body(frame_plain, frame, style, tail, segments=design.segments),
     }
-    parts = {name: to_trimesh(solid) for name, solid in solids.items()}
-    reports = {name: check_mesh(mesh, PART_FILES[name], file_scale=UNIT_SCALE[STL_UNIT])
-               for name, mesh in parts.items()}
+    parts, reports = _checked_parts(solids)
 
     radius, chord = width_profile(frame, style, tail.tail_radius_m)
     inner, outer = radial_extent_m(frame, style, tail.tail_radius_m)
     frame_volume = reports["frame"].volume
     rho = design.material.density_kg_per_m3
     record = {
-        "kind": "t-frame-di",
+        "schema": DESIGN_SCHEMA.tag,
+        "kind": DesignKind.T_FRAME,
         "inputs": design.to_record(),
         "frontal_area_m2": frame.frontal_area_m2,
         "frame_length_m": frame.frame_length_m,
@@ -151,7 +157,21 @@ def build_di_set(design: DIDesign) -> DISet:
         "files": _file_records(reports),
         "tail_note": "tail.stl is the printed tail body: hub, rod and both frames (films are shrunk on afterwards)",
     }
-    return DISet(design=design, parts=parts, record=record)
+    return PartSet(design=design, parts=parts, record=record)
+
+
+def _checked_parts(solids: dict) -> tuple[dict[str, trimesh.Trimesh], dict[str, MeshReport]]:
+    """Each solid as a mesh (metres), and its checks as its STL will store it.
+
+    Raises
+    ------
+    MeshDefect
+        For a part that is not watertight, oriented and one body.
+    """
+    parts = {name: to_trimesh(solid) for name, solid in solids.items()}
+    reports = {name: check_mesh(mesh, PART_FILES[name], file_scale=UNIT_SCALE[STL_UNIT])
+               for name, mesh in parts.items()}
+    return parts, reports
 
 
 def _file_records(reports: dict) -> dict:
@@ -162,7 +182,7 @@ def _file_records(reports: dict) -> dict:
             for name, report in reports.items()}
 
 
-def preview_parts(di_set: DISet) -> list[Shown]:
+def preview_parts(di_set: PartSet) -> list[Shown]:
     """Parts laid out side by side for one picture: the assembled tail with its
     films, then frame, film, mould and the CFD body."""
     design = di_set.design
@@ -178,7 +198,7 @@ def preview_parts(di_set: DISet) -> list[Shown]:
     return shown
 
 
-def write_di_set(di_set: DISet, out_dir, preview: bool = True) -> Path:
+def write_di_set(di_set: PartSet, out_dir, preview: bool = True) -> Path:
     """Write the STLs (mm), ``design.json`` and ``preview.png`` into ``out_dir``."""
     d = di_set.design
     title = (f"n = {d.frame.n_ribs}, b = {d.frame.rim_m * 100:.3g} cm, {d.film.kind.value}"
@@ -191,12 +211,12 @@ def write_di_set(di_set: DISet, out_dir, preview: bool = True) -> Path:
 def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
     """Write every part's STL (mm), then the preview, then ``design.json``.
 
-    The record is written last and atomically, so a ``design.json`` on disk
-    always describes a complete set.
+    The record is written last and atomically, under :data:`DESIGN_SCHEMA`,
+    so a ``design.json`` on disk always describes a complete set.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    produced = {"design.json"}
+    produced = {DESIGN_FILE}
     for name, mesh in parts.items():
         write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT)
         produced.add(PART_FILES[name])
@@ -205,7 +225,7 @@ def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
         render_parts(shown(), out / "preview.png", title=title)
         record["preview"] = "preview.png"
         produced.add("preview.png")
-    atomic_write_text(out / "design.json", json.dumps(json_ready(record, what="design record"), indent=2) + "\n")
+    write_record(out / DESIGN_FILE, DESIGN_SCHEMA, record)
     # An earlier run's preview (or note of failure) does not describe this set.
     remove_stale(out, DESIGN_OUTPUT, produced)
     return out
@@ -239,14 +259,11 @@ class ShapeDesign:
     segments: int = 64
 
     def __post_init__(self):
-        from drag_inducers.catalogue import _check_segments, get_shape
-
         get_shape(self.name)
         _check_segments(self.segments)
         for label, value in (("perimeter_m", self.perimeter_m), ("film_thickness_m", self.thickness_m),
                              ("section_diameter_m", self.section_diameter_m)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InvalidDesign(label, f"{label} must be a positive length, got {value!r} m")
+            require_positive(label, value, label, "m")
 
     def to_record(self) -> dict:
         return {"shape": self.name, "perimeter_m": self.perimeter_m, "thickness_m": self.thickness_m,
@@ -254,22 +271,13 @@ class ShapeDesign:
                 "segments": self.segments}
 
 
-@dataclass(frozen=True)
-class ShapeSet:
-    design: ShapeDesign
-    parts: dict[str, trimesh.Trimesh]
-    record: dict
-
-
-def build_shape_set(design: ShapeDesign) -> ShapeSet:
+def build_shape_set(design: ShapeDesign) -> PartSet:
     """Film, mould, CFD body and rim ring of a catalogue shape, all checked.
 
     The CFD body (``di``) is the film alone, as in the exploratory study and
     the wind-tunnel references it is compared with; ``frame`` is a closed rim
     ring of round section along the opening that holds the film on a rig.
     """
-    from drag_inducers.catalogue import get_shape, reference_length_m, shape_cup
-
     shape = get_shape(design.name)
     cup = shape_cup(design.name, design.perimeter_m, design.thickness_m, design.segments, **design.params)
     opening = np.asarray(cup.opening, float)
@@ -280,12 +288,11 @@ def build_shape_set(design: ShapeDesign) -> ShapeSet:
         "mould": mould_solid(cup),
     }
     solids["di"] = solids["film"]
-    parts = {name: to_trimesh(solid) for name, solid in solids.items()}
-    reports = {name: check_mesh(mesh, PART_FILES[name], file_scale=UNIT_SCALE[STL_UNIT])
-               for name, mesh in parts.items()}
+    parts, reports = _checked_parts(solids)
     area = profiles.area(opening)
     record = {
-        "kind": "catalogue-shape",
+        "schema": DESIGN_SCHEMA.tag,
+        "kind": DesignKind.CATALOGUE_SHAPE,
         "inputs": design.to_record(),
         "description": shape.description,
         "published_area_cm2": shape.published_area_cm2,
@@ -304,10 +311,10 @@ def build_shape_set(design: ShapeDesign) -> ShapeSet:
         "di_note": "di.stl, the CFD body, is the film alone; frame.stl is a rim ring to hold it on a rig",
         "files": _file_records(reports),
     }
-    return ShapeSet(design=design, parts=parts, record=record)
+    return PartSet(design=design, parts=parts, record=record)
 
 
-def write_shape_set(shape_set: ShapeSet, out_dir, preview: bool = True) -> Path:
+def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True) -> Path:
     """Write a catalogue shape's STLs (mm), ``design.json`` and ``preview.png``."""
     d = shape_set.design
     title = f"{d.name}, perimeter {d.perimeter_m * 100:.3g} cm, A = {shape_set.record['frontal_area_m2'] * 1e4:.2f} cm2"

@@ -130,18 +130,24 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from manifold3d import Manifold
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection
 
+from drag_inducers.convex_cups import apex, convex_cup, dome, lifted, semi_cylinder, u_section
 from drag_inducers.cups import Cup
-from drag_inducers.films import dome_cup, flat_cup, semi_cylinder_cup
+from drag_inducers.films import flat_cup
 from drag_inducers.limits import MAX_SHAPE_SEGMENTS, MIN_SHAPE_SEGMENTS
+from drag_inducers.shape_outlines import (
+    circle,
+    long_triangle,
+    rhombus,
+    rhombus_inradius,
+    semi_rectangle,
+    square,
+    stadium,
+    triangle,
+)
 from geomtools import profiles
-from geomtools.errors import GeometryError, InvalidDesign
+from geomtools.errors import InvalidDesign
 from geomtools.validate import require_positive
-from geomtools.solids import checked, cross_section
-from geomtools.tolerances import TOL
 
 __all__ = [
     "CAPSULE_RADIUS_RATIO",
@@ -156,14 +162,6 @@ __all__ = [
 
 #: Opening perimeter at which the catalogue's frontal areas are published, m.
 PUBLISHED_PERIMETER_M = 0.12
-
-#: Smallest and largest facet counts round a full circle a caller may ask for.
-MIN_SEGMENTS = MIN_SHAPE_SEGMENTS
-MAX_SEGMENTS = MAX_SHAPE_SEGMENTS
-
-#: A polyhedral cup's cavity must hold a ball of this radius, metres; a
-#: thinner cavity means the film would be solid there.
-MIN_CAVITY_RADIUS_M = 1e-4
 
 #: Published capsule area at 12 cm, and the radius ratio r/P it implies (see
 #: the module docstring).
@@ -278,16 +276,16 @@ class CatalogueShape:
             Counter-clockwise, centroid at the origin, perimeter ``perimeter_m``
             (curved outlines: area-matched, see the module docstring).
         """
-        perimeter_m = _check_perimeter(perimeter_m)
+        perimeter_m = require_positive("perimeter_m", perimeter_m, "opening perimeter", "m")
         segments = _check_segments(segments)
         return self._outline(perimeter_m, segments, self.resolve(**params))
 
     def cup(self, perimeter_m: float, thickness_m: float = 0.001, segments: int = 64, **params) -> Cup:
         """The cup of this shape at opening perimeter ``perimeter_m``, film ``thickness_m`` thick."""
-        perimeter_m = _check_perimeter(perimeter_m)
+        perimeter_m = require_positive("perimeter_m", perimeter_m, "opening perimeter", "m")
         segments = _check_segments(segments)
         values = self.resolve(**params)
-        t = _check_thickness(thickness_m)
+        t = require_positive("thickness_m", thickness_m, "film thickness", "m")
         opening = self._outline(perimeter_m, segments, values)
         width = profiles.min_width(opening)
         if 2 * t >= width:
@@ -297,197 +295,20 @@ class CatalogueShape:
         return self._build(opening, perimeter_m, t, segments, values)
 
 
-def _check_perimeter(perimeter_m) -> float:
-    return require_positive("perimeter_m", perimeter_m, "opening perimeter", "m")
-
-
-def _check_thickness(thickness_m) -> float:
-    return require_positive("thickness_m", thickness_m, "film thickness", "m")
-
-
 def _check_segments(segments) -> int:
     if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
         raise InvalidDesign("segments", f"segments must be an integer, got {segments!r}")
-    if not MIN_SEGMENTS <= segments <= MAX_SEGMENTS or segments % 4:
-        raise InvalidDesign("segments", f"segments must be a multiple of 4 from {MIN_SEGMENTS} to "
-                            f"{MAX_SEGMENTS}, got {segments}")
+    if not MIN_SHAPE_SEGMENTS <= segments <= MAX_SHAPE_SEGMENTS or segments % 4:
+        raise InvalidDesign("segments", f"segments must be a multiple of 4 from {MIN_SHAPE_SEGMENTS} to "
+                            f"{MAX_SHAPE_SEGMENTS}, got {segments}")
     return int(segments)
 
-
-def _check_depth(depth_m: float, thickness_m: float) -> None:
-    if depth_m <= 2 * thickness_m:
-        raise InvalidDesign("thickness_m", f"cup depth {depth_m * 1e3:.4g} mm must exceed twice the film "
-                            f"thickness {thickness_m * 1e3:.4g} mm")
 
 
 def reference_length_m(opening) -> float:
     """The larger of the opening's x and y extents, metres (a circle's diameter)."""
     return float(np.max(profiles.extents(opening)))
 
-
-# --------------------------------------------------------------------------- outlines
-
-def _area_matched(polygon: np.ndarray, smooth_area_m2: float) -> np.ndarray:
-    """Scale a facetted outline about the origin so it encloses ``smooth_area_m2``."""
-    return polygon * math.sqrt(smooth_area_m2 / profiles.area(polygon))
-
-
-def _circle(perimeter_m: float, segments: int) -> np.ndarray:
-    radius = perimeter_m / (2 * math.pi)
-    return _area_matched(profiles.circle(radius, segments), math.pi * radius ** 2)
-
-
-def _triangle(side_m: float) -> np.ndarray:
-    """Equilateral triangle, a vertex on +y, centroid at the origin."""
-    tri = profiles.regular_polygon(3, side_m / math.sqrt(3), math.pi / 2)
-    return tri - profiles.centroid(tri)
-
-
-def _square(side_m: float) -> np.ndarray:
-    return profiles.rectangle(side_m, side_m)
-
-
-def _long_triangle(perimeter_m: float) -> np.ndarray:
-    """Isosceles triangle, base P/6 across y, legs 5P/12, apex on +x, centroid at the origin."""
-    base, leg = perimeter_m / 6, 5 * perimeter_m / 12
-    height = math.sqrt(leg ** 2 - (base / 2) ** 2)
-    return np.array([[-height / 3, -base / 2], [2 * height / 3, 0.0], [-height / 3, base / 2]])
-
-
-def _stadium(perimeter_m: float, radius_ratio: float, segments: int) -> np.ndarray:
-    radius = radius_ratio * perimeter_m
-    straight = perimeter_m / 2 - math.pi * radius
-    return _area_matched(profiles.stadium(straight, radius, segments // 2),
-                         2 * radius * straight + math.pi * radius ** 2)
-
-
-def _rhombus(side_m: float) -> np.ndarray:
-    """Rhombus with 60 degree corners on x (long diagonal s sqrt 3) and 120 degree ones on y."""
-    hx, hy = side_m * math.sqrt(3) / 2, side_m / 2
-    return np.array([[hx, 0.0], [0.0, hy], [-hx, 0.0], [0.0, -hy]])
-
-
-def _rhombus_inradius(side_m: float) -> float:
-    # area s^2 sin 60 over half the perimeter 2 s
-    return side_m * math.sqrt(3) / 4
-
-
-def _semi_rectangle(perimeter_m: float, height_ratio: float) -> tuple[float, float]:
-    """(length along x, height along y) of a semi-cylinder opening, h + l = P/2."""
-    height = height_ratio * perimeter_m / 2
-    return perimeter_m / 2 - height, height
-
-
-# --------------------------------------------------------------------------- constructions
-
-def _on_grid(polygon: np.ndarray) -> np.ndarray:
-    """The polygon as a manifold3d cross-section stores it.
-
-    A cross-section rounds its coordinates (by a few nanometres at these
-    sizes; a second trip leaves them unchanged).  The opening plug of
-    :func:`~drag_inducers.cups.film_solid` is extruded from a cross-section,
-    so a cavity whose base is drawn with the rounded coordinates meets the
-    plug in an exactly shared face, where a base a few nanometres off could
-    leave slivers.
-    """
-    contours = cross_section(polygon).to_polygons()
-    if len(contours) != 1:
-        raise GeometryError(f"a {len(polygon)}-vertex cavity footprint gave {len(contours)} contours")
-    out = np.asarray(contours[0], float)
-    return out if profiles.is_counter_clockwise(out) else out[::-1]
-
-
-def _merge_points(points: np.ndarray, tol_m: float) -> np.ndarray:
-    """Drop points closer than ``tol_m`` to an earlier one, (k, 3)."""
-    kept: list[np.ndarray] = []
-    for p in points:
-        if not any(np.linalg.norm(p - q) <= tol_m for q in kept):
-            kept.append(p)
-    return np.array(kept)
-
-
-def _convex_cup(opening: np.ndarray, top_points: np.ndarray, thickness_m: float,
-                open_normals: tuple[tuple[float, float, float], ...] = ()) -> Cup:
-    """A polyhedral cup: the convex hull of the opening (at z = 0) and ``top_points``.
-
-    The cavity is bounded by every face plane of the hull moved inward by
-    ``thickness_m`` and by z = 0; a face whose outward normal is in
-    ``open_normals`` is moved outward instead, so the cavity runs through it
-    (an open end).
-
-    Parameters
-    ----------
-    opening : (m, 2) float, metres
-        Convex, counter-clockwise.
-    top_points : (k, 3) float, metres
-        Points above z = 0 (an apex, a ridge, a flat bottom's corners).
-    """
-    base = np.column_stack([opening, np.zeros(len(opening))])
-    points = np.vstack([base, top_points])
-    depth = float(top_points[:, 2].max())
-    _check_depth(depth, thickness_m)
-    outer = checked(Manifold.hull_points(np.ascontiguousarray(points)), "outer hull of a cup")
-
-    # Face planes n . x + c <= 0 (n the outward unit normal); the hull's
-    # triangles repeat the plane of a polygonal face, so keep one of each.
-    planes = ConvexHull(points).equations
-    _, first = np.unique(np.round(planes, 9), axis=0, return_index=True)
-    planes = planes[np.sort(first)].copy()
-    is_base = (planes[:, 2] < -1 + 1e-9) & (np.abs(planes[:, 3]) < TOL.length_m)
-    is_open = np.zeros(len(planes), bool)
-    for normal in open_normals:
-        is_open |= np.all(np.abs(planes[:, :3] - np.asarray(normal)) < 1e-9, axis=1)
-    planes[~is_base & ~is_open, 3] += thickness_m
-    planes[is_open, 3] -= thickness_m
-
-    # The centre of the largest ball inside the cavity (Chebyshev centre) is a
-    # strictly interior point, which the half-space intersection needs.
-    norms = np.linalg.norm(planes[:, :3], axis=1)
-    lp = linprog(c=[0.0, 0.0, 0.0, -1.0], A_ub=np.column_stack([planes[:, :3], norms]), b_ub=-planes[:, 3],
-                 bounds=[(None, None)] * 3 + [(0.0, None)], method="highs")
-    if lp.status != 0 or lp.x[3] < MIN_CAVITY_RADIUS_M:
-        radius = lp.x[3] if lp.status == 0 else 0.0
-        raise InvalidDesign("thickness_m", f"a film {thickness_m * 1e3:.4g} mm thick leaves no cavity in this "
-                            f"cup (largest inner ball radius {radius * 1e3:.3g} mm, at least "
-                            f"{MIN_CAVITY_RADIUS_M * 1e3:.3g} mm needed); make the film thinner or the cup larger")
-    corners = _merge_points(HalfspaceIntersection(planes, lp.x[:3]).intersections, TOL.length_m)
-    on_base = np.abs(corners[:, 2]) <= TOL.length_m
-    foot = corners[on_base, :2]
-    centre = foot.mean(axis=0)
-    foot = foot[np.argsort(np.arctan2(foot[:, 1] - centre[1], foot[:, 0] - centre[0]))]
-    footprint = _on_grid(foot)
-    inner_points = np.vstack([np.column_stack([footprint, np.zeros(len(footprint))]), corners[~on_base]])
-    inner = checked(Manifold.hull_points(np.ascontiguousarray(inner_points)), "cavity hull of a cup")
-    return Cup(outer=outer, inner=inner, opening=opening, inner_footprint=footprint, depth_m=depth)
-
-
-def _lifted(polygon: np.ndarray, z_m: float, scale: float = 1.0, shift_x_m: float = 0.0) -> np.ndarray:
-    """The polygon scaled about the origin, moved along x and raised to ``z_m``, (m, 3)."""
-    p = polygon * scale
-    return np.column_stack([p[:, 0] + shift_x_m, p[:, 1], np.full(len(p), z_m)])
-
-
-def _apex(z_m: float) -> np.ndarray:
-    return np.array([[0.0, 0.0, z_m]])
-
-
-def _dome(opening: np.ndarray, depth_m: float, thickness_m: float, segments: int) -> Cup:
-    _check_depth(depth_m, thickness_m)
-    return dome_cup(opening, depth_m, thickness_m, segments // 4)
-
-
-def _semi_cylinder(opening, thickness_m, segments, closed_ends=True, depth_scale=1.0) -> Cup:
-    length, height = profiles.extents(opening)
-    _check_depth(depth_scale * height / 2, thickness_m)
-    return semi_cylinder_cup(float(length), float(height), thickness_m, segments // 2,
-                             closed_ends=closed_ends, depth_scale=depth_scale)
-
-
-def _u_section(radius_m: float, wall_m: float, half_segments: int) -> np.ndarray:
-    """U-shaped section in the (y, z) plane above z = 0: the tops of two walls
-    ``wall_m`` high and the semicircular arch between them, (half_segments + 1, 2)."""
-    t = np.linspace(0.0, np.pi, half_segments + 1)
-    return np.column_stack([radius_m * np.cos(t), wall_m + radius_m * np.sin(t)])
 
 
 # --------------------------------------------------------------------------- the catalogue
@@ -500,113 +321,113 @@ def _depth_parameter(default: float, relative_to: str) -> ShapeParameter:
 
 
 def _circle_outline(p, n, v):
-    return _circle(p, n)
+    return circle(p, n)
 
 
 def _triangle_outline(p, n, v):
-    return _triangle(p / 3)
+    return triangle(p / 3)
 
 
 def _square_outline(p, n, v):
-    return _square(p / 4)
+    return square(p / 4)
 
 
 def _semi_outline(height_ratio: float | None = None) -> OutlineFn:
     """Semi-cylinder rectangle of a fixed height ratio, or of the ``height_ratio`` parameter."""
     def outline(p, n, v):
         ratio = v["height_ratio"] if height_ratio is None else height_ratio
-        return profiles.rectangle(*_semi_rectangle(p, ratio))
+        return profiles.rectangle(*semi_rectangle(p, ratio))
     return outline
 
 
 def _build_hemisphere(o, p, t, n, v):
-    return _dome(o, p / (2 * math.pi), t, n)
+    return dome(o, p / (2 * math.pi), t, n)
 
 
 def _build_cone(o, p, t, n, v):
-    return _convex_cup(o, _apex(v["depth_ratio"] * p / (2 * math.pi)), t)
+    return convex_cup(o, apex(v["depth_ratio"] * p / (2 * math.pi)), t)
 
 
 def _build_cylinder_cup(o, p, t, n, v):
-    return _convex_cup(o, _lifted(o, v["depth_ratio"] * p / (2 * math.pi)), t)
+    return convex_cup(o, lifted(o, v["depth_ratio"] * p / (2 * math.pi)), t)
 
 
 def _build_tetrahedron(o, p, t, n, v):
-    return _convex_cup(o, _apex(v["depth_ratio"] * p / 3), t)
+    return convex_cup(o, apex(v["depth_ratio"] * p / 3), t)
 
 
 def _build_triangular_prism(o, p, t, n, v):
-    return _convex_cup(o, _lifted(o, v["depth_ratio"] * p / 3), t)
+    return convex_cup(o, lifted(o, v["depth_ratio"] * p / 3), t)
 
 
 def _build_pyramid(o, p, t, n, v):
-    return _convex_cup(o, _apex(v["depth_ratio"] * p / 4), t)
+    return convex_cup(o, apex(v["depth_ratio"] * p / 4), t)
 
 
 def _build_angled_cube(o, p, t, n, v):
     side = p / 4
     shift = side * math.tan(math.radians(v["shear_angle_deg"]))
-    return _convex_cup(o, _lifted(o, side, shift_x_m=shift), t)
+    return convex_cup(o, lifted(o, side, shift_x_m=shift), t)
 
 
 def _build_hat(o, p, t, n, v):
-    return _convex_cup(o, _lifted(o, v["depth_ratio"] * p / 4, scale=v["top_scale"]), t)
+    return convex_cup(o, lifted(o, v["depth_ratio"] * p / 4, scale=v["top_scale"]), t)
 
 
 def _build_book(o, p, t, n, v):
     half, depth = p / 8, v["depth_ratio"] * p / 4
     ridge = np.array([[-half, 0.0, depth], [half, 0.0, depth]])
-    return _convex_cup(o, ridge, t, open_normals=((1.0, 0.0, 0.0), (-1.0, 0.0, 0.0)))
+    return convex_cup(o, ridge, t, open_normals=((1.0, 0.0, 0.0), (-1.0, 0.0, 0.0)))
 
 
 def _build_cube(o, p, t, n, v):
-    return _convex_cup(o, _lifted(o, p / 4), t)
+    return convex_cup(o, lifted(o, p / 4), t)
 
 
 def _build_semi_cylinder(o, p, t, n, v):
-    return _semi_cylinder(o, t, n)
+    return semi_cylinder(o, t, n)
 
 
 def _build_deep_semi_cylinder(o, p, t, n, v):
-    return _semi_cylinder(o, t, n, depth_scale=v["depth_scale"])
+    return semi_cylinder(o, t, n, depth_scale=v["depth_scale"])
 
 
 def _build_open_semi_cylinder(o, p, t, n, v):
-    return _semi_cylinder(o, t, n, closed_ends=False)
+    return semi_cylinder(o, t, n, closed_ends=False)
 
 
 def _build_elongated_cylinder(o, p, t, n, v):
     side = p / 4
-    section = _u_section(side / 2, v["wall_height_ratio"] * side, n // 2)
+    section = u_section(side / 2, v["wall_height_ratio"] * side, n // 2)
     ends = [np.column_stack([np.full(len(section), x), section]) for x in (-side / 2, side / 2)]
-    return _convex_cup(o, np.vstack(ends), t)
+    return convex_cup(o, np.vstack(ends), t)
 
 
 def _long_triangle_outline(p, n, v):
-    return _long_triangle(p)
+    return long_triangle(p)
 
 
 def _build_long_triangle(o, p, t, n, v):
-    return _convex_cup(o, _apex(v["depth_ratio"] * p / 6), t)
+    return convex_cup(o, apex(v["depth_ratio"] * p / 6), t)
 
 
 def _capsule_outline(p, n, v):
-    return _stadium(p, v["radius_ratio"], n)
+    return stadium(p, v["radius_ratio"], n)
 
 
 def _build_capsule(o, p, t, n, v):
-    return _dome(o, v["depth_ratio"] * v["radius_ratio"] * p, t, n)
+    return dome(o, v["depth_ratio"] * v["radius_ratio"] * p, t, n)
 
 
 def _rhombus_outline(p, n, v):
-    return _rhombus(p / 4)
+    return rhombus(p / 4)
 
 
 def _build_rhombus(o, p, t, n, v):
-    depth = v["depth_ratio"] * _rhombus_inradius(p / 4)
+    depth = v["depth_ratio"] * rhombus_inradius(p / 4)
     if v["form"] == "dome":
-        return _dome(o, depth, t, n)
-    return _convex_cup(o, _apex(depth), t)
+        return dome(o, depth, t, n)
+    return convex_cup(o, apex(depth), t)
 
 
 def _build_plate(o, p, t, n, v):

@@ -24,7 +24,6 @@ bulging to +z):
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -34,7 +33,7 @@ from drag_inducers.cups import Cup, half_disc_yz
 from drag_inducers.frame import FrameDesign
 from geomtools import profiles
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_positive
+from geomtools.validate import require_count, require_positive
 from geomtools.solids import extrude, extrude_along_x, offset_polygon, placed, ring_solid, rotation_z
 
 
@@ -66,7 +65,8 @@ FilmKind.FIELD = "film"
 Arch.FIELD = "arch"
 
 
-#: Most facets of a half circle (arch) or rings of a dome a film may have.
+#: Fewest and most facets of a half circle (arch) or rings of a dome a film may have.
+MIN_FILM_SEGMENTS = 8
 MAX_FILM_SEGMENTS = 512
 
 
@@ -102,10 +102,8 @@ class FilmDesign:
                 raise InvalidDesign("dome_depth_m", f"a dome depth applies to a dome film only, "
                                                     f"not to a {self.kind.value} film")
             require_positive("dome_depth_m", self.dome_depth_m, "dome depth", "m")
-        if isinstance(self.segments, bool) or not isinstance(self.segments, numbers.Integral) or \
-                not 8 <= self.segments <= MAX_FILM_SEGMENTS:
-            raise InvalidDesign("segments", f"segments must be an integer from 8 to {MAX_FILM_SEGMENTS}, "
-                                            f"got {self.segments!r}")
+        object.__setattr__(self, "segments", require_count("segments", self.segments, "segments",
+                                                           MIN_FILM_SEGMENTS, MAX_FILM_SEGMENTS))
 
     def check_frame(self, frame: FrameDesign) -> None:
         """Cross-field rules between a film and the frame it covers."""

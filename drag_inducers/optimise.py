@@ -96,21 +96,23 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
-import warnings
 from dataclasses import asdict, dataclass
-from typing import Literal
+from enum import StrEnum
 
 import cvxpy as cp
 import numpy as np
 
 from drag_inducers.frame import FrameDesign, hull_area_closed_form, rim_vertex_coefficients
-from geomtools.errors import AerotailError, InfeasibleDesign, InvalidDesign, MissingComponent
+from drag_inducers.rim_program import RimProgram, solver_name
+from geomtools.errors import AerotailError, InfeasibleDesign, InvalidDesign
 from geomtools.tolerances import TOL
+from geomtools.validate import require_count, require_finite
 
 __all__ = [
     "MAX_RIB_CAP",
+    "ROW_TOL",
     "SOLVER_REL_TOL",
+    "ExtentsModel",
     "FrameCandidate",
     "FrameLimits",
     "FrameOptimisation",
@@ -127,8 +129,36 @@ MAX_RIB_CAP = 64
 #: cvxpy's bundled solvers stop at about 1e-8 in the scaled rim ``b / l``.
 SOLVER_REL_TOL = TOL.solver_rel
 
-#: Solvers that ship with cvxpy or are its usual companions, in order of preference.
-_SOLVER_PREFERENCE = ("CLARABEL", "ECOS", "OSQP", "SCS")
+
+
+@dataclass(frozen=True)
+class RowTolerance:
+    """How the linear rows ``g b <= h`` are told apart and scaled.
+
+    Attributes
+    ----------
+    decimals : int
+        Decimals of ``g`` and ``h / l`` two rows must share to be one.
+    zero_coefficient : float
+        A ``|g|`` at or below this is not divided by when the rows are
+        scaled for the solver (the row ``0 <= h`` keeps its size).
+    """
+
+    decimals: int = 12
+    zero_coefficient: float = 1e-12
+
+
+#: The tolerance of every limit set's rows.
+ROW_TOL = RowTolerance()
+
+
+class ExtentsModel(StrEnum):
+    """Width and reach model of a limit set (module notes)."""
+
+    POLYGON = "polygon"
+    SPEC = "spec"
+
+
 
 
 
@@ -140,14 +170,8 @@ def _quote(value_m: float) -> str:
     return f"{value_m * 1e3:.4g} mm ({value_m:g} m)"
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
 def _rib_count(n_ribs) -> int:
-    if isinstance(n_ribs, bool) or not isinstance(n_ribs, (int, np.integer)) or n_ribs < 2:
-        raise InvalidDesign("n_ribs", f"rib count must be an integer of at least 2, got {n_ribs!r}")
-    return int(n_ribs)
+    return require_count("n_ribs", n_ribs, "rib count", 2, MAX_RIB_CAP)
 
 
 @dataclass(frozen=True)
@@ -171,7 +195,7 @@ class FrameLimits:
         Neighbouring rim tips stay strictly further apart than this, metres.
     min_ribs, max_ribs : int
         Rib counts to enumerate, ``2 <= min_ribs <= max_ribs <= MAX_RIB_CAP``.
-    extents : {"polygon", "spec"}
+    extents : ExtentsModel or {"polygon", "spec"}
         Width and reach model, see the module docstring.
     """
 
@@ -184,7 +208,7 @@ class FrameLimits:
     min_tip_gap_m: float = 0.0
     min_ribs: int = 2
     max_ribs: int = 8
-    extents: Literal["polygon", "spec"] = "polygon"
+    extents: ExtentsModel = ExtentsModel.POLYGON
 
     def __post_init__(self):
         for name, optional, positive in (
@@ -199,8 +223,7 @@ class FrameLimits:
             value = getattr(self, name)
             if value is None and optional:
                 continue
-            if not (_is_number(value) and math.isfinite(value)):
-                raise InvalidDesign(name, f"{name} must be a finite length in metres, got {value!r}")
+            require_finite(name, value, f"{name} (a length in metres)", "m")
             if positive and value <= 0:
                 raise InvalidDesign(name, f"{name} must be positive, got {_quote(value)}")
             if not positive and value < 0:
@@ -209,22 +232,17 @@ class FrameLimits:
             raise InvalidDesign(
                 "max_rim_m",
                 f"max_rim_m = {_quote(self.max_rim_m)} is below min_rim_m = {_quote(self.min_rim_m)}")
-        for name in ("min_ribs", "max_ribs"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise InvalidDesign(name, f"{name} must be an integer, got {value!r}")
-        if self.min_ribs < 2:
-            raise InvalidDesign(
-                "min_ribs", f"min_ribs must be at least 2 (the I frame), got {self.min_ribs}")
+        require_count("min_ribs", self.min_ribs, "min_ribs (2 is the I frame)", 2, MAX_RIB_CAP)
+        require_count("max_ribs", self.max_ribs, f"max_ribs (at most the cap of {MAX_RIB_CAP} ribs)", 2,
+                      MAX_RIB_CAP)
         if self.max_ribs < self.min_ribs:
             raise InvalidDesign(
                 "max_ribs", f"max_ribs = {self.max_ribs} is below min_ribs = {self.min_ribs}")
-        if self.max_ribs > MAX_RIB_CAP:
-            raise InvalidDesign(
-                "max_ribs", f"max_ribs = {self.max_ribs} exceeds the cap of {MAX_RIB_CAP} ribs")
-        if self.extents not in ("polygon", "spec"):
-            raise InvalidDesign(
-                "extents", f"extents must be 'polygon' or 'spec', got {self.extents!r}")
+        try:
+            object.__setattr__(self, "extents", ExtentsModel(self.extents))
+        except ValueError:
+            raise InvalidDesign("extents", f"extents must be one of {', '.join(map(repr, ExtentsModel))}, "
+                                           f"got {self.extents!r}") from None
 
     def to_record(self) -> dict:
         """Plain-data record (SI, unit in the keys; ``None`` = no limit)."""
@@ -233,6 +251,7 @@ class FrameLimits:
             if key.endswith("_m") and value is not None:
                 record[key] = float(value)
         record["min_ribs"], record["max_ribs"] = int(self.min_ribs), int(self.max_ribs)
+        record["extents"] = self.extents.value
         return record
 
 
@@ -397,7 +416,7 @@ def constraint_rows(n_ribs: int, limits: FrameLimits) -> list[tuple[str, float, 
     sn, cn = math.sin(math.pi / n), math.cos(math.pi / n)
     rows.append(("min_tip_gap", 2 * sn + cn, 2 * sn * base - limits.min_tip_gap_m - margin))
 
-    if limits.extents == "spec":
+    if limits.extents is ExtentsModel.SPEC:
         phi = math.pi - 2 * math.pi / n
         sin_phi, cos_phi = math.sin(phi), math.cos(phi)
         if limits.max_width_m is not None:
@@ -424,7 +443,7 @@ def constraint_rows(n_ribs: int, limits: FrameLimits) -> list[tuple[str, float, 
     for name, g, h in rows:
         if 0.0 <= h and g * base <= h:
             continue                   # holds on the whole range 0 <= b <= L
-        key = (name, round(g, 12), round(h / l, 12))
+        key = (name, round(g, ROW_TOL.decimals), round(h / l, ROW_TOL.decimals))
         if key in seen:
             continue
         seen.add(key)
@@ -511,67 +530,9 @@ def _conflict_text(n_ribs: int, limits: FrameLimits) -> str:
 
 
 @functools.lru_cache(maxsize=None)
-def _solver() -> str:
-    installed = cp.installed_solvers()
-    for name in _SOLVER_PREFERENCE:
-        if name in installed:
-            return name
-    raise MissingComponent(
-        f"no QP solver for cvxpy found (have {installed}); install one with 'pip install clarabel'")
-
-
-class _Program:
-    """A compiled cvxpy program in the scaled rim ``x = b / l``, reused across limit sets.
-
-    ``kind`` is ``"qp"`` (maximise ``p2 x^2 + p1 x``, ``p2 <= 0``) or ``"lp"``
-    (minimise ``sense * x``).  The rows ``G x <= H`` have ``m`` entries; unused
-    ones are padded with ``0 <= 1``.
-    """
-
-    def __init__(self, kind: str, m: int):
-        self.kind, self.m = kind, m
-        self.x = cp.Variable()
-        self.g = cp.Parameter(m)
-        self.h = cp.Parameter(m)
-        constraints = [cp.multiply(self.g, self.x) <= self.h]
-        if kind == "qp":
-            self.p2 = cp.Parameter(nonpos=True)
-            self.p1 = cp.Parameter()
-            objective = cp.Maximize(self.p2 * cp.square(self.x) + self.p1 * self.x)
-        else:
-            self.sense = cp.Parameter()
-            objective = cp.Minimize(self.sense * self.x)
-        self.problem = cp.Problem(objective, constraints)
-        self.lock = threading.Lock()
-
-    def solve(self, g: np.ndarray, h: np.ndarray, **objective: float) -> tuple[str, float | None]:
-        """Solve with rows ``g x <= h`` and the given objective parameters.
-
-        Returns ``(status, x)``: cvxpy's status, or ``"solver_error: ..."`` when
-        the solver broke down, and the scaled rim (``None`` without a solution).
-        The caller judges the status; cvxpy's own "inaccurate" warning is
-        therefore not repeated.
-        """
-        k = len(g)
-        with self.lock:
-            self.g.value = np.concatenate([g, np.zeros(self.m - k)])
-            self.h.value = np.concatenate([h, np.ones(self.m - k)])
-            for name, value in objective.items():
-                getattr(self, name).value = value
-            with warnings.catch_warnings():
-                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-                try:
-                    self.problem.solve(solver=_solver())
-                except cp.error.SolverError as exc:
-                    return f"solver_error: {exc}", None
-            status = self.problem.status
-            x = None if self.x.value is None else float(self.x.value)
-        return status, x
-
-
-@functools.lru_cache(maxsize=None)
-def _program(kind: str, m: int) -> _Program:
-    return _Program(kind, m)
+def _program(kind: str, m: int) -> RimProgram:
+    """The compiled program of ``kind`` for ``m`` rows, made once per process."""
+    return RimProgram(kind, m)
 
 
 def _solve_scaled(kind: str, rows, frame_length_m: float,
@@ -582,7 +543,7 @@ def _solve_scaled(kind: str, rows, frame_length_m: float,
     """
     g = np.array([r[1] for r in rows], float)
     h = np.array([r[2] for r in rows], float)
-    scale = np.where(np.abs(g) > 1e-12, np.abs(g), 1.0)
+    scale = np.where(np.abs(g) > ROW_TOL.zero_coefficient, np.abs(g), 1.0)
     m = 8 * math.ceil(len(rows) / 8)   # a handful of compiled sizes serve every n
     status, x = _program(kind, m).solve(g / scale, h / (frame_length_m * scale), **objective)
     if status == cp.OPTIMAL and x is not None:
@@ -666,7 +627,7 @@ def _optimise_one(n: int, limits: FrameLimits) -> FrameCandidate:
     if any(status != cp.OPTIMAL for status in statuses):
         raise AerotailError(
             f"cvxpy {method!r} solve for n = {n} ended with status {statuses} "
-            f"(solver {_solver()}, {len(rows)} rows)")
+            f"(solver {solver_name()}, {len(rows)} rows)")
 
     ends = [_polish(b, interval, snap_m, stationary) for _, b in runs]
     area = [q2 * b * b + q1 * b + q0 for b in ends]

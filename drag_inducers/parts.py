@@ -33,6 +33,7 @@ from geomtools.solids import (
     rotation_z,
     union,
 )
+from geomtools.validate import require_positive
 
 
 @dataclass(frozen=True)
@@ -68,8 +69,7 @@ class TailDesign:
 
     def __post_init__(self):
         for name, value in asdict(self).items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InvalidDesign(name, f"{name} must be a positive length, got {value!r} m")
+            require_positive(name, value, name, "m")
         if self.shaft_diameter_m >= self.hub_diameter_m:
             raise InvalidDesign("shaft_diameter_m", f"shaft bore {self.shaft_diameter_m * 1e3:.3g} mm must be "
                                 f"smaller than the hub {self.hub_diameter_m * 1e3:.3g} mm")
@@ -117,6 +117,18 @@ def mount_direction(frame: FrameDesign, style: ConnectionStyle) -> np.ndarray:
     angle = placement_angle_rad(frame.n_ribs, style)
     # The placement turns the DI by `angle`; the axis is along -x after it.
     return np.array([-math.cos(angle), math.sin(angle), 0.0])
+
+
+@dataclass(frozen=True)
+class JointTolerances:
+    """When two joints of a frame's rod network are one."""
+
+    #: Joint coordinates, metres, are compared rounded to this many decimals
+    #: (1 pm): a rim tip moved onto its neighbour's is then the same joint.
+    merge_decimals: int = 12
+
+
+JOINT_TOL = JointTolerances()
 
 
 #: Neighbouring rim tips closer than this share of the section radius, centre
@@ -179,7 +191,7 @@ def frame_solid(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign, bo
         else:
             edges.append((plus, minus))
     points = np.column_stack([joints, np.zeros(len(joints))])
-    points, inverse = np.unique(np.round(points, 12), axis=0, return_inverse=True)
+    points, inverse = np.unique(np.round(points, JOINT_TOL.merge_decimals), axis=0, return_inverse=True)
     edges = [(int(inverse[i]), int(inverse[j])) for i, j in edges]
     parts = [rod_network(points, edges, r, segments, f"T frame of {n} ribs")]
     direction = mount_direction(frame, style)

@@ -61,10 +61,11 @@ RIG_FAMILIES = {
 #: uniform-flow CFD of the film's shape (section 7): the hemispherical cup for
 #: a dome, the plate for a flat film, the middle of the semi-cylinders' 1.37
 #: to 1.40.
-CATALOGUE_CD = {"dome": 1.43, "flat": 1.23, "semi-cylinder": 1.385}
+CATALOGUE_CD = {FilmKind.DOME: 1.43, FilmKind.FLAT: 1.23, FilmKind.SEMI_CYLINDER: 1.385}
 
 #: Catalogue shape each film's C_d comes from, for the label.
-CATALOGUE_SHAPE = {"dome": "hemisphere cup", "flat": "flat plate", "semi-cylinder": "semi-cylinders"}
+CATALOGUE_SHAPE = {FilmKind.DOME: "hemisphere cup", FilmKind.FLAT: "flat plate",
+                   FilmKind.SEMI_CYLINDER: "semi-cylinders"}
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import placed_polygon as _placed_polygon
@@ -33,19 +34,80 @@ from geomtools.errors import InvalidDesign
 from geomtools.validate import require_cd, require_positive
 
 __all__ = [
+    "MEASURED_KEY",
     "RHO_AIR_KG_PER_M3",
+    "TorqueModel",
     "TorqueResult",
     "tail_torques",
     "polygon_torques",
     "effective_cd",
     "max_balance_angle_deg",
+    "point_factor_Nm",
+    "require_di_count",
 ]
 
 #: Air density of the published study, kg/m^3.
 RHO_AIR_KG_PER_M3 = 1.225
 
 
-def _count(count) -> int:
+class TorqueModel(StrEnum):
+    """The torque models of spec section 6.
+
+    The value is the model's key in records (``max_balance_angle_by_model_deg``);
+    :attr:`metric` is its name as a ranking metric (``--metric``, a study
+    file's ``metric``) and the stem of its torque's key (``tau_amv_Nm``).
+    """
+
+    POINT = "point"
+    DISTRIBUTED = "distributed"
+    AMV = "amv"
+
+    @property
+    def metric(self) -> str:
+        """``"tau_<model>"``: the ranking metric of this model."""
+        return f"tau_{self.value}"
+
+    @property
+    def torque_key(self) -> str:
+        """``"tau_<model>_Nm"``: the key of this model's torque in records."""
+        return f"{self.metric}_Nm"
+
+    @property
+    def words(self) -> str:
+        """The model's name in words ("mass-averaged velocity")."""
+        return "mass-averaged velocity" if self is TorqueModel.AMV else self.value
+
+    @classmethod
+    def from_metric(cls, metric) -> TorqueModel:
+        """The model whose :attr:`metric` is ``metric`` (a metric string or a model).
+
+        Raises
+        ------
+        InvalidDesign
+            ``metric``, listing the metrics, for any other value.
+        """
+        if isinstance(metric, cls):
+            return metric
+        for model in cls:
+            if metric == model.metric:
+                return model
+        raise InvalidDesign("metric", f"ranking metric must be one of "
+                                      f"{', '.join(m.metric for m in cls)}, got {metric!r}")
+
+
+#: Key of a measured torque's balancing angle beside the models' in
+#: ``max_balance_angle_by_model_deg``.
+MEASURED_KEY = "measured"
+
+
+def require_di_count(count) -> int:
+    """``count`` as an int if it is a whole number of DIs from 1 to :data:`MAX_DI_COUNT`.
+
+    Raises
+    ------
+    InvalidDesign
+        ``count``, quoting the value.
+    """
     if isinstance(count, bool) or not isinstance(count, numbers.Integral) or not 1 <= count <= MAX_DI_COUNT:
         raise InvalidDesign("count", f"DI count must be an integer from 1 to {MAX_DI_COUNT}, got {count!r}")
     return int(count)
@@ -66,8 +128,12 @@ def max_balance_angle_deg(torque_Nm: float, pendulum_moment_Nm: float) -> float:
     return math.degrees(math.asin(tau / moment))
 
 
-def _point_factor(area_m2, omega, tail_radius_m, count, rho) -> float:
-    """``N 0.5 rho (omega L)^2 A L``: the point-model torque per unit Cd, N m."""
+def point_factor_Nm(area_m2, omega, tail_radius_m, count, rho) -> float:
+    """``N 0.5 rho (omega L)^2 A L``: the point-model torque per unit Cd, N m.
+
+    Unchecked: the callers have checked their inputs (:func:`effective_cd`
+    one design at a time, a ranking once for all its designs).
+    """
     return count * 0.5 * rho * (omega * tail_radius_m) ** 2 * area_m2 * tail_radius_m
 
 
@@ -96,7 +162,7 @@ def effective_cd(measured_torque_Nm: float, area_m2: float, omega: float, tail_r
     omega = require_positive("omega_rad_per_s", omega, "tail speed omega", "rad/s")
     L = require_positive("tail_radius_m", tail_radius_m, "tail radius L", "m")
     rho = require_positive("rho_kg_per_m3", rho, "air density", "kg/m^3")
-    return tau / _point_factor(area, omega, L, _count(count), rho)
+    return tau / point_factor_Nm(area, omega, L, require_di_count(count), rho)
 
 
 @dataclass(frozen=True)
@@ -224,7 +290,7 @@ def polygon_torques(placed_polygon, *, cd: float, omega_rad_per_s: float, tail_r
     cd = require_cd("cd", cd, "drag coefficient Cd")
     omega = require_positive("omega_rad_per_s", omega_rad_per_s, "tail speed omega", "rad/s")
     L = require_positive("tail_radius_m", tail_radius_m, "tail radius L", "m")
-    n = _count(count)
+    n = require_di_count(count)
     rho = require_positive("rho_kg_per_m3", rho_kg_per_m3, "air density", "kg/m^3")
     if measured_torque_Nm is not None:
         measured_torque_Nm = require_positive("measured_torque_Nm", measured_torque_Nm, "measured torque", "N m")
@@ -271,12 +337,12 @@ def polygon_torques(placed_polygon, *, cd: float, omega_rad_per_s: float, tail_r
 
     angle = by_model = rights = None
     if pendulum_moment_Nm is not None:
-        torques = {"point": tau_point, "distributed": tau_dist, "amv": tau_amv}
+        torques = {TorqueModel.POINT: tau_point, TorqueModel.DISTRIBUTED: tau_dist, TorqueModel.AMV: tau_amv}
         if measured_torque_Nm is not None:
-            torques["measured"] = measured_torque_Nm
-        by_model = {name: max_balance_angle_deg(tau, pendulum_moment_Nm)
+            torques[MEASURED_KEY] = measured_torque_Nm
+        by_model = {str(name): max_balance_angle_deg(tau, pendulum_moment_Nm)
                     for name, tau in torques.items()}
-        angle = by_model["amv"]
+        angle = by_model[TorqueModel.AMV]
         rights = bool(tau_amv >= pendulum_moment_Nm)
 
     return TorqueResult(

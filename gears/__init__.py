@@ -1,11 +1,13 @@
 """Non-circular gear pairs for series-elastic legs.
 
 From jump requirements to a ratio profile (``requirements``), the stroke it
-gives (``simulate``), the pitch curves of a pair for any transmission
-function (``pitch``), teeth cut by a rack rolled along each curve
-(``rack``, ``teeth``), tooth and mesh checks (``toothcheck``, ``meshing``),
-gear bodies (``body``), standard spur gears (``spur``), and the whole pair
-from its design record to files and pictures (``pair``, ``pictures``).
+gives (``stroke`` for the model, ``simulate`` for its integration), the
+transmission function of a pair (``transmission``, ``expression``), its
+pitch curves (``pitch``) and their CSV tables (``tables``), teeth cut by a
+rack rolled along each curve (``rack``, ``teeth``), tooth and mesh checks
+(``toothcheck``, ``meshing``), gear bodies (``body``), standard spur gears
+(``spur``), and the whole pair from its design record to files, its record
+``mesh_check.json`` and pictures (``pair``, ``mesh_check``, ``pictures``).
 
 The public surface is listed in ``__all__``; names are loaded on first use.
 """
@@ -15,18 +17,18 @@ from geomtools.lazy import lazy_public
 _PUBLIC = {
     "JumpRequirements": "requirements",
     "rotational_profile": "requirements",
-    "StrokeModel": "simulate",
+    "StrokeModel": "stroke",
     "simulate_stroke": "simulate",
     "simulate_variants": "simulate",
     "PitchPair": "pitch",
-    "RatioProfile": "pitch",
-    "linear_ratio": "pitch",
-    "table_ratio": "pitch",
-    "expression_ratio": "pitch",
+    "RatioProfile": "transmission",
+    "linear_ratio": "transmission",
+    "table_ratio": "transmission",
+    "expression_ratio": "expression",
     "elliptical_pair": "pitch",
     "pitch_pair": "pitch",
-    "read_ratio_table": "pitch",
-    "write_pitch_csv": "pitch",
+    "read_ratio_table": "tables",
+    "write_pitch_csv": "tables",
     "RackCutter": "rack",
     "PitchCurve": "teeth",
     "ToothedProfile": "teeth",
@@ -35,6 +37,8 @@ _PUBLIC = {
     "ToothReport": "toothcheck",
     "check_teeth": "toothcheck",
     "MeshReport": "meshing",
+    "MeshVerdict": "meshing",
+    "MeshCheck": "mesh_check",
     "check_mesh": "meshing",
     "Bore": "body",
     "BoreKind": "body",

@@ -36,7 +36,9 @@ __all__ = ["BODY_SIMPLIFY_M", "BORE_SIZE_RANGE_M", "MAX_BODY_LENGTH_M", "MAX_BOR
 #: Outline vertices closer than this to the line through their neighbours are
 #: dropped before a body is made, m.
 BODY_SIMPLIFY_M = 1e-6
-
+#: The bore's prism reaches this far past both faces of the body, m, so the
+#: cut leaves no skin of rounding over the hole.
+BORE_OVERSHOOT_M = 1e-3
 
 
 def _shown(length_m: float) -> str:
@@ -51,7 +53,9 @@ def _length_within(field: str, value: float, low: float, high: float, what: str)
                                    f"to {_shown(high)}")
 
 
-class BoreKind(enum.Enum):
+class BoreKind(enum.StrEnum):
+    """Shapes of the shaft hole."""
+
     HEX = "hex"
     ROUND = "round"
 
@@ -225,6 +229,7 @@ def gear_body(outline: CrossSection, spec: BodySpec, what: str = "gear body") ->
     if spec.bore is None:
         return body
     height = t + spec.hub_length_m
-    bore = checked(Manifold.extrude(spec.bore.section(), height + 2e-3), f"{what} bore")
-    return checked(body - bore.translate((0.0, 0.0, -1e-3)), f"{what} bore cut")
+    bore = checked(Manifold.extrude(spec.bore.section(), height + 2.0 * BORE_OVERSHOOT_M),
+                   f"{what} bore")
+    return checked(body - bore.translate((0.0, 0.0, -BORE_OVERSHOOT_M)), f"{what} bore cut")
 

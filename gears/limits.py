@@ -25,6 +25,7 @@ __all__ = [
     "JUMP_HEIGHT_RANGE_M",
     "MAX_BODY_LENGTH_M",
     "MAX_BORE_CLEARANCE_M",
+    "MAX_EXPRESSION_CHARS",
     "MAX_RACK_LENGTH_M",
     "MAX_RACK_TEETH",
     "MAX_SPUR_DIAMETER_M",
@@ -70,6 +71,8 @@ RATIO_RANGE = (0.01, 100.0)
 MAX_TURN_RAD = 2.0 * math.pi
 #: Largest ratio table file, bytes (some 200,000 rows).
 MAX_TABLE_BYTES = 10_000_000
+#: Longest expression text of a transmission function, characters.
+MAX_EXPRESSION_CHARS = 2000
 
 # -- teeth --------------------------------------------------------------------
 

@@ -36,6 +36,7 @@ every tooth is seen at many poses.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -44,12 +45,26 @@ from manifold3d import CrossSection
 
 from geomtools.errors import InvalidDesign
 
-__all__ = ["MESH_TOL", "MeshReport", "MeshSample", "MeshTolerances", "check_mesh"]
+__all__ = ["MESH_TOL", "MeshReport", "MeshSample", "MeshTolerances", "MeshVerdict", "check_mesh"]
+
+
+class MeshVerdict(enum.StrEnum):
+    """What the mesh check says of a pair (the ``verdict`` of ``mesh_check.json``)."""
+
+    MESHES = "meshes"
+    DOES_NOT_MESH = "does not mesh"
 
 
 @dataclass(frozen=True)
 class MeshTolerances:
-    #: Overlap area below this share of the squared module is contact, not interference.
+    """What the mesh check counts as contact, play and a transmitted ratio.
+
+    Every field but :attr:`zero` is a share of the module (or of its square
+    for an area), so the check reads the same at any size of gear.
+    """
+
+    #: Overlap area below this share of the squared module is contact, not
+    #: interference: the booleans of touching outlines leave slivers.
     area_rel: float = 1e-6
     #: Searches for first contact stop when the bracket, as arc at the pitch
     #: point, is below this share of the module.
@@ -65,6 +80,13 @@ class MeshTolerances:
     conjugacy_rel: float = 0.1
     #: Radius, over the module, of the flank stretch fitted for a contact normal.
     normal_fit_rel: float = 0.1
+    #: A unit contact normal whose component along the pitch point's
+    #: velocity is below this is parallel to the line of centres and never
+    #: crosses it (unitless).
+    parallel_normal: float = 1e-9
+    #: Divisors below this are zero (an area in m^2 or a singular value in
+    #: m of a degenerate set of points): only an exact degeneracy falls under it.
+    zero: float = 1e-300
 
 
 MESH_TOL = MeshTolerances()
@@ -99,7 +121,7 @@ class MeshReport:
     play_limit_m: float
     r2_m: tuple[float, ...]
     closed_turn_rad: float | None = None
-    verdict: str = field(init=False)
+    verdict: MeshVerdict = field(init=False)
     reasons: list[str] = field(init=False)
     working_range_rad: tuple[float, float] | None = field(init=False)
 
@@ -146,13 +168,13 @@ class MeshReport:
                                "than the design backlash, or off the pitch point")
             else:
                 reasons.append("the gears never touch while turning")
-        object.__setattr__(self, "verdict", "meshes" if not reasons else "does not mesh")
+        object.__setattr__(self, "verdict", MeshVerdict.DOES_NOT_MESH if reasons else MeshVerdict.MESHES)
         object.__setattr__(self, "reasons", reasons)
         object.__setattr__(self, "working_range_rad", run)
 
     @property
     def meshes(self) -> bool:
-        return self.verdict == "meshes"
+        return self.verdict is MeshVerdict.MESHES
 
     def in_range(self) -> list[MeshSample]:
         """Samples inside the working range (empty when there is none)."""
@@ -210,7 +232,7 @@ def _contour_centroid(contour: np.ndarray) -> tuple[float, np.ndarray]:
     xn, yn = np.roll(x, -1), np.roll(y, -1)
     cross = x * yn - xn * y
     area = cross.sum() / 2.0
-    if abs(area) < 1e-300:
+    if abs(area) < MESH_TOL.zero:
         return 0.0, contour.mean(axis=0)
     return abs(area), np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
 
@@ -232,7 +254,7 @@ def _flank_normal(point: np.ndarray, outlines, radius: float) -> np.ndarray | No
         if len(near) < 3:
             continue
         _, singular, axes = np.linalg.svd(near - near.mean(axis=0), full_matrices=False)
-        spread = singular[1] / max(singular[0], 1e-300)
+        spread = singular[1] / max(singular[0], MESH_TOL.zero)
         if best is None or spread < best[0]:
             best = (spread, np.array([-axes[0][1], axes[0][0]]))
     return None if best is None else best[1]
@@ -351,7 +373,7 @@ def check_mesh(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, 
                 angles.append(math.acos(min(1.0, abs(float(normal[1])))))
                 # Law of gearing: the common normal crosses the line of
                 # centres at the pitch point when the ratio is the designed one.
-                if abs(normal[1]) > 1e-9:
+                if abs(normal[1]) > MESH_TOL.parallel_normal:
                     crossing = point[0] - point[1] * normal[0] / normal[1]
                     misses.append(abs(crossing - pitch_point[0]))
                 else:

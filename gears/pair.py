@@ -24,7 +24,6 @@ frame, posed as at ``theta = 0``.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -34,30 +33,24 @@ import numpy as np
 from manifold3d import CrossSection, OpType
 
 from gears.body import BodySpec, gear_body
-from gears.meshing import MeshReport, check_mesh
-from gears.pitch import (
-    PitchPair,
-    RatioProfile,
-    elliptical_pair,
-    expression_ratio,
-    linear_ratio,
-    pitch_pair,
-    table_ratio,
-    write_pitch_csv,
-)
+from gears.expression import expression_ratio
 from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M
+from gears.mesh_check import MESH_CHECK_SCHEMA
+from gears.meshing import MeshReport, check_mesh
+from gears.pitch import PitchPair, elliptical_pair, pitch_pair
 from gears.rack import RackCutter
-from gears.teeth import PitchCurve, ToothedProfile, cut_teeth, single_contour
+from gears.tables import write_outline_csv, write_pitch_csv
+from gears.teeth import CUT_TOL, PitchCurve, ToothedProfile, cut_teeth, single_contour
 from gears.toothcheck import ToothReport, check_teeth
+from gears.transmission import TWO_PI, RatioProfile, linear_ratio, table_ratio
 from geomtools.errors import InfeasibleDesign, InvalidDesign
-from geomtools.export import atomic_write_text, write_stl
+from geomtools.export import write_stl
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, remove_stale
+from geomtools.records import write_record
 
 __all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MIN_TEETH", "PAIR_OUTPUT", "GearPair", "GearPairDesign",
            "build_pair", "write_pair"]
-
-TWO_PI = 2.0 * math.pi
 
 #: What :func:`write_pair` writes into its folder (``mesh_check.json`` marks it).
 PAIR_OUTPUT = OutputKind(
@@ -401,10 +394,11 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
         s_lo = float(drive_curve.arc_length_at(np.array([working[0]]))[0])
         s_hi = float(drive_curve.arc_length_at(np.array([working[1]]))[0])
         # Driving teeth centred on k p, driven teeth on (k + 1/2) p.
-        k_first = math.ceil((s_lo + p / 2.0) / p - 1e-9)
-        k_last = math.floor((s_hi - p / 2.0) / p + 1e-9)
-        j_first = math.ceil(s_lo / p - 1e-9)
-        j_last = math.floor(s_hi / p - 1.0 + 1e-9)
+        grid = CUT_TOL.grid_rel
+        k_first = math.ceil((s_lo + p / 2.0) / p - grid)
+        k_last = math.floor((s_hi - p / 2.0) / p + grid)
+        j_first = math.ceil(s_lo / p - grid)
+        j_last = math.floor(s_hi / p - 1.0 + grid)
         if k_last < k_first or j_last < j_first:
             raise InfeasibleDesign(
                 f"no whole tooth of pitch {p * 1e3:.4g} mm fits in the pitch working range "
@@ -482,13 +476,8 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
                     phi_of=phi_of, r2_of=r2_of)
 
 
-def _write_profile(outline: np.ndarray, path: Path) -> None:
-    lines = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in outline]
-    atomic_write_text(path, "\n".join(lines) + "\n")
-
-
 def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -> dict:
-    """Write the pair's files into ``out_dir`` and return a summary record.
+    """Write the pair's files into ``out_dir`` and return the record of ``mesh_check.json``.
 
     Always: ``pitch_curves.csv`` (``theta_rad,r1_m,r2_m,phi_rad``),
     ``driving_profile.csv`` and ``driven_profile.csv`` (``x_mm,y_mm``, closed
@@ -497,8 +486,10 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     :mod:`gears.pictures`.  ``driving.stl`` and ``driven.stl`` (millimetres)
     only when the pair meshes: a pair that does not is never written as parts.
 
-    ``mesh_check.json`` is written last.  Then every file of
-    :data:`PAIR_OUTPUT` that this call did not write is removed from
+    ``mesh_check.json`` (schema :data:`~gears.mesh_check.MESH_CHECK_SCHEMA`,
+    read back by :meth:`gears.mesh_check.MeshCheck.from_record`) is written
+    last.  Then every file of :data:`PAIR_OUTPUT` that this call did not
+    write is removed from
     ``out_dir`` (the STLs of an earlier pair that meshed, the pictures of a
     run with pictures), so that the folder holds one result only; other
     files are left alone.
@@ -511,7 +502,7 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     write_pitch_csv(built.pitch, out / "pitch_curves.csv")
     files["pitch_curves"] = "pitch_curves.csv"
     for name, outline in (("driving", built.driving_outline), ("driven", built.driven_outline)):
-        _write_profile(single_contour(outline, f"{name} gear outline"), out / f"{name}_profile.csv")
+        write_outline_csv(single_contour(outline, f"{name} gear outline"), out / f"{name}_profile.csv")
         files[f"{name}_profile"] = f"{name}_profile.csv"
     record = built.check_record()
     parts = {}
@@ -523,11 +514,12 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
             files[name] = f"{name}.stl"
     record["parts"] = parts
     if pictures:
+        # Deferred: the pictures need matplotlib, which a run without them never loads.
         from gears.pictures import write_pictures
 
         files.update(write_pictures(built, out, progress=progress))
     files["mesh_check"] = "mesh_check.json"
     record["files"] = files
-    atomic_write_text(out / "mesh_check.json", json.dumps(record, indent=2, allow_nan=False) + "\n")
+    written = write_record(out / "mesh_check.json", MESH_CHECK_SCHEMA, record)
     remove_stale(out, PAIR_OUTPUT, produced=files.values())
-    return record
+    return written

@@ -13,12 +13,14 @@
 from __future__ import annotations
 
 import math
+from io import BytesIO
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
+from PIL import Image
 
 from gears.teeth import single_contour
 from geomtools.export import atomic_write_bytes
@@ -27,14 +29,15 @@ __all__ = ["ANIMATION_FRAMES", "write_pictures"]
 
 #: Frames of the animation over the working range.
 ANIMATION_FRAMES = 48
+#: The animation's outlines are simplified to this, m: invisible at its
+#: size, and the frames draw fast.
+ANIMATION_SIMPLIFY_M = 2e-6
 
 _DRIVING = "#4c72b0"
 _DRIVEN = "#dd8452"
 
 
 def _save(figure: Figure, path: Path, dpi: int = 110) -> None:
-    from io import BytesIO
-
     buffer = BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi)
     atomic_write_bytes(path, buffer.getvalue())
@@ -135,19 +138,15 @@ def _torque_picture(built, path: Path) -> None:
 
 
 def _animation(built, path: Path, progress=None) -> None:
-    from io import BytesIO
-
-    from PIL import Image
-
     wr = built.mesh.working_range_rad
     if wr is None:
         return
     angles = np.linspace(wr[0], wr[1], ANIMATION_FRAMES)
     a = built.pitch.centre_distance_m
-    # Outlines simplified to 2 micrometres: invisible at this size, and the
-    # frames draw fast.  Each frame turns the arrays rather than the solids.
-    drive = single_contour(built.driving_outline.simplify(2e-6), "driving gear") * 1e3
-    driven = single_contour(built.driven_outline.simplify(2e-6), "driven gear") * 1e3
+    # Outlines simplified (ANIMATION_SIMPLIFY_M); each frame turns the
+    # arrays rather than the solids.
+    drive = single_contour(built.driving_outline.simplify(ANIMATION_SIMPLIFY_M), "driving gear") * 1e3
+    driven = single_contour(built.driven_outline.simplify(ANIMATION_SIMPLIFY_M), "driven gear") * 1e3
     reach = float(np.max(np.hypot(*drive.T)))
     reach2 = float(np.max(np.hypot(*driven.T)))
     figure = Figure(figsize=(5.2, 3.4), layout="constrained")

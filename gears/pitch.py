@@ -5,7 +5,8 @@ Frame convention
 The driving gear turns about the origin, the driven gear about ``(A, 0)``
 where ``A`` is the centre distance.  At ``theta = 0`` the pitch point lies on
 the line of centres.  The driving gear turns counter-clockwise by ``theta``,
-the driven gear clockwise by ``phi(theta)``.  The transmission function is
+the driven gear clockwise by ``phi(theta)``.  The transmission function
+(:mod:`gears.transmission`) is
 
     Gr(theta) = d phi / d theta = r1 / r2,     r1 + r2 = A,
 
@@ -13,507 +14,59 @@ so ``r1 = A Gr / (1 + Gr)`` and ``r2 = A / (1 + Gr)``: the pitch point divides
 the line of centres in the ratio of the angular speeds, and the two curves
 roll on each other without slipping.
 
-A transmission function is created by :func:`linear_ratio`,
-:func:`table_ratio` or :func:`expression_ratio`; :func:`pitch_pair` samples it
-into a :class:`PitchPair`, which measures both curves (points, arc length,
+:func:`pitch_pair` samples a transmission function into a
+:class:`PitchPair`, which measures both curves (points, arc length,
 curvature, the working range).  :func:`elliptical_pair` gives the classic
 closed pair of two ellipses turning about their foci.
-
-A pair is *closed* (periodic) when the driving gear can turn round and round:
-the function covers one full turn, starts and ends with the same ratio, and
-the driven gear then turns by ``2 pi / m`` for a whole number ``m`` (it closes
-after ``m`` driving turns).  Every other pair is *open*: it works over a
-sector and the rest of each gear is hub; its driven gear may turn at most one
-full turn, or its pitch curve would overlap itself.
 """
 
 from __future__ import annotations
 
-import ast
 import math
 import numbers
-import os
-from pathlib import Path
 from dataclasses import dataclass
-from typing import Callable, Optional, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
-from scipy.interpolate import CubicSpline, PchipInterpolator
+from scipy.interpolate import CubicSpline
 
-from gears.limits import CENTRE_DISTANCE_RANGE_M, MAX_TABLE_BYTES, RATIO_RANGE
+from gears.limits import CENTRE_DISTANCE_RANGE_M, RATIO_RANGE
+from gears.transmission import (
+    RATIO_WHY,
+    TWO_PI,
+    RatioProfile,
+    TransmissionFunction,
+    check_ratio_range,
+    integrate_on_fine_grid,
+)
 from geomtools.errors import InvalidDesign
+from geomtools.validate import require_finite, require_positive
 
 __all__ = [
     "CENTRE_DISTANCE_RANGE_M",
-    "MAX_TABLE_BYTES",
     "PITCH_TOL",
-    "RATIO_RANGE",
     "PitchPair",
     "PitchTolerances",
-    "RatioProfile",
-    "TransmissionFunction",
     "elliptical_pair",
-    "expression_ratio",
-    "linear_ratio",
     "pitch_pair",
-    "read_ratio_table",
-    "table_ratio",
-    "write_pitch_csv",
 ]
-
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
 class PitchTolerances:
-    """Every numeric tolerance of this module, in one place."""
+    """How closely the sampled pitch curves of a pair are held to their geometry."""
 
-    #: Two angles closer than this are the same angle, rad.
-    angle_rad: float = 1e-9
-    #: Relative agreement of two ratios, or of ``r1 + r2`` with ``A``.
-    ratio_rel: float = 1e-9
-    #: A curvature above ``-curvature_rel / A`` counts as convex (a circle
-    #: or a straight stretch must not be reported concave by rounding).
+    #: Relative agreement of ``r1 + r2`` with the centre distance ``A``,
+    #: unitless: far above the rounding of ``A Gr / (1 + Gr)``, far below a
+    #: radius error a gear would show.
+    sum_rel: float = 1e-9
+    #: A curvature above ``-curvature_rel / A`` (1/m) counts as convex: a
+    #: circle or a straight stretch must not be reported concave by rounding.
     curvature_rel: float = 1e-9
-    #: Fine grid, points per radian, on which a function without an exact
-    #: antiderivative is checked and integrated.
-    check_points_per_rad: int = 4000
-    #: Longest expression text accepted by :func:`expression_ratio`.
-    expression_chars: int = 2000
 
 
 PITCH_TOL = PitchTolerances()
 
-
-# --------------------------------------------------------------------------
-# Transmission functions
-# --------------------------------------------------------------------------
-
-@runtime_checkable
-class TransmissionFunction(Protocol):
-    """What :func:`pitch_pair` needs of a transmission function.
-
-    Attributes
-    ----------
-    domain : (float, float), rad
-        Driving-angle interval ``(theta_start, theta_end)``.
-    closed : bool
-        True for a periodic pair (see the module notes).
-    """
-
-    domain: tuple[float, float]
-    closed: bool
-
-    def ratio(self, theta: np.ndarray) -> np.ndarray:
-        """``Gr(theta) = d phi / d theta``, same shape as ``theta``."""
-
-
-@dataclass(frozen=True, eq=False)
-class RatioProfile:
-    """A transmission function ``Gr(theta)`` over a driving-angle interval.
-
-    Parameters
-    ----------
-    ratio_fn : callable
-        ``(n,) rad -> (n,)`` ratio ``d phi / d theta``.
-    domain : (float, float), rad
-        ``(theta_start, theta_end)``.
-    closed : bool
-        True for a periodic pair.
-    description : str
-        Human-readable origin ("linear: Gr = 1.96 - 0.306 theta").
-    driven_angle_fn : callable or None
-        Exact ``phi(theta) = integral_{theta_start}^{theta} Gr``, when known;
-        :func:`pitch_pair` integrates numerically otherwise.
-    """
-
-    ratio_fn: Callable[[np.ndarray], np.ndarray]
-    domain: tuple[float, float]
-    closed: bool
-    description: str = ""
-    driven_angle_fn: Optional[Callable[[np.ndarray], np.ndarray]] = None
-
-    def ratio(self, theta) -> np.ndarray:
-        """``Gr(theta)``, same shape as ``theta``."""
-        theta = np.asarray(theta, float)
-        return np.broadcast_to(np.asarray(self.ratio_fn(theta), float), theta.shape).copy()
-
-    def driven_angle(self, theta) -> np.ndarray:
-        """``phi(theta)``, rad, exact when known, else on a fine trapezoid grid."""
-        theta = np.asarray(theta, float)
-        if self.driven_angle_fn is not None:
-            return np.asarray(self.driven_angle_fn(theta), float)
-        return _integrate_on_fine_grid(self.ratio, self.domain[0], theta)
-
-    @property
-    def turn_rad(self) -> float:
-        """Length of the driving-angle interval, rad."""
-        return self.domain[1] - self.domain[0]
-
-
-def _integrate_on_fine_grid(ratio, start: float, theta: np.ndarray) -> np.ndarray:
-    """``integral_start^theta ratio`` for sorted ``theta`` (trapezoid, refined grid).
-
-    Each interval between samples is split into enough pieces to reach
-    ``PITCH_TOL.check_points_per_rad``.
-    """
-    flat = np.concatenate([[start], theta.ravel()])
-    widest = float(np.max(np.diff(flat))) if flat.size > 1 else 0.0
-    refine = max(1, int(math.ceil(widest * PITCH_TOL.check_points_per_rad)))
-    steps = np.linspace(0.0, 1.0, refine + 1)[:-1]
-    fine = np.concatenate([(flat[:-1, None] + np.diff(flat)[:, None] * steps).ravel(), flat[-1:]])
-    integral = cumulative_trapezoid(ratio(fine), fine, initial=0.0)
-    return integral[::refine][1:].reshape(theta.shape)
-
-
-def _finite(field: str, value, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InvalidDesign(field, f"{what} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _turn(turn_rad) -> float:
-    """A driving turn in (0, 2 pi], or InvalidDesign on ``turn_rad``."""
-    turn = _finite("turn_rad", turn_rad, "driving turn turn_rad")
-    if not 0.0 < turn <= TWO_PI + PITCH_TOL.angle_rad:
-        raise InvalidDesign(
-            "turn_rad",
-            f"driving turn turn_rad = {turn:g} rad ({math.degrees(turn):.4g} deg) must be in "
-            f"(0, 2 pi]: beyond one turn the driving pitch curve overlaps itself")
-    return min(turn, TWO_PI)
-
-
-def _closes(ratio_start: float, ratio_end: float, turn: float, driven_turn: float) -> bool:
-    """True when the pair is periodic (module notes): one full driving turn,
-    equal end ratios, driven turn ``2 pi / m`` for a whole ``m``."""
-    if abs(turn - TWO_PI) > PITCH_TOL.angle_rad:
-        return False
-    if abs(ratio_end - ratio_start) > PITCH_TOL.ratio_rel * max(abs(ratio_start), 1.0):
-        return False
-    if driven_turn <= 0.0:
-        return False
-    m = TWO_PI / driven_turn
-    return round(m) >= 1 and abs(m - round(m)) * driven_turn < 1e3 * PITCH_TOL.angle_rad
-
-
-#: Why ratios are held to :data:`RATIO_RANGE`, for the messages.
-_RATIO_WHY = (f"a pitch point dividing the line of centres more unevenly than "
-              f"1 : {RATIO_RANGE[1]:g} leaves one gear no radius to carry teeth")
-
-
-def _check_ratio_range(field: str, theta: np.ndarray, ratio: np.ndarray, what: str) -> None:
-    """Every ratio within :data:`RATIO_RANGE`, or InvalidDesign on ``field`` quoting the first outside."""
-    low, high = RATIO_RANGE
-    outside = (ratio < low) | (ratio > high)
-    if np.any(outside):
-        j = int(np.argmax(outside))
-        raise InvalidDesign(
-            field,
-            f"{what}: Gr = {ratio[j]:.4g} at theta = {theta[j]:.6g} rad "
-            f"({math.degrees(theta[j]):.5g} deg) is outside the range {low:g} to {high:g} "
-            f"({_RATIO_WHY})")
-
-
-def _check_open_driven_turn(field: str, driven_turn: float, what: str) -> None:
-    """An open pair's driven gear may turn at most one full turn."""
-    if driven_turn > TWO_PI + PITCH_TOL.angle_rad:
-        raise InvalidDesign(
-            field,
-            f"{what}: the driven gear turns phi(Theta) = {driven_turn:.6g} rad "
-            f"({math.degrees(driven_turn):.6g} deg) over the driving turn, more than 360 deg; "
-            f"an open pair's driven pitch curve would overlap itself")
-
-
-def linear_ratio(g0, slope_per_rad, turn_rad=TWO_PI) -> RatioProfile:
-    """Linear transmission function ``Gr(theta) = g0 - R theta`` (spec section 2).
-
-    Parameters
-    ----------
-    g0 : float
-        Ratio at ``theta = 0`` (published 1.96).
-    slope_per_rad : float, 1/rad
-        Slope ``R`` (published 0.306 per radian); positive means a falling
-        ratio.
-    turn_rad : float, rad
-        Driving turn ``Theta`` in ``(0, 2 pi]``.
-
-    Returns
-    -------
-    RatioProfile
-        Open over ``[0, Theta]``, unless ``R = 0`` and the constant ratio
-        closes (``1 / g0`` a whole number over a full turn).
-
-    Raises
-    ------
-    InvalidDesign
-        ``g0`` not > 0 or outside :data:`RATIO_RANGE`; ``slope_per_rad``
-        making the ratio reach zero inside the turn (the angle is quoted),
-        leave :data:`RATIO_RANGE` at its end, or the driven gear turn more
-        than 360 deg; ``turn_rad`` outside ``(0, 2 pi]``.
-
-    Notes
-    -----
-    The driven angle has the exact antiderivative
-    ``phi(theta) = g0 theta - R theta^2 / 2``.
-    """
-    g0 = _finite("g0", g0, "ratio g0")
-    if g0 <= 0.0:
-        raise InvalidDesign("g0", f"ratio g0 must be positive, got {g0:g}")
-    if not RATIO_RANGE[0] <= g0 <= RATIO_RANGE[1]:
-        raise InvalidDesign("g0", f"ratio g0 = {g0:g} is outside the range {RATIO_RANGE[0]:g} to "
-                                  f"{RATIO_RANGE[1]:g} ({_RATIO_WHY})")
-    slope = _finite("slope_per_rad", slope_per_rad, "slope slope_per_rad")
-    turn = _turn(turn_rad)
-    end_ratio = g0 - slope * turn
-    if end_ratio <= 0.0:
-        zero = g0 / slope
-        raise InvalidDesign(
-            "slope_per_rad",
-            f"Gr = {g0:g} - {slope:g} theta reaches zero at theta = g0 / R = {zero:.6g} rad "
-            f"({math.degrees(zero):.5g} deg), inside the driving turn of {turn:.6g} rad "
-            f"({math.degrees(turn):.5g} deg): the gears would jam; lower the slope or "
-            f"raise g0 (G0 = (Theta + rho) R with a margin rho > 0)")
-    _check_ratio_range("slope_per_rad", np.array([turn]), np.array([end_ratio]),
-                       f"Gr = {g0:g} - {slope:g} theta at the end of the turn")
-    driven_turn = g0 * turn - 0.5 * slope * turn**2
-    closed = slope == 0.0 and _closes(g0, end_ratio, turn, driven_turn)
-    if not closed:
-        _check_open_driven_turn("slope_per_rad", driven_turn,
-                                f"Gr = {g0:g} - {slope:g} theta over {turn:.6g} rad")
-    return RatioProfile(
-        ratio_fn=lambda theta: g0 - slope * theta,
-        domain=(0.0, turn),
-        closed=closed,
-        description=f"linear: Gr = {g0:g} - {slope:g} theta, theta in [0, {turn:.6g}] rad",
-        driven_angle_fn=lambda theta: g0 * theta - 0.5 * slope * theta**2,
-    )
-
-
-def table_ratio(theta_rad, ratio) -> RatioProfile:
-    """Transmission function interpolated from a table.
-
-    Parameters
-    ----------
-    theta_rad : (n,) float, rad
-        Strictly increasing driving angles, ``n >= 2``, spanning at most one
-        turn.
-    ratio : (n,) float
-        Positive ratios ``Gr`` at those angles.
-
-    Returns
-    -------
-    RatioProfile
-        Shape-preserving PCHIP interpolation (it keeps positive data
-        positive and does not overshoot).  The pair is closed when the table
-        spans exactly ``2 pi`` with equal end ratios and a driven turn of
-        ``2 pi / m``; a closed table is then interpolated by a periodic cubic
-        spline, so the pitch curves join smoothly at the seam.
-
-    Raises
-    ------
-    InvalidDesign
-        ``theta_rad`` not (n,) strictly increasing or spanning over a turn;
-        ``ratio`` of the wrong shape, not finite, not positive or outside
-        :data:`RATIO_RANGE` (the first bad row is quoted); an open pair whose
-        driven gear would turn more than 360 deg.
-    """
-    theta = np.asarray(theta_rad, float)
-    values = np.asarray(ratio, float)
-    if theta.ndim != 1 or theta.size < 2:
-        raise InvalidDesign("theta_rad", f"theta_rad must be an (n,) array with n >= 2, "
-                                         f"got shape {theta.shape}")
-    if values.shape != theta.shape:
-        raise InvalidDesign("ratio", f"ratio must have the shape of theta_rad {theta.shape}, "
-                                     f"got {values.shape}")
-    if not np.all(np.isfinite(theta)):
-        raise InvalidDesign("theta_rad", "theta_rad must be finite")
-    steps = np.diff(theta)
-    if np.any(steps <= 0.0):
-        i = int(np.argmax(steps <= 0.0))
-        raise InvalidDesign("theta_rad", f"theta_rad must be strictly increasing: row {i + 1} "
-                                         f"({theta[i + 1]:g} rad) follows {theta[i]:g} rad")
-    bad = ~np.isfinite(values) | (values <= 0.0)
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        raise InvalidDesign("ratio", f"ratios must be finite and positive: row {i} has "
-                                     f"Gr = {values[i]:g} at theta = {theta[i]:g} rad")
-    _check_ratio_range("ratio", theta, values, "ratio table")
-    span = float(theta[-1] - theta[0])
-    if span > TWO_PI + PITCH_TOL.angle_rad:
-        raise InvalidDesign(
-            "theta_rad",
-            f"the table spans theta = {theta[0]:g} to {theta[-1]:g} rad, {span:.6g} rad "
-            f"({math.degrees(span):.5g} deg), more than one turn: beyond one turn the driving "
-            f"pitch curve overlaps itself")
-
-    closed = False
-    if abs(span - TWO_PI) <= PITCH_TOL.angle_rad and values.size >= 3:
-        periodic = values.copy()
-        periodic[-1] = periodic[0]
-        spline = CubicSpline(theta, periodic, bc_type="periodic")
-        driven_turn = float(spline.integrate(theta[0], theta[-1]))
-        closed = _closes(values[0], values[-1], span, driven_turn)
-        if closed:
-            fine = np.linspace(theta[0], theta[-1], int(span * PITCH_TOL.check_points_per_rad))
-            low = spline(fine)
-            if np.min(low) <= 0.0:
-                j = int(np.argmin(low))
-                raise InvalidDesign(
-                    "ratio", f"the periodic spline through the table dips to Gr = {low[j]:.3g} "
-                             f"at theta = {fine[j]:.4g} rad; add rows there")
-            _check_ratio_range("ratio", fine, low, "the periodic spline through the ratio table")
-            interpolant = spline
-    if not closed:
-        interpolant = PchipInterpolator(theta, values)
-        driven_turn = float(interpolant.integrate(theta[0], theta[-1]))
-        _check_open_driven_turn("ratio", driven_turn,
-                                f"ratio table over [{theta[0]:g}, {theta[-1]:g}] rad")
-    antiderivative = interpolant.antiderivative()
-    start = float(theta[0])
-    return RatioProfile(
-        ratio_fn=interpolant,
-        domain=(start, float(theta[-1])),
-        closed=closed,
-        description=f"table: {theta.size} rows over [{start:g}, {theta[-1]:g}] rad",
-        driven_angle_fn=lambda t: antiderivative(t) - antiderivative(start),
-    )
-
-
-# Expression parsing: the text becomes an `ast` tree, every node is checked
-# against a whitelist, and the tree is evaluated by walking it.  Nothing is
-# ever handed to eval/exec/compile, so attribute access, subscripts, lambdas,
-# comprehensions and calls to anything but the functions below are refused.
-_FUNCTIONS = {
-    "sin": np.sin, "cos": np.cos, "tan": np.tan,
-    "arcsin": np.arcsin, "arccos": np.arccos, "arctan": np.arctan,
-    "asin": np.arcsin, "acos": np.arccos, "atan": np.arctan,
-    "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh,
-    "exp": np.exp, "log": np.log, "log10": np.log10, "sqrt": np.sqrt, "abs": np.abs,
-}
-_CONSTANTS = {"pi": math.pi, "e": math.e}
-_BINARY = {
-    ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply,
-    ast.Div: np.true_divide, ast.Pow: np.power,
-}
-_UNARY = {ast.USub: np.negative, ast.UAdd: np.positive}
-
-
-def _refuse(text: str, node: ast.AST, why: str) -> InvalidDesign:
-    piece = ast.get_source_segment(text, node) or type(node).__name__
-    return InvalidDesign("expression", f"expression {text!r}: {why}: {piece!r}; allowed are "
-                                       f"numbers, theta, pi, e, + - * / **, unary -, and "
-                                       f"calls to {', '.join(sorted(_FUNCTIONS))}")
-
-
-def _compile_expression(text: str, node: ast.AST) -> Callable[[np.ndarray], np.ndarray]:
-    """A function of theta evaluating the checked tree ``node``."""
-    if isinstance(node, ast.Expression):
-        return _compile_expression(text, node.body)
-    if isinstance(node, ast.Constant):
-        if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-            raise _refuse(text, node, "only real numbers are allowed as constants")
-        value = float(node.value)  # float arithmetic: 9**9**9 overflows, never hangs
-        return lambda theta: value
-    if isinstance(node, ast.Name):
-        if node.id == "theta":
-            return lambda theta: theta
-        if node.id in _CONSTANTS:
-            value = _CONSTANTS[node.id]
-            return lambda theta: value
-        raise _refuse(text, node, "unknown name")
-    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-        op = _BINARY[type(node.op)]
-        left = _compile_expression(text, node.left)
-        right = _compile_expression(text, node.right)
-        return lambda theta: op(left(theta), right(theta))
-    if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
-        op = _UNARY[type(node.op)]
-        operand = _compile_expression(text, node.operand)
-        return lambda theta: op(operand(theta))
-    if isinstance(node, ast.Call):
-        if not isinstance(node.func, ast.Name) or node.func.id not in _FUNCTIONS:
-            raise _refuse(text, node, "only whitelisted functions may be called")
-        if node.keywords or len(node.args) != 1:
-            raise _refuse(text, node, "functions take exactly one positional argument")
-        fn = _FUNCTIONS[node.func.id]
-        arg = _compile_expression(text, node.args[0])
-        return lambda theta: fn(arg(theta))
-    raise _refuse(text, node, "not allowed")
-
-
-def expression_ratio(text: str, turn_rad=TWO_PI) -> RatioProfile:
-    """Transmission function written as an expression in ``theta``.
-
-    Parameters
-    ----------
-    text : str
-        For example ``"1.96 - 0.306*theta"`` or ``"1 + 0.2*sin(theta)"``.
-        Allowed: numbers, the name ``theta``, the constants ``pi`` and ``e``,
-        ``+ - * / **``, unary ``-`` and ``+``, and one-argument calls to
-        ``sin cos tan arcsin arccos arctan sinh cosh tanh exp log log10 sqrt
-        abs``.  The text is parsed with :mod:`ast` and evaluated by walking
-        the checked tree; it is never executed as code.
-    turn_rad : float, rad
-        Driving turn ``Theta`` in ``(0, 2 pi]``; the domain is ``[0, Theta]``.
-
-    Returns
-    -------
-    RatioProfile
-        Closed when it covers a full turn with equal end ratios and the
-        driven gear turns ``2 pi / m``; open otherwise.  The driven angle is
-        integrated on a fine trapezoid grid.
-
-    Raises
-    ------
-    InvalidDesign
-        On ``expression`` for text that is not a valid expression, uses
-        anything outside the whitelist, or gives a ratio that is not finite
-        and positive on the whole turn or leaves :data:`RATIO_RANGE` (the
-        angle is quoted), or an open pair whose driven gear turns more than
-        360 deg; on ``turn_rad``.
-    """
-    if not isinstance(text, str):
-        raise InvalidDesign("expression", f"expression must be a string, got {text!r}")
-    if len(text) > PITCH_TOL.expression_chars:
-        raise InvalidDesign("expression", f"expression is {len(text)} characters long, more "
-                                          f"than {PITCH_TOL.expression_chars}")
-    try:
-        tree = ast.parse(text.strip(), mode="eval")
-    except SyntaxError as exc:
-        raise InvalidDesign("expression", f"expression {text!r} does not parse: {exc.msg} "
-                                          f"at column {exc.offset}") from None
-    evaluate = _compile_expression(text.strip(), tree)
-    turn = _turn(turn_rad)
-
-    def ratio_fn(theta):
-        with np.errstate(all="ignore"):
-            return np.asarray(evaluate(np.asarray(theta, float)), float)
-
-    fine = np.linspace(0.0, turn, max(int(turn * PITCH_TOL.check_points_per_rad), 2) + 1)
-    values = np.broadcast_to(ratio_fn(fine), fine.shape)
-    bad = ~np.isfinite(values) | (values <= 0.0)
-    if np.any(bad):
-        j = int(np.argmax(bad))
-        raise InvalidDesign(
-            "expression",
-            f"Gr = {text} must be finite and positive on [0, {turn:.6g}] rad; it is "
-            f"{values[j]:.6g} at theta = {fine[j]:.6g} rad ({math.degrees(fine[j]):.5g} deg)")
-    _check_ratio_range("expression", fine, values, f"Gr = {text}")
-    driven_turn = float(cumulative_trapezoid(values, fine)[-1])
-    profile = RatioProfile(ratio_fn=ratio_fn, domain=(0.0, turn), closed=False,
-                           description=f"expression: Gr = {text}, theta in [0, {turn:.6g}] rad")
-    closed = _closes(float(values[0]), float(values[-1]), turn, driven_turn)
-    if not closed:
-        _check_open_driven_turn("expression", driven_turn, f"Gr = {text} over {turn:.6g} rad")
-        return profile
-    return RatioProfile(ratio_fn=ratio_fn, domain=(0.0, turn), closed=True,
-                        description=profile.description)
-
-
-# --------------------------------------------------------------------------
-# The sampled pair
-# --------------------------------------------------------------------------
 
 def _readonly(name: str, value, shape=None) -> np.ndarray:
     array = np.array(value, float)
@@ -583,7 +136,7 @@ class PitchPair:
                 raise InvalidDesign(name, f"pitch radius {name} must be positive, got "
                                           f"{r[j]:g} m at theta = {theta[j]:g} rad")
         gap = np.abs(self.r1 + self.r2 - a)
-        if np.max(gap) > PITCH_TOL.ratio_rel * a:
+        if np.max(gap) > PITCH_TOL.sum_rel * a:
             j = int(np.argmax(gap))
             raise InvalidDesign("r2", f"r1 + r2 must equal the centre distance {a:g} m, got "
                                       f"{self.r1[j] + self.r2[j]:.12g} m at theta = "
@@ -702,7 +255,7 @@ class PitchPair:
         InvalidDesign
             On ``min_radius_m`` if it is negative or no sample qualifies.
         """
-        limit = _finite("min_radius_m", min_radius_m, "minimum radius min_radius_m")
+        limit = require_finite("min_radius_m", min_radius_m, "minimum radius min_radius_m")
         if limit < 0.0:
             raise InvalidDesign("min_radius_m", f"min_radius_m must be >= 0, got {limit:g} m")
         good = (self.r1 > limit) & (self.r2 > limit) & self.convex_driving & self.convex_driven
@@ -739,10 +292,7 @@ class PitchPair:
 
 
 def _centre_distance(value) -> float:
-    a = _finite("centre_distance_m", value, "centre distance centre_distance_m")
-    if a <= 0.0:
-        raise InvalidDesign("centre_distance_m",
-                            f"centre distance centre_distance_m must be positive, got {a:g} m")
+    a = require_positive("centre_distance_m", value, "centre distance centre_distance_m", "m")
     low, high = CENTRE_DISTANCE_RANGE_M
     if not low <= a <= high:
         shown = f"{a * 1e3:.6g} mm" if a < 1.0 else f"{a:.6g} m"
@@ -788,11 +338,11 @@ def pitch_pair(func: TransmissionFunction, centre_distance_m, samples: int = 200
         j = int(np.argmax(~(np.isfinite(gr) & (gr > 0.0))))
         raise InvalidDesign("ratio", f"Gr must be positive, got {gr[j]:g} at theta = "
                                      f"{theta[j]:g} rad")
-    _check_ratio_range("ratio", theta, gr, "transmission function")
+    check_ratio_range("ratio", theta, gr, "transmission function")
     if hasattr(func, "driven_angle"):
         phi = np.asarray(func.driven_angle(theta), float)
     else:
-        phi = _integrate_on_fine_grid(func.ratio, start, theta)
+        phi = integrate_on_fine_grid(func.ratio, start, theta)
     r1 = a * gr / (1.0 + gr)
     return PitchPair(theta=theta, r1=r1, r2=a - r1, phi=phi, centre_distance_m=a,
                      closed=bool(func.closed))
@@ -839,7 +389,7 @@ def elliptical_pair(eccentricity, centre_distance_m, samples: int = 2000) -> Pit
     ``a (1 - e^2) / (1 + e cos phi)``: the driven curve is the same ellipse,
     seen from a focus, so the pair closes after one turn.
     """
-    e = _finite("eccentricity", eccentricity, "eccentricity")
+    e = require_finite("eccentricity", eccentricity, "eccentricity")
     if not 0.0 <= e < 1.0:
         raise InvalidDesign("eccentricity", f"eccentricity must be in [0, 1), got {e:g}")
     low, high = RATIO_RANGE
@@ -848,7 +398,7 @@ def elliptical_pair(eccentricity, centre_distance_m, samples: int = 2000) -> Pit
             "eccentricity",
             f"ellipses of eccentricity {e:g} turn with ratios from (1 - e) / (1 + e) = "
             f"{(1.0 - e) / (1.0 + e):.4g} to (1 + e) / (1 - e) = {(1.0 + e) / (1.0 - e):.4g}, "
-            f"outside the range {low:g} to {high:g} ({_RATIO_WHY}); e may be at most "
+            f"outside the range {low:g} to {high:g} ({RATIO_WHY}); e may be at most "
             f"{(high - 1.0) / (high + 1.0):.4f}")
     a_total = _centre_distance(centre_distance_m)
     semi = a_total / 2.0
@@ -875,120 +425,3 @@ def elliptical_pair(eccentricity, centre_distance_m, samples: int = 2000) -> Pit
     r1 = semi * (1.0 - e * e) / (1.0 - e * np.cos(pair.theta))
     return PitchPair(theta=pair.theta, r1=r1, r2=a_total - r1, phi=pair.phi,
                      centre_distance_m=a_total, closed=True)
-
-
-def write_pitch_csv(pair: PitchPair, path) -> str:
-    """Write the samples of ``pair`` as plain CSV.
-
-    Columns ``theta_rad,r1_m,r2_m,phi_rad`` after one header line, SI units,
-    17 significant digits (a read-back is exact).
-
-    Parameters
-    ----------
-    pair : PitchPair
-    path : str or os.PathLike
-        File to write (replaced atomically if present).
-
-    Returns
-    -------
-    str
-        The path written.
-    """
-    from io import StringIO
-
-    from geomtools.export import atomic_write_text
-
-    table = np.column_stack([pair.theta, pair.r1, pair.r2, pair.phi])
-    target = os.fspath(path)
-    text = StringIO()
-    np.savetxt(text, table, delimiter=",", fmt="%.17g", header="theta_rad,r1_m,r2_m,phi_rad",
-               comments="")
-    atomic_write_text(Path(target), text.getvalue())
-    return target
-
-
-def read_ratio_table(path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a ratio table: CSV with the header ``theta_rad,ratio``.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A regular file of UTF-8 text (a byte-order mark is allowed), at most
-        :data:`MAX_TABLE_BYTES` long; blank lines and lines starting with
-        ``#`` are skipped.
-
-    Returns
-    -------
-    theta_rad, ratio : (n,) float arrays
-
-    Raises
-    ------
-    InvalidDesign
-        On ``ratio_table`` for a missing or unreadable file, a folder, a
-        device or pipe, a file that is too long or not text, a wrong
-        header, a row that is not two finite numbers (``file:line`` is
-        quoted), or fewer than two rows; every message names the file.
-        The values themselves are checked by :func:`table_ratio`.
-    """
-    import stat
-
-    target = os.fspath(path)
-    try:
-        info = os.stat(target)
-        if stat.S_ISDIR(info.st_mode):
-            raise InvalidDesign("ratio_table", f"ratio table {target} is a folder, not a file")
-        if not stat.S_ISREG(info.st_mode):
-            raise InvalidDesign("ratio_table", f"ratio table {target} is not a regular file "
-                                               f"(a device or a pipe)")
-        if info.st_size > MAX_TABLE_BYTES:
-            raise InvalidDesign("ratio_table", f"ratio table {target} is {info.st_size:,} bytes "
-                                               f"long, more than the {MAX_TABLE_BYTES:,} a table "
-                                               f"may hold")
-        with open(target, "rb") as handle:
-            data = handle.read(MAX_TABLE_BYTES + 1)
-    except OSError as exc:
-        raise InvalidDesign("ratio_table", f"cannot read ratio table {target}: "
-                                           f"{(exc.strerror or str(exc)).lower()}") from None
-    if b"\0" in data:
-        raise InvalidDesign("ratio_table", f"ratio table {target} is not text (it holds NUL "
-                                           f"bytes); expected CSV with the header theta_rad,ratio")
-    try:
-        lines = data.decode("utf-8-sig").splitlines()
-    except UnicodeDecodeError as exc:
-        raise InvalidDesign("ratio_table", f"ratio table {target} is not UTF-8 text (byte "
-                                           f"{exc.start}); expected CSV with the header "
-                                           f"theta_rad,ratio") from None
-    rows = [(number, line) for number, line in enumerate(lines, start=1)
-            if line.strip() and not line.lstrip().startswith("#")]
-    if not rows:
-        raise InvalidDesign("ratio_table", f"{target} is empty; expected the header theta_rad,ratio")
-    number, header = rows[0]
-    names = [part.strip() for part in header.split(",")]
-    if names != ["theta_rad", "ratio"]:
-        raise InvalidDesign("ratio_table", f"{target}:{number}: header must be theta_rad,ratio, "
-                                           f"got {_excerpt(header)}")
-    theta, ratio = [], []
-    for number, line in rows[1:]:
-        parts = [part.strip() for part in line.split(",")]
-        try:
-            if len(parts) != 2:
-                raise ValueError
-            t, r = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise InvalidDesign("ratio_table", f"{target}:{number}: expected two numbers "
-                                               f"theta_rad,ratio, got {_excerpt(line)}") from None
-        if not (math.isfinite(t) and math.isfinite(r)):
-            raise InvalidDesign("ratio_table", f"{target}:{number}: values must be finite, got "
-                                               f"{_excerpt(line)}")
-        theta.append(t)
-        ratio.append(r)
-    if len(theta) < 2:
-        raise InvalidDesign("ratio_table", f"{target} holds {len(theta)} data rows; at least 2 "
-                                           f"are needed")
-    return np.array(theta), np.array(ratio)
-
-
-def _excerpt(line: str, chars: int = 60) -> str:
-    """``line`` quoted for a message, cut to ``chars`` characters."""
-    text = line.strip()
-    return repr(text if len(text) <= chars else text[:chars] + "...")

@@ -29,6 +29,7 @@ import numpy as np
 
 from gears.limits import MAX_RACK_LENGTH_M, MAX_RACK_TEETH, MODULE_RANGE_M
 from geomtools.errors import InvalidDesign
+from geomtools.validate import require_finite, require_positive
 
 __all__ = ["MAX_RACK_LENGTH_M", "MAX_RACK_TEETH", "MODULE_RANGE_M", "PRESSURE_ANGLE_RANGE_DEG",
            "RackCutter"]
@@ -39,12 +40,6 @@ PRESSURE_ANGLE_RANGE_DEG = (5.0, 35.0)
 
 #: Segments of each rounded tip corner of the cutter.
 _CORNER_SEGMENTS = 8
-
-
-def _real(field: str, value, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InvalidDesign(field, f"{what} must be a finite number, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -83,23 +78,21 @@ class RackCutter:
     tip_radius_coef: float = 0.25
 
     def __post_init__(self) -> None:
-        m = _real("module_m", self.module_m, "module")
-        if m <= 0.0:
-            raise InvalidDesign("module_m", f"module must be positive, got {m:g} m")
-        alpha = _real("pressure_angle_rad", self.pressure_angle_rad, "pressure angle")
+        m = require_positive("module_m", self.module_m, "module", "m")
+        alpha = require_finite("pressure_angle_rad", self.pressure_angle_rad, "pressure angle")
         low, high = PRESSURE_ANGLE_RANGE_DEG
         if not math.radians(low) <= alpha <= math.radians(high):
             raise InvalidDesign(
                 "pressure_angle_rad",
                 f"pressure angle {math.degrees(alpha):.4g} deg is outside [{low:g}, {high:g}] deg "
                 f"(14.5 and 20 deg are the standard ones)")
-        ha = _real("addendum_coef", self.addendum_coef, "addendum coefficient")
+        ha = require_finite("addendum_coef", self.addendum_coef, "addendum coefficient")
         if not 0.0 < ha <= 2.0:
             raise InvalidDesign("addendum_coef", f"addendum coefficient {ha:g} is outside (0, 2]")
-        c = _real("clearance_coef", self.clearance_coef, "clearance coefficient")
+        c = require_finite("clearance_coef", self.clearance_coef, "clearance coefficient")
         if not 0.0 <= c <= 1.0:
             raise InvalidDesign("clearance_coef", f"clearance coefficient {c:g} is outside [0, 1]")
-        j = _real("backlash_m", self.backlash_m, "backlash")
+        j = require_finite("backlash_m", self.backlash_m, "backlash")
         if not 0.0 <= j <= self.pitch_m / 4.0:
             raise InvalidDesign(
                 "backlash_m",
@@ -115,7 +108,7 @@ class RackCutter:
                 f"{self.tip_half_width_m * 1e3:.4g} mm at depth {self.dedendum_m * 1e3:.4g} mm "
                 f"(pressure angle {math.degrees(alpha):.4g} deg, addendum {ha:g}, clearance {c:g}); "
                 f"lower one of them")
-        rho = _real("tip_radius_coef", self.tip_radius_coef, "tip radius coefficient")
+        rho = require_finite("tip_radius_coef", self.tip_radius_coef, "tip radius coefficient")
         if not 0.0 <= rho <= self.tip_radius_limit:
             raise InvalidDesign(
                 "tip_radius_coef",
@@ -258,9 +251,7 @@ class RackCutter:
         """
         self.check_rack_teeth(teeth)
         m = self.module_m
-        base = 2.0 * m if base_m is None else _real("base_m", base_m, "rack base")
-        if base <= 0.0:
-            raise InvalidDesign("base_m", f"rack base must be positive, got {base:g} m")
+        base = 2.0 * m if base_m is None else require_positive("base_m", base_m, "rack base", "m")
         tan_a = math.tan(self.pressure_angle_rad)
         half = self.tooth_thickness_m / 2.0
         top, root = self.addendum_m, -self.dedendum_m

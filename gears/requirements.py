@@ -23,7 +23,9 @@ from gears.limits import (
     RATIO_RANGE,
     STROKE_RANGE_M,
 )
+from gears.transmission import driving_turn
 from geomtools.errors import InvalidDesign
+from geomtools.validate import require_positive
 
 __all__ = [
     "BODY_MASS_RANGE_KG",
@@ -38,17 +40,6 @@ __all__ = [
 
 #: Standard gravity used unless a requirement says otherwise, m/s^2.
 STANDARD_GRAVITY_M_PER_S2 = 9.81
-
-
-def _positive(field: str, value: float) -> float:
-    """``value`` as a float, or InvalidDesign on ``field`` if it is not finite and > 0."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InvalidDesign(field, f"{field} = {value!r} is not a number") from None
-    if not (math.isfinite(number) and number > 0.0):
-        raise InvalidDesign(field, f"{field} = {value!r} must be a finite number > 0")
-    return number
 
 
 def check_range(field: str, value: float, bounds: tuple[float, float], what: str,
@@ -105,8 +96,12 @@ class JumpRequirements:
     g: float = STANDARD_GRAVITY_M_PER_S2
 
     def __post_init__(self) -> None:
-        for field in ("body_mass_kg", "jump_height_m", "stroke_m", "g"):
-            object.__setattr__(self, field, _positive(field, getattr(self, field)))
+        for field, unit in (("body_mass_kg", "kg"), ("jump_height_m", "m"), ("stroke_m", "m"),
+                            ("g", "m/s^2")):
+            value = getattr(self, field)
+            # The message quotes the value as given ("stroke_m = 0.0 ...").
+            object.__setattr__(self, field, require_positive(field, value, f"{field} = {value!r}",
+                                                             unit))
         for field, bounds, what, unit in (("body_mass_kg", BODY_MASS_RANGE_KG, "body mass", "kg"),
                                           ("jump_height_m", JUMP_HEIGHT_RANGE_M, "jump height", "m"),
                                           ("stroke_m", STROKE_RANGE_M, "stroke", "m")):
@@ -221,13 +216,7 @@ def rotational_profile(turn_rad: float = 2.0 * math.pi,
     substituting ``G0``, ``R (Theta + rho - Theta / 2) = 1``:
     ``R = 1 / (Theta / 2 + rho)``.
     """
-    theta = _positive("turn_rad", turn_rad)
-    if theta > MAX_TURN_RAD + 1e-9:  # as gears.pitch: angles 1e-9 rad apart are one angle
-        raise InvalidDesign(
-            "turn_rad",
-            f"driving turn turn_rad = {theta:g} rad ({math.degrees(theta):.4g} deg) must be in "
-            f"(0, 2 pi]: beyond one turn the driving pitch curve overlaps itself")
-    theta = min(theta, MAX_TURN_RAD)
-    rho = _positive("margin_rad", margin_rad)
+    theta = driving_turn(turn_rad)
+    rho = require_positive("margin_rad", margin_rad, f"margin_rad = {margin_rad!r}", "rad")
     slope = 1.0 / (theta / 2.0 + rho)
     return (theta + rho) * slope, slope

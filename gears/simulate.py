@@ -1,324 +1,96 @@
-"""One-dimensional stroke of a series-elastic leg, with and without a CVT.
+"""Simulating one stroke of a series-elastic leg (:mod:`gears.stroke`), with and without a CVT.
 
-The model (spec section 1b) has four states: the actuator's position and
-speed ``x_u, v_u`` and the body's ``x_out, v_out`` (metres, m/s, upwards from
-the rest position).  The spring of rate ``k`` sits between the actuator and
-the gearbox input ``x_in``; the gearbox is massless, so ``x_in`` follows from
-``x_out`` by inverting ``x_out = G0 x_in - R x_in^2 / 2``:
-
-- spring force ``F_in = k (x_u - x_in)``, output force ``F_out = F_in / Gr``
-  with ``Gr = G0 - R x_in``;
-- actuator ``m2 x_u'' = F_act - F_in - m2 g``, ``F_act = F0`` ("ideal") or
-  ``F0 - k_m x_u'`` ("linear" motor); its travel ends at ``x_u = x_max`` on a
-  perfectly inelastic stop, which holds it while the net force pushes into it;
-- body ``M x_out'' = F_out - M g`` once ``F_out`` exceeds the weight; before,
-  the ground holds it at ``x_out = 0``;
-- lift-off when ``x_out`` reaches ``x_max``.
-
-A plain series-elastic actuator ("sea") is the same model with ``Gr = 1``.
-The hybrid system is integrated piecewise between its events (leaving the
-ground, reaching and leaving the stop, lift-off) with
-:func:`scipy.integrate.solve_ivp`, or with a fixed-step RK4 that locates the
-same events inside a step.
+The hybrid system of a :class:`~gears.stroke.StrokeModel` is integrated
+piecewise between its events (leaving the ground, reaching and leaving the
+stop, lift-off) with :func:`scipy.integrate.solve_ivp`, or with a fixed-step
+RK4 that locates the same events inside a step.
 
 The work of a stroke is bounded.  A stroke is simulated for at most
-:attr:`_Tolerances.max_steps` steps of the sampling step (and at most
-:attr:`_Tolerances.max_time_s`), and the adaptive solver may evaluate the
-model at most :attr:`_Tolerances.evaluations_per_step` times per step on
-average.  Before integrating, :func:`simulate_stroke` refuses a step too
-small for the stroke's time scale, an actuator that cannot cover its stroke
-within the simulated time (a linear motor damped so much that its no-load
-speed is a crawl, or an actuator too heavy for its force), and an actuator
-whose time scales are too short to resolve in that many steps.
+:attr:`SimulationTolerances.max_steps` steps of the sampling step (and at
+most :attr:`SimulationTolerances.max_time_s`), and the adaptive solver may
+evaluate the model at most :attr:`SimulationTolerances.evaluations_per_step`
+times per step on average.  Before integrating, :func:`simulate_stroke`
+refuses a step too small for the stroke's time scale, an actuator that
+cannot cover its stroke within the simulated time (a linear motor damped so
+much that its no-load speed is a crawl, or an actuator too heavy for its
+force), and an actuator whose time scales are too short to resolve in that
+many steps.
 """
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Literal
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gears.limits import (
-    ACTUATOR_MASS_RANGE_KG,
-    BODY_MASS_RANGE_KG,
-    MAX_STROKE_STEPS,
-    MIN_STROKE_STEPS,
-    RATIO_RANGE,
-)
-from gears.requirements import STANDARD_GRAVITY_M_PER_S2, JumpRequirements, check_range
+from gears.limits import MAX_STROKE_STEPS, MIN_STROKE_STEPS
+from gears.stroke import VARIANTS, Actuator, StrokeModel, StrokeResult, Variant
 from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.validate import require_positive
 
 __all__ = [
-    "ACTUATORS",
-    "VARIANTS",
-    "StrokeModel",
-    "StrokeResult",
+    "METHODS",
+    "SIM_TOL",
+    "Method",
+    "SimulationTolerances",
     "check_work",
     "simulate_stroke",
     "simulate_variants",
 ]
 
-Actuator = Literal["ideal", "linear"]
-Variant = Literal["csea", "sea"]
-Method = Literal["events", "rk4"]
 
-#: Actuator models: constant force, or a linear motor F0 - k_m v.
-ACTUATORS: tuple[str, ...] = ("ideal", "linear")
-#: Powertrains simulated: with the CVT gearbox, and a plain SEA (Gr = 1).
-VARIANTS: tuple[str, ...] = ("csea", "sea")
+class Method(enum.StrEnum):
+    """Integrators: adaptive between located events, or fixed-step RK4."""
+
+    EVENTS = "events"
+    RK4 = "rk4"
 
 
-@dataclass(frozen=True)
-class _Tolerances:
-    """Every numerical tolerance of the stroke simulation."""
-
-    rtol: float = 1e-10  # solve_ivp relative tolerance
-    atol: float = 1e-12  # solve_ivp absolute tolerance (m, m/s)
-    landing_m: float = 1e-9  # the body counts as back on the ground this far below 0
-    event_time_s: float = 1e-13  # RK4 event location: bracket width
-    max_segments: int = 10_000  # more hybrid switches than this is chattering
-    max_time_s: float = 10.0  # no lift-off by then: the actuator cannot lift the body
-    max_steps: int = MAX_STROKE_STEPS  # steps of the sampling step a stroke may take
-    min_steps: int = MIN_STROKE_STEPS  # fewest steps in the stroke's time scale
-    evaluations_per_step: float = 16.0  # model evaluations per step the solver may spend on average
-    stroke_allowance: float = 2.0  # a stroke may last this many times 2 sqrt(M / k)
-    time_scales_per_step: float = 4.0  # an explicit step spans about this many fastest time scales
-
-
-TOL = _Tolerances()
-
-
-def _positive(name: str, value: float) -> float:
-    number = float(value)
-    if not (math.isfinite(number) and number > 0.0):
-        raise InvalidDesign(name, f"{name} = {value!r} must be a finite number > 0")
-    return number
+#: The integrators by name.
+METHODS: tuple[str, ...] = tuple(m.value for m in Method)
 
 
 @dataclass(frozen=True)
-class StrokeModel:
-    """Parameters of the powertrain of one stroke.
+class SimulationTolerances:
+    """What bounds the accuracy and the work of a simulated stroke."""
 
-    Parameters
-    ----------
-    body_mass_kg : float, kg
-        Body mass ``M`` (published 100 g).
-    actuator_mass_kg : float, kg
-        Actuator moving mass ``m2`` (published 10 g).
-    spring_rate_N_per_m : float, N/m
-        Spring rate ``k``.
-    stroke_m : float, m
-        Stroke ``x_max`` of the actuator and of the body (output).
-    actuator_force_N : float, N
-        Actuator force ``F0`` (stall force of the linear motor).
-    g0 : float
-        Gearbox ratio at the start, output per input travel.
-    slope_per_m : float, 1/m
-        Slope ``R`` of the ratio ``Gr(x_in) = G0 - R x_in``.
-    actuator : {"ideal", "linear"}
-        Constant force ``F0``, or ``F0 - k_m v_u``.
-    motor_damping_N_s_per_m : float, N s/m
-        ``k_m`` of the linear motor (no-load speed ``F0 / k_m``); must be
-        > 0 for "linear", is ignored for "ideal".
-    g : float, m/s^2
-        Gravity.
-
-    Raises
-    ------
-    InvalidDesign
-        For a value out of range (the field is named): a mass outside
-        :data:`~gears.limits.BODY_MASS_RANGE_KG`, an actuator that
-        cannot lift its own weight (``m2 g >= F0``), an unknown actuator,
-        or a profile whose ratio reaches zero within the output stroke or
-        leaves :data:`~gears.limits.RATIO_RANGE` along it.
-    """
-
-    body_mass_kg: float
-    actuator_mass_kg: float
-    spring_rate_N_per_m: float
-    stroke_m: float
-    actuator_force_N: float
-    g0: float = 2.0
-    slope_per_m: float = 0.0
-    actuator: Actuator = "ideal"
-    motor_damping_N_s_per_m: float = 0.0
-    g: float = STANDARD_GRAVITY_M_PER_S2
-
-    def __post_init__(self) -> None:
-        for name in ("body_mass_kg", "actuator_mass_kg", "spring_rate_N_per_m", "stroke_m",
-                     "actuator_force_N", "g0", "g"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        slope = float(self.slope_per_m)
-        if not math.isfinite(slope):
-            raise InvalidDesign("slope_per_m", f"slope_per_m = {self.slope_per_m!r} is not finite")
-        object.__setattr__(self, "slope_per_m", slope)
-        check_range("body_mass_kg", self.body_mass_kg, BODY_MASS_RANGE_KG, "body mass", "kg")
-        check_range("actuator_mass_kg", self.actuator_mass_kg, ACTUATOR_MASS_RANGE_KG,
-                    "actuator mass", "kg")
-        weight = self.actuator_mass_kg * self.g
-        if weight >= self.actuator_force_N:
-            raise InvalidDesign(
-                "actuator_mass_kg",
-                f"an actuator of {self.actuator_mass_kg:g} kg weighs {weight:.4g} N, no less than "
-                f"its force F0 = {self.actuator_force_N:.4g} N: it cannot even lift itself")
-        low, high = RATIO_RANGE
-        if not low <= self.g0 <= high:
-            raise InvalidDesign("g0", f"ratio g0 = {self.g0:g} is outside the range {low:g} to "
-                                      f"{high:g} a gearbox can make")
-        if self.actuator not in ACTUATORS:
-            raise InvalidDesign("actuator", f"actuator {self.actuator!r} is unknown; "
-                                            f"expected one of {', '.join(ACTUATORS)}")
-        damping = float(self.motor_damping_N_s_per_m)
-        if self.actuator == "linear":
-            damping = _positive("motor_damping_N_s_per_m", damping)
-        elif not (math.isfinite(damping) and damping >= 0.0):
-            raise InvalidDesign("motor_damping_N_s_per_m",
-                                f"motor_damping_N_s_per_m = {damping!r} must be >= 0")
-        object.__setattr__(self, "motor_damping_N_s_per_m", damping)
-        # Gr at the end of the output stroke is sqrt(G0^2 - 2 R x_max) (see
-        # _input_position); it must stay above zero.
-        disc = self.g0**2 - 2.0 * self.slope_per_m * self.stroke_m
-        if disc <= 0.0:
-            reach = "cannot be reached" if disc < 0.0 else "is reached only as Gr falls to 0"
-            raise InvalidDesign(
-                "slope_per_m",
-                f"with g0 = {self.g0:g} and slope_per_m = {self.slope_per_m:g} the output stroke "
-                f"{self.stroke_m:g} m {reach} (G0 - R x_in <= 0 within the stroke; need "
-                f"slope_per_m < g0^2 / (2 stroke_m) = {self.g0**2 / (2.0 * self.stroke_m):g})")
-        end_ratio = math.sqrt(disc)
-        if not low <= end_ratio <= high:
-            raise InvalidDesign(
-                "slope_per_m",
-                f"with g0 = {self.g0:g} and slope_per_m = {self.slope_per_m:g} the ratio at the end "
-                f"of the {self.stroke_m:g} m stroke is Gr = {end_ratio:.4g}, outside the range "
-                f"{low:g} to {high:g} a gearbox can make")
-
-    @classmethod
-    def from_requirements(cls, requirements: JumpRequirements, actuator_mass_kg: float,
-                          slope_per_m: float, g0: float = 2.0, actuator: Actuator = "ideal",
-                          motor_damping_N_s_per_m: float = 0.0) -> StrokeModel:
-        """The model whose spring and actuator force meet ``requirements``.
-
-        The spring rate is ``k`` of the energy balance and the actuator force
-        the full spring force ``F0 = k x_max``.
-        """
-        return cls(body_mass_kg=requirements.body_mass_kg, actuator_mass_kg=actuator_mass_kg,
-                   spring_rate_N_per_m=requirements.spring_rate_N_per_m,
-                   stroke_m=requirements.stroke_m, actuator_force_N=requirements.spring_force_N,
-                   g0=g0, slope_per_m=slope_per_m, actuator=actuator,
-                   motor_damping_N_s_per_m=motor_damping_N_s_per_m, g=requirements.g)
-
-    @property
-    def no_load_speed_m_per_s(self) -> float:
-        """``F0 / k_m`` of the linear motor (infinite for the ideal actuator)."""
-        if self.actuator == "ideal":
-            return math.inf
-        return self.actuator_force_N / self.motor_damping_N_s_per_m
-
-    @property
-    def stroke_time_scale_s(self) -> float:
-        """``2 sqrt(M / k)``: about how long the spring takes to throw the body, s.
-
-        An ideal spring of rate ``k`` releasing ``k x_max^2 / 2`` into the body
-        gives it ``v = x_max sqrt(k / M)``; at half that speed on average the
-        stroke takes ``2 x_max / v``.  The published stroke (0.0903 s) lasts
-        0.117 s with the CVT and 0.0915 s without.
-        """
-        return 2.0 * math.sqrt(self.body_mass_kg / self.spring_rate_N_per_m)
-
-    def input_travel_m(self) -> float:
-        """Spring-end travel ``x_in`` at which the body leaves the stroke's end, m.
-
-        The smaller of the CVT's (``2 x_max / (G0 + Gr(x_max))``) and the plain
-        SEA's (``x_max``): the actuator must at least cover it for a lift-off.
-        """
-        end_ratio = math.sqrt(self.g0**2 - 2.0 * self.slope_per_m * self.stroke_m)
-        return min(self.stroke_m, 2.0 * self.stroke_m / (self.g0 + end_ratio))
-
-    def shortest_liftoff_time_s(self) -> tuple[float, str, str]:
-        """A lower bound on the lift-off time, with the field and the reason that set it.
-
-        The actuator must travel at least :meth:`input_travel_m` before the
-        body can leave: no faster than under its whole force less its weight
-        (``sqrt(2 m2 x / (F0 - m2 g))``), and for the linear motor no faster
-        than its no-load speed (``x / (F0 / k_m)``).
-        """
-        travel = self.input_travel_m()
-        net = self.actuator_force_N - self.actuator_mass_kg * self.g
-        bounds = [(math.sqrt(2.0 * self.actuator_mass_kg * travel / net), "actuator_mass_kg",
-                   f"an actuator of {self.actuator_mass_kg:g} kg under its whole force less its "
-                   f"weight, F0 - m2 g = {net:.4g} N, needs sqrt(2 m2 x / (F0 - m2 g))")]
-        if self.actuator == "linear":
-            bounds.append((travel / self.no_load_speed_m_per_s, "motor_damping_N_s_per_m",
-                           f"with k_m = {self.motor_damping_N_s_per_m:g} N s/m the motor's no-load "
-                           f"speed F0 / k_m is {self.no_load_speed_m_per_s:.4g} m/s, so it needs "
-                           f"x / (F0 / k_m)"))
-        return max(bounds, key=lambda item: item[0])
-
-    def fastest_time_scale_s(self) -> tuple[float, str, str]:
-        """The shortest time scale of the actuator, with its field and its name.
-
-        The actuator mass on the spring oscillates with ``sqrt(m2 / k)``
-        (over 2 pi of its period); the linear motor damps its speed with
-        ``m2 / k_m``.  An explicit solver must resolve both.
-        """
-        scales = [(math.sqrt(self.actuator_mass_kg / self.spring_rate_N_per_m),
-                   "actuator_mass_kg", "sqrt(m2 / k), the actuator's swing on the spring")]
-        if self.actuator == "linear":
-            scales.append((self.actuator_mass_kg / self.motor_damping_N_s_per_m,
-                           "motor_damping_N_s_per_m", "m2 / k_m, the motor's damping time"))
-        return min(scales, key=lambda item: item[0])
+    #: ``solve_ivp`` relative tolerance, unitless: the published stroke's
+    #: take-off speed then agrees with RK4 at 1e-5 s to six digits.
+    rtol: float = 1e-10
+    #: ``solve_ivp`` absolute tolerance of every state, m and m/s: far below
+    #: a micrometre of travel of the smallest stroke.
+    atol: float = 1e-12
+    #: The body counts as back on the ground this far below 0, m: rounding
+    #: at the start of a flight must not land it again.
+    landing_m: float = 1e-9
+    #: RK4 event location stops when its bracket is this narrow, s: far
+    #: below any step a stroke may take.
+    event_time_s: float = 1e-13
+    #: Hybrid switches a stroke may take; more is chattering (count).
+    max_segments: int = 10_000
+    #: No lift-off by then and the actuator cannot lift the body, s.
+    max_time_s: float = 10.0
+    #: Steps of the sampling step a stroke may take (count).
+    max_steps: int = MAX_STROKE_STEPS
+    #: Fewest steps in the stroke's time scale (count): fewer and the series
+    #: would not show the stroke, nor RK4 follow it.
+    min_steps: int = MIN_STROKE_STEPS
+    #: Model evaluations per step the adaptive solver may spend on average.
+    evaluations_per_step: float = 16.0
+    #: A stroke may last this many times ``2 sqrt(M / k)`` (unitless).
+    stroke_allowance: float = 2.0
+    #: An explicit step spans about this many fastest time scales (unitless).
+    time_scales_per_step: float = 4.0
+    #: RK4 stops stepping this share short of the horizon, unitless, so that
+    #: the rounding of the summed steps never adds one more.
+    horizon_rel: float = 1e-12
 
 
-@dataclass(frozen=True)
-class StrokeResult:
-    """Outcome of one simulated stroke.
-
-    Attributes
-    ----------
-    variant : {"csea", "sea"}
-    takeoff_speed_m_per_s : float, m/s
-        Peak body speed during the stroke.
-    liftoff_time_s : float, s
-        When the body reaches the end of the stroke.
-    jump_height_m : float, m
-        ``v^2 / 2g`` of the take-off speed.
-    peak_output_force_N : float, N
-        Largest ``F_out`` during the stroke.
-    peak_actuator_speed_m_per_s : float, m/s
-        Largest ``|v_u|``.
-    series : dict of str to (n,) float arrays
-        ``t_s, x_u_m, x_in_m, x_out_m, v_u_m_per_s, v_in_m_per_s,
-        v_out_m_per_s, F_in_N, F_out_N`` against time (SI).
-    events : list of (str, float)
-        Hybrid switches in order: name and time in s.
-    """
-
-    variant: str
-    takeoff_speed_m_per_s: float
-    liftoff_time_s: float
-    jump_height_m: float
-    peak_output_force_N: float
-    peak_actuator_speed_m_per_s: float
-    series: dict = field(repr=False)
-    events: list = field(repr=False)
-
-    def to_record(self, series: bool = False) -> dict:
-        """The scalar results (and the time series if ``series``), SI keys."""
-        record = {
-            "takeoff_speed_m_per_s": self.takeoff_speed_m_per_s,
-            "liftoff_time_s": self.liftoff_time_s,
-            "jump_height_m": self.jump_height_m,
-            "peak_output_force_N": self.peak_output_force_N,
-            "peak_actuator_speed_m_per_s": self.peak_actuator_speed_m_per_s,
-        }
-        if series:
-            record["series"] = {key: np.asarray(value).tolist() for key, value in self.series.items()}
-        return record
+SIM_TOL = SimulationTolerances()
 
 
 # ---------------------------------------------------------------------------
@@ -350,7 +122,8 @@ class _Powertrain:
             raise InvalidDesign("variant", f"variant {variant!r} is unknown; "
                                            f"expected one of {', '.join(VARIANTS)}")
         self.model = model
-        self.cvt = variant == "csea"
+        self.variant = Variant(variant)
+        self.cvt = self.variant is Variant.CSEA
         self.g0 = model.g0 if self.cvt else 1.0
         self.slope = model.slope_per_m if self.cvt else 0.0
         #: Model evaluations so far, and how many the stroke may take.
@@ -387,7 +160,7 @@ class _Powertrain:
 
     def actuator_force(self, v_u: float) -> float:
         m = self.model
-        if m.actuator == "linear":
+        if m.actuator is Actuator.LINEAR:
             return m.actuator_force_N - m.motor_damping_N_s_per_m * v_u
         return m.actuator_force_N
 
@@ -423,7 +196,7 @@ class _Powertrain:
             out.append(_Event("leave_ground", lambda y: self.forces(y)[3] - weight, +1))
         else:
             out.append(_Event("liftoff", lambda y: y[2] - m.stroke_m, +1))
-            out.append(_Event("land", lambda y: y[2] + TOL.landing_m, -1))
+            out.append(_Event("land", lambda y: y[2] + SIM_TOL.landing_m, -1))
             out.append(_Event("peak_body_speed", self.body_acceleration, -1))
         if mode.at_stop:
             out.append(_Event("leave_stop", self.stop_push, -1))
@@ -515,15 +288,15 @@ def _ivp_rhs(train: _Powertrain, mode: _Mode) -> Callable[[float, np.ndarray], n
 
 def _horizon_s(step_s: float) -> float:
     """How long a stroke is simulated at most with steps of ``step_s``, s."""
-    return min(TOL.max_time_s, TOL.max_steps * step_s)
+    return min(SIM_TOL.max_time_s, SIM_TOL.max_steps * step_s)
 
 
 def _not_within(step_s: float) -> str:
     """Why a stroke that has not lifted off by the horizon is given up."""
     horizon = _horizon_s(step_s)
-    if horizon >= TOL.max_time_s:
-        return f"not within {TOL.max_time_s:g} s"
-    return (f"not within {horizon:.4g} s, the {TOL.max_steps} steps of {step_s:g} s simulated "
+    if horizon >= SIM_TOL.max_time_s:
+        return f"not within {SIM_TOL.max_time_s:g} s"
+    return (f"not within {horizon:.4g} s, the {SIM_TOL.max_steps} steps of {step_s:g} s simulated "
             f"(a longer stroke needs a larger step)")
 
 
@@ -532,11 +305,11 @@ def _integrate_events(train: _Powertrain, variant: str, sample_s: float) -> Stro
     record = _Recorder(train)
     record.add(np.array([t]), y[:, None])
     horizon = _horizon_s(sample_s)
-    for _ in range(TOL.max_segments):
+    for _ in range(SIM_TOL.max_segments):
         events = train.events(mode)
         funcs = [_ivp_event(event) for event in events]
         sol = solve_ivp(_ivp_rhs(train, mode), (t, horizon), y,
-                        method="DOP853", rtol=TOL.rtol, atol=TOL.atol, events=funcs,
+                        method="DOP853", rtol=SIM_TOL.rtol, atol=SIM_TOL.atol, events=funcs,
                         dense_output=True, max_step=sample_s)
         if sol.status == -1:  # pragma: no cover - solver failure
             raise _no_liftoff(train, t, y, f"the integrator failed: {sol.message}")
@@ -561,7 +334,7 @@ def _integrate_events(train: _Powertrain, variant: str, sample_s: float) -> Stro
             y[2] = train.model.stroke_m
             return record.result(variant, t)
         mode, y = train.switch(mode, name, y)
-    raise _no_liftoff(train, t, y, f"more than {TOL.max_segments} switches (chattering)")
+    raise _no_liftoff(train, t, y, f"more than {SIM_TOL.max_segments} switches (chattering)")
 
 
 def _rk4_step(train: _Powertrain, mode: _Mode, y: np.ndarray, h: float) -> np.ndarray:
@@ -584,7 +357,7 @@ def _locate(train: _Powertrain, mode: _Mode, y: np.ndarray, h: float, event: _Ev
     g_lo = event.function(y)
     g_hi = event.function(_rk4_step(train, mode, y, h))
     side = 0
-    while hi - lo > TOL.event_time_s:
+    while hi - lo > SIM_TOL.event_time_s:
         mid = hi - g_hi * (hi - lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (lo + hi)
         if not lo < mid < hi:
             mid = 0.5 * (lo + hi)
@@ -608,7 +381,7 @@ def _integrate_rk4(train: _Powertrain, variant: str, step_s: float) -> StrokeRes
     record.add(np.array([t]), y[:, None])
     switches = 0
     horizon = _horizon_s(step_s)
-    while t < horizon * (1.0 - 1e-12):
+    while t < horizon * (1.0 - SIM_TOL.horizon_rel):
         y_new = _rk4_step(train, mode, y, step_s)
         if not np.all(np.isfinite(y_new)):
             raise _no_liftoff(train, t, y, f"the RK4 step of {step_s:g} s is unstable for this "
@@ -631,13 +404,13 @@ def _integrate_rk4(train: _Powertrain, variant: str, step_s: float) -> StrokeRes
             return record.result(variant, t)
         mode, y = train.switch(mode, first.name, y)
         switches += 1
-        if switches > TOL.max_segments:
-            raise _no_liftoff(train, t, y, f"more than {TOL.max_segments} switches (chattering)")
+        if switches > SIM_TOL.max_segments:
+            raise _no_liftoff(train, t, y, f"more than {SIM_TOL.max_segments} switches (chattering)")
     raise _no_liftoff(train, t, y, _not_within(step_s))
 
 
-def simulate_stroke(model: StrokeModel, variant: Variant = "csea", method: Method = "events",
-                    step_s: float = 1e-4) -> StrokeResult:
+def simulate_stroke(model: StrokeModel, variant: Variant = Variant.CSEA,
+                    method: Method = Method.EVENTS, step_s: float = 1e-4) -> StrokeResult:
     """Simulate one stroke from rest to lift-off.
 
     Parameters
@@ -666,27 +439,27 @@ def simulate_stroke(model: StrokeModel, variant: Variant = "csea", method: Metho
         simulated time, or the solver spends its budget of model
         evaluations first.
     """
-    step = _positive("step_s", step_s)
+    step = require_positive("step_s", step_s, "step_s", "s")
     train = _Powertrain(model, variant)
-    if method not in ("events", "rk4"):
+    if method not in METHODS:
         raise InvalidDesign("method", f"method {method!r} is unknown; expected events or rk4")
     check_work(model, step)
-    train.max_evaluations = max(1, int(TOL.max_steps * TOL.evaluations_per_step))
+    train.max_evaluations = max(1, int(SIM_TOL.max_steps * SIM_TOL.evaluations_per_step))
     try:
-        if method == "events":
-            return _integrate_events(train, variant, step)
-        return _integrate_rk4(train, variant, step)
+        if Method(method) is Method.EVENTS:
+            return _integrate_events(train, train.variant, step)
+        return _integrate_rk4(train, train.variant, step)
     except _OverBudget:
         scale, _, name = model.fastest_time_scale_s()
         raise InfeasibleDesign(
             f"no lift-off: the solver spent its {train.max_evaluations} model evaluations "
-            f"({TOL.evaluations_per_step} per step of {step:g} s) before the stroke ended; the "
+            f"({SIM_TOL.evaluations_per_step} per step of {step:g} s) before the stroke ended; the "
             f"model is too stiff to integrate (its fastest time scale, {name}, is "
             f"{scale:.3g} s)") from None
 
 
 def check_work(model: StrokeModel, step_s: float) -> None:
-    """Refuse a stroke that cannot be simulated in :attr:`_Tolerances.max_steps` steps.
+    """Refuse a stroke that cannot be simulated in :attr:`SimulationTolerances.max_steps` steps.
 
     Parameters
     ----------
@@ -714,43 +487,43 @@ def check_work(model: StrokeModel, step_s: float) -> None:
     times the fastest time scale: measured, a damping time
     ``m2 / k_m = 1e-6 s`` took 43,000 steps for a 0.25 s stroke.
     """
-    step = _positive("step_s", step_s)
-    limit = TOL.max_steps
+    step = require_positive("step_s", step_s, "step_s", "s")
+    limit = SIM_TOL.max_steps
     stroke = model.stroke_time_scale_s
-    longest = TOL.stroke_allowance * stroke
-    if stroke / step < TOL.min_steps:
+    longest = SIM_TOL.stroke_allowance * stroke
+    if stroke / step < SIM_TOL.min_steps:
         raise InvalidDesign(
             "step_s",
             f"a step of {step:g} s is too large: the stroke lasts about 2 sqrt(M / k) = "
-            f"{stroke:.4g} s, fewer than {TOL.min_steps} steps; use a step of at most "
-            f"{stroke / TOL.min_steps:.3g} s")
+            f"{stroke:.4g} s, fewer than {SIM_TOL.min_steps} steps; use a step of at most "
+            f"{stroke / SIM_TOL.min_steps:.3g} s")
     if longest / step > limit:
         raise InvalidDesign(
             "step_s",
             f"a step of {step:g} s is too small: the stroke lasts about 2 sqrt(M / k) = "
-            f"{stroke:.4g} s, and {TOL.stroke_allowance:g} times that is {longest / step:.3g} "
+            f"{stroke:.4g} s, and {SIM_TOL.stroke_allowance:g} times that is {longest / step:.3g} "
             f"steps, more than the {limit} simulated; use a step of at least "
             f"{longest / limit:.3g} s")
     horizon = _horizon_s(step)
     shortest, field, why = model.shortest_liftoff_time_s()
     if shortest > horizon:
-        longer = "" if horizon >= TOL.max_time_s else " (a larger step simulates longer)"
+        longer = "" if horizon >= SIM_TOL.max_time_s else " (a larger step simulates longer)"
         raise InvalidDesign(
             field,
             f"no lift-off possible within the {horizon:.4g} s simulated{longer}: {why} = "
             f"{shortest:.4g} s to travel the {model.input_travel_m():.4g} m the body needs")
     scale, field, name = model.fastest_time_scale_s()
     span = max(stroke, shortest)
-    needed = span / (TOL.time_scales_per_step * scale)
+    needed = span / (SIM_TOL.time_scales_per_step * scale)
     if needed > limit:
         raise InvalidDesign(
             field,
             f"the actuator's fastest time scale, {name}, is {scale:.3g} s: the solver steps "
-            f"about {TOL.time_scales_per_step:g} of it at a time, so a stroke of about "
+            f"about {SIM_TOL.time_scales_per_step:g} of it at a time, so a stroke of about "
             f"{span:.4g} s takes about {needed:.3g} steps, more than the {limit} simulated")
 
 
-def simulate_variants(model: StrokeModel, method: Method = "events",
+def simulate_variants(model: StrokeModel, method: Method = Method.EVENTS,
                       step_s: float = 1e-4) -> dict[str, StrokeResult]:
     """:func:`simulate_stroke` for every variant: ``{"csea": ..., "sea": ...}``."""
     return {variant: simulate_stroke(model, variant, method, step_s) for variant in VARIANTS}

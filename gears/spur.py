@@ -15,7 +15,6 @@ which the test suite checks the cut profile against.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 from dataclasses import dataclass
@@ -27,13 +26,21 @@ from manifold3d import CrossSection, OpType
 from gears.body import BodySpec, gear_body
 from gears.limits import MAX_SPUR_DIAMETER_M, MAX_SPUR_TEETH, MIN_SPUR_TEETH, MODULE_RANGE_M
 from gears.rack import RackCutter
+from gears.tables import write_outline_csv
 from gears.teeth import ToothedProfile, circle_curve, cut_teeth, single_contour
-from gears.toothcheck import ToothReport, check_teeth
+from gears.toothcheck import TOOTH_TOL, ToothReport, check_teeth
 from geomtools.errors import InvalidDesign
+from geomtools.export import write_stl
+from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, remove_stale
+from geomtools.records import Schema, write_record
+from geomtools.solids import extrude
 
-__all__ = ["MAX_SPUR_DIAMETER_M", "MAX_SPUR_TEETH", "MIN_SPUR_TEETH", "SPUR_OUTPUT", "SpurGear",
-           "check_spur", "involute_thickness", "spur_gear", "write_spur"]
+__all__ = ["MAX_SPUR_DIAMETER_M", "MAX_SPUR_TEETH", "MIN_SPUR_TEETH", "SPUR_OUTPUT", "SPUR_SCHEMA",
+           "SpurGear", "check_spur", "involute_thickness", "spur_gear", "write_spur"]
+
+#: Schema of ``gear.json``.
+SPUR_SCHEMA = Schema("aerotail-spur-gear", 1)
 
 #: What :func:`write_spur` writes into its folder (``gear.json`` marks it).
 SPUR_OUTPUT = OutputKind(
@@ -99,7 +106,7 @@ class SpurGear:
             "pointed": bool(pointed),
             "min_teeth_without_undercut": math.ceil(
                 2.0 * self.cutter.addendum_coef / math.sin(self.cutter.pressure_angle_rad) ** 2
-                - 1e-9),
+                - TOOTH_TOL.whole_count),
         }
 
 
@@ -164,13 +171,6 @@ def spur_gear(teeth: int, cutter: RackCutter, body: BodySpec | None = None,
                     tooth_reports=reports, body_spec=body)
 
 
-def _write_outline(points: np.ndarray, path: Path) -> None:
-    from geomtools.export import atomic_write_text
-
-    rows = ["x_mm,y_mm"] + [f"{x * 1e3:.9g},{y * 1e3:.9g}" for x, y in points]
-    atomic_write_text(path, "\n".join(rows) + "\n")
-
-
 def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     """Write a spur gear (and its mating rack) into ``out_dir``; return its record.
 
@@ -187,6 +187,7 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     Returns
     -------
     dict
+        The record as written to ``gear.json`` (``schema`` first):
         :meth:`SpurGear.to_record` with the body's ``volume_m3`` and
         ``watertight``, and ``files`` (key to the path written).
 
@@ -195,14 +196,10 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     Writes ``profile.csv`` (``x_mm,y_mm``, the closed outline), ``gear.stl``
     (millimetres), with a rack ``rack_profile.csv`` and ``rack.stl`` (in the
     rack's own frame: pitch line on ``y = 0``, teeth pointing to ``+y``, the
-    first tooth centred on ``x = 0``), and last ``gear.json``, the record.
+    first tooth centred on ``x = 0``), and last ``gear.json``, the record (schema :data:`SPUR_SCHEMA`).
     Then every file of :data:`SPUR_OUTPUT` this call did not write (the rack
     of an earlier run) is removed from ``out_dir``.
     """
-    from geomtools.export import atomic_write_text, write_stl
-    from geomtools.meshcheck import to_trimesh
-    from geomtools.solids import extrude
-
     out = Path(out_dir)
     # All the geometry first: a body the chamfer consumes is refused before
     # a file is written.
@@ -211,15 +208,15 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     rack = gear.cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
     rack_body = None if rack is None else to_trimesh(extrude(rack, 0.0, gear.body_spec.thickness_m))
     record = gear.to_record()
-    _write_outline(outline, out / "profile.csv")
+    write_outline_csv(outline, out / "profile.csv")
     report = write_stl(body, out / "gear.stl", unit="mm")
     files = {"profile": "profile.csv", "gear": "gear.stl"}
     record.update(volume_m3=report.volume, watertight=report.watertight)
     if rack is not None:
-        _write_outline(rack, out / "rack_profile.csv")
+        write_outline_csv(rack, out / "rack_profile.csv")
         write_stl(rack_body, out / "rack.stl", unit="mm")
         files.update(rack_profile="rack_profile.csv", rack="rack.stl")
     record["files"] = {key: str(out / name) for key, name in files.items()}
-    atomic_write_text(out / "gear.json", json.dumps(record, indent=2) + "\n")
+    written = write_record(out / "gear.json", SPUR_SCHEMA, record)
     remove_stale(out, SPUR_OUTPUT, produced=[*files.values(), "gear.json"])
-    return record
+    return written

@@ -41,10 +41,39 @@ from scipy.interpolate import CubicSpline
 from gears.rack import RackCutter
 from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
 
-__all__ = ["PitchCurve", "ToothedProfile", "circle_curve", "cut_teeth"]
+__all__ = ["CUT_TOL", "CuttingTolerances", "PitchCurve", "ToothedProfile", "circle_curve",
+           "cut_teeth", "single_contour"]
 
 #: Default rack placements per circular pitch.
 PLACEMENTS_PER_PITCH = 32
+
+
+@dataclass(frozen=True)
+class CuttingTolerances:
+    """How closely the curve, pitch and tooth grid of a cut are held to their design."""
+
+    #: A closed curve's last point may miss its first by this share of the
+    #: curve's largest radius, unitless (the rounding of a sampled turn).
+    closure_rel: float = 1e-9
+    #: Relative agreement of the pitch asked for with the cutter's ``pi m``,
+    #: unitless: both come from the same module, so only rounding differs.
+    pitch_rel: float = 1e-12
+    #: A closed curve may hold a whole number of pitches give or take this
+    #: many pitches: its length is an integral of splines, good to about 1e-8.
+    whole_pitches: float = 1e-6
+    #: An arc length within this many pitches (times ``max(1, k)`` at the
+    #: ``k``-th pitch) of the tooth grid lies on it, unitless: teeth are
+    #: placed by dividing arc lengths by the pitch, which rounds.
+    grid_rel: float = 1e-9
+    #: A span or roll range may reach this far past the curve's ends, m: the
+    #: rounding of an arc length summed along the curve.
+    length_m: float = 1e-12
+    #: The addendum curve of a blank is sampled at this share of the module,
+    #: unitless: finer than the facets of the cut flanks.
+    blank_spacing_rel: float = 0.125
+
+
+CUT_TOL = CuttingTolerances()
 
 # Gauss-Legendre nodes for the arc length of each spline interval.
 _GAUSS_X, _GAUSS_W = leggauss(5)
@@ -103,7 +132,7 @@ class PitchCurve:
         closed = bool(self.closed)
         scale = float(np.max(np.linalg.norm(pts, axis=1)))
         if closed:
-            if np.linalg.norm(pts[-1] - pts[0]) > 1e-9 * scale:
+            if np.linalg.norm(pts[-1] - pts[0]) > CUT_TOL.closure_rel * scale:
                 raise ValueError("a closed curve's last point must repeat its first")
             pts[-1] = pts[0]
         bc = "periodic" if closed else "not-a-knot"
@@ -261,12 +290,12 @@ def single_contour(section: CrossSection, what: str) -> np.ndarray:
 
 
 def _check_pitch(curve: PitchCurve, pitch_m: float, cutter: RackCutter) -> None:
-    if not math.isclose(pitch_m, cutter.pitch_m, rel_tol=1e-12):
+    if not math.isclose(pitch_m, cutter.pitch_m, rel_tol=CUT_TOL.pitch_rel):
         raise InvalidDesign("pitch_m", f"pitch {pitch_m * 1e3:.6g} mm differs from the cutter's "
                                        f"pi m = {cutter.pitch_m * 1e3:.6g} mm")
     if curve.closed:
         teeth = curve.length_m / pitch_m
-        if abs(teeth - round(teeth)) > 1e-6:
+        if abs(teeth - round(teeth)) > CUT_TOL.whole_pitches:
             raise InvalidDesign("teeth", f"a closed curve of length {curve.length_m * 1e3:.6g} mm "
                                          f"holds {teeth:.6g} pitches of {pitch_m * 1e3:.6g} mm; "
                                          f"it needs a whole number")
@@ -333,11 +362,12 @@ def cut_teeth(curve: PitchCurve, cutter: RackCutter, space_phase_m: float = 0.0,
         s_a, s_b = (float(v) for v in span_m)
         for name, value in (("start", s_a), ("end", s_b)):
             k = (value - space_phase_m) / p
-            if abs(k - round(k)) > 1e-9 * max(1.0, abs(k)):
+            if abs(k - round(k)) > CUT_TOL.grid_rel * max(1.0, abs(k)):
                 raise InvalidDesign("span_m", f"span {name} {value * 1e3:.6g} mm is not a space "
                                               f"centre (phase {space_phase_m * 1e3:.6g} mm, pitch "
                                               f"{p * 1e3:.6g} mm)")
-        if not (-1e-12 <= s_a and s_b <= length + 1e-12 and s_b - s_a >= p * (1.0 - 1e-9)):
+        if not (-CUT_TOL.length_m <= s_a and s_b <= length + CUT_TOL.length_m
+                and s_b - s_a >= p * (1.0 - CUT_TOL.grid_rel)):
             raise InvalidDesign("span_m", f"span [{s_a * 1e3:.6g}, {s_b * 1e3:.6g}] mm must lie "
                                           f"inside the curve (0 to {length * 1e3:.6g} mm) and "
                                           f"hold at least one whole tooth of {p * 1e3:.6g} mm")
@@ -345,7 +375,7 @@ def cut_teeth(curve: PitchCurve, cutter: RackCutter, space_phase_m: float = 0.0,
         spaces = s_a + p * np.arange(count + 1)
         teeth = spaces[:-1] + p / 2.0
         roll = (0.0, length) if roll_range_m is None else tuple(float(v) for v in roll_range_m)
-        if not 0.0 <= roll[0] < roll[1] <= length + 1e-12:
+        if not 0.0 <= roll[0] < roll[1] <= length + CUT_TOL.length_m:
             raise InvalidDesign("roll_range_m", f"roll range [{roll[0]:g}, {roll[1]:g}] m must "
                                                 f"lie inside [0, {length:g}] m")
 
@@ -380,7 +410,7 @@ def cut_teeth(curve: PitchCurve, cutter: RackCutter, space_phase_m: float = 0.0,
 def _blank(curve: PitchCurve, cutter: RackCutter, span) -> CrossSection:
     """The region inside the addendum curve (over ``span`` for an open curve,
     closed through the gear axis)."""
-    spacing = cutter.module_m / 8.0
+    spacing = CUT_TOL.blank_spacing_rel * cutter.module_m
     if span is None:
         s = np.linspace(0.0, curve.length_m, max(64, int(curve.length_m / spacing)) + 1)[:-1]
         ring = curve.offset(s, cutter.addendum_m)

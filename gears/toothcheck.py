@@ -34,12 +34,25 @@ __all__ = ["TOOTH_TOL", "ToothCheckTolerances", "ToothReport", "check_teeth", "l
 
 @dataclass(frozen=True)
 class ToothCheckTolerances:
-    #: Vertices within this share of the module of the addendum count as tip land.
+    """What the tooth check counts as tip land, a pointed tooth and a whole count.
+
+    The lengths are shares of the module, so a check reads the same at any
+    size of gear.
+    """
+
+    #: Vertices within this share of the module of the addendum count as tip
+    #: land: the cut leaves the tips faceted, not exactly on the curve.
     land_depth_rel: float = 1e-3
-    #: A tip land shorter than this share of the module makes a tooth pointed.
+    #: A tip land shorter than this share of the module makes a tooth
+    #: pointed: too thin a tip breaks off a print.
     pointed_land_rel: float = 0.1
-    #: Spacing of the pitch-curve table used to locate vertices, over the module.
+    #: Spacing of the pitch-curve table used to locate vertices, over the
+    #: module: fine enough that the projection on the tangent is exact.
     table_spacing_rel: float = 0.01
+    #: A tooth count this little above a whole number rounds down (the
+    #: fewest teeth free of undercut, ``2 ha / sin^2(alpha)``, is a whole
+    #: number for some systems but computed with rounding).
+    whole_count: float = 1e-9
 
 
 TOOTH_TOL = ToothCheckTolerances()

@@ -67,3 +67,52 @@ def require_count(field: str, value, what: str, low: int, high: int) -> int:
     if not low <= value <= high:
         raise InvalidDesign(field, f"{what} must be from {low} to {high}, got {value}")
     return int(value)
+
+
+def require_finite(field: str, value, what: str, unit: str = "") -> float:
+    """``value`` as a float if it is a finite real number (of any sign).
+
+    Parameters
+    ----------
+    field : str
+        Design-record name of the parameter (``"slope_per_rad"``).
+    what : str
+        How the message names it ("slope slope_per_rad").
+    unit : str
+        Unit quoted after the value ("rad"); empty for a pure number.
+
+    Raises
+    ------
+    InvalidDesign
+        For a bool, a non-number, NaN or infinity (the value is quoted as given).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        unit_text = f" {unit}" if unit else ""
+        raise InvalidDesign(field, f"{what} must be a finite number, got {value!r}{unit_text}")
+    return float(value)
+
+
+def require_preset(field: str, table, name, what: str):
+    """The entry of ``table`` called ``name``, case and surrounding spaces ignored.
+
+    Parameters
+    ----------
+    field : str
+        Design-record name of the parameter (``"material"``).
+    table : mapping of str to object
+        The presets, keyed by lower-case name.
+    name : str
+        The name asked for (``"PETG"``, ``" pla "``).
+    what : str
+        How the message names a preset ("print material").
+
+    Raises
+    ------
+    InvalidDesign
+        For a name that is not a string or not a key of ``table``, listing
+        the names there are.
+    """
+    key = name.strip().lower() if isinstance(name, str) else None
+    if key not in table:
+        raise InvalidDesign(field, f"unknown {what} {name!r}; choose one of {', '.join(sorted(table))}")
+    return table[key]

@@ -2,8 +2,8 @@
 
 From a study's designs to files a printer takes: the part set (``partset``:
 DI frames, film moulds and tails, gear bodies, a spur pinion and rack, each
-laid flat by ``orient``), print materials (``materials``) and printer
-profiles with their PrusaSlicer configuration (``printers``), the checks
+laid flat by ``orient``) in a material of :mod:`geomtools.materials`,
+printer profiles with their PrusaSlicer configuration (``printers``), the checks
 (``checks``: mesh, bed, wall thickness by ``walls``), the real slice
 (``slicer``: PrusaSlicer's command line) and the record of it all
 (``manifest``: STLs in millimetres, G-code, ``manifest.json``).
@@ -15,9 +15,6 @@ so that importing the package does not pay for the geometry or for VTK.
 from geomtools.lazy import lazy_public
 
 _PUBLIC = {
-    "PrintMaterial": "materials",
-    "MATERIALS": "materials",
-    "get_material": "materials",
     "PrinterProfile": "printers",
     "PRINTERS": "printers",
     "get_printer": "printers",

@@ -26,15 +26,15 @@ import trimesh
 
 from geomtools.errors import MeshDefect
 from geomtools.export import UNIT_SCALE
+from geomtools.materials import Material
 from geomtools.meshcheck import MeshReport, check_mesh
-from prints.materials import PrintMaterial
 from prints.printers import PrinterProfile
 from prints.walls import WALL_PERCENTILE, WALL_SAMPLES, WallEstimate, wall_thickness
 
 __all__ = ["PrintCheck", "check_printable", "min_wall_for"]
 
 
-def min_wall_for(material: PrintMaterial, printer: PrinterProfile) -> float:
+def min_wall_for(material: Material, printer: PrinterProfile) -> float:
     """Thinnest wall accepted, m: the material's, and on a filament printer
     at least its nozzle diameter."""
     if printer.technology == "fff":
@@ -83,7 +83,7 @@ class PrintCheck:
         return not self.problems
 
 
-def check_printable(mesh: trimesh.Trimesh, name: str, material: PrintMaterial, printer: PrinterProfile,
+def check_printable(mesh: trimesh.Trimesh, name: str, material: Material, printer: PrinterProfile,
                     wall_samples: int = WALL_SAMPLES, wall_percentile: float = WALL_PERCENTILE,
                     seed: int = 0) -> PrintCheck:
     """Check a part for printing on ``printer`` in ``material``.
@@ -94,7 +94,7 @@ def check_printable(mesh: trimesh.Trimesh, name: str, material: PrintMaterial, p
         Metres, as it lies on the bed (:func:`prints.orient.orient_flat`).
     name : str
         For the messages.
-    material : PrintMaterial
+    material : Material
     printer : PrinterProfile
     wall_samples, wall_percentile, seed
         Of the wall estimate (:func:`prints.walls.wall_thickness`).

@@ -32,15 +32,14 @@ manifest with its problems; it is never dropped.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from geomtools.errors import InvalidDesign, MeshDefect
-from geomtools.export import atomic_write_text, json_ready, write_stl
+from geomtools.export import atomic_write_bytes, json_ready, write_stl
+from geomtools.records import RecordFileError, Schema, file_digest, json_digest, read_record, write_record
 from prints.checks import check_printable
 from prints.orient import place_on_bed
 from prints.partset import PrintPart
@@ -59,17 +58,13 @@ __all__ = ["MANIFEST", "SCHEMA", "read_manifest", "write_prints"]
 #: File name of the record.
 MANIFEST = "manifest.json"
 
-#: Format tag of the record; bump it when the entries change meaning.
-SCHEMA = "aerotail-prints/1"
+#: Schema of the record; raise the version when the entries change meaning.
+SCHEMA = Schema("aerotail-prints", 1)
 
 #: Keys every part entry has.
 ENTRY_KEYS = ("part", "file", "material", "volume_m3", "mass_kg", "bbox_mm", "watertight", "sliced",
               "print_time_s", "filament_g", "min_wall_m", "fits_bed", "thin_wall_ok", "printer_profile",
               "problems")
-
-
-def _sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
 
 
 def _plain(value):
@@ -78,13 +73,15 @@ def _plain(value):
 
 
 def read_manifest(out_dir) -> dict | None:
-    """The manifest in ``out_dir``, or None when there is none or it cannot be read."""
-    path = Path(out_dir) / MANIFEST
+    """The manifest in ``out_dir``, or None when there is none or it cannot be
+    used: not a record of :data:`SCHEMA` (unreadable, cut short, another
+    release's) or without a list of part entries.  Every part is then
+    checked and sliced anew."""
     try:
-        record = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+        record = read_record(Path(out_dir) / MANIFEST, SCHEMA, "manifest")
+    except RecordFileError:
         return None
-    return record if isinstance(record, dict) and record.get("schema") == SCHEMA else None
+    return record if isinstance(record.get("parts"), list) else None
 
 
 def _printer_for(part: PrintPart, printer) -> PrinterProfile:
@@ -106,7 +103,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     out_dir : path-like
     printer : PrinterProfile, str or None
         One profile for every part, or None: each part's material's own
-        (:attr:`PrintMaterial.printer`).
+        (:attr:`geomtools.materials.Material.printer`).
     slice : bool
         Run PrusaSlicer on every part that passes the mesh and bed checks.
     progress : callable(str) or None
@@ -153,12 +150,12 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     for part, profile in zip(parts, profiles):
         key = (profile.name, part.material.name)
         if key not in configs:
-            text = profile.slicer_config(part.material)
+            data = profile.slicer_config(part.material).encode("utf-8")
             rel = f"profiles/{profile.name}+{part.material.name}.ini"
             path = out / rel
-            if not path.is_file() or path.read_text() != text:
-                atomic_write_text(path, text)
-            configs[key] = (rel, _sha256(text.encode()))
+            if not path.is_file() or path.read_bytes() != data:
+                atomic_write_bytes(path, data)
+            configs[key] = (rel, file_digest(path))
 
     entries, resliced, reused = [], [], []
     for part, profile in zip(parts, profiles):
@@ -180,7 +177,6 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         used[printer_name]["configs"][material_name] = {"config": rel, "config_sha256": sha}
     single = next(iter(used.values())) if len(used) == 1 else None
     manifest = {
-        "schema": SCHEMA,
         "units": "SI (m, m^3, kg, s) except bbox_mm, bed_size_mm (millimetres) and filament_g (grams); "
                  "STL files in millimetres",
         "printer": None if single is None else {
@@ -194,9 +190,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         "totals": _totals(entries),
         "last_run": {"sliced": resliced, "reused": reused},
     }
-    manifest = _plain(manifest)
-    atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=2, allow_nan=False) + "\n")
-    return manifest
+    return write_record(out / MANIFEST, SCHEMA, _plain(manifest))
 
 
 def part_summary(entry: dict) -> str:
@@ -237,15 +231,15 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
     stl_sha = None
     try:
         write_stl(mesh, out / file_rel, unit="mm")
-        stl_sha = _sha256((out / file_rel).read_bytes())
+        stl_sha = file_digest(out / file_rel)
     except MeshDefect:
         # The checks below name the defects.
         problems.append(f"{part.name}: no STL written: the mesh failed its checks")
         file_rel = None
-    inputs = {"schema": SCHEMA, "stl_sha256": stl_sha, "config_sha256": config_sha,
+    inputs = {"schema": SCHEMA.tag, "stl_sha256": stl_sha, "config_sha256": config_sha,
               "material": part.material.to_record(), "printer": profile.to_record(),
               "wall_samples": wall_samples, "wall_percentile": wall_percentile}
-    inputs_sha = _sha256(json.dumps(_plain(inputs), sort_keys=True).encode())
+    inputs_sha = json_digest(_plain(inputs))
 
     if before is not None and stl_sha is not None and before.get("inputs_sha256") == inputs_sha:
         output = before.get("slicer_output")

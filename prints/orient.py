@@ -21,7 +21,7 @@ Rule (:func:`flat_orientation`):
    plane of largest support area (``rule = "footprint"``), which lays a tail
    or a frame of rods flat in its own plane.
 
-Ties (equal areas within :data:`AREA_TIE_REL`) go to the plane whose normal
+Ties (equal areas within ``ORIENT_TOL.area_tie_rel``) go to the plane whose normal
 is closest to -z (the least turn: a part already flat stays as it is), then
 to the lexicographically smallest normal, so the result is deterministic.
 
@@ -41,20 +41,43 @@ from scipy.spatial import ConvexHull, QhullError
 
 from geomtools.errors import GeometryError
 
-__all__ = ["AREA_TIE_REL", "MIN_FLAT_SHARE", "Placement", "flat_orientation", "orient_flat",
+__all__ = ["MIN_FLAT_SHARE", "ORIENT_TOL", "OrientTolerances", "Placement", "flat_orientation", "orient_flat",
            "place_on_bed"]
 
 #: A flat face counts (rule 1) when its contact area is at least this share of
 #: the largest hull facet.
 MIN_FLAT_SHARE = 0.05
 
-#: Areas within this relative difference are a tie.
-AREA_TIE_REL = 1e-6
 
-#: A face lies in a hull plane when its normal is within this angle of the
-#: plane's and its vertices within this distance of it.
-PLANE_ANGLE_RAD = math.radians(0.1)
-PLANE_DISTANCE_M = 1e-6
+@dataclass(frozen=True)
+class OrientTolerances:
+    """Every tolerance of laying a part flat (SI: metres, radians)."""
+
+    #: Areas within this relative difference are a tie (module notes).
+    area_tie_rel: float = 1e-6
+    #: A face lies in a hull plane when its normal is within this angle of
+    #: the plane's (hull triangles are grouped into planes by the same angle)...
+    plane_angle_rad: float = math.radians(0.1)
+    #: ... and its vertices within this distance of it, m.
+    plane_distance_m: float = 1e-6
+    #: A normal this close to +-z (the sine of its angle to -z) needs no
+    #: rotation axis: it is already down, or half a turn from it.
+    parallel_sin: float = 1e-12
+    #: Normals compared for a tie are rounded to this many decimals, so that
+    #: float noise does not decide between equal planes.
+    normal_decimals: int = 9
+    #: Footprint edge directions, rad, are grouped rounded to this many decimals.
+    angle_decimals: int = 12
+    #: Footprint rectangles within this relative difference of area (or of
+    #: side) are equal, and the smaller turn wins.
+    footprint_rel: float = 1e-9
+    #: A turn this far beyond a quarter turn, rad, is brought back by half a turn.
+    turn_rad: float = 1e-12
+    #: A matrix is a proper rotation when its determinant is 1 within this.
+    rotation_det: float = 1e-9
+
+
+ORIENT_TOL = OrientTolerances()
 
 #: Hull facets examined for contact, largest first (the search stops earlier
 #: once no smaller facet can beat the best contact found).
@@ -98,7 +121,7 @@ def _hull_planes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """Planar facets of the convex hull of ``points`` ((n, 3) m).
 
     A convex hull has one supporting plane per outward normal, so hull
-    triangles are grouped by normal alone (within :data:`PLANE_ANGLE_RAD`),
+    triangles are grouped by normal alone (within ``ORIENT_TOL.plane_angle_rad``),
     largest first.
 
     Returns
@@ -119,7 +142,7 @@ def _hull_planes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     triangles = points[hull.simplices]
     areas = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
                                           triangles[:, 2] - triangles[:, 0]), axis=1)
-    cos_tol = math.cos(PLANE_ANGLE_RAD)
+    cos_tol = math.cos(ORIENT_TOL.plane_angle_rad)
     reps = np.zeros_like(normals)       # each group's first (largest) normal
     sums = np.zeros_like(normals)       # area-weighted normal sum per group
     weights = np.zeros(len(normals))    # area per group
@@ -143,11 +166,11 @@ def _hull_planes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 def _contact_area(mesh: trimesh.Trimesh, normal: np.ndarray, offset: float) -> float:
     """Area of the mesh faces lying in the plane ``x . normal = offset``."""
-    parallel = mesh.face_normals @ normal >= math.cos(PLANE_ANGLE_RAD)
+    parallel = mesh.face_normals @ normal >= math.cos(ORIENT_TOL.plane_angle_rad)
     if not parallel.any():
         return 0.0
     heights = mesh.vertices[mesh.faces[parallel]] @ normal
-    on_plane = (heights >= offset - PLANE_DISTANCE_M).all(axis=1)
+    on_plane = (heights >= offset - ORIENT_TOL.plane_distance_m).all(axis=1)
     return float(mesh.area_faces[parallel][on_plane].sum())
 
 
@@ -157,7 +180,7 @@ def _rotation_to_minus_z(normal: np.ndarray) -> np.ndarray:
     axis = np.cross(normal, target)
     s = float(np.linalg.norm(axis))
     c = float(normal @ target)
-    if s < 1e-12:
+    if s < ORIENT_TOL.parallel_sin:
         if c > 0:
             return np.eye(3)
         return np.diag([1.0, -1.0, -1.0])   # half a turn about x
@@ -172,13 +195,14 @@ def _beats(area_a: float, normal_a: np.ndarray, best: tuple | None) -> bool:
     if best is None:
         return True
     area_b, normal_b, _ = best
-    if abs(area_a - area_b) > AREA_TIE_REL * max(area_a, area_b):
+    if abs(area_a - area_b) > ORIENT_TOL.area_tie_rel * max(area_a, area_b):
         return area_a > area_b
     # A tie: closer to -z first, then the lexicographically smaller normal.
-    za, zb = round(float(normal_a[2]), 9), round(float(normal_b[2]), 9)
+    decimals = ORIENT_TOL.normal_decimals
+    za, zb = round(float(normal_a[2]), decimals), round(float(normal_b[2]), decimals)
     if za != zb:
         return za < zb
-    return tuple(np.round(normal_a, 9)) < tuple(np.round(normal_b, 9))
+    return tuple(np.round(normal_a, decimals)) < tuple(np.round(normal_b, decimals))
 
 
 def flat_orientation(mesh: trimesh.Trimesh) -> tuple[np.ndarray, str, np.ndarray, float, float]:
@@ -204,14 +228,14 @@ def flat_orientation(mesh: trimesh.Trimesh) -> tuple[np.ndarray, str, np.ndarray
     flattest = None     # (contact area, normal, index) of the best flat face so far
     for index in by_support[:MAX_CANDIDATES]:
         # Contact never exceeds support: no smaller facet can win any more.
-        if flattest is not None and support[index] < flattest[0] * (1 - AREA_TIE_REL):
+        if flattest is not None and support[index] < flattest[0] * (1 - ORIENT_TOL.area_tie_rel):
             break
         contact = _contact_area(mesh, normals[index], offsets[index])
         if contact > 0 and _beats(contact, normals[index], flattest):
             flattest = (contact, normals[index], index)
     widest = None       # (support area, normal, index) of the widest footprint
     for index in by_support:
-        if widest is not None and support[index] < widest[0] * (1 - AREA_TIE_REL):
+        if widest is not None and support[index] < widest[0] * (1 - ORIENT_TOL.area_tie_rel):
             break
         if _beats(support[index], normals[index], widest):
             widest = (support[index], normals[index], index)
@@ -236,22 +260,23 @@ def _footprint_turn(points_xy: np.ndarray) -> float:
     edges = np.roll(ring, -1, axis=0) - ring
     angles = np.mod(np.arctan2(edges[:, 1], edges[:, 0]), math.pi / 2)
     best = None
-    for angle in np.unique(np.round(angles, 12)):
+    rel = ORIENT_TOL.footprint_rel
+    for angle in np.unique(np.round(angles, ORIENT_TOL.angle_decimals)):
         c, s = math.cos(-angle), math.sin(-angle)
         turned = ring @ np.array([[c, s], [-s, c]])
         size = turned.max(axis=0) - turned.min(axis=0)
         area = float(size[0] * size[1])
         # Smallest area; ties to the smallest turn.
         turn = -angle if angle <= math.pi / 4 else math.pi / 2 - angle
-        if best is None or area < best[0] * (1 - 1e-9) or (area <= best[0] * (1 + 1e-9) and abs(turn) < abs(best[1])):
+        if best is None or area < best[0] * (1 - rel) or (area <= best[0] * (1 + rel) and abs(turn) < abs(best[1])):
             best = (area, turn, size)
     _, turn, _ = best
     c, s = math.cos(turn), math.sin(turn)
     turned = ring @ np.array([[c, s], [-s, c]])
     size = turned.max(axis=0) - turned.min(axis=0)
-    if size[1] > size[0] * (1 + 1e-9):
+    if size[1] > size[0] * (1 + rel):
         turn += math.pi / 2
-    if turn > math.pi / 2 + 1e-12:
+    if turn > math.pi / 2 + ORIENT_TOL.turn_rad:
         turn -= math.pi
     return float(turn)
 
@@ -282,7 +307,7 @@ def place_on_bed(mesh: trimesh.Trimesh, rotation, bed_size_m=None) -> tuple[trim
     translation : (3,) float, m
     """
     rotation = np.asarray(rotation, float)
-    if rotation.shape != (3, 3) or abs(np.linalg.det(rotation) - 1.0) > 1e-9:
+    if rotation.shape != (3, 3) or abs(np.linalg.det(rotation) - 1.0) > ORIENT_TOL.rotation_det:
         raise ValueError(f"rotation must be a proper (3, 3) rotation, got shape {rotation.shape}")
     vertices = np.asarray(mesh.vertices, float) @ rotation.T
     if bed_size_m is not None:

@@ -32,25 +32,38 @@ from dataclasses import dataclass, field, replace
 
 import trimesh
 
+from drag_inducers.build import build_di_set
+from drag_inducers.layout import ConnectionStyle
+from gears.body import BodySpec
+from gears.pair import build_pair
+from gears.rack import RackCutter
+from gears.spur import spur_gear
 from geomtools.errors import InvalidDesign
+from geomtools.materials import Material, get_material
 from geomtools.meshcheck import to_trimesh
-from geomtools.solids import checked, from_arrays
-from prints.materials import PrintMaterial, get_material
+from geomtools.solids import checked, extrude, from_arrays
 from prints.orient import Placement, orient_flat
 from prints.printers import get_printer
 
-__all__ = ["PART_NAME", "PRINT_SIMPLIFY_M", "PrintPart", "di_design_for", "di_parts", "gear_design_for", "gear_parts",
-           "make_part", "print_mesh", "spur_rack_parts"]
+__all__ = ["PART_NAME", "PART_TOL", "PartTolerances", "PrintPart", "di_design_for", "di_parts", "gear_design_for",
+           "gear_parts", "make_part", "print_mesh", "spur_rack_parts"]
 
 #: A part name: it becomes a file name.
 PART_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,95}$")
 
-#: Edges shorter than this are collapsed before a part is written, m: 0.1 um,
-#: a two-thousandth of a 0.2 mm layer (see :func:`print_mesh`).
-PRINT_SIMPLIFY_M = 1e-7
 
-#: Bore clearances closer than this are the same, m.
-_CLEARANCE_TOL_M = 1e-9
+@dataclass(frozen=True)
+class PartTolerances:
+    """Tolerances of a print part's mesh and fits, m."""
+
+    #: Edges shorter than this are collapsed before a part is written: 0.1 um,
+    #: a two-thousandth of a 0.2 mm layer (see :func:`print_mesh`).
+    edge_m: float = 1e-7
+    #: Two bore clearances closer than this are the same.
+    clearance_m: float = 1e-9
+
+
+PART_TOL = PartTolerances()
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,7 +79,7 @@ class PrintPart:
         ``gear-driven``, ``spur-pinion``, ``rack``, or a caller's own.
     mesh : trimesh.Trimesh
         Metres, laid flat (lowest point z = 0).
-    material : PrintMaterial
+    material : Material
     placement : Placement or None
         How the mesh was laid flat from the design's frame (rotation,
         translation, rule); None for a mesh given already placed.
@@ -77,7 +90,7 @@ class PrintPart:
     name: str
     kind: str
     mesh: trimesh.Trimesh
-    material: PrintMaterial
+    material: Material
     placement: Placement | None = None
     source: dict = field(default_factory=dict)
 
@@ -87,13 +100,13 @@ class PrintPart:
                                         f"or '-' (it becomes a file name)")
         if not isinstance(self.mesh, trimesh.Trimesh) or len(self.mesh.faces) == 0:
             raise InvalidDesign("part", f"part {self.name!r}: mesh must be a non-empty trimesh.Trimesh")
-        if not isinstance(self.material, PrintMaterial):
-            raise InvalidDesign("material", f"part {self.name!r}: material must be a PrintMaterial, "
+        if not isinstance(self.material, Material):
+            raise InvalidDesign("material", f"part {self.name!r}: material must be a Material, "
                                             f"got {type(self.material).__name__}")
 
 
 def print_mesh(mesh: trimesh.Trimesh, what: str) -> trimesh.Trimesh:
-    """``mesh`` (metres) with every edge shorter than :data:`PRINT_SIMPLIFY_M`
+    """``mesh`` (metres) with every edge shorter than ``PART_TOL.edge_m``
     collapsed, by manifold3d, which keeps the solid closed and oriented.
 
     Booleans leave vertices a nanometre apart (a gear body from
@@ -104,7 +117,7 @@ def print_mesh(mesh: trimesh.Trimesh, what: str) -> trimesh.Trimesh:
     the edges first keeps every stored vertex distinct anywhere on the bed.
     """
     solid = from_arrays(mesh.vertices, mesh.faces, what)
-    return to_trimesh(checked(solid.simplify(PRINT_SIMPLIFY_M), f"{what}: collapsing sub-micrometre edges"))
+    return to_trimesh(checked(solid.simplify(PART_TOL.edge_m), f"{what}: collapsing sub-micrometre edges"))
 
 
 def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dict | None = None) -> PrintPart:
@@ -115,7 +128,7 @@ def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dic
     ----------
     mesh : trimesh.Trimesh
         Metres, in the design's own frame; a closed, oriented solid.
-    material : PrintMaterial or str
+    material : Material or str
 
     Raises
     ------
@@ -130,17 +143,11 @@ def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dic
 
 # -- drag inducers -------------------------------------------------------------
 def di_design_for(design, material):
-    """``design`` (a :class:`~drag_inducers.build.DIDesign`) with the
-    material's fit clearance on its tail and, where
-    :mod:`drag_inducers.materials` knows the material, its density."""
-    from drag_inducers.materials import MATERIALS as DI_MATERIALS
-
+    """``design`` (a :class:`~drag_inducers.build.DIDesign`) in ``material``:
+    its density for the masses, its fit clearance on the tail's socket."""
     material = get_material(material)
     tail = replace(design.tail, fit_clearance_m=material.fit_clearance_m)
-    changes = {"tail": tail}
-    if material.name in DI_MATERIALS:
-        changes["material"] = DI_MATERIALS[material.name]
-    return replace(design, **changes)
+    return replace(design, tail=tail, material=material)
 
 
 def _pairs(designs) -> list[tuple[str, object]]:
@@ -163,7 +170,7 @@ def di_parts(designs, material="pla", styles: Iterable | None = None) -> list[Pr
     ----------
     designs : sequence of (str, DIDesign), or dict
         Name and design (``[("c.2", DIDesign(...))]``).
-    material : PrintMaterial or str
+    material : Material or str
         Every part's material; its fit clearance opens the frame's socket.
     styles : iterable of ConnectionStyle (or 1, 2, "along-rib", ...) or None
         Connection styles to make a frame and a tail for; None: the design's
@@ -182,9 +189,6 @@ def di_parts(designs, material="pla", styles: Iterable | None = None) -> list[Pr
     InvalidDesign
         For a style the design's frame cannot take, or repeated names.
     """
-    from drag_inducers.build import build_di_set
-    from drag_inducers.layout import ConnectionStyle
-
     material = get_material(material)
     wanted = None if styles is None else [ConnectionStyle.parse(s) for s in styles]
     parts: list[PrintPart] = []
@@ -232,7 +236,7 @@ def gear_parts(built, material="pla", prefix: str = "gear", rebuild: bool = True
     Parameters
     ----------
     built : GearPair
-    material : PrintMaterial or str
+    material : Material or str
     prefix : str
         Part names are ``{prefix}-driving`` and ``{prefix}-driven``.
     rebuild : bool
@@ -247,10 +251,8 @@ def gear_parts(built, material="pla", prefix: str = "gear", rebuild: bool = True
         When the pair does not mesh (it is never printed), or its clearance
         differs and ``rebuild`` is False.
     """
-    from gears.pair import build_pair
-
     material = get_material(material)
-    if abs(built.design.body.bore.clearance_m - material.fit_clearance_m) > _CLEARANCE_TOL_M:
+    if abs(built.design.body.bore.clearance_m - material.fit_clearance_m) > PART_TOL.clearance_m:
         if not rebuild:
             raise InvalidDesign("bore_clearance_m", f"the pair's bore clearance is "
                                                     f"{built.design.body.bore.clearance_m * 1e3:g} mm but "
@@ -284,15 +286,10 @@ def spur_rack_parts(teeth: int, module_m: float, pressure_angle_rad: float, thic
     bore : gears.body.Bore
         The pinion's shaft hole; its clearance is replaced by the material's.
     rack_teeth : int
-    material : PrintMaterial or str
+    material : Material or str
     prefix : str
         Names ``{prefix}-pinion`` and ``{prefix}-rack``.
     """
-    from gears.body import BodySpec
-    from gears.rack import RackCutter
-    from gears.spur import spur_gear
-    from geomtools.solids import extrude
-
     material = get_material(material)
     cutter = RackCutter(module_m, pressure_angle_rad, backlash_m=backlash_m)
     spec = BodySpec(thickness_m, replace(bore, clearance_m=material.fit_clearance_m))

@@ -2,7 +2,7 @@
 
 A :class:`PrinterProfile` is plain data (SI units): its bed, its layers and,
 for a filament printer, nozzle and shells.  :meth:`PrinterProfile.slicer_config`
-turns a profile and a :class:`~prints.materials.PrintMaterial` into the text
+turns a profile and a :class:`~geomtools.materials.Material` into the text
 of a PrusaSlicer ``.ini`` file (``key = value`` lines, PrusaSlicer's own
 option names and units: millimetres, g/cm^3, percent), written in full so
 that no PrusaSlicer default decides anything silently.  PrusaSlicer ignores
@@ -30,19 +30,16 @@ Two profiles ship (:data:`PRINTERS`):
 
 from __future__ import annotations
 
-import math
 import numbers
 import re
 from dataclasses import dataclass, field
 from typing import Literal
 
 from geomtools.errors import InvalidDesign
-from prints.materials import PrintMaterial, preset
+from geomtools.materials import Material
+from geomtools.validate import require_count, require_positive, require_preset
 
 __all__ = ["PRINTERS", "PrinterProfile", "get_printer"]
-
-#: Which print technology (PrusaSlicer's ``printer_technology``) prints each process.
-TECHNOLOGY_OF_PROCESS = {"fdm": "fff", "resin": "sla"}
 
 #: Machine limits and speeds of an Original Prusa MK3S (normal mode), in
 #: PrusaSlicer's units: mm/s, mm/s^2, mm/s jerk.  Used for the time estimate.
@@ -80,17 +77,33 @@ MK3S_MOTION = (
 _KEY = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
-def _length(field: str, value, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
-            or value <= 0:
-        raise InvalidDesign(field, f"{what} must be a positive length in metres, got {value!r}")
-    return float(value)
+@dataclass(frozen=True)
+class PrinterLimits:
+    """What a printer profile's values may be: beyond these a value is a unit
+    mistake (millimetres given as metres) or no printer."""
+
+    #: Largest bed side or height, m.
+    max_bed_m: float = 2.0
+    #: Thickest layer, m.
+    max_layer_height_m: float = 1e-3
+    #: An FFF layer is at most this share of the nozzle diameter.
+    max_layer_share_of_nozzle: float = 0.8
+    #: Most perimeters or solid layers.
+    max_shells: int = 100
+    #: Pixels of an SLA mask across one side.
+    min_display_pixels: int = 16
+    max_display_pixels: int = 100_000
 
 
-def _count(field: str, value, what: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise InvalidDesign(field, f"{what} must be a whole number >= {low}, got {value!r}")
-    return int(value)
+PRINTER_LIMITS = PrinterLimits()
+
+
+def _sized(field: str, value, size: int, what: str) -> tuple:
+    """``value`` as a tuple if it is a tuple or list of ``size`` items."""
+    items = tuple(value) if isinstance(value, (tuple, list)) else ()
+    if len(items) != size:
+        raise InvalidDesign(field, f"{what}, got {value!r}")
+    return items
 
 
 def _mm(value_m: float) -> str:
@@ -160,45 +173,46 @@ class PrinterProfile:
         if self.technology not in ("fff", "sla"):
             raise InvalidDesign("technology", f"printer {self.name!r}: technology must be 'fff' or "
                                               f"'sla', got {self.technology!r}")
-        bed = tuple(self.bed_size_m) if isinstance(self.bed_size_m, (tuple, list)) else ()
-        if len(bed) != 3:
-            raise InvalidDesign("bed_size_m", f"printer {self.name!r}: bed_size_m must be (x, y, z) "
-                                              f"in metres, got {self.bed_size_m!r}")
-        object.__setattr__(self, "bed_size_m",
-                           tuple(_length("bed_size_m", v, f"printer {self.name!r}: bed size") for v in bed))
-        if max(self.bed_size_m) > 2.0:
+        bed = _sized("bed_size_m", self.bed_size_m, 3,
+                     f"printer {self.name!r}: bed_size_m must be (x, y, z) in metres")
+        object.__setattr__(self, "bed_size_m", tuple(require_positive("bed_size_m", v, f"printer {self.name!r}: "
+                                                                                       "bed size", "m")
+                                                     for v in bed))
+        if max(self.bed_size_m) > PRINTER_LIMITS.max_bed_m:
             raise InvalidDesign("bed_size_m", f"printer {self.name!r}: bed_size_m = "
                                               f"{tuple(self.bed_size_m)} is implausible for a bed in "
                                               f"metres (was it given in millimetres?)")
         for name in ("layer_height_m", "first_layer_height_m"):
-            value = _length(name, getattr(self, name), f"printer {self.name!r}: {name}")
-            if value > 1e-3:
+            value = require_positive(name, getattr(self, name), f"printer {self.name!r}: {name}", "m")
+            if value > PRINTER_LIMITS.max_layer_height_m:
                 raise InvalidDesign(name, f"printer {self.name!r}: {name} = {value * 1e3:g} mm is not a "
                                           f"layer height (is it in mm?)")
         if self.technology == "fff":
-            nozzle = _length("nozzle_diameter_m", self.nozzle_diameter_m,
-                             f"FFF printer {self.name!r}: nozzle diameter")
-            if self.layer_height_m > 0.8 * nozzle or self.first_layer_height_m > 0.8 * nozzle:
+            nozzle = require_positive("nozzle_diameter_m", self.nozzle_diameter_m,
+                                      f"FFF printer {self.name!r}: nozzle diameter", "m")
+            share = PRINTER_LIMITS.max_layer_share_of_nozzle
+            if max(self.layer_height_m, self.first_layer_height_m) > share * nozzle:
                 raise InvalidDesign("layer_height_m", f"printer {self.name!r}: layers of "
                                                       f"{self.layer_height_m * 1e3:g} mm (first "
-                                                      f"{self.first_layer_height_m * 1e3:g} mm) exceed 80 % "
-                                                      f"of the {nozzle * 1e3:g} mm nozzle")
+                                                      f"{self.first_layer_height_m * 1e3:g} mm) exceed "
+                                                      f"{share * 100:g} % of the {nozzle * 1e3:g} mm nozzle")
             if self.display_pixels is not None:
                 raise InvalidDesign("display_pixels", f"FFF printer {self.name!r} has no mask display")
         else:
             if self.nozzle_diameter_m is not None:
                 raise InvalidDesign("nozzle_diameter_m", f"SLA printer {self.name!r} has no nozzle, got "
                                                          f"nozzle_diameter_m = {self.nozzle_diameter_m!r}")
-            pixels = tuple(self.display_pixels) if isinstance(self.display_pixels, (tuple, list)) else ()
-            if len(pixels) != 2:
-                raise InvalidDesign("display_pixels", f"SLA printer {self.name!r} needs display_pixels "
-                                                      f"(x, y), got {self.display_pixels!r}")
+            pixels = _sized("display_pixels", self.display_pixels, 2,
+                            f"SLA printer {self.name!r} needs display_pixels (x, y)")
             object.__setattr__(self, "display_pixels",
-                               tuple(_count("display_pixels", v, "display pixels", 16) for v in pixels))
+                               tuple(require_count("display_pixels", v, f"printer {self.name!r}: display pixels",
+                                                   PRINTER_LIMITS.min_display_pixels,
+                                                   PRINTER_LIMITS.max_display_pixels) for v in pixels))
             for name in ("support_elevation_m", "pad_thickness_m"):
-                _length(name, getattr(self, name), f"printer {self.name!r}: {name}")
+                require_positive(name, getattr(self, name), f"printer {self.name!r}: {name}", "m")
         for name in ("perimeters", "top_solid_layers", "bottom_solid_layers"):
-            _count(name, getattr(self, name), f"printer {self.name!r}: {name}", 0)
+            require_count(name, getattr(self, name), f"printer {self.name!r}: {name}", 0,
+                          PRINTER_LIMITS.max_shells)
         density = self.fill_density
         if isinstance(density, bool) or not isinstance(density, numbers.Real) or not 0.0 <= density <= 1.0:
             raise InvalidDesign("fill_density", f"printer {self.name!r}: fill_density is a share in "
@@ -252,15 +266,15 @@ class PrinterProfile:
         return problems
 
     # -- the slicer ----------------------------------------------------------
-    def check_material(self, material: PrintMaterial) -> None:
+    def check_material(self, material: Material) -> None:
         """Raise :class:`InvalidDesign` unless this printer prints ``material``'s process."""
-        if TECHNOLOGY_OF_PROCESS[material.process] != self.technology:
+        if material.process.technology != self.technology:
             raise InvalidDesign("printer", f"material {material.name!r} is a {material.process} material; "
                                            f"printer {self.name!r} is {self.technology.upper()}: choose "
-                                           f"a{'n FFF' if material.process == 'fdm' else 'n SLA'} printer "
-                                           f"profile (or the material's own, {material.printer!r})")
+                                           f"an {material.process.technology.upper()} printer profile (or "
+                                           f"the material's own, {material.printer!r})")
 
-    def _typed_settings(self, material: PrintMaterial | None) -> list[tuple[str, str]]:
+    def _typed_settings(self, material: Material | None) -> list[tuple[str, str]]:
         """The keys the typed fields write (values need ``material``; with
         None only the key names are meaningful)."""
         bx, by, bz = self.bed_size_m
@@ -305,12 +319,12 @@ class PrinterProfile:
                 ("exposure_time", f"{m.exposure_time_s:.6g}" if m else ""),
                 ("initial_exposure_time", f"{m.initial_exposure_time_s:.6g}" if m else "")]
 
-    def slicer_settings(self, material: PrintMaterial) -> list[tuple[str, str]]:
+    def slicer_settings(self, material: Material) -> list[tuple[str, str]]:
         """Every ``(key, value)`` written for ``material`` on this printer."""
         self.check_material(material)
         return self._typed_settings(material) + list(self.settings)
 
-    def slicer_config(self, material: PrintMaterial) -> str:
+    def slicer_config(self, material: Material) -> str:
         """Text of the PrusaSlicer ``.ini`` that slices ``material`` on this printer.
 
         Raises
@@ -363,4 +377,6 @@ def get_printer(name) -> PrinterProfile:
     InvalidDesign
         Field ``"printer"``, naming the profiles there are.
     """
-    return preset(PRINTERS, name, PrinterProfile, "printer", "printer profile")
+    if isinstance(name, PrinterProfile):
+        return name
+    return require_preset("printer", PRINTERS, name, "printer profile")

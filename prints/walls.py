@@ -126,6 +126,8 @@ def _locator(mesh: trimesh.Trimesh):
     data set's bounding box, which is where the ray of a point on a face of
     the bounding box starts.
     """
+    # VTK is imported here, not at the top: it is heavy and optional (its
+    # absence is reported as a MissingComponent when a wall is measured).
     try:
         from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
         from vtkmodules.vtkCommonCore import vtkPoints
@@ -175,12 +177,13 @@ def wall_thickness(mesh: trimesh.Trimesh, samples: int = WALL_SAMPLES, seed: int
         raise ValueError(f"percentile must lie in (0, 100), got {percentile!r}")
     if len(mesh.faces) == 0 or mesh.area <= 0:
         raise GeometryError("wall thickness of an empty mesh")
+    locator = _locator(mesh)          # first: it says so when VTK is missing
+    # VTK: heavy and optional, imported here as in _locator.
     from vtkmodules.vtkCommonCore import mutable
 
     points, face_index = trimesh.sample.sample_surface(mesh, samples, seed=seed)
     normals = mesh.face_normals[face_index]
     reach = float(np.linalg.norm(mesh.extents)) * 1.01 + RAY_START_M
-    locator = _locator(mesh)
     face_normals = np.asarray(mesh.face_normals)
     thickness = np.full(len(points), np.nan)
     t, sub, cell = mutable(0.0), mutable(0), mutable(0)

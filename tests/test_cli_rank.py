@@ -14,9 +14,9 @@ import pytest
 from cli_helpers import run_error
 
 from aerotail.cli import main
-from aerotail.study import PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
+from drag_inducers.rig import PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.ranking import CSV_COLUMNS
+from drag_inducers.ranking_io import CSV_COLUMNS
 from drag_inducers.torque import effective_cd
 
 HEADER = ("design,status,frontal_area_m2,cd,cd_source,tau_point_Nm,tau_distributed_Nm,tau_amv_Nm,"

@@ -273,8 +273,8 @@ def test_solver_work_is_bounded(capsys, monkeypatch):
 
     import gears.simulate
 
-    monkeypatch.setattr(gears.simulate, "TOL",
-                        dataclasses.replace(gears.simulate.TOL, evaluations_per_step=0.01))
+    monkeypatch.setattr(gears.simulate, "SIM_TOL",
+                        dataclasses.replace(gears.simulate.SIM_TOL, evaluations_per_step=0.01))
     refused(capsys, [*SIMULATE, "--step", "1ms"], None,
             "the solver spent its 200 model evaluations", "too stiff to integrate")
 
@@ -285,8 +285,8 @@ def test_simulated_time_is_bounded_by_the_steps(capsys, monkeypatch):
 
     import gears.simulate
 
-    monkeypatch.setattr(gears.simulate, "TOL", dataclasses.replace(
-        gears.simulate.TOL, max_steps=200, stroke_allowance=1.0))
+    monkeypatch.setattr(gears.simulate, "SIM_TOL", dataclasses.replace(
+        gears.simulate.SIM_TOL, max_steps=200, stroke_allowance=1.0))
     refused(capsys, [*SIMULATE, "--step", "0.5ms"], None,
             "not within 0.1 s, the 200 steps of 0.0005 s simulated")
 
@@ -340,7 +340,7 @@ def test_ratio_tables_that_are_not_files_are_refused(capsys, tmp_path, kind):
 
 
 def test_ratio_table_with_a_byte_order_mark_is_read(tmp_path):
-    from gears.pitch import read_ratio_table
+    from gears.tables import read_ratio_table
 
     path = table(tmp_path, "\ufefftheta_rad,ratio\n0,1\n1,1.5\n".encode())
     theta, ratio = read_ratio_table(path)

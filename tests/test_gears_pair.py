@@ -18,11 +18,13 @@ from PIL import Image
 from scipy.optimize import brentq
 
 from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.records import RecordFileError
 from gears.body import BodySpec, Bore, BoreKind
-from gears.meshing import check_mesh
+from gears.mesh_check import MESH_CHECK_SCHEMA, MeshCheck
+from gears.meshing import MeshVerdict, check_mesh
 from gears.pair import FRAME_CONVENTION, GearPairDesign, build_pair, write_pair
 from gears.pictures import ANIMATION_FRAMES
-from gears.pitch import read_ratio_table
+from gears.tables import read_ratio_table
 
 MM = 1e-3
 CM = 1e-2
@@ -519,4 +521,54 @@ def test_read_ratio_table_missing_file(tmp_path):
     with pytest.raises(InvalidDesign, match="cannot read ratio table") as info:
         read_ratio_table(path)
     assert info.value.field == "ratio_table"
+    assert str(path) in str(info.value)
+
+
+# --------------------------------------------------------------------------- the mesh-check record
+
+
+def test_mesh_check_record_round_trip(published, published_files):
+    out, record = published_files
+    on_disk = json.loads((out / "mesh_check.json").read_text())
+    assert next(iter(on_disk)) == "schema" and on_disk["schema"] == MESH_CHECK_SCHEMA.tag
+    assert record == on_disk  # write_pair returns the record as written
+    expected = MeshCheck(
+        verdict=MeshVerdict.MESHES, meshes=True,
+        working_range_rad=tuple(published.mesh.working_range_rad),
+        pitch_working_range_rad=tuple(published.pitch_working_range_rad),
+        driving_teeth=len(published.driving_teeth), driven_teeth=len(published.driven_teeth),
+        module_m=published.cutter.module_m, closed=False, reasons=(), warnings=tuple(record["warnings"]),
+        files=record["files"])
+    assert MeshCheck.from_record(out / "mesh_check.json") == expected
+
+
+def _edited(published_files, tmp_path, edit):
+    """The published record, changed in place by ``edit``, written under ``tmp_path``."""
+    out, _ = published_files
+    record = json.loads((out / "mesh_check.json").read_text())
+    edit(record)
+    path = tmp_path / "mesh_check.json"
+    path.write_text(json.dumps(record))
+    return path
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda r: r.pop("verdict"), "has no 'verdict'"),
+    (lambda r: r.update(meshes="yes"), "'meshes' must be true or false"),
+    (lambda r: r.update(meshes=False), "'meshes' is false but the verdict is 'meshes'"),
+    (lambda r: r.update(verdict="maybe"), "'verdict' must be one of meshes, does not mesh"),
+    (lambda r: r.update(schema="aerotail-gear-mesh-check/0"), "is a record of schema"),
+    (lambda r: r.pop("schema"), "has no 'schema'"),
+    (lambda r: r.update(working_range_rad=None), "is null, but the pair is said to mesh"),
+    (lambda r: r.update(working_range_rad=[1.0]), "'working_range_rad' must be a list"),
+    (lambda r: r["teeth"]["driven"].pop("teeth"), "has no 'teeth.driven.teeth'"),
+    (lambda r: r["teeth"]["driving"].update(teeth=2.5), "'teeth.driving.teeth' must be a whole"),
+    (lambda r: r["files"].update(pair_picture="../pair.png"), "must name a file inside the folder"),
+    (lambda r: r.update(module_m=math.nan), "holds NaN"),
+])
+def test_mesh_check_record_refusals(published_files, tmp_path, edit, words):
+    path = _edited(published_files, tmp_path, edit)
+    with pytest.raises(RecordFileError) as info:
+        MeshCheck.from_record(path)
+    assert words in str(info.value)
     assert str(path) in str(info.value)

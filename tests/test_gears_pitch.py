@@ -8,16 +8,10 @@ from scipy.optimize import brentq
 from scipy.special import ellipe
 
 from geomtools.errors import InvalidDesign
-from gears.pitch import (
-    PitchPair,
-    TransmissionFunction,
-    elliptical_pair,
-    expression_ratio,
-    linear_ratio,
-    pitch_pair,
-    table_ratio,
-    write_pitch_csv,
-)
+from gears.expression import expression_ratio
+from gears.pitch import PitchPair, elliptical_pair, pitch_pair
+from gears.tables import write_pitch_csv
+from gears.transmission import TransmissionFunction, linear_ratio, table_ratio
 from gears.requirements import rotational_profile
 
 CM = 1e-2

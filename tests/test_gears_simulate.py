@@ -11,7 +11,8 @@ from click.testing import CliRunner
 
 from aerotail.cli.gears import gears_group
 from gears.requirements import JumpRequirements
-from gears.simulate import VARIANTS, StrokeModel, simulate_stroke, simulate_variants
+from gears.simulate import simulate_stroke, simulate_variants
+from gears.stroke import VARIANTS, StrokeModel
 from geomtools.errors import InvalidDesign
 
 REQ = JumpRequirements(0.1, 1.0, 0.2)

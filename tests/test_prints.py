@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from dataclasses import replace
 
@@ -20,11 +21,12 @@ import trimesh
 import prints
 from geomtools.errors import InvalidDesign, MissingComponent
 from geomtools.export import read_stl
+from geomtools.materials import MATERIALS, Material, PrintProcess, get_material
 from geomtools.meshcheck import as_stored, inspect_mesh
+from geomtools.records import write_record
 from geomtools.solids import rotation_about
 from prints.checks import check_printable, min_wall_for
-from prints.manifest import ENTRY_KEYS, MANIFEST, write_prints
-from prints.materials import MATERIALS, get_material
+from prints.manifest import ENTRY_KEYS, MANIFEST, SCHEMA, read_manifest, write_prints
 from prints.orient import orient_flat, place_on_bed
 from prints.partset import (
     PrintPart,
@@ -116,6 +118,65 @@ def test_material_validation_quotes_the_value(change, field, quoted):
     with pytest.raises(InvalidDesign, match=quoted) as info:
         replace(PLA, **change)
     assert info.value.field == field
+
+
+def test_one_table_looked_up_by_any_case():
+    assert get_material("PLA") is get_material(" pla ") is get_material("Pla") is PLA
+    assert get_material("Tough-2000") is MATERIALS["tough-2000"]
+    for key, material in MATERIALS.items():
+        assert key == material.name == key.lower() and isinstance(material, Material)
+    # The frames' own material is in the same table, printable like the others.
+    abs_ = get_material("ABS")
+    assert abs_.process is PrintProcess.FFF and abs_.density_kg_per_m3 == 1040.0
+    assert get_printer(abs_.printer).technology == PrintProcess.FFF.technology == "fff"
+    assert PrintProcess.SLA.technology == "sla"
+
+
+@pytest.mark.parametrize("name", ["nylon", "", "  ", None, 3, "pla2"])
+def test_an_unknown_material_is_refused_never_replaced(name):
+    with pytest.raises(InvalidDesign) as info:
+        get_material(name)
+    assert info.value.field == "material"
+    assert str(info.value) == (f"unknown print material {name!r}; choose one of abs, petg, pla, tough-2000")
+
+
+def test_the_process_is_an_enum_that_reads_and_writes_its_string():
+    assert replace(PLA, process="fdm") == PLA and replace(PLA, process="fdm").process is PrintProcess.FFF
+    assert PLA.process == "fdm" and str(PLA.process) == "fdm"
+    record = PLA.to_record()
+    assert record["process"] == "fdm" and type(record["process"]) is str
+    assert json.loads(json.dumps(record)) == record
+    assert set(record) == {"name", "process", "density_kg_per_m3", "min_wall_m", "fit_clearance_m", "printer",
+                           "filament_type", "filament_diameter_m", "nozzle_temperature_c", "bed_temperature_c"}
+    assert "filament_type" not in MATERIALS["tough-2000"].to_record()
+
+
+@pytest.mark.parametrize("change, field, quoted", [
+    ({"density_kg_per_m3": math.nan}, "density_kg_per_m3", "got nan kg/m^3"),
+    ({"density_kg_per_m3": "1.24"}, "density_kg_per_m3", "got '1.24'"),
+    ({"density_kg_per_m3": 0}, "density_kg_per_m3", "must be positive, got 0 kg/m^3"),
+    ({"min_wall_m": 8e-3}, "min_wall_m", "minimum wall 8 mm is implausible"),
+    ({"min_wall_m": -4e-4}, "min_wall_m", "minimum wall must be positive, got -0.0004 m"),
+    ({"fit_clearance_m": True}, "fit_clearance_m", "fit clearance must be a finite number, got True"),
+    ({"nozzle_temperature_c": 0.0}, "nozzle_temperature_c", "must be positive, got 0 deg C"),
+    ({"filament_type": "P L A"}, "filament_type", "'P L A'"),
+    ({"printer": ""}, "printer", "got ''"),
+    ({"name": " "}, "material", "got ' '"),
+])
+def test_material_validation_names_the_material_and_the_value(change, field, quoted):
+    with pytest.raises(InvalidDesign, match=re.escape(quoted)) as info:
+        replace(PLA, **change)
+    assert info.value.field == field
+
+
+def test_a_di_design_takes_its_material_from_the_table():
+    design = di_design_for(c_design(), "PETG")
+    assert design.material is MATERIALS["petg"] and design.tail.fit_clearance_m == pytest.approx(0.25e-3)
+    assert design.to_record()["material"] == {"name": "petg", "density_kg_per_m3": 1270.0}
+    assert c_design().material is MATERIALS["tough-2000"]
+    with pytest.raises(InvalidDesign, match="must be a Material") as info:
+        replace(c_design(), material="pla")
+    assert info.value.field == "material"
 
 
 def test_printer_validation_and_material_mismatch():
@@ -387,6 +448,25 @@ def test_without_slicing_the_checks_still_run(tmp_path):
     plate = entry(manifest, "plate")
     assert plate["sliced"] is False and plate["watertight"] and plate["thin_wall_ok"]
     assert manifest["slicer"] is None
+
+
+def test_the_manifest_is_a_record_read_back_only_when_usable(tmp_path):
+    part = make_part("plate", "test", box((40, 30, 3)), PLA)
+    manifest = write_prints([part], tmp_path, slice=False)
+    text = (tmp_path / MANIFEST).read_text()
+    assert text.startswith('{\n  "schema": "aerotail-prints/1",') and SCHEMA.tag == "aerotail-prints/1"
+    assert read_manifest(tmp_path) == manifest == json.loads(text)
+    # Anything unusable reads as no manifest: every part is then made anew.
+    for bad in ("", '{"schema": "aerotail-prints/1", "parts": [', "[]", '{"parts": []}',
+                '{"schema": "aerotail-prints/2", "parts": []}', '{"schema": "aerotail-prints/1", "parts": 3}',
+                '{"schema": "aerotail-prints/1", "parts": [], "x": NaN}'):
+        (tmp_path / MANIFEST).write_text(bad)
+        assert read_manifest(tmp_path) is None, bad
+    assert read_manifest(tmp_path / "absent") is None
+    write_record(tmp_path / MANIFEST, SCHEMA, {"parts": []})
+    assert read_manifest(tmp_path) == {"schema": "aerotail-prints/1", "parts": []}
+    again = write_prints([part], tmp_path, slice=False)
+    assert entry(again, "plate")["inputs_sha256"] == entry(manifest, "plate")["inputs_sha256"]
 
 
 # -- drag-inducer part set -------------------------------------------------------------

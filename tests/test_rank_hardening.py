@@ -25,19 +25,14 @@ from cli_helpers import run_error
 from scipy import stats
 
 from aerotail.cli import main
-from aerotail.study import PUBLISHED_LIMITS, rig_designs
+from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
 from drag_inducers.frame import FrameDesign
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.ranking import (
-    LISTED_MAX,
-    PLOT_MAX_DESIGNS,
-    OperatingPoint,
-    RankRow,
-    _competition_ranks,
-    compare_rankings,
-    rank_designs,
-    spearman_rho,
-)
+from drag_inducers.agreement import LISTED_MAX, compare_rankings, spearman_rho
+from drag_inducers.agreement import competition_ranks as _competition_ranks
+from drag_inducers.rank_rows import OperatingPoint, RankRow
+from drag_inducers.ranking import rank_designs
+from drag_inducers.ranking_io import PLOT_MAX_DESIGNS
 from drag_inducers.torque import tail_torques
 from geomtools.errors import InvalidDesign
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from aerotail.study import CATALOGUE_CD, StudyProgress, run_study
+from aerotail.study import StudyProgress, run_study
+from drag_inducers.rig import CATALOGUE_CD
 from aerotail.studyfile import load_study
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -2,25 +2,32 @@
 
 from __future__ import annotations
 
+import dataclasses
 
 import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import (
-    OUT_FOLDER,
-    claim_out,
-    design_errors,
-    emit,
-    fail,
-    json_option,
-    progress,
-    quantity_option,
-)
+from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, progress
+from aerotail.cli._common import quantity_option
 from aerotail.cli.di_torque import frame_options, torque_command
-from drag_inducers.limits import MAX_ROD_SEGMENTS
-from drag_inducers.limits import MAX_SHAPE_SEGMENTS as MAX_SEGMENTS
-from drag_inducers.limits import MIN_SHAPE_SEGMENTS as MIN_SEGMENTS
+from drag_inducers.budget import required_speed_m_per_s
+from drag_inducers.build import (
+    DESIGN_OUTPUT,
+    DIDesign,
+    ShapeDesign,
+    build_di_set,
+    build_shape_set,
+    write_di_set,
+    write_shape_set,
+)
+from drag_inducers.catalogue import SHAPES
+from drag_inducers.films import FilmDesign, FilmKind
+from drag_inducers.frame import FrameDesign
+from drag_inducers.limits import MAX_ROD_SEGMENTS, MAX_SHAPE_SEGMENTS, MIN_SHAPE_SEGMENTS
+from drag_inducers.parts import TailDesign
+from drag_inducers.torque import RHO_AIR_KG_PER_M3
+from geomtools.materials import Material, get_material
 from geomtools.validate import MAX_CD
 
 __all__ = ["di_group"]
@@ -61,12 +68,18 @@ def di_group():
 di_group.add_command(torque_command)
 
 
-def _material(material: str, density_kg_per_m3: float | None):
-    from drag_inducers.materials import Material, get_material
+#: The film shell thickness, an option of both a T-frame DI and a catalogue shape.
+film_thickness_option = quantity_option(
+    "--film-thickness", "film_thickness_m", kind="length", unit="mm", positive=True, default="1mm",
+    show_default=True, help="Film shell thickness.")
 
-    if density_kg_per_m3 is not None:
-        return Material(f"{material} (density given)", density_kg_per_m3)
-    return get_material(material)
+
+def _material(material: str, density_kg_per_m3: float | None) -> Material:
+    """The preset ``material``, with its density replaced when one is given."""
+    preset = get_material(material)
+    if density_kg_per_m3 is None:
+        return preset
+    return dataclasses.replace(preset, name=f"{preset.name} (density given)", density_kg_per_m3=density_kg_per_m3)
 
 
 def _render_set(console: Console, record: dict) -> None:
@@ -99,13 +112,12 @@ def _render_set(console: Console, record: dict) -> None:
 
 @di_group.command("build")
 @frame_options
-@click.option("--film", default="semi-cylinder", show_default=True,
-              help="Film: semi-cylinder (two-rib frames), dome or flat.")
+@click.option("--film", default=FilmKind.SEMI_CYLINDER.value, show_default=True,
+              help=f"Film: {FilmKind.SEMI_CYLINDER} (two-rib frames), {FilmKind.DOME} or {FilmKind.FLAT}.")
 @click.option("--arch", default=None,
               help="Semi-cylinder only: arches on the short edges (configuration a, the default) or the "
                    "long ones (b).")
-@quantity_option("--film-thickness", "film_thickness_m", kind="length", unit="mm", positive=True,
-                 default="1mm", show_default=True, help="Film shell thickness.")
+@film_thickness_option
 @quantity_option("--dome-depth", "dome_depth_m", kind="length", unit="cm", positive=True, default=None,
                  help="Dome only: its depth, up to the frame length (default: radius of the circle of "
                       "the frontal area).")
@@ -131,14 +143,9 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
                   dome_depth_m, style, tail_radius_m, rod_diameter_m, shaft_diameter_m, material,
                   density_kg_per_m3, segments, no_preview, out_dir, json_out):
     """Build a T-frame DI: frame, film, mould, CFD body, tail, design.json and preview.png."""
-    from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
-    from drag_inducers.films import FilmDesign
-    from drag_inducers.frame import FrameDesign
-    from drag_inducers.parts import TailDesign
-
     if not 8 <= segments <= MAX_ROD_SEGMENTS:
         fail("--segments", segments, f"must be from 8 to {MAX_ROD_SEGMENTS}")
-    if arch is not None and str(film).strip().lower() != "semi-cylinder":
+    if arch is not None and str(film).strip().lower() != FilmKind.SEMI_CYLINDER:
         fail("--arch", arch, f"applies to a semi-cylinder film only, not to --film {film}")
     with design_errors(FIELD_TO_OPTION):
         design = DIDesign(
@@ -163,14 +170,13 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
 @click.argument("name")
 @quantity_option("--perimeter", "perimeter_m", kind="length", unit="cm", positive=True,
                  default="12cm", show_default=True, help="Opening perimeter.")
-@quantity_option("--film-thickness", "film_thickness_m", kind="length", unit="mm", positive=True,
-                 default="1mm", show_default=True, help="Film shell thickness.")
+@film_thickness_option
 @quantity_option("--section-diameter", "section_diameter_m", kind="length", unit="mm", positive=True,
                  default="2mm", show_default=True, help="Round section of the rim ring (frame.stl).")
 @click.option("--set", "settings", multiple=True, metavar="PARAM=VALUE",
               help="Shape parameter (see --list); repeatable.")
 @click.option("--segments", type=int, default=64, show_default=True,
-              help=f"Facets of a full circle: a multiple of 4 from {MIN_SEGMENTS} to {MAX_SEGMENTS}.")
+              help=f"Facets of a full circle: a multiple of 4 from {MIN_SHAPE_SEGMENTS} to {MAX_SHAPE_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
 @click.option("--out", "out_dir", type=OUT_FOLDER, default=None,
               help="Folder for the part set (required unless NAME is 'list'): new, empty, or an "
@@ -179,13 +185,11 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
 def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, settings, segments,
                   no_preview, out_dir, json_out):
     """Build a shape of the exploratory catalogue (NAME 'list' lists them)."""
-    from drag_inducers import catalogue
-
     if name == "list":
         shapes = [{"name": s.name, "description": s.description,
                    "published_area_cm2": s.published_area_cm2,
                    "parameters": [{"name": p.name, "default": p.default, "unit": p.unit, "doc": p.doc}
-                                  for p in s.parameters]} for s in catalogue.SHAPES.values()]
+                                  for p in s.parameters]} for s in SHAPES.values()]
         emit({"shapes": shapes}, json_out, render=_render_shape_list)
         return
     if out_dir is None:
@@ -199,8 +203,6 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
             params[key.strip().replace("-", "_")] = float(value)
         except ValueError:
             params[key.strip().replace("-", "_")] = value.strip()
-    from drag_inducers.build import DESIGN_OUTPUT, ShapeDesign, build_shape_set, write_shape_set
-
     with design_errors({**FIELD_TO_OPTION, **{k: f"--set {k}" for k in params}}):
         design = ShapeDesign(name, perimeter_m, film_thickness_m, section_diameter_m, params, segments)
         claim_out(out_dir, DESIGN_OUTPUT)
@@ -233,12 +235,10 @@ def _render_shape_list(console: Console, record: dict) -> None:
 @quantity_option("--lever-arm", "lever_arm_m", kind="length", unit="cm", positive=True, required=True,
                  help="Lever arm of the drag.")
 @quantity_option("--rho", "rho_kg_per_m3", kind="density", unit="kg/m3", positive=True,
-                 default="1.225kg/m3", show_default=True, help="Air density.")
+                 default=f"{RHO_AIR_KG_PER_M3:g}kg/m3", show_default=True, help="Air density.")
 @json_option
 def speed_command(torque_Nm, cd, area_m2, lever_arm_m, rho_kg_per_m3, json_out):
     """Flow speed at which one DI's drag gives a required torque (point model)."""
-    from drag_inducers.budget import required_speed_m_per_s
-
     with design_errors(FIELD_TO_OPTION):
         speed = required_speed_m_per_s(torque_Nm, cd, area_m2, lever_arm_m, rho_kg_per_m3)
     emit({"torque_Nm": torque_Nm, "cd": cd, "area_m2": area_m2, "lever_arm_m": lever_arm_m,

@@ -8,14 +8,10 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import (
-    design_errors,
-    emit,
-    json_option,
-    progress,
-    quantity_option,
-)
+from aerotail.cli._common import design_errors, emit, json_option, progress, quantity_option
 from aerotail.units import format_quantity
+from drag_inducers.budget import max_frame_length_m
+from drag_inducers.optimise import ExtentsModel, FrameLimits, optimise_frames
 
 __all__ = ["frame_group"]
 
@@ -88,8 +84,6 @@ def _render_budget(console: Console, record: dict) -> None:
 def budget_command(balancer_mass: float, fraction: float, section_diameter: float,
                    density: float, json_out: bool) -> None:
     """Longest frame the mass budget allows: l = m0 N / (a0 rho), a0 = pi d^2 / 4."""
-    from drag_inducers.budget import max_frame_length_m
-
     section_area = math.pi * section_diameter**2 / 4.0
     with design_errors(BUDGET_OPTIONS):
         length = max_frame_length_m(
@@ -180,7 +174,8 @@ def _render_optimisation(console: Console, record: dict) -> None:
 @click.option("--min-ribs", type=int, default=2, show_default=True,
               help="Fewest ribs to try (2 is the I frame).")
 @click.option("--max-ribs", type=int, default=8, show_default=True, help="Most ribs to try.")
-@click.option("--extents", type=click.Choice(["polygon", "spec"]), default="polygon",
+@click.option("--extents", type=click.Choice([model.value for model in ExtentsModel]),
+              default=ExtentsModel.POLYGON.value,
               show_default=True,
               help="Width and reach model: the true polygon extents, or the published "
                    "closed forms.")
@@ -189,8 +184,6 @@ def optimise_command(frame_length: float, max_width: float | None, max_reach: fl
                      min_rim: float, max_rim: float | None, min_rib: float, min_tip_gap: float,
                      min_ribs: int, max_ribs: int, extents: str, json_out: bool) -> None:
     """Largest-area T frame of a given length, for every rib count in range."""
-    from drag_inducers.optimise import FrameLimits, optimise_frames
-
     with design_errors(LIMIT_OPTIONS):
         limits = FrameLimits(
             frame_length_m=frame_length,

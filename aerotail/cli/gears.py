@@ -16,6 +16,7 @@ import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
+from io import BytesIO
 from pathlib import Path
 
 import click
@@ -35,7 +36,17 @@ from aerotail.cli._common import (
     progress,
     quantity_option,
 )
+from aerotail.units import UnitError, parse_quantity
 from gears import limits
+from gears.body import BodySpec, Bore
+from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
+from gears.rack import PRESSURE_ANGLE_RANGE_DEG, RackCutter
+from gears.requirements import JumpRequirements
+from gears.simulate import simulate_variants
+from gears.spur import SPUR_OUTPUT, check_spur, spur_gear, write_spur
+from gears.stroke import StrokeModel
+from gears.tables import read_ratio_table
+from geomtools import export
 from geomtools.errors import InvalidDesign
 
 __all__ = ["PLOT_SUFFIXES", "gears_group"]
@@ -137,8 +148,6 @@ def _render_design(console: Console, record: dict) -> None:
 @json_option
 def design_command(body_mass_kg, jump_height_m, stroke_m, margin_rad, turn_rad, json_out):
     """Spring, take-off speed and ratio profiles (linear and gear pair) for a jump."""
-    from gears.requirements import JumpRequirements
-
     with design_errors(FIELD_TO_OPTION):
         record = JumpRequirements(body_mass_kg, jump_height_m, stroke_m).to_record(
             turn_rad=turn_rad, margin_rad=margin_rad)
@@ -224,12 +233,9 @@ def write_plot(results: dict, path: Path, option: str = "--plot") -> None:
     UsageFailure
         When the file cannot be written (one line against ``option``).
     """
-    from io import BytesIO
-
+    # Deferred: matplotlib is loaded only when a plot is asked for.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    from geomtools.export import atomic_write_bytes
 
     figure = Figure(figsize=(8, 7), layout="constrained")
     FigureCanvasAgg(figure)
@@ -253,7 +259,7 @@ def write_plot(results: dict, path: Path, option: str = "--plot") -> None:
     buffer = BytesIO()
     figure.savefig(buffer, format=path.suffix[1:].lower(), dpi=120)
     try:
-        atomic_write_bytes(path, buffer.getvalue())
+        export.atomic_write_bytes(path, buffer.getvalue())
     except OSError as exc:
         fail(option, str(path), f"cannot be written: {_os_reason(exc)}")
 
@@ -295,9 +301,6 @@ def write_plot(results: dict, path: Path, option: str = "--plot") -> None:
 def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, slope_per_m, g0,
                      actuator, motor_damping_N_s_per_m, method, step_s, plot_text, json_out):
     """Simulate the stroke with the CVT (csea) and without it (sea), rest to lift-off."""
-    from gears.requirements import JumpRequirements
-    from gears.simulate import StrokeModel, simulate_variants
-
     if actuator == "linear" and motor_damping_N_s_per_m is None:
         fail("--motor-damping", None, "required with --actuator linear")
     if actuator == "ideal" and motor_damping_N_s_per_m is not None:
@@ -350,6 +353,30 @@ TOOTH_FIELDS = {
 }
 
 
+def rack_options(pressure_angle: str, backlash: str, backlash_what: str):
+    """``--pressure-angle`` and ``--backlash`` of ``spur`` and ``build``, with their defaults.
+
+    ``backlash_what`` opens the backlash option's help ("Backlash allowance
+    j of a pair").
+    """
+    low, high = PRESSURE_ANGLE_RANGE_DEG
+    options = (
+        quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg",
+                        positive=True, default=pressure_angle, show_default=True,
+                        help=f"Pressure angle of the rack, {low:g} to {high:g} deg."),
+        quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
+                        default=backlash, show_default=True,
+                        help=f"{backlash_what} (each gear thinned by j/2), up to a quarter pitch."),
+    )
+
+    def decorate(command):
+        for decorator in reversed(options):
+            command = decorator(command)
+        return command
+
+    return decorate
+
+
 def tooth_options(command):
     """Rack and body options shared by ``spur`` and ``build``."""
     body_lengths = _span((limits.MIN_THICKNESS_M, limits.MAX_BODY_LENGTH_M))
@@ -399,9 +426,6 @@ def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_
     ``--bore none`` (where ``allow_none``) makes a solid body: then the
     hub options, which shape the hub around a bore, are refused if given.
     """
-    from aerotail.units import UnitError, parse_quantity
-    from gears.body import BodySpec, Bore
-
     def length(text):
         try:
             return parse_quantity(text, "length", "mm")
@@ -479,12 +503,7 @@ def _render_spur(console: Console, record: dict) -> None:
                  example="2mm",
                  help=f"Module m (pitch diameter z m), {_span(limits.MODULE_RANGE_M)}; the gear "
                       f"at most {_length(limits.MAX_SPUR_DIAMETER_M)} across its tips.")
-@quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
-                 default="20deg", show_default=True, help="Pressure angle of the rack, 5 to 35 deg.")
-@quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
-                 default="0mm", show_default=True,
-                 help="Backlash allowance j of a pair (each gear thinned by j/2), up to a quarter "
-                      "pitch.")
+@rack_options(pressure_angle="20deg", backlash="0mm", backlash_what="Backlash allowance j of a pair")
 @click.option("--rack-teeth", type=int, default=0, show_default=True,
               help=f"Also write the mating rack with this many teeth: 0 (none) or 1 to "
                    f"{limits.MAX_RACK_TEETH}, the rack at most {_length(limits.MAX_RACK_LENGTH_M)} "
@@ -495,9 +514,6 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
                  clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
                  hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
     """An involute spur gear cut by its rack: profile.csv, gear.stl (mm) and gear.json."""
-    from gears.rack import RackCutter
-    from gears.spur import SPUR_OUTPUT, check_spur, spur_gear, write_spur
-
     if rack_teeth < 0:
         fail("--rack-teeth", rack_teeth, "must not be negative")
     with design_errors(TOOTH_FIELDS):
@@ -564,8 +580,6 @@ def _render_build(console: Console, record: dict) -> None:
 
 def _ratio_table(text: str | None):
     """The rows of ``--ratio-table`` (None without one)."""
-    from gears.pitch import read_ratio_table
-
     if text is None:
         return None
     if not text.strip():
@@ -603,12 +617,8 @@ def _ratio_table(text: str | None):
                    f"{limits.MIN_TEETH} to {limits.MAX_TEETH} on either gear (a closed pair's "
                    f"driven gear carries them times the driving turns it takes to close); the "
                    f"module they make must be {_span(limits.MODULE_RANGE_M)}.")
-@quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg", positive=True,
-                 default="14.5deg", show_default=True, help="Pressure angle of the rack, 5 to 35 deg.")
-@quantity_option("--backlash", "backlash_m", kind="length", unit="mm", nonnegative=True,
-                 default="0.1mm", show_default=True,
-                 help="Backlash and print clearance j of the pair (each gear thinned by j/2), up "
-                      "to a quarter pitch.")
+@rack_options(pressure_angle="14.5deg", backlash="0.1mm",
+              backlash_what="Backlash and print clearance j of the pair")
 @click.option("--pictures/--no-pictures", default=True, show_default=True,
               help="Write pair.png, ratio.png, torque.png and animation.gif.")
 @tooth_options
@@ -624,8 +634,6 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
     those of an earlier run are removed), 2 for bad input or a pair on which
     no teeth fit.
     """
-    from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
-
     sources = [name for name, value in (("--g0/--slope", g0 if g0 is not None else slope_per_rad),
                                         ("--ellipse", eccentricity), ("--ratio-table", ratio_table),
                                         ("--expression", expression)) if value is not None]

@@ -9,18 +9,16 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import (
-    OUT_FOLDER,
-    claim_out,
-    design_errors,
-    emit,
-    fail,
-    json_option,
-    quantity_option,
-)
-from drag_inducers.ranking import DEFAULT_METRIC, MAX_CD, METRICS, PLOT_MAX_DESIGNS
-from drag_inducers.torque import RHO_AIR_KG_PER_M3
+from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, quantity_option
+from aerotail.rank_inputs import read_measured_csv, read_results
+from drag_inducers.rank_rows import DEFAULT_METRIC, METRICS, OperatingPoint
+from drag_inducers.ranking import rank_designs
+from drag_inducers.ranking_io import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
+from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM
+from drag_inducers.torque import RHO_AIR_KG_PER_M3, TorqueModel
+from geomtools.export import atomic_write_text
 from geomtools.outdir import OutputKind, remove_stale
+from geomtools.validate import MAX_CD
 
 __all__ = ["RANK_OUTPUT", "rank_command"]
 
@@ -50,26 +48,9 @@ FIELD_TO_OPTION = {
     "metric": "--metric",
 }
 
-_HEADS = {"tau_point": "point", "tau_distributed": "distributed", "tau_amv": "mass-avg"}
-
-
-def _json_text(record: dict) -> str:
-    """``ranking.json``: one line per top-level field and per row.
-
-    Readable at any size and written by the C encoder (an indented dump goes
-    through the pure-Python one, 20 times slower on 10,000 rows).  Raises
-    ``ValueError`` on a non-finite number, as ``allow_nan=False`` does.
-    """
-    dump = json.JSONEncoder(allow_nan=False).encode
-
-    lines = []
-    for key, value in record.items():
-        if isinstance(value, list) and value and all(isinstance(item, dict) for item in value):
-            body = ",\n".join(f"    {dump(item)}" for item in value)
-            lines.append(f"  {dump(key)}: [\n{body}\n  ]")
-        else:
-            lines.append(f"  {dump(key)}: {dump(value)}")
-    return "{\n" + ",\n".join(lines) + "\n}\n"
+#: Column heads per metric.
+_HEADS = {TorqueModel.POINT.metric: "point", TorqueModel.DISTRIBUTED.metric: "distributed",
+          TorqueModel.AMV.metric: "mass-avg"}
 
 
 def _number(value, scale: float = 1.0, digits: str = ".2f") -> str:
@@ -104,8 +85,7 @@ def _render(console: Console, record: dict) -> None:
     for col in columns:
         left = col in ("design", "status", "C_d source")
         table.add_column(col, justify="left" if left else "right", no_wrap=left)
-    error_key = {"tau_point": "rel_error_point", "tau_distributed": "rel_error_distributed",
-                 "tau_amv": "rel_error_amv"}[metric]
+    error_key = f"rel_error_{TorqueModel.from_metric(metric)}"
     for row in shown:
         cells = ["-" if row["rank"] is None else str(row["rank"]), row["design"], row["status"],
                  _number(row["frontal_area_m2"], 1e4), _number(row["cd"], 1, ".3f"), row["cd_source"]]
@@ -152,8 +132,6 @@ def _check_effective_cd(ranking, option: str, value) -> None:
     for item in ranking.designs:
         if item.cd_effective is not None and item.cd_effective > MAX_CD:
             if option == "--measured-rig":
-                from aerotail.study import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M
-
                 hint = f"the rig ran at omega = {RIG_OMEGA_RAD_PER_S:g} rad/s, L = {RIG_TAIL_RADIUS_M * 100:g} cm"
             else:
                 hint = "is it in mN m rather than N m, or measured at another speed?"
@@ -200,9 +178,6 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
     frontal_area_m2).  Failed or unfinished cases are listed, not ranked.
     A C_d must lie in (0, 10].  The chart shows the top --plot-top designs.
     """
-    from aerotail.rank_inputs import read_measured_csv, read_results
-    from drag_inducers.ranking import OperatingPoint, chart_record, plot_ranking, rank_designs, ranking_csv
-    from geomtools.export import atomic_write_text
 
     if not results.strip():
         fail("RESULTS", results, "empty; name a results CSV file or a CFD results folder")
@@ -227,8 +202,6 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
             measured = read_measured_csv(measured_path, designs=[row.design for row in rows])
             source = str(measured_path)
         elif measured_rig:
-            from aerotail.study import RIG_TORQUE_NM
-
             measured = dict(RIG_TORQUE_NM)
             source = "rig (spec section 7)"
         ranking = rank_designs(rows, point, metric=metric, measured_torques_Nm=measured)
@@ -238,7 +211,7 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
     chart = None if no_plot else {"file": OUTPUTS["plot"], **chart_record(ranking, plot_top)}
     record = {"results": str(results), "measured_source": source, "plot": chart, **ranking.to_record()}
     csv_text = ranking_csv(ranking, records=record["rows"])
-    json_text = _json_text(record)
+    json_text = ranking_json_text(record)
 
     out_dir = claim_out(out_dir, RANK_OUTPUT)
     produced = {"csv": OUTPUTS["csv"]}

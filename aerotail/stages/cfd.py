@@ -13,9 +13,9 @@ from cfd_cases.slurm import BatchOptions, SlurmError, submit
 from cfd_cases.spec import CfdCaseSpec
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
+from drag_inducers.design_record import DesignRecord
 from geomtools.errors import AerotailError, MissingComponent
-from geomtools.export import read_stl
-from geomtools.records import file_digest, json_digest, read_json
+from geomtools.records import file_digest, json_digest
 
 __all__ = ["cfd_stage", "openfoam_available"]
 
@@ -73,19 +73,16 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
 def _write_study_case(spec, row: dict, out: Path, case: Path) -> None:
     """Write (or keep, when its inputs are unchanged) the CFD case of a built design."""
     name = row["name"]
-    design_dir = out / row["folder"]
-    record = read_json(design_dir / "design.json")
-    body_file = design_dir / record["files"]["di"]["file"]
+    design = DesignRecord.from_record(out / row["folder"])
     mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
-    case_spec = CfdCaseSpec(name=name, frontal_area_m2=record["reference_area_m2"],
-                            ref_length_m=record["reference_length_m"],
+    case_spec = CfdCaseSpec(name=name, frontal_area_m2=design.reference_area_m2,
+                            ref_length_m=design.reference_length_m,
                             speed_m_per_s=spec.operating.speed_m_per_s, mesh=mesh,
-                            preset_name=spec.cfd.preset, n_procs=spec.cfd.n_procs, design=record)
-    digest = json_digest({"case": case_spec.to_record(), "body": file_digest(body_file)})
+                            preset_name=spec.cfd.preset, n_procs=spec.cfd.n_procs, design=design.record)
+    digest = json_digest({"case": case_spec.to_record(), "body": file_digest(design.body_path)})
     stamp = case / "study_inputs.json"
     if stage_current(stamp, digest) is None:
-        write_case(case_spec, read_stl(body_file, record["files"]["di"]["unit"]), case,
-                   overwrite=True)
+        write_case(case_spec, design.read_body(), case, overwrite=True)
         write_stamp(stamp, {"inputs_sha256": digest})
 
 

@@ -6,28 +6,25 @@ from pathlib import Path
 
 from aerotail.stages.common import StudyProgress
 from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
+from drag_inducers.design_record import DesignRecord
 from drag_inducers.films import FilmDesign
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.materials import MATERIALS
 from drag_inducers.optimise import FrameOptimisation
 from drag_inducers.rig import rig_entries
 from geomtools.errors import AerotailError, InfeasibleDesign
 from geomtools.export import atomic_write_text
 from geomtools.outdir import remove_stale
-from geomtools.records import RecordFileError, json_digest, read_json
+from geomtools.materials import get_material
+from geomtools.records import RecordFileError, json_digest
 
 __all__ = ["design_stage", "resolve_designs"]
-
-
-def _design_material(name: str):
-    return MATERIALS.get(name, MATERIALS["tough-2000"])
 
 
 def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DIDesign | None, str | None]]:
     """Every design of the study as ``(name, DIDesign, None)`` or, when it
     cannot be made, ``(name, None, reason)``."""
-    material = _design_material(spec.prints.material)
+    material = get_material(spec.prints.material)
     out = []
     frames = {c.n_ribs: c for c in optimisation.candidates if c.feasible}
     if spec.rig_designs:
@@ -64,10 +61,9 @@ def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DI
 def _is_current(folder: Path, digest: str) -> bool:
     """Whether ``folder`` holds a design built from inputs of hash ``digest``."""
     try:
-        record = read_json(folder / "design.json")
+        return DesignRecord.from_record(folder).inputs_sha256 == digest
     except RecordFileError:
         return False
-    return isinstance(record, dict) and record.get("inputs_sha256") == digest
 
 
 def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyProgress) -> list[dict]:
@@ -97,14 +93,13 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
             remove_stale(folder, DESIGN_OUTPUT, {"error.txt"})
             row.update(error=reason, log=f"designs/{name}/error.txt")
         else:
-            record = read_json(folder / "design.json")
+            record = DesignRecord.from_record(folder)
             frame = design.frame
             row.update(n_ribs=frame.n_ribs, rim_m=frame.rim_m, film=design.film.kind.value,
                        arch=design.film.arch.value, style=int(design.style),
                        frontal_area_m2=frame.frontal_area_m2,
-                       frame_mass_kg=record["frame_mass_kg"],
-                       reference_length_m=record["reference_length_m"],
-                       preview=f"designs/{name}/preview.png" if record.get("preview") else None)
+                       frame_mass_kg=record.frame_mass_kg, reference_length_m=record.reference_length_m,
+                       preview=f"designs/{name}/{record.preview}" if record.preview else None)
             row["_design"] = design
         rows.append(row)
         progress.step(f"design {name} {row['status']}"

@@ -12,7 +12,7 @@ from gears.pair import build_pair
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.records import json_digest, read_json
 from prints.manifest import write_prints
-from prints.materials import get_material
+from geomtools.materials import get_material
 from prints.partset import di_parts, gear_design_for, gear_parts, spur_rack_parts
 
 __all__ = ["prints_stage"]

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from drag_inducers.ranking import CSV_COLUMNS, OperatingPoint, RankRow, plot_ranking, rank_designs, ranking_csv
+from drag_inducers.rank_rows import OperatingPoint, RankRow
+from drag_inducers.ranking import rank_designs
+from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
 from drag_inducers.rig import CATALOGUE_CD, CATALOGUE_SHAPE
+from drag_inducers.torque import TorqueModel
 from geomtools.export import atomic_write_text
 from geomtools.records import Schema, write_record
 
@@ -74,7 +77,7 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
                            f"{op.tail_radius_m * 100:g} cm")
         plot = "ranking.png"
     for item in record["rows"]:
-        for model in ("point", "distributed", "amv"):
+        for model in TorqueModel:
             if f"rel_error_{model}" in item:
                 item[f"error_{model}"] = item[f"rel_error_{model}"]
     agreement = None

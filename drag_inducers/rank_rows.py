@@ -1,0 +1,206 @@
+"""What goes into a ranking: the operating point, one row per design, the metric.
+
+An :class:`OperatingPoint` says where the tail runs; a :class:`RankRow`
+gives one design (its frame, connection style and C_d, where the C_d came
+from, and the status of the stage that made it).  Both check their values
+on construction, so :func:`drag_inducers.ranking.rank_designs` never meets
+a bad one.
+
+Choices, stated once:
+
+* The metrics are the torques of the models of spec section 6
+  (:class:`~drag_inducers.torque.TorqueModel`); the default, ``tau_amv``,
+  is the mass-averaged-velocity torque: the spec reports it cut the mean
+  error of the analytical estimates against the rig from 14.4 % to 6.6 %,
+  so it is the best stand-in for the torque a design really gives.
+* Rows whose status is not one of :data:`RANKABLE_STATUSES` (a failed or
+  unfinished CFD case, a row without C_d) keep their status and get no torque
+  and no rank.  ``not_converged`` is ranked: the case reached its iteration
+  cap and its C_d is the mean of the last window.
+* A C_d must be a finite number in (0, 10] (``geomtools.validate.MAX_CD``),
+  referred to the frame's frontal area within :data:`AREA_REL_TOL`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from drag_inducers.frame import FrameDesign
+from drag_inducers.layout import ConnectionStyle
+from drag_inducers.torque import RHO_AIR_KG_PER_M3, TorqueModel, require_di_count
+from geomtools.errors import InvalidDesign
+from geomtools.validate import require_cd, require_positive
+
+__all__ = [
+    "AREA_REL_TOL",
+    "DEFAULT_METRIC",
+    "METRICS",
+    "RANKABLE_STATUSES",
+    "OperatingPoint",
+    "RankRow",
+    "check_metric",
+]
+
+#: Ranking metrics: the torque of each model of spec section 6.
+METRICS = tuple(model.metric for model in TorqueModel)
+#: The metric a ranking is by unless told (see the module notes).
+DEFAULT_METRIC = TorqueModel.AMV.metric
+
+#: Statuses whose C_d is ranked: a C_d given by hand or from a table (``ok``)
+#: and CFD cases that finished (``converged``, ``not_converged``).
+RANKABLE_STATUSES = frozenset({"ok", "converged", "not_converged"})
+
+#: Largest relative difference allowed between the area a C_d refers to and
+#: the frame's frontal area, which the torque models use.  A CFD case or a
+#: table rounds the area; a C_d referred to another area would need a
+#: rescaling the user should decide on, so it is refused rather than guessed.
+AREA_REL_TOL = 0.01
+
+
+def check_metric(metric) -> str:
+    """``metric`` as the metric string if it is one of :data:`METRICS`.
+
+    Raises
+    ------
+    InvalidDesign
+        ``metric``, listing the metrics.
+    """
+    return TorqueModel.from_metric(metric).metric
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Where the tail runs: speed, DI radius, DI count, air, and the pendulum.
+
+    Parameters
+    ----------
+    omega_rad_per_s : float
+        Tail speed, rad/s.
+    tail_radius_m : float
+        Distance ``L`` of each DI centre from the rotation axis, m.
+    count : int
+        Number of identical DIs on the tail (two on the rig).
+    rho_kg_per_m3 : float
+        Air density.
+    pendulum_moment_Nm : float, optional
+        Gravity moment ``M_g`` of the pendulum at horizontal; adds the
+        balancing angle ``asin(tau / M_g)`` to every ranked design.
+
+    Raises
+    ------
+    InvalidDesign
+        For a value that is not a positive finite number (a count that is
+        not an integer from 1 to ``drag_inducers.torque.MAX_DI_COUNT``), the
+        field named as here.
+    """
+
+    omega_rad_per_s: float
+    tail_radius_m: float = 0.05
+    count: int = 2
+    rho_kg_per_m3: float = RHO_AIR_KG_PER_M3
+    pendulum_moment_Nm: float | None = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "omega_rad_per_s",
+             require_positive("omega_rad_per_s", self.omega_rad_per_s, "tail speed omega", "rad/s"))
+        set_(self, "tail_radius_m", require_positive("tail_radius_m", self.tail_radius_m, "tail radius L", "m"))
+        set_(self, "count", require_di_count(self.count))
+        set_(self, "rho_kg_per_m3", require_positive("rho_kg_per_m3", self.rho_kg_per_m3, "air density", "kg/m^3"))
+        if self.pendulum_moment_Nm is not None:
+            set_(self, "pendulum_moment_Nm",
+                 require_positive("pendulum_moment_Nm", self.pendulum_moment_Nm, "pendulum gravity moment", "N m"))
+
+    def to_record(self) -> dict:
+        return {"omega_rad_per_s": self.omega_rad_per_s, "tail_radius_m": self.tail_radius_m,
+                "count": self.count, "rho_kg_per_m3": self.rho_kg_per_m3,
+                "pendulum_moment_Nm": self.pendulum_moment_Nm}
+
+
+@dataclass(frozen=True)
+class RankRow:
+    """One design going into the ranking.
+
+    Parameters
+    ----------
+    design : str
+        Design name, unique in a ranking (``"a.1"``).
+    frame : FrameDesign
+    style : ConnectionStyle or anything ``ConnectionStyle.parse`` reads
+    cd : float or None
+        Drag coefficient referred to the frame's frontal area, in
+        ``(0, MAX_CD]``; required when ``status`` is rankable.
+    cd_source : str
+        Where the C_d came from (``"cfd (ci preset)"``, ``"csv"``).
+    status : str
+        ``"ok"``, a CFD case state (``converged``, ``not_converged``,
+        ``failed``, ``pending``, ``running``) or another word for a row
+        that is not ranked (``"no_cd"``).
+    reference_area_m2 : float, optional
+        Area the C_d refers to, if the source states it; it must agree with
+        the frame's frontal area within :data:`AREA_REL_TOL`.
+    reason : str, optional
+        Why the row is not ranked (a failed case's reason).
+    origin : str, optional
+        Where the row was read (a case folder, ``file.csv:3``).
+
+    Raises
+    ------
+    InvalidDesign
+        ``design`` for an empty name, ``frame`` for a frame that is not a
+        ``FrameDesign``, ``style`` for an unknown style, ``status`` for an
+        empty status, ``cd`` for a rankable row without a C_d or a C_d
+        that is not a finite number in ``(0, MAX_CD]``,
+        ``frontal_area_m2`` for a reference area that is not the frame's.
+        Each message names the design.
+    """
+
+    design: str
+    frame: FrameDesign
+    style: ConnectionStyle
+    cd: float | None
+    cd_source: str
+    status: str = "ok"
+    reference_area_m2: float | None = None
+    reason: str | None = None
+    origin: str | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.design, str) or not self.design.strip():
+            raise InvalidDesign("design", f"design name must be a non-empty string, got {self.design!r}")
+        object.__setattr__(self, "design", self.design.strip())
+        who = f"design {self.design}"
+        if not isinstance(self.frame, FrameDesign):
+            raise InvalidDesign("frame", f"{who}: frame must be a FrameDesign, got {type(self.frame).__name__}")
+        try:
+            object.__setattr__(self, "style", ConnectionStyle.parse(self.style))
+        except InvalidDesign as exc:
+            raise InvalidDesign("style", f"{who}: {exc}") from exc
+        if not isinstance(self.status, str) or not self.status.strip():
+            raise InvalidDesign("status", f"{who}: status must be a non-empty string, got {self.status!r}")
+        if self.cd is None:
+            if self.rankable:
+                raise InvalidDesign("cd", f"{who}: status {self.status!r} is ranked and needs a C_d, got none")
+        else:
+            try:
+                object.__setattr__(self, "cd", require_cd("cd", self.cd, "drag coefficient C_d"))
+            except InvalidDesign as exc:
+                raise InvalidDesign("cd", f"{who}: {exc}") from exc
+        if self.reference_area_m2 is not None:
+            try:
+                area = require_positive("frontal_area_m2", self.reference_area_m2, "reference area", "m^2")
+            except InvalidDesign as exc:
+                raise InvalidDesign("frontal_area_m2", f"{who}: {exc}") from exc
+            frame_area = self.frame.frontal_area_m2
+            if abs(area - frame_area) > AREA_REL_TOL * frame_area:
+                raise InvalidDesign(
+                    "frontal_area_m2",
+                    f"{who}: its C_d refers to an area of {area * 1e4:.4g} cm^2 but the frame's frontal area "
+                    f"is {frame_area * 1e4:.4g} cm^2 (they must agree within {AREA_REL_TOL:.0%}); "
+                    "rescale the C_d to the frame's area or fix the area")
+            object.__setattr__(self, "reference_area_m2", area)
+
+    @property
+    def rankable(self) -> bool:
+        """The row's status is one whose C_d is ranked."""
+        return self.status in RANKABLE_STATUSES

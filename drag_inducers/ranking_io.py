@@ -1,0 +1,180 @@
+"""The files of a ranking: ``ranking.csv``, ``ranking.json`` and ``ranking.png``.
+
+:func:`ranking_csv` and :func:`ranking_json_text` are the texts (the
+command writes them atomically beside each other); :func:`plot_ranking`
+draws the top :data:`PLOT_MAX_DESIGNS` designs, :func:`chart_record` says
+which.  Only :func:`write_ranking_csv` and :func:`plot_ranking` write.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from drag_inducers.agreement import listing
+from drag_inducers.rank_rows import METRICS
+from drag_inducers.ranking import Ranking
+from drag_inducers.torque import MEASURED_KEY, TorqueModel
+from geomtools.export import atomic_write_bytes, atomic_write_text
+from geomtools.validate import require_count
+
+__all__ = [
+    "CSV_COLUMNS",
+    "PLOT_MAX_DESIGNS",
+    "chart_record",
+    "plot_ranking",
+    "ranking_csv",
+    "ranking_json_text",
+    "write_ranking_csv",
+]
+
+#: Columns of ``ranking.csv``, in order.
+CSV_COLUMNS = ("design", "status", "frontal_area_m2", "cd", "cd_source",
+               *(model.torque_key for model in TorqueModel), "max_balance_angle_deg", "rank")
+
+#: Most designs :func:`plot_ranking` draws (the top ones by rank): four bars
+#: each stay readable on one chart, and a chart of thousands would take
+#: minutes to draw and show nothing.
+PLOT_MAX_DESIGNS = 20
+
+
+def ranking_json_text(record: dict) -> str:
+    """``ranking.json``: one line per top-level field and per row.
+
+    Readable at any size and written by the C encoder (an indented dump goes
+    through the pure-Python one, 20 times slower on 10,000 rows).  Raises
+    ``ValueError`` on a non-finite number, as ``allow_nan=False`` does.
+    """
+    dump = json.JSONEncoder(allow_nan=False).encode
+
+    lines = []
+    for key, value in record.items():
+        if isinstance(value, list) and value and all(isinstance(item, dict) for item in value):
+            body = ",\n".join(f"    {dump(item)}" for item in value)
+            lines.append(f"  {dump(key)}: [\n{body}\n  ]")
+        else:
+            lines.append(f"  {dump(key)}: {dump(value)}")
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
+def _csv_value(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def ranking_csv(ranking: Ranking, records: list[dict] | None = None) -> str:
+    """The text of ``ranking.csv``: :data:`CSV_COLUMNS`, one row per design in
+    the ranking's order, SI numbers written round-trip exact, empty cells for
+    missing values.
+
+    ``records`` are the designs' records if already made (the ``rows`` of
+    :meth:`Ranking.to_record`), to save making them twice.
+    """
+    if records is None:
+        records = [item.to_record() for item in ranking.designs]
+    elif len(records) != len(ranking.designs):
+        raise ValueError(f"{len(records)} records for a ranking of {len(ranking.designs)} designs")
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    writer.writerows([_csv_value(record[column]) for column in CSV_COLUMNS] for record in records)
+    return buffer.getvalue()
+
+
+def write_ranking_csv(ranking: Ranking, path) -> Path:
+    """Write :func:`ranking_csv` to ``path`` atomically."""
+    path = Path(path)
+    atomic_write_text(path, ranking_csv(ranking))
+    return path
+
+
+#: Bar colours per metric, and the measurement's; bar labels likewise.
+_COLOURS = {TorqueModel.POINT.metric: "#4c72b0", TorqueModel.DISTRIBUTED.metric: "#dd8452",
+            TorqueModel.AMV.metric: "#55a868", MEASURED_KEY: "#555555"}
+_LABELS = {**{model.metric: model.words for model in TorqueModel}, MEASURED_KEY: MEASURED_KEY}
+
+
+def chart_record(ranking: Ranking, max_designs: int = PLOT_MAX_DESIGNS) -> dict:
+    """What :func:`plot_ranking` draws of ``ranking``: ``designs_shown`` (the
+    top ones by rank), ``designs_ranked``, ``max_designs`` and whether the
+    chart is ``capped``."""
+    max_designs = require_count("max_designs", max_designs, "designs on the chart", 1, 10 ** 6)
+    ranked = sum(1 for d in ranking.designs if d.ranked)
+    return {"designs_shown": min(ranked, max_designs), "designs_ranked": ranked,
+            "max_designs": max_designs, "capped": ranked > max_designs}
+
+
+def plot_ranking(ranking: Ranking, out_png, title: str | None = None,
+                 max_designs: int = PLOT_MAX_DESIGNS) -> Path:
+    """Grouped bar chart of torque by design and model, written as PNG.
+
+    Three bars per ranked design (point, distributed, mass-averaged
+    velocity) and, where a design was measured, a fourth, hatched, for the
+    measurement; designs in rank order, torques in mN m.  Only the top
+    ``max_designs`` designs are drawn; the title then says so ("top 20 of
+    10,000 ranked designs").  Unranked designs are listed under the chart
+    with their status (the first few, and how many more).  Drawn on a
+    :class:`matplotlib.figure.Figure` with an Agg canvas (no pyplot), and
+    written atomically.
+    """
+    # Deferred: matplotlib takes a second to import and only the chart needs it.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    extent = chart_record(ranking, max_designs)
+    ranked = ranking.ranked[:extent["designs_shown"]]
+    series = list(METRICS) + ([MEASURED_KEY] if any(d.measured_torque_Nm is not None for d in ranked) else [])
+    width = 0.8 / len(series)
+    width_in, height_in = max(6.0, 1.0 + 0.9 * len(ranked)), 4.8
+    figure = Figure(figsize=(width_in, height_in))
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot(1, 1, 1)
+    x = np.arange(len(ranked))
+    tallest = 0.0
+    for k, name in enumerate(series):
+        if name == MEASURED_KEY:
+            values = [np.nan if d.measured_torque_Nm is None else d.measured_torque_Nm * 1e3 for d in ranked]
+        else:
+            values = [d.torque_Nm(name) * 1e3 for d in ranked]
+        tallest = max([tallest, *(v for v in values if np.isfinite(v))])
+        label = _LABELS[name] + (" (ranked by)" if name == ranking.metric else "")
+        axes.bar(x + (k - (len(series) - 1) / 2) * width, values, width, label=label, color=_COLOURS[name],
+                 hatch="//" if name == MEASURED_KEY else None, edgecolor="white" if name == MEASURED_KEY else None)
+    axes.set_xticks(x, [f"{d.design}\n#{d.rank}" for d in ranked])
+    axes.set_ylabel("torque of all DIs (mN m)")
+    p = ranking.point
+    text = title or (f"torque by design and model: omega = {p.omega_rad_per_s:g} rad/s, "
+                     f"L = {p.tail_radius_m * 100:g} cm, {p.count} DIs")
+    if extent["capped"]:
+        text += f" (top {extent['designs_shown']:,} of {extent['designs_ranked']:,} ranked designs)"
+    axes.set_title(text, fontsize="medium")
+    axes.grid(axis="y", alpha=0.3)
+    axes.set_axisbelow(True)
+    if ranked:
+        # Head room above the tallest bar for the legend.
+        axes.set_ylim(0.0, 1.3 * tallest)
+        axes.legend(loc="upper right", fontsize="small", ncol=2)
+    else:
+        axes.text(0.5, 0.5, "no design could be ranked", ha="center", va="center", transform=axes.transAxes)
+    unranked = ranking.unranked
+    if unranked:
+        listed = listing((f"{d.design} ({d.status})" for d in unranked), 8)
+        figure.text(0.01, 0.01, f"not ranked: {listed}", fontsize="small", ha="left", va="bottom")
+    # Fixed margins in inches (tick labels of two lines, the y label, the
+    # title, the note of unranked designs): tight_layout would draw the
+    # figure once more to measure them.
+    bottom_in = 0.75 + (0.3 if unranked else 0.0)
+    figure.subplots_adjust(left=0.9 / width_in, right=1.0 - 0.25 / width_in, bottom=bottom_in / height_in,
+                           top=1.0 - 0.45 / height_in)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110)
+    out = Path(out_png)
+    atomic_write_bytes(out, buffer.getvalue())
+    return out
