@@ -56,6 +56,7 @@ from aerotail.units import UnitError, parse_quantity
 from cfd_cases.records import CaseRecord, CaseStatus
 from cfd_cases.results import case_result
 from drag_inducers.agreement import listing
+from drag_inducers.design_record import DesignKind
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import optimise_frames
@@ -88,9 +89,6 @@ RESULTS_COLUMNS = ("design", "cd", "ribs", "rim_m", "frame_length_m", "style", "
 _REQUIRED = ("design", "cd")
 _FRAME_COLUMNS = ("ribs", "rim_m", "frame_length_m", "style")
 MEASURED_COLUMNS = ("design", "torque_Nm")
-
-#: The design-record kind that holds a T frame.
-_T_FRAME_KIND = "t-frame-di"
 
 #: How many unknown names a message lists before it says "and N more".
 _SHOWN = 5
@@ -330,7 +328,7 @@ def _design_frame(case: Path, name: str, design: dict | None) -> tuple[FrameDesi
         raise _error(RESULTS_FIELD, case,
                      f"case {name} has no design record in case.json (written from an STL, not with "
                      "'aerotail cfd case --design'), so its frame and connection style are unknown")
-    if design.get("kind") != _T_FRAME_KIND:
+    if design.get("kind") != DesignKind.T_FRAME:
         what = design.get("inputs", {}).get("shape") if isinstance(design.get("inputs"), dict) else None
         raise _error(RESULTS_FIELD, case,
                      f"case {name} was made from a {design.get('kind', 'design of unknown kind')}"

@@ -26,11 +26,12 @@ from pathlib import Path
 
 from aerotail.report import write_report
 from aerotail.stages.cfd import cfd_stage
-from aerotail.stages.common import StudyProgress
+from aerotail.stages.common import Outcome, StudyProgress
 from aerotail.stages.designs import design_stage
 from aerotail.stages.gears import gear_stage
 from aerotail.stages.prints import prints_stage
 from aerotail.stages.ranking import rank_stage
+from cfd_cases.records import CaseState
 from drag_inducers.optimise import FrameLimits, optimise_frames
 from geomtools.outdir import OutputKind, claim_folder
 from geomtools.records import Fields, Schema, read_record, write_record
@@ -82,7 +83,7 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
     designs = design_stage(spec, optimisation, out, preview, progress)
     timing["designs"] = time.perf_counter() - started
     for row in designs:
-        if row["status"] == "failed":
+        if row["status"] == Outcome.FAILED:
             warnings.append(f"design {row['name']} failed and is not ranked: {row['error']}")
 
     started = time.perf_counter()
@@ -92,13 +93,13 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
         warnings.append(f"{cfd['note']}: the ranking uses supplied or catalogue C_d values, "
                         f"labelled as such")
     for case in cfd.get("cases", []):
-        if case["status"] == "failed":
+        if case["status"] == CaseState.FAILED:
             warnings.append(f"CFD case {case['design']} failed and is not ranked: "
                             f"{case.get('reason')}")
-        elif case["status"] in ("submitted", "running"):
+        elif case["status"] in (Outcome.SUBMITTED, CaseState.RUNNING):
             warnings.append(f"CFD case {case['design']} is {case['status']} on Slurm and not "
                             f"ranked yet: run the study again when the batch has finished")
-        elif case["status"] == "not_converged":
+        elif case["status"] == CaseState.NOT_CONVERGED:
             warnings.append(f"CFD case {case['design']} stopped at the iteration cap without "
                             f"meeting the C_d rule; its C_d is used, labelled as such")
 
@@ -121,7 +122,7 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
             warnings.append(f"print part {part['part']}: {'; '.join(part['problems'])}")
     if prints.get("note") and prints.get("enabled"):
         warnings.append(prints["note"])
-    if prints.get("status") == "failed":
+    if prints.get("status") == Outcome.FAILED:
         warnings.append(f"print parts failed: {prints.get('reason')}")
 
     for row in designs:

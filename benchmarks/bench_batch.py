@@ -34,16 +34,18 @@ import tempfile
 import time
 from pathlib import Path
 
+from cfd_cases.results import case_result
+from cfd_cases.slurm import batch_status
+from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.writer import write_case
+from drag_inducers.build import ShapeDesign, build_shape_set
+
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = {"max_iterations": 20, "cd_rule_start": 5, "cd_window": 5, "cd_tolerance": 1e-12,
          "surface_level": 2, "wake_level": 2}
 
 
 def write_batch(folder: Path, count: int, shape: str, perimeter_m: float, overrides: dict) -> list[Path]:
-    from cfd_cases.spec import CfdCaseSpec, preset
-    from cfd_cases.writer import write_case
-    from drag_inducers.build import ShapeDesign, build_shape_set
-
     built = build_shape_set(ShapeDesign(shape, perimeter_m=perimeter_m))
     record = built.record
     cases = []
@@ -55,11 +57,9 @@ def write_batch(folder: Path, count: int, shape: str, perimeter_m: float, overri
 
 
 def figures(cases: list[Path]) -> tuple[int, list[float]]:
-    from cfd_cases.results import case_result
-
     results = [case_result(c) for c in cases]
     cds = [r["cd"] for r in results if r.get("cd") is not None]
-    return sum(r["status"] in ("converged", "not_converged") for r in results), cds
+    return sum(r["status"].finished for r in results), cds
 
 
 def run_local(cases: list[Path], jobs: int, n_procs: int, processes: int = 1) -> tuple[float, str | None]:
@@ -81,8 +81,6 @@ def run_local(cases: list[Path], jobs: int, n_procs: int, processes: int = 1) ->
 
 
 def run_slurm(cases: list[Path], batch: Path, env: dict, max_parallel: int) -> float:
-    from cfd_cases.slurm import batch_status
-
     t0 = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "aerotail.cli", "cfd", "submit", *map(str, cases), "--slurm",
                            "--ntasks-per-case", "1", "--max-parallel", str(max_parallel), "--batch-dir",

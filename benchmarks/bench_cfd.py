@@ -12,10 +12,16 @@ the case, watching the solver, reading forces, the convergence plot).
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
+
+from cfd_cases.records import CaseStatus
+from cfd_cases.results import case_result
+from cfd_cases.runner import run_case
+from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.writer import write_case
+from drag_inducers.build import ShapeDesign, build_shape_set
 
 MESH_STEPS = ("blockMesh", "surfaceFeatureExtract", "snappyHexMesh", "checkMesh")
 SOLVE_STEPS = ("decomposePar", "simpleFoam", "reconstructPar")
@@ -26,12 +32,6 @@ def main() -> None:
     parser.add_argument("--preset", default="ci")
     parser.add_argument("--cores", type=int, nargs="+", default=[1, 2])
     args = parser.parse_args()
-
-    from cfd_cases.results import case_result
-    from cfd_cases.runner import run_case
-    from cfd_cases.spec import CfdCaseSpec, preset
-    from cfd_cases.writer import write_case
-    from drag_inducers.build import ShapeDesign, build_shape_set
 
     built = build_shape_set(ShapeDesign("hemisphere", perimeter_m=0.12))
     record = built.record
@@ -47,9 +47,9 @@ def main() -> None:
             outcome = run_case(case)
             result = case_result(case)
             wall = time.perf_counter() - t0
-            status = json.loads((case / "status.json").read_text())
-            inside = status["openfoam_time_s"]
-            steps = status["step_seconds"]
+            status = CaseStatus.from_record(case)
+            inside = status.openfoam_time_s
+            steps = status.step_seconds
             mesh = sum(steps.get(s, 0.0) for s in MESH_STEPS)
             solve = sum(steps.get(s, 0.0) for s in SOLVE_STEPS)
             cd = f"{result['cd']:.4f}" if result.get("cd") is not None else outcome.status

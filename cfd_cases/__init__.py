@@ -2,9 +2,11 @@
 
 :mod:`~cfd_cases.spec` (presets and their ranges), :mod:`~cfd_cases.writer`
 (the case folder, with its body checks), :mod:`~cfd_cases.intersections`
-(faces that pass through each other), :mod:`~cfd_cases.records` (checked
-reading of ``case.json``, ``status.json`` and ``batch.json``),
-:mod:`~cfd_cases.runner`, :mod:`~cfd_cases.forces`, :mod:`~cfd_cases.results`,
+(faces that pass through each other), :mod:`~cfd_cases.records` (the case
+states and the checked records ``case.json``, ``status.json`` and
+``batch.json``), :mod:`~cfd_cases.runner`, :mod:`~cfd_cases.tables` (the
+tables of OpenFOAM's function objects), :mod:`~cfd_cases.forces` (the drag
+history), :mod:`~cfd_cases.residuals`, :mod:`~cfd_cases.results`,
 :mod:`~cfd_cases.mesh_study`, :mod:`~cfd_cases.gci`, :mod:`~cfd_cases.plots`
 and :mod:`~cfd_cases.slurm`.
 """

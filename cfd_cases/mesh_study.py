@@ -11,20 +11,24 @@ and Roache's grid convergence index (:mod:`cfd_cases.gci`).
 
 from __future__ import annotations
 
-import json
+from dataclasses import replace
 from pathlib import Path
 
 from cfd_cases.gci import grid_convergence
 from cfd_cases.plots import mesh_study_plot
-from cfd_cases.records import RecordFileError, read_case_record
+from cfd_cases.records import CASE_FILE, MESH_STUDY_SCHEMA, CaseRecord
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
-from cfd_cases.spec import CfdCaseSpec, MeshPreset
+from cfd_cases.spec import SETTING_RANGES, CfdCaseSpec
 from cfd_cases.writer import write_case
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text, read_stl
+from geomtools.export import read_stl
+from geomtools.records import RecordFileError, write_record
+from geomtools.validate import require_count
 
 
+#: The record of a study, in the folder of its finest case.
+MESH_STUDY_FILE = "mesh_study.json"
 #: Meshes a study may have (the case itself and its coarser copies).
 LEVELS_RANGE = (3, 6)
 #: Cell-size ratios between neighbouring levels, ends excluded / included:
@@ -48,23 +52,18 @@ def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
         On ``levels`` or ``ratio`` out of :data:`LEVELS_RANGE` and
         :data:`RATIO_RANGE`, or when the coarsest level would leave the
         range of ``base_cells_per_length``; a
-        :class:`~cfd_cases.records.RecordFileError` for a broken case;
+        :class:`~geomtools.records.RecordFileError` for a broken case;
         on ``out`` when a sibling folder holds something other than a case.
     """
-    from cfd_cases.spec import SETTING_RANGES
-
-    low, high = LEVELS_RANGE
-    if isinstance(levels, bool) or not isinstance(levels, int) or not low <= levels <= high:
-        raise InvalidDesign("levels", f"a mesh study has from {low} to {high} meshes (at least 3 for a grid "
-                                      f"convergence index), got {levels!r}")
+    require_count("levels", levels, "the number of meshes of a study (at least 3 for a grid convergence index)",
+                  *LEVELS_RANGE)
     low, high = RATIO_RANGE
     if isinstance(ratio, bool) or not isinstance(ratio, (int, float)) or not low < ratio <= high:
         raise InvalidDesign("ratio", f"the refinement ratio must exceed {low:g} (Celik et al.) and be at most "
                                      f"{high:g}, got {ratio!r}")
     case = Path(case_dir)
-    record = read_case_record(case)
-    inputs = record["inputs"]
-    mesh = MeshPreset(**inputs["mesh"])
+    record = CaseRecord.from_record(case)
+    mesh = record.mesh
     coarsest = mesh.base_cells_per_length / ratio ** (levels - 1)
     least = SETTING_RANGES["base_cells_per_length"][0]
     if coarsest < least:
@@ -75,10 +74,7 @@ def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
     folders = [case]
     for level in range(2, levels + 1):
         coarse = mesh.refined(1 / ratio ** (level - 1))
-        spec = CfdCaseSpec(name=f"{inputs['name']}-mesh{level}", frontal_area_m2=inputs["frontal_area_m2"],
-                           ref_length_m=inputs["ref_length_m"], speed_m_per_s=inputs["speed_m_per_s"],
-                           mesh=coarse, preset_name=inputs["preset"], n_procs=inputs["n_procs"],
-                           design=record.get("design"))
+        spec = replace(record.spec(), name=f"{record.name}-mesh{level}", mesh=coarse)
         folder = level_folder(case, level)
         if not _holds(folder, spec):
             write_case(spec, body, folder, overwrite=True)
@@ -88,10 +84,10 @@ def level_cases(case_dir, levels: int = 3, ratio: float = 1.5) -> list[Path]:
 
 def _holds(folder: Path, spec: CfdCaseSpec) -> bool:
     """``folder`` holds the case of ``spec`` already (a broken record counts as not)."""
-    if not (folder / "case.json").is_file():
+    if not (folder / CASE_FILE).is_file():
         return False
     try:
-        return read_case_record(folder)["inputs"] == spec.to_record()
+        return CaseRecord.from_record(folder).inputs == spec.to_record()
     except RecordFileError:
         return False
 
@@ -144,5 +140,5 @@ def run_mesh_study(case_dir, levels: int = 3, ratio: float = 1.5, n_procs: int |
     else:
         study["grid_convergence"] = None
         study["note"] = "fewer than three levels finished: no grid convergence index"
-    atomic_write_text(case / "mesh_study.json", json.dumps(study, indent=2) + "\n")
+    write_record(case / MESH_STUDY_FILE, MESH_STUDY_SCHEMA, study)
     return study

@@ -8,7 +8,6 @@ display and inside a program that uses another backend.
 from __future__ import annotations
 
 import functools
-import json
 import threading
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,14 +16,13 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from cfd_cases.forces import (
-    ForceFileError,
-    force_history,
-    read_residuals,
-    solver_log_residuals,
-)
+from cfd_cases.forces import force_history
 from cfd_cases.gci import GciResult
+from cfd_cases.records import CASE_FILE
+from cfd_cases.residuals import read_residuals, solver_log_residuals
+from cfd_cases.tables import ForceFileError
 from geomtools.errors import AerotailError
+from geomtools.records import RecordFileError, read_json
 
 __all__ = ["convergence_plot", "mesh_study_plot"]
 
@@ -56,10 +54,15 @@ def _save(figure: Figure, out_png) -> Path:
 
 
 def _case_record(case_dir: Path) -> dict:
-    """The case's ``case.json`` as a dict, empty when absent or unreadable."""
+    """The case's ``case.json`` as a dict, empty when absent or unreadable.
+
+    Not :class:`~cfd_cases.records.CaseRecord`: a plot is drawn for any
+    OpenFOAM case, and takes from a ``case.json`` (of aerotail or partial)
+    only the title, the function object names and the drag direction.
+    """
     try:
-        record = json.loads((case_dir / "case.json").read_text())
-    except (OSError, json.JSONDecodeError):
+        record = read_json(case_dir / CASE_FILE, "case")
+    except RecordFileError:
         return {}
     return record if isinstance(record, dict) else {}
 

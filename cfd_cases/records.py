@@ -1,214 +1,197 @@
-"""Reading the JSON records of a case folder and of a batch, checked.
+"""The records of a case folder and of a batch: written under a schema, read back checked.
 
 ``case.json`` (written by :func:`cfd_cases.writer.write_case`),
 ``status.json`` (by the runner and the Slurm task wrapper) and
-``batch.json`` (by :func:`cfd_cases.slurm.submit`) are read here and only
-here, and every field the code relies on is checked before it is used: a
-file that is empty, cut short, not JSON, of the wrong shape or holding a
-value of the wrong type is refused with a :class:`RecordFileError` that
-names the file and what is wrong with it, never a ``KeyError`` or
-``TypeError`` deep inside a command.
+``batch.json`` (by :func:`cfd_cases.slurm.submit`) are written through
+:func:`geomtools.records.write_record` and read here and only here, into
+:class:`CaseRecord`, :class:`CaseStatus` and :class:`BatchRecord`.  Every
+field the code relies on is checked before it is used: a file that is
+empty, cut short, not JSON, of another schema, of the wrong shape or
+holding a value of the wrong type is refused with a
+:class:`~geomtools.records.RecordFileError` that names the file and what is
+wrong with it, never a ``KeyError`` or ``TypeError`` deep inside a command.
+
+A record without a ``schema`` key was written before records carried one
+(or by hand): it is read as version 1 of its schema, known by its ``kind``
+(case and batch) or by its fields (status).  A record of another schema or
+version is refused by name.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
-from dataclasses import fields
-from pathlib import Path, PurePosixPath
+from dataclasses import dataclass, fields
+from enum import StrEnum
+from pathlib import Path
 
+from cfd_cases.spec import N_PROCS_RANGE, CfdCaseSpec, MeshPreset, is_case_name
 from geomtools.errors import InvalidDesign
+from geomtools.records import Fields, Schema, read_json, shown, write_record
 
 __all__ = [
+    "BATCH_KIND",
+    "BATCH_SCHEMA",
     "CASE_KIND",
-    "STATES",
-    "RecordFileError",
-    "read_batch_record",
-    "read_case_record",
-    "read_json",
+    "CASE_SCHEMA",
+    "MESH_STUDY_SCHEMA",
+    "STATUS_SCHEMA",
+    "BatchRecord",
+    "CaseRecord",
+    "CaseState",
+    "CaseStatus",
     "read_status",
 ]
 
-#: ``kind`` of a case record.
+#: ``kind`` of a case record (kept beside its schema: readers of older releases look for it).
 CASE_KIND = "aerotail-cfd-case"
 #: ``kind`` of a batch record.
 BATCH_KIND = "aerotail-cfd-batch"
-#: States a status file may hold.
-STATES = ("pending", "running", "converged", "not_converged", "failed")
+
+CASE_SCHEMA = Schema("aerotail-cfd-case", 1)
+STATUS_SCHEMA = Schema("aerotail-cfd-status", 1)
+BATCH_SCHEMA = Schema("aerotail-cfd-batch", 1)
+MESH_STUDY_SCHEMA = Schema("aerotail-cfd-mesh-study", 1)
+
+#: File names of the records in a case folder.
+CASE_FILE = "case.json"
+STATUS_FILE = "status.json"
+
+#: Iterations a status may record.
+ITERATIONS_RANGE = (0, 10_000_000)
 
 
-class RecordFileError(InvalidDesign):
-    """A record file of a case or a batch that cannot be used.
+class CaseState(StrEnum):
+    """Where a case is: its ``status.json`` ``state``."""
 
-    Parameters
-    ----------
-    path : path-like
-        The file at fault.
-    reason : str
-        What is wrong with it, quoting the value at fault.
-    field : str
-        ``"case"`` for a case's files, ``"batch_dir"`` for a batch's.
+    PENDING = "pending"
+    RUNNING = "running"
+    CONVERGED = "converged"
+    NOT_CONVERGED = "not_converged"
+    FAILED = "failed"
 
-    Notes
-    -----
-    The message is ``"<path>: <reason>"``; both are also attributes.
+    @property
+    def finished(self) -> bool:
+        """The run ended with a result (the stopping rule or the iteration cap)."""
+        return self in (CaseState.CONVERGED, CaseState.NOT_CONVERGED)
+
+
+def _read_object(path: Path, schema: Schema, field: str) -> tuple[dict, Fields]:
+    """The JSON object of a record file and its checker, refusing another schema.
+
+    A record without ``schema`` reads as the current version (see the
+    module notes).
     """
-
-    def __init__(self, path, reason: str, field: str = "case"):
-        self.path = Path(path)
-        self.reason = reason
-        super().__init__(field, f"{path}: {reason}")
-
-
-def read_json(path, field: str = "case"):
-    """The JSON value of a record file.
-
-    Raises
-    ------
-    RecordFileError
-        For a file that cannot be read, is empty, is not UTF-8 text or is
-        not JSON (with the line and column of the fault).
-    """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise RecordFileError(path, "is a folder, not a record file", field) from None
-    except FileNotFoundError:
-        raise RecordFileError(path, "no such file", field) from None
-    except OSError as exc:
-        raise RecordFileError(path, f"cannot be read ({(exc.strerror or str(exc)).lower()})", field) from None
-    if not data.strip():
-        raise RecordFileError(path, f"is empty ({len(data)} bytes), not a JSON record", field)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise RecordFileError(path, f"is not a text file (byte {exc.start} is not UTF-8), not a JSON "
-                                    "record", field) from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise RecordFileError(path, f"is not valid JSON ({exc.msg}: line {exc.lineno} column {exc.colno}; "
-                                    "cut short or edited?)", field) from None
-    except RecursionError:
-        raise RecordFileError(path, "is not a JSON record (nested too deeply)", field) from None
-
-
-def _type_name(value) -> str:
-    """How a JSON value's type reads in a message."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, numbers.Number):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, dict):
-        return "an object"
-    return type(value).__name__
-
-
-def _shown(value) -> str:
-    text = json.dumps(value) if not isinstance(value, float) or math.isfinite(value) else repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-class _Checker:
-    """Checks of one record's fields, each refusal naming the file and the key."""
-
-    def __init__(self, path: Path, field: str):
-        self.path = path
-        self.field = field
-
-    def fail(self, reason: str):
-        raise RecordFileError(self.path, reason, self.field)
-
-    def mapping(self, value, key: str) -> dict:
-        if not isinstance(value, dict):
-            what = "the file" if key == "" else f"'{key}'"
-            self.fail(f"{what} holds {_type_name(value)} where an object is expected"
-                      + ("" if key else " (not an aerotail record)"))
-        return value
-
-    def entry(self, record: dict, key: str, where: str = ""):
-        full = f"{where}.{key}" if where else key
-        if key not in record:
-            self.fail(f"has no '{full}'")
-        return record[key]
-
-    def text(self, value, key: str, optional: bool = False, nonempty: bool = True) -> str | None:
-        if value is None and optional:
-            return None
-        if not isinstance(value, str) or (nonempty and not value):
-            self.fail(f"'{key}' must be {'a non-empty' if nonempty else 'a'} string, got {_shown(value)}")
-        return value
-
-    def number(self, value, key: str, optional: bool = False, positive: bool = False,
-               nonnegative: bool = False) -> float | None:
-        if value is None and optional:
-            return None
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            self.fail(f"'{key}' must be a finite number, got {_shown(value)}")
-        if positive and not value > 0:
-            self.fail(f"'{key}' must be positive, got {_shown(value)}")
-        if nonnegative and value < 0:
-            self.fail(f"'{key}' must not be negative, got {_shown(value)}")
-        return float(value)
-
-    def whole(self, value, key: str, low: int, high: int, optional: bool = False) -> int | None:
-        if value is None and optional:
-            return None
-        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            self.fail(f"'{key}' must be a whole number from {low} to {high}, got {_shown(value)}")
-        return value
-
-    def file_name(self, value, key: str, optional: bool = True) -> str | None:
-        """A path relative to the record's folder that stays inside it."""
-        if value is None and optional:
-            return None
-        self.text(value, key)
-        parts = PurePosixPath(value).parts
-        if PurePosixPath(value).is_absolute() or ".." in parts or "\\" in value:
-            self.fail(f"'{key}' must name a file inside the folder, got {_shown(value)}")
-        return value
-
-
-def read_case_record(case_dir) -> dict:
-    """The checked ``case.json`` of a case folder.
-
-    Checked are the fields the runner, the read-back, a mesh study and a
-    batch use: ``kind``; ``inputs`` with ``name``, ``frontal_area_m2``,
-    ``ref_length_m``, ``speed_m_per_s``, ``preset``, ``n_procs`` and
-    ``mesh`` (a valid :class:`cfd_cases.spec.MeshPreset`);
-    ``flow_direction``; and ``design`` (an object or null).
-
-    Raises
-    ------
-    RecordFileError
-        On field ``case``, naming ``case.json`` and the fault.
-    """
-    from cfd_cases.spec import MeshPreset
-
-    path = Path(case_dir) / "case.json"
-    record = read_json(path)
-    check = _Checker(path, "case")
+    record = read_json(path, field)
+    check = Fields(path, field)
     check.mapping(record, "")
-    if record.get("kind") != CASE_KIND:
-        check.fail(f"is not an aerotail case record ('kind' is {_shown(record.get('kind'))}, not "
-                   f"\"{CASE_KIND}\")")
-    inputs = check.mapping(check.entry(record, "inputs"), "inputs")
-    name = check.text(check.entry(inputs, "name", "inputs"), "inputs.name")
-    if any(not (c.isalnum() or c in "._-") for c in name):
-        check.fail(f"'inputs.name' {_shown(name)} may hold only letters, digits and ._-")
-    for key in ("frontal_area_m2", "ref_length_m", "speed_m_per_s"):
-        check.number(check.entry(inputs, key, "inputs"), f"inputs.{key}", positive=True)
-    check.text(check.entry(inputs, "preset", "inputs"), "inputs.preset")
-    check.whole(check.entry(inputs, "n_procs", "inputs"), "inputs.n_procs", 1, 256)
-    mesh = check.mapping(check.entry(inputs, "mesh", "inputs"), "inputs.mesh")
+    found = record.get("schema", schema.tag)
+    if found != schema.tag:
+        check.fail(f"is a record of schema {shown(found)}, not \"{schema.tag}\"")
+    return record, check
+
+
+def _case_folders(value, key: str, check: Fields) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(c, str) and c for c in value):
+        check.fail(f"'{key}' must be a list of case folders, got {shown(value)}")
+    return tuple(value)
+
+
+# ---------------------------------------------------------------------------
+# case.json
+
+
+@dataclass(frozen=True)
+class CaseRecord:
+    """What a case folder's ``case.json`` says about the case.
+
+    Attributes
+    ----------
+    folder : Path
+        The case folder.
+    name, preset : str
+        Case name and the mesh preset it came from.
+    frontal_area_m2, ref_length_m, speed_m_per_s : float
+        Reference area and length of C_d, inlet speed.
+    n_procs : int
+        Cores of the solver run.
+    mesh : MeshPreset
+        Mesh and stopping settings.
+    flow_direction : tuple of 3 float
+        The drag direction (non-zero).
+    inputs : dict
+        The ``inputs`` object as recorded (what a case's result depends on).
+    design : dict or None
+        The design record the body came from.
+    tunnel : dict or None
+        The tunnel's box, cell counts and wake box, as recorded.
+    """
+
+    folder: Path
+    name: str
+    frontal_area_m2: float
+    ref_length_m: float
+    speed_m_per_s: float
+    preset: str
+    n_procs: int
+    mesh: MeshPreset
+    flow_direction: tuple[float, float, float]
+    inputs: dict
+    design: dict | None
+    tunnel: dict | None
+
+    @classmethod
+    def from_record(cls, case_dir) -> CaseRecord:
+        """The checked ``case.json`` of a case folder.
+
+        Checked are the fields the runner, the read-back, a mesh study and a
+        batch use: ``kind``; ``inputs`` with ``name``, ``frontal_area_m2``,
+        ``ref_length_m``, ``speed_m_per_s``, ``preset``, ``n_procs`` and
+        ``mesh`` (a valid :class:`~cfd_cases.spec.MeshPreset`);
+        ``flow_direction``; ``design`` and ``tunnel`` (objects or null).
+
+        Raises
+        ------
+        RecordFileError
+            On field ``case``, naming ``case.json`` and the fault.
+        """
+        folder = Path(case_dir)
+        record, check = _read_object(folder / CASE_FILE, CASE_SCHEMA, "case")
+        if record.get("kind") != CASE_KIND:
+            check.fail(f"is not an aerotail case record ('kind' is {shown(record.get('kind'))}, not "
+                       f"\"{CASE_KIND}\")")
+        inputs = check.mapping(check.entry(record, "inputs"), "inputs")
+        name = check.text(check.entry(inputs, "name", "inputs"), "inputs.name")
+        if not is_case_name(name):
+            check.fail(f"'inputs.name' {shown(name)} may hold only letters, digits and ._-")
+        sizes = {key: check.number(check.entry(inputs, key, "inputs"), f"inputs.{key}", positive=True)
+                 for key in ("frontal_area_m2", "ref_length_m", "speed_m_per_s")}
+        preset = check.text(check.entry(inputs, "preset", "inputs"), "inputs.preset")
+        n_procs = check.whole(check.entry(inputs, "n_procs", "inputs"), "inputs.n_procs", *N_PROCS_RANGE)
+        mesh = _mesh(check.mapping(check.entry(inputs, "mesh", "inputs"), "inputs.mesh"), check)
+        direction = check.entry(record, "flow_direction")
+        if not (isinstance(direction, list) and len(direction) == 3
+                and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
+                        for x in direction)
+                and any(x != 0 for x in direction)):
+            check.fail(f"'flow_direction' must be a non-zero list of three numbers, got {shown(direction)}")
+        design, tunnel = record.get("design"), record.get("tunnel")
+        for key, value in (("design", design), ("tunnel", tunnel)):
+            if value is not None:
+                check.mapping(value, key)
+        return cls(folder=folder, name=name, preset=preset, n_procs=n_procs, mesh=mesh,
+                   flow_direction=tuple(float(x) for x in direction), inputs=inputs, design=design,
+                   tunnel=tunnel, **sizes)
+
+    def spec(self) -> CfdCaseSpec:
+        """The case's specification, as :func:`~cfd_cases.writer.write_case` took it."""
+        return CfdCaseSpec(name=self.name, frontal_area_m2=self.frontal_area_m2, ref_length_m=self.ref_length_m,
+                           speed_m_per_s=self.speed_m_per_s, mesh=self.mesh, preset_name=self.preset,
+                           n_procs=self.n_procs, design=self.design)
+
+
+def _mesh(mesh: dict, check: Fields) -> MeshPreset:
+    """``inputs.mesh`` as a :class:`MeshPreset`, every setting known and the required ones there."""
     known = {item.name for item in fields(MeshPreset)}
     unknown = sorted(set(mesh) - known)
     if unknown:
@@ -217,85 +200,169 @@ def read_case_record(case_dir) -> dict:
     if missing:
         check.fail(f"'inputs.mesh' lacks {', '.join(missing)}")
     try:
-        MeshPreset(**mesh)
+        return MeshPreset(**mesh)
     except InvalidDesign as exc:
         check.fail(f"'inputs.mesh': {exc}")
-    direction = check.entry(record, "flow_direction")
-    if not (isinstance(direction, list) and len(direction) == 3
-            and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x) for x in direction)
-            and any(x != 0 for x in direction)):
-        check.fail(f"'flow_direction' must be a non-zero list of three numbers, got {_shown(direction)}")
-    design = record.get("design")
-    if design is not None:
-        check.mapping(design, "design")
-    return record
 
 
-#: Optional fields of a status file and how each is checked.
-_STATUS_TEXT = ("step", "reason", "inputs_sha256", "openfoam_version", "plot")
-_STATUS_TIMES = ("wall_time_s", "openfoam_time_s", "started")
+# ---------------------------------------------------------------------------
+# status.json
+
+
+@dataclass(frozen=True)
+class CaseStatus:
+    """A case's ``status.json``: its state and, as far as known, how it got there.
+
+    Attributes
+    ----------
+    state : CaseState
+    step : str or None
+        The step running, or the one that failed.
+    reason : str or None
+        Why the case failed.
+    log : str or None
+        The failed step's log, relative to the case folder.
+    iterations : int or None
+        Solver iterations of a finished case.
+    n_procs : int or None
+        Cores the run used.
+    inputs_sha256 : str or None
+        :func:`cfd_cases.runner.inputs_hash` of the inputs the run started from.
+    openfoam_version : str or None
+    started : float or None
+        Start of the run, seconds since the epoch.
+    wall_time_s, openfoam_time_s : float or None
+        Seconds the run took, in all and in OpenFOAM's utilities.
+    step_seconds : dict or None
+        Seconds of each step run.
+    plot : str or None
+        The convergence plot, relative to the case folder.
+    slurm : dict or None
+        The Slurm task that ran the case (``task``, ``node``, ``signal``).
+    """
+
+    state: CaseState
+    step: str | None = None
+    reason: str | None = None
+    log: str | None = None
+    iterations: int | None = None
+    n_procs: int | None = None
+    inputs_sha256: str | None = None
+    openfoam_version: str | None = None
+    started: float | None = None
+    wall_time_s: float | None = None
+    openfoam_time_s: float | None = None
+    step_seconds: dict | None = None
+    plot: str | None = None
+    slurm: dict | None = None
+
+    @classmethod
+    def from_record(cls, case_dir) -> CaseStatus:
+        """The checked ``status.json`` of a case; ``pending`` without one.
+
+        Raises
+        ------
+        RecordFileError
+            On field ``case``, naming ``status.json`` and the fault: a state
+            other than those of :class:`CaseState`, or a field of the wrong type.
+        """
+        path = Path(case_dir) / STATUS_FILE
+        if not path.exists():
+            return cls(CaseState.PENDING)
+        status, check = _read_object(path, STATUS_SCHEMA, "case")
+        state = CaseState(check.choice(check.entry(status, "state"), "state", CaseState))
+        texts = {key: check.text(status.get(key), key, optional=True, nonempty=False)
+                 for key in ("step", "reason", "inputs_sha256", "openfoam_version", "plot")}
+        times = {key: check.number(status.get(key), key, optional=True, nonnegative=True)
+                 for key in ("wall_time_s", "openfoam_time_s", "started")}
+        objects = {key: None if status.get(key) is None else dict(check.mapping(status[key], key))
+                   for key in ("step_seconds", "slurm")}
+        return cls(state=state, log=check.file_name(status.get("log"), "log"),
+                   iterations=check.whole(status.get("iterations"), "iterations", *ITERATIONS_RANGE, optional=True),
+                   n_procs=check.whole(status.get("n_procs"), "n_procs", *N_PROCS_RANGE, optional=True),
+                   **texts, **times, **objects)
+
+    def to_record(self) -> dict:
+        """The status as ``status.json`` holds it (every key, null where unknown)."""
+        return {item.name: getattr(self, item.name) for item in fields(self)}
+
+    def write(self, case_dir) -> None:
+        """Write the status as the case's ``status.json``, atomically."""
+        write_record(Path(case_dir) / STATUS_FILE, STATUS_SCHEMA, self.to_record())
 
 
 def read_status(case_dir) -> dict:
-    """The checked ``status.json`` of a case, or ``{"state": "pending"}`` without one.
+    """The checked ``status.json`` of a case as a plain dict (``{"state": "pending", ...}``
+    without one): :meth:`CaseStatus.from_record` in the file's own form."""
+    return CaseStatus.from_record(case_dir).to_record()
 
-    Raises
-    ------
-    RecordFileError
-        On field ``case``, naming ``status.json`` and the fault: a state
-        other than those of :data:`STATES`, or a field of the wrong type.
+
+# ---------------------------------------------------------------------------
+# batch.json
+
+
+@dataclass(frozen=True)
+class BatchRecord:
+    """A batch's ``batch.json``: its cases and every submission.
+
+    Attributes
+    ----------
+    cases : tuple of str
+        The case folders, in the order they were added.
+    submissions : tuple of dict
+        Each submission: ``job_id``, ``cases`` (array task ``i`` runs the
+        ``i``-th), ``log_pattern`` (``%A`` the job, ``%a`` the task), and what
+        was submitted (``submitted``, ``script``, ``options``, ``run_command``).
+    scheduler : str
     """
-    path = Path(case_dir) / "status.json"
-    if not path.exists():
-        return {"state": "pending"}
-    status = read_json(path)
-    check = _Checker(path, "case")
-    check.mapping(status, "")
-    state = check.entry(status, "state")
-    if state not in STATES:
-        check.fail(f"'state' must be one of {', '.join(STATES)}, got {_shown(state)}")
-    for key in _STATUS_TEXT:
-        check.text(status.get(key), key, optional=True, nonempty=False)
-    for key in _STATUS_TIMES:
-        check.number(status.get(key), key, optional=True, nonnegative=True)
-    check.whole(status.get("iterations"), "iterations", 0, 10_000_000, optional=True)
-    check.whole(status.get("n_procs"), "n_procs", 1, 256, optional=True)
-    check.file_name(status.get("log"), "log")
-    for key in ("step_seconds", "slurm"):
-        if status.get(key) is not None:
-            check.mapping(status[key], key)
-    return status
 
+    cases: tuple[str, ...] = ()
+    submissions: tuple[dict, ...] = ()
+    scheduler: str = "slurm"
 
-def read_batch_record(path) -> dict:
-    """The checked ``batch.json`` of a batch folder.
+    @classmethod
+    def from_record(cls, path) -> BatchRecord:
+        """The checked ``batch.json`` at ``path``.
 
-    Raises
-    ------
-    RecordFileError
-        On field ``batch_dir``, naming ``batch.json`` and the fault.
-    """
-    path = Path(path)
-    record = read_json(path, "batch_dir")
-    check = _Checker(path, "batch_dir")
-    check.mapping(record, "")
-    if record.get("kind") != BATCH_KIND:
-        check.fail(f"is not an aerotail batch record ('kind' is {_shown(record.get('kind'))}, not "
-                   f"\"{BATCH_KIND}\")")
-    cases = check.entry(record, "cases")
-    if not isinstance(cases, list) or not all(isinstance(c, str) and c for c in cases):
-        check.fail(f"'cases' must be a list of case folders, got {_shown(cases)}")
-    submissions = check.entry(record, "submissions")
-    if not isinstance(submissions, list):
-        check.fail(f"'submissions' must be a list, got {_shown(submissions)}")
-    for index, sub in enumerate(submissions):
-        where = f"submissions[{index}]"
-        check.mapping(sub, where)
-        job = check.entry(sub, "job_id", where)
-        if isinstance(job, bool) or not (isinstance(job, int) or (isinstance(job, str) and job.isdigit())):
-            check.fail(f"'{where}.job_id' must be a Slurm job id (digits), got {_shown(job)}")
-        sub_cases = check.entry(sub, "cases", where)
-        if not isinstance(sub_cases, list) or not all(isinstance(c, str) and c for c in sub_cases):
-            check.fail(f"'{where}.cases' must be a list of case folders, got {_shown(sub_cases)}")
-        check.file_name(check.entry(sub, "log_pattern", where), f"{where}.log_pattern", optional=False)
-    return record
+        Raises
+        ------
+        RecordFileError
+            On field ``batch_dir``, naming ``batch.json`` and the fault.
+        """
+        path = Path(path)
+        record, check = _read_object(path, BATCH_SCHEMA, "batch_dir")
+        if record.get("kind") != BATCH_KIND:
+            check.fail(f"is not an aerotail batch record ('kind' is {shown(record.get('kind'))}, not "
+                       f"\"{BATCH_KIND}\")")
+        cases = _case_folders(check.entry(record, "cases"), "cases", check)
+        submissions = check.entry(record, "submissions")
+        if not isinstance(submissions, list):
+            check.fail(f"'submissions' must be a list, got {shown(submissions)}")
+        for index, sub in enumerate(submissions):
+            where = f"submissions[{index}]"
+            check.mapping(sub, where)
+            job = check.entry(sub, "job_id", where)
+            if isinstance(job, bool) or not (isinstance(job, int) or (isinstance(job, str) and job.isdigit())):
+                check.fail(f"'{where}.job_id' must be a Slurm job id (digits), got {shown(job)}")
+            _case_folders(check.entry(sub, "cases", where), f"{where}.cases", check)
+            check.file_name(check.entry(sub, "log_pattern", where), f"{where}.log_pattern", optional=False)
+        scheduler = check.text(record.get("scheduler", "slurm"), "scheduler")
+        return cls(cases=cases, submissions=tuple(submissions), scheduler=scheduler)
+
+    def to_record(self) -> dict:
+        """The batch as ``batch.json`` holds it."""
+        return {"kind": BATCH_KIND, "scheduler": self.scheduler, "cases": list(self.cases),
+                "submissions": list(self.submissions)}
+
+    def write(self, path) -> None:
+        """Write the batch as ``batch.json`` at ``path``, atomically."""
+        write_record(path, BATCH_SCHEMA, self.to_record())
+
+    def latest_tasks(self) -> dict[str, tuple[str, int, str]]:
+        """Case folder -> (job id, array index, log file) of its latest submission."""
+        latest = {}
+        for sub in self.submissions:
+            job = str(sub["job_id"])
+            for index, case in enumerate(sub["cases"]):
+                latest[case] = (job, index, sub["log_pattern"].replace("%A", job).replace("%a", str(index)))
+        return latest

@@ -5,10 +5,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from cfd_cases.forces import ForceFileError, force_history, window_stats
-from cfd_cases.records import RecordFileError, read_case_record, read_status
-from cfd_cases.spec import MeshPreset
+from cfd_cases.forces import force_history, window_stats
+from cfd_cases.records import CaseRecord, CaseState, CaseStatus
+from cfd_cases.tables import ForceFileError
 from cfd_cases.writer import COEFFS, FORCES
+from geomtools.records import RecordFileError
 
 
 def mesh_summary(case: Path) -> dict:
@@ -36,39 +37,50 @@ def case_result(case_dir) -> dict:
         whose force files are missing or malformed.
     """
     case = Path(case_dir)
-    record = read_case_record(case)
-    status = read_status(case)
-    state = status.get("state", "pending")
-    result = {"case": str(case), "name": record["inputs"]["name"], "status": state,
-              "frontal_area_m2": record["inputs"]["frontal_area_m2"],
-              "speed_m_per_s": record["inputs"]["speed_m_per_s"],
-              "preset": record["inputs"]["preset"],
-              "iterations": status.get("iterations"), "wall_time_s": status.get("wall_time_s"),
-              "openfoam_time_s": status.get("openfoam_time_s"),
-              "openfoam_version": status.get("openfoam_version"), "n_procs": status.get("n_procs"),
-              **mesh_summary(case)}
-    if state == "failed":
-        result["reason"] = status.get("reason")
-        result["log"] = str(case / status["log"]) if status.get("log") else None
-    if state in ("converged", "not_converged"):
-        window = MeshPreset(**record["inputs"]["mesh"]).cd_window
-        try:
-            history = force_history(case, forces_name=FORCES, coeffs_name=COEFFS,
-                                    drag_dir=tuple(record["flow_direction"]))
-        except ForceFileError as exc:
-            raise RecordFileError(exc.path or case / "postProcessing",
-                                  f"the status says {state} but the force files cannot be read: "
-                                  f"{str(exc).removeprefix(f'{exc.path}').lstrip(', :')}") from None
-        if history.cd is None or len(history.cd) == 0:
-            raise RecordFileError(case / "postProcessing" / COEFFS, f"the status says {state} but there "
-                                  "is no drag coefficient history (no rows of Cd)")
-        cd_mean, cd_std = window_stats(history.cd, min(window, len(history.cd)))
-        drag_mean = None
-        if history.drag_N is not None and len(history.drag_N):
-            drag_mean, _ = window_stats(history.drag_N, min(window, len(history.drag_N)))
-        result.update({"cd": cd_mean, "cd_window_std": cd_std, "drag_N": drag_mean,
-                       "cd_last": float(history.cd[-1])})
+    record = CaseRecord.from_record(case)
+    status = CaseStatus.from_record(case)
+    state = status.state
+    result = {"case": str(case), "name": record.name, "status": state,
+              "frontal_area_m2": record.frontal_area_m2, "speed_m_per_s": record.speed_m_per_s,
+              "preset": record.preset, "iterations": status.iterations, "wall_time_s": status.wall_time_s,
+              "openfoam_time_s": status.openfoam_time_s, "openfoam_version": status.openfoam_version,
+              "n_procs": status.n_procs, **mesh_summary(case)}
+    if state is CaseState.FAILED:
+        result["reason"] = status.reason
+        result["log"] = str(case / status.log) if status.log else None
+    if state.finished:
+        result.update(_drag(case, record, state))
     return result
+
+
+def _drag(case: Path, record: CaseRecord, state: CaseState) -> dict:
+    """C_d and drag of a finished case: means over the stopping window and the last C_d.
+
+    Raises
+    ------
+    RecordFileError
+        When the force files are missing, malformed or hold no C_d.
+    """
+    try:
+        history = force_history(case, forces_name=FORCES, coeffs_name=COEFFS, drag_dir=record.flow_direction)
+    except ForceFileError as exc:
+        raise RecordFileError(exc.path or case / "postProcessing",
+                              f"the status says {state} but the force files cannot be read: "
+                              f"{str(exc).removeprefix(f'{exc.path}').lstrip(', :')}", "case") from None
+    if history.cd is None or len(history.cd) == 0:
+        raise RecordFileError(case / "postProcessing" / COEFFS, f"the status says {state} but there "
+                              "is no drag coefficient history (no rows of Cd)", "case")
+    window = record.mesh.cd_window
+    cd_mean, cd_std = window_stats(history.cd, min(window, len(history.cd)))
+    drag_mean = None
+    if history.drag_N is not None and len(history.drag_N):
+        drag_mean, _ = window_stats(history.drag_N, min(window, len(history.drag_N)))
+    return {"cd": cd_mean, "cd_window_std": cd_std, "drag_N": drag_mean, "cd_last": float(history.cd[-1])}
+
+
+#: The figures of a summary line, in order: the result's key and how it is written.
+SUMMARY_FIGURES = (("cd", "C_d {:.4g}"), ("iterations", "{} iterations"), ("cells", "{:,} cells"),
+                   ("wall_time_s", "{:.0f} s"))
 
 
 def summary_line(result: dict, label: str) -> str:
@@ -76,15 +88,7 @@ def summary_line(result: dict, label: str) -> str:
     ``label`` (such as ``case a.1``), its status, C_d, iterations, cells and
     seconds, or why it failed."""
     status = str(result.get("status")).replace("_", " ")
-    if result.get("status") == "failed":
+    if result.get("status") == CaseState.FAILED:
         return f"{label} failed: {result.get('reason') or 'no reason recorded'}"
-    parts = []
-    if result.get("cd") is not None:
-        parts.append(f"C_d {result['cd']:.4g}")
-    if result.get("iterations") is not None:
-        parts.append(f"{result['iterations']} iterations")
-    if result.get("cells") is not None:
-        parts.append(f"{result['cells']:,} cells")
-    if result.get("wall_time_s") is not None:
-        parts.append(f"{result['wall_time_s']:.0f} s")
+    parts = [form.format(result[key]) for key, form in SUMMARY_FIGURES if result.get(key) is not None]
     return f"{label} {status}" + (f": {', '.join(parts)}" if parts else "")

@@ -26,43 +26,90 @@ import signal
 import subprocess
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from foamlib import FoamFile
 
-from cfd_cases.records import RecordFileError, read_case_record, read_status
-from cfd_cases.spec import MeshPreset, decomposition
+from cfd_cases.plots import convergence_plot
+from cfd_cases.records import CaseRecord, CaseState, CaseStatus
+from cfd_cases.spec import decomposition
 from cfd_cases.writer import COEFFS, case_steps
-from geomtools.errors import AerotailError, MissingComponent
-from geomtools.export import atomic_write_text
+from geomtools.errors import MissingComponent
+from geomtools.records import RecordFileError
+
+__all__ = ["CD_LIMIT", "RunOutcome", "inputs_hash", "openfoam_available", "openfoam_environment",
+           "openfoam_version", "run_case"]
 
 #: |C_d| beyond this is divergence, not drag.
 CD_LIMIT = 100.0
 #: Debian's OpenFOAM needs this in every utility's environment.
 DEBIAN_PROJECT_DIR = "/usr/share/openfoam"
-FINISHED = ("converged", "not_converged")
+#: How to get OpenFOAM, for messages.
+OPENFOAM_HINT = "on Debian, `apt-get install openfoam` (scripts/setup.sh installs it)"
+#: Seconds between looks at a running step.
 POLL_S = 0.5
-
-
-class CaseFailed(AerotailError, RuntimeError):
-    """A case's step failed; the message names the step, the reason and the log."""
 
 
 @dataclass(frozen=True)
 class RunOutcome:
+    """How one run of a case ended.
+
+    Attributes
+    ----------
+    case : Path
+    status : CaseState
+        Converged, not converged or failed.
+    reason : str or None
+        Why it failed.
+    skipped : bool
+        It had finished from the same inputs and was not run again.
+    wall_time_s : float
+    """
+
     case: Path
-    status: str
+    status: CaseState
     reason: str | None
     skipped: bool
     wall_time_s: float
 
 
-def openfoam_environment() -> dict:
-    """The environment OpenFOAM's utilities run in, or MissingComponent."""
-    if shutil.which("simpleFoam") is None or shutil.which("blockMesh") is None:
-        raise MissingComponent("OpenFOAM is not installed: on Debian, `apt-get install openfoam` "
-                               "(scripts/setup.sh installs it)")
+def _executables(n_procs: int) -> list[str]:
+    """The programs the steps of a case on ``n_procs`` cores run (``mpirun``'s solver too)."""
+    names = []
+    for _, cmd in case_steps(n_procs):
+        names.append(cmd[0])
+        if cmd[0] == "mpirun":
+            names.append(cmd[3])
+    return list(dict.fromkeys(names))
+
+
+def openfoam_available(n_procs: int = 1) -> tuple[bool, str]:
+    """Whether every program a case on ``n_procs`` cores runs is on PATH.
+
+    Returns
+    -------
+    (bool, str)
+        True and ``"OpenFOAM found"``, or False and a sentence naming the
+        missing programs and how to install them.
+    """
+    missing = [name for name in _executables(n_procs) if shutil.which(name) is None]
+    if missing:
+        return False, f"OpenFOAM is not installed ({', '.join(missing)} not on PATH): {OPENFOAM_HINT}"
+    return True, "OpenFOAM found"
+
+
+def openfoam_environment(n_procs: int = 1) -> dict:
+    """The environment OpenFOAM's utilities run in.
+
+    Raises
+    ------
+    MissingComponent
+        When :func:`openfoam_available` finds a program missing.
+    """
+    available, note = openfoam_available(n_procs)
+    if not available:
+        raise MissingComponent(note)
     env = dict(os.environ)
     if not env.get("WM_PROJECT_DIR") and Path(DEBIAN_PROJECT_DIR).is_dir():
         env["WM_PROJECT_DIR"] = DEBIAN_PROJECT_DIR
@@ -88,19 +135,15 @@ def inputs_hash(case: Path) -> str:
     RecordFileError
         For a broken ``case.json`` or a missing or unreadable body STL.
     """
-    record = read_case_record(case)
-    digest = hashlib.sha256(json.dumps(record["inputs"], sort_keys=True).encode())
+    record = CaseRecord.from_record(case)
+    digest = hashlib.sha256(json.dumps(record.inputs, sort_keys=True).encode())
     body = Path(case) / "constant" / "triSurface" / "body.stl"
     try:
         digest.update(body.read_bytes())
     except OSError as exc:
         raise RecordFileError(body, f"the case's body cannot be read ({(exc.strerror or str(exc)).lower()}); "
-                                    "write the case again") from None
+                                    "write the case again", "case") from None
     return digest.hexdigest()
-
-
-def _write_status(case: Path, **status) -> None:
-    atomic_write_text(case / "status.json", json.dumps(status, indent=2) + "\n")
 
 
 def _mpi_command(cmd: list[str]) -> list[str]:
@@ -212,17 +255,16 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         For a broken ``case.json`` or ``status.json`` (before anything runs).
     """
     case = Path(case_dir)
-    record = read_case_record(case)
-    env = openfoam_environment()
+    record = CaseRecord.from_record(case)
+    procs = n_procs or record.n_procs
+    env = openfoam_environment(procs)
     digest = inputs_hash(case)
-    status = read_status(case)
-    if not force and status.get("state") in FINISHED and status.get("inputs_sha256") == digest:
-        return RunOutcome(case, status["state"], None, True, status.get("wall_time_s") or 0.0)
-    procs = n_procs or record["inputs"]["n_procs"]
-    if procs != record["inputs"]["n_procs"] and procs > 1:
+    status = CaseStatus.from_record(case)
+    if not force and status.state.finished and status.inputs_sha256 == digest:
+        return RunOutcome(case, status.state, None, True, status.wall_time_s or 0.0)
+    if procs != record.n_procs and procs > 1:
         _set_procs(case, procs)
-    mesh = MeshPreset(**record["inputs"]["mesh"])
-    max_iterations = mesh.max_iterations
+    max_iterations = record.mesh.max_iterations
     started = time.time()
     # A rerun starts clean: stale processor folders or force files would mix
     # an earlier run's history into this one's.
@@ -231,10 +273,10 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
             shutil.rmtree(old)
     openfoam_seconds = 0.0
     step_seconds: dict[str, float] = {}
-    base = {"inputs_sha256": digest, "n_procs": procs, "openfoam_version": openfoam_version(env),
-            "started": started, "step_seconds": step_seconds}
+    base = CaseStatus(CaseState.RUNNING, inputs_sha256=digest, n_procs=procs, openfoam_version=openfoam_version(env),
+                      started=started)
     for name, cmd in case_steps(procs):
-        _write_status(case, state="running", step=name, **base)
+        replace(base, step=name, step_seconds=dict(step_seconds)).write(case)
         if on_progress:
             on_progress(name, None, max_iterations)
         log = case / f"log.{name}"
@@ -257,38 +299,41 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
                             break
         step_seconds[name] = time.time() - t0
         openfoam_seconds += step_seconds[name]
-        if reason is None and process.returncode != 0:
-            reason = _log_failure(log) or f"{' '.join(cmd)} exited with status {process.returncode}"
-            reason = f"{name} failed: {reason}"
-        elif reason is None:
-            reason = _log_failure(log)
-            if reason is not None:
-                reason = f"{name} failed: {reason}"
-        if reason is None and name == "checkMesh":
-            failed = re.search(r"Failed (\d+) mesh checks", log.read_text(errors="replace"))
-            if failed and int(failed.group(1)) > 0:
-                reason = f"checkMesh failed {failed.group(1)} mesh checks"
-        if reason is None and name == "snappyHexMesh":
-            reason = _check_snappy(log)
+        reason = reason or _step_failure(name, cmd, log, process.returncode)
         if reason is not None:
             wall = time.time() - started
-            _write_status(case, state="failed", step=name, reason=reason, log=str(log.name),
-                          wall_time_s=wall, openfoam_time_s=openfoam_seconds, **base)
-            return RunOutcome(case, "failed", reason, False, wall)
+            replace(base, state=CaseState.FAILED, step=name, reason=reason, log=log.name, wall_time_s=wall,
+                    openfoam_time_s=openfoam_seconds, step_seconds=step_seconds).write(case)
+            return RunOutcome(case, CaseState.FAILED, reason, False, wall)
     latest = _latest_cd(case)
     iterations = latest[0] if latest else 0
-    state = "converged" if 0 < iterations < max_iterations else "not_converged"
-    plot = _convergence_plot(case, mesh.cd_window)
+    state = CaseState.CONVERGED if 0 < iterations < max_iterations else CaseState.NOT_CONVERGED
+    plot = _convergence_plot(case, record.mesh.cd_window)
     wall = time.time() - started
-    _write_status(case, state=state, step=None, iterations=iterations, wall_time_s=wall,
-                  openfoam_time_s=openfoam_seconds, plot=plot, **base)
+    replace(base, state=state, iterations=iterations, wall_time_s=wall, openfoam_time_s=openfoam_seconds,
+            plot=plot, step_seconds=step_seconds).write(case)
     return RunOutcome(case, state, None, False, wall)
+
+
+def _step_failure(name: str, cmd: list[str], log: Path, returncode: int) -> str | None:
+    """Why a step that ended failed (its exit status, a crash in its log, failed
+    mesh checks, unfinished meshing), or None when it did not."""
+    reason = _log_failure(log)
+    if returncode != 0 and reason is None:
+        reason = f"{' '.join(cmd)} exited with status {returncode}"
+    if reason is not None:
+        return f"{name} failed: {reason}"
+    if name == "checkMesh":
+        failed = re.search(r"Failed (\d+) mesh checks", log.read_text(errors="replace"))
+        if failed and int(failed.group(1)) > 0:
+            return f"checkMesh failed {failed.group(1)} mesh checks"
+    if name == "snappyHexMesh":
+        return _check_snappy(log)
+    return None
 
 
 def _convergence_plot(case: Path, window: int) -> str:
     """Residuals and C_d against iteration, in ``plots/convergence.png``."""
-    from cfd_cases.plots import convergence_plot
-
     out = case / "plots" / "convergence.png"
     out.parent.mkdir(exist_ok=True)
     convergence_plot(case, out, window=window)

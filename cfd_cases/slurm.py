@@ -43,7 +43,6 @@ latest task is not still queued or running: a finished case never runs twice.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import re
@@ -53,18 +52,23 @@ import subprocess
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from enum import StrEnum
 from pathlib import Path
 
-from cfd_cases.records import read_batch_record, read_case_record
-from cfd_cases.runner import FINISHED, inputs_hash, read_status
+from cfd_cases.records import CASE_FILE, BatchRecord, CaseRecord, CaseState, CaseStatus
+from cfd_cases.results import case_result
+from cfd_cases.runner import inputs_hash
+from cfd_cases.spec import N_PROCS_RANGE
 from geomtools.errors import AerotailError, InvalidDesign, MissingComponent
 from geomtools.export import atomic_write_text
+from geomtools.validate import require_count
 
 __all__ = [
     "BATCH_FILE",
     "SCRIPT_FILE",
     "BatchOptions",
+    "BatchState",
     "Plan",
     "SlurmError",
     "batch_cases",
@@ -94,6 +98,15 @@ INSTALL_HINT = ("Slurm's commands are not installed: on Debian, `apt-get install
 
 class SlurmError(AerotailError, RuntimeError):
     """A Slurm command refused or failed; the message quotes its error line."""
+
+
+class BatchState(StrEnum):
+    """Where a case of a batch is, from Slurm and its status file together."""
+
+    PENDING = "pending"
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
 
 
 # ---------------------------------------------------------------------------
@@ -165,7 +178,7 @@ def format_time_limit(seconds: float) -> str:
 
 #: Ranges of the counts of a batch: MPI ranks of a case (as ``cfd run
 #: --np``), and array tasks running at once.
-COUNT_RANGES = {"ntasks_per_case": (1, 256), "max_parallel": (1, 100_000)}
+COUNT_RANGES = {"ntasks_per_case": N_PROCS_RANGE, "max_parallel": (1, 100_000)}
 
 
 @dataclass(frozen=True)
@@ -195,13 +208,10 @@ class BatchOptions:
     job_name: str = "aerotail-cfd"
 
     def __post_init__(self):
-        for name in ("ntasks_per_case", "max_parallel"):
+        for name, (low, high) in COUNT_RANGES.items():
             value = getattr(self, name)
-            if value is None and name == "max_parallel":
-                continue
-            low, high = COUNT_RANGES[name]
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise InvalidDesign(name, f"{name} must be a whole number from {low} to {high}, got {value!r}")
+            if not (name == "max_parallel" and value is None):  # no limit
+                require_count(name, value, name, low, high)
         high = TIME_LIMIT_RANGE_S[1]
         if isinstance(self.time_limit_s, bool) or not isinstance(self.time_limit_s, (int, float)) or \
                 not 0 < self.time_limit_s <= high:
@@ -232,15 +242,10 @@ def default_batch_dir(cases: Sequence[Path]) -> Path:
     return common
 
 
-def _read_batch(batch_dir: Path) -> dict:
+def _read_batch(batch_dir: Path) -> BatchRecord:
+    """The batch's record; an empty one where none was written yet."""
     path = batch_dir / BATCH_FILE
-    if not path.exists():
-        return {"kind": "aerotail-cfd-batch", "scheduler": "slurm", "cases": [], "submissions": []}
-    return read_batch_record(path)
-
-
-def _write_batch(batch_dir: Path, record: dict) -> None:
-    atomic_write_text(batch_dir / BATCH_FILE, json.dumps(record, indent=2) + "\n")
+    return BatchRecord.from_record(path) if path.exists() else BatchRecord()
 
 
 def batch_cases(batch_dir) -> list[Path]:
@@ -248,31 +253,19 @@ def batch_cases(batch_dir) -> list[Path]:
     batch_dir = Path(batch_dir)
     if not (batch_dir / BATCH_FILE).is_file():
         raise InvalidDesign("batch_dir", f"{batch_dir} holds no {BATCH_FILE}: not a submitted batch")
-    return [Path(c) for c in _read_batch(batch_dir)["cases"]]
-
-
-def _latest_tasks(record: dict) -> dict[str, tuple[str, int, str]]:
-    """Case path -> (job id, array index, log file) of its latest submission."""
-    latest = {}
-    for sub in record["submissions"]:
-        for index, case in enumerate(sub["cases"]):
-            latest[case] = (str(sub["job_id"]), index, sub["log_pattern"].replace("%A", str(sub["job_id"]))
-                            .replace("%a", str(index)))
-    return latest
+    return [Path(c) for c in _read_batch(batch_dir).cases]
 
 
 def _finished(case: Path) -> bool:
     """The case finished from its current inputs (the runner would skip it).
 
     A case folder without ``case.json`` has not; a broken ``case.json`` or
-    ``status.json`` raises :class:`~cfd_cases.records.RecordFileError`.
+    ``status.json`` raises :class:`~geomtools.records.RecordFileError`.
     """
-    if not (case / "case.json").is_file():
+    if not (case / CASE_FILE).is_file():
         return False
-    status = read_status(case)
-    if status.get("state") not in FINISHED:
-        return False
-    return status.get("inputs_sha256") == inputs_hash(case)
+    status = CaseStatus.from_record(case)
+    return status.state.finished and status.inputs_sha256 == inputs_hash(case)
 
 
 # ---------------------------------------------------------------------------
@@ -349,8 +342,7 @@ def plan_submission(batch_dir, cases: Sequence[Path], queue: dict[str, dict] | N
     """Split ``cases`` into those to submit, those finished from their current
     inputs, and those whose latest task of this batch is still queued or running."""
     batch_dir = Path(batch_dir)
-    record = _read_batch(batch_dir)
-    latest = _latest_tasks(record)
+    latest = _read_batch(batch_dir).latest_tasks()
     submit_, finished, in_flight = [], [], []
     for case in cases:
         case = Path(case)
@@ -450,24 +442,23 @@ def submit(batch_dir, cases: Sequence[Path], options: BatchOptions, run_command:
     if not dry_run:
         require_slurm()
     record = _read_batch(batch_dir)
-    known = list(record["cases"])
+    known = list(record.cases)
     for case in cases:
         path = str(Path(case).resolve())
         if path not in known:
             known.append(path)
     for case in known:
-        if not (Path(case) / "case.json").is_file():
-            raise InvalidDesign("cases", f"{case} is not a case folder (no case.json)")
-    jobs = sorted({t[0] for t in _latest_tasks(record).values()})
+        if not (Path(case) / CASE_FILE).is_file():
+            raise InvalidDesign("cases", f"{case} is not a case folder (no {CASE_FILE})")
+    jobs = sorted({t[0] for t in record.latest_tasks().values()})
     queue = queue_states(jobs) if jobs else None
     plan = plan_submission(batch_dir, [Path(c) for c in known], queue)
     result = {"batch_dir": str(batch_dir), "job_id": None, "script": None, "dry_run": dry_run,
               "submitted": [str(c) for c in plan.submit], "finished": [str(c) for c in plan.finished],
               "in_flight": [str(c) for c in plan.in_flight], "options": asdict(options)}
     if not plan.submit:
-        if not dry_run and known != record["cases"]:
-            record["cases"] = known
-            _write_batch(batch_dir, record)
+        if not dry_run and tuple(known) != record.cases:
+            replace(record, cases=tuple(known)).write(batch_dir / BATCH_FILE)
         return result
     batch_dir.mkdir(parents=True, exist_ok=True)
     script = write_script(batch_dir, plan.submit, options, run_command)
@@ -481,13 +472,10 @@ def submit(batch_dir, cases: Sequence[Path], options: BatchOptions, run_command:
     job_id = done.stdout.strip().split(";")[0]
     if not job_id.isdigit():
         raise SlurmError(f"sbatch answered {done.stdout.strip()!r}, not a job id")
-    record["cases"] = known
-    record["submissions"].append({
-        "job_id": job_id, "submitted": _now(), "script": SCRIPT_FILE, "options": asdict(options),
-        "run_command": list(run_command), "cases": [str(c) for c in plan.submit],
-        "log_pattern": f"{LOG_DIR}/%A_%a.out",
-    })
-    _write_batch(batch_dir, record)
+    submission = {"job_id": job_id, "submitted": _now(), "script": SCRIPT_FILE, "options": asdict(options),
+                  "run_command": list(run_command), "cases": [str(c) for c in plan.submit],
+                  "log_pattern": f"{LOG_DIR}/%A_%a.out"}
+    replace(record, cases=tuple(known), submissions=(*record.submissions, submission)).write(batch_dir / BATCH_FILE)
     result["job_id"] = job_id
     return result
 
@@ -507,57 +495,56 @@ def _tail(path: Path, lines: int = LOG_TAIL_LINES) -> list[str]:
 
 
 def _case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | None, batch_dir: Path) -> dict:
-    """One case of a batch: ``state`` pending / running / done / failed and why."""
-    status = read_status(case)
-    file_state = status.get("state", "pending")
+    """One case of a batch: its :class:`BatchState` and why."""
+    status = CaseStatus.from_record(case)
+    file_state = status.state
     key = f"{task[0]}_{task[1]}" if task else None
     slurm = queue.get(key) if (queue is not None and key) else None
     slurm_log = batch_dir / task[2] if task else None
-    entry = {"case": str(case), "name": case.name, "status": file_state, "step": status.get("step"),
+    entry = {"case": str(case), "name": case.name, "status": file_state, "step": status.step,
              "slurm_task": key, "slurm_state": slurm["state"] if slurm else None,
              "slurm_log": str(slurm_log) if slurm_log else None, "reason": None, "log": None, "log_tail": []}
-    gone = not (case / "case.json").is_file()
+    gone = not (case / CASE_FILE).is_file()
     if not gone:
-        entry["name"] = read_case_record(case)["inputs"]["name"]
+        entry["name"] = CaseRecord.from_record(case).name
     alive = slurm is not None and slurm["state"] in ALIVE
+    other_inputs = "finished from other inputs: the case changed since its run"
     if gone and not alive:
-        entry["state"] = "failed"
-        entry["reason"] = f"{case} holds no case.json: the case folder was moved or deleted"
+        entry["state"] = BatchState.FAILED
+        entry["reason"] = f"{case} holds no {CASE_FILE}: the case folder was moved or deleted"
     elif _finished(case):
-        entry["state"] = "done"
+        entry["state"] = BatchState.DONE
     elif alive and slurm["state"] == "PENDING":
-        entry["state"] = "pending"
+        entry["state"] = BatchState.PENDING
         entry["reason"] = f"queued in Slurm ({slurm['reason']})"
     elif alive:
-        entry["state"] = "running"
+        entry["state"] = BatchState.RUNNING
     elif queue is None:
         # No scheduler to ask: the status file is all there is.
-        entry["state"] = {"converged": "pending", "not_converged": "pending"}.get(file_state, file_state)
-        if file_state in FINISHED:
-            entry["reason"] = "finished from other inputs: the case changed since its run"
-        elif file_state == "running":
+        entry["state"] = BatchState.PENDING if file_state.finished else BatchState(file_state)
+        if file_state.finished:
+            entry["reason"] = other_inputs
+        elif file_state is CaseState.RUNNING:
             entry["reason"] = "by its status file; squeue does not answer, so whether its task lives is unknown"
-    elif file_state == "failed":
-        entry["state"] = "failed"
-        entry["reason"] = status.get("reason")
-    elif file_state == "running":
-        entry["state"] = "failed"
-        gone = f"its Slurm task {key} is no longer alive ({slurm['state'] if slurm else 'unknown to Slurm'})"
-        entry["reason"] = (f"the status says running (step {status.get('step')}) but {gone}" if key else
+    elif file_state is CaseState.FAILED:
+        entry["state"] = BatchState.FAILED
+        entry["reason"] = status.reason
+    elif file_state is CaseState.RUNNING:
+        entry["state"] = BatchState.FAILED
+        lost = f"its Slurm task {key} is no longer alive ({slurm['state'] if slurm else 'unknown to Slurm'})"
+        entry["reason"] = (f"the status says running (step {status.step}) but {lost}" if key else
                            "the status says running but no Slurm task of this batch runs it")
-    elif key is not None and file_state == "pending":
-        entry["state"] = "failed"
+    elif key is not None and file_state is CaseState.PENDING:
+        entry["state"] = BatchState.FAILED
         entry["reason"] = (f"its Slurm task {key} ended ({slurm['state'] if slurm else 'unknown to Slurm'}) "
                            "before the case started")
     else:
-        entry["state"] = "pending"
-        entry["reason"] = ("finished from other inputs: the case changed since its run" if file_state in FINISHED
-                           else "not submitted")
-    if entry["state"] == "failed" and entry["reason"] is None:
-        entry["reason"] = status.get("reason")
-    if entry["state"] == "failed":
+        entry["state"] = BatchState.PENDING
+        entry["reason"] = other_inputs if file_state.finished else "not submitted"
+    if entry["state"] is BatchState.FAILED:
+        entry["reason"] = entry["reason"] or status.reason
         # The failed step's log; for a task lost while running, the log of the step it ran.
-        name = status.get("log") or (f"log.{status['step']}" if status.get("step") else None)
+        name = status.log or (f"log.{status.step}" if status.step else None)
         log = case / name if name else None
         if log is not None and log.is_file():
             entry["log"] = str(log)
@@ -579,21 +566,21 @@ def batch_status(batch_dir) -> dict:
     Returns
     -------
     dict
-        ``cases`` (one entry each), ``counts`` of each state, ``complete``
-        (no case pending or running), ``scheduler`` and ``jobs``.
+        ``cases`` (one entry each), ``counts`` of each :class:`BatchState`,
+        ``complete`` (no case pending or running), ``scheduler`` and ``jobs``.
     """
     batch_dir = Path(batch_dir).resolve()
     if not (batch_dir / BATCH_FILE).is_file():
         raise InvalidDesign("batch_dir", f"{batch_dir} holds no {BATCH_FILE}: not a submitted batch")
     record = _read_batch(batch_dir)
-    latest = _latest_tasks(record)
-    jobs = [str(s["job_id"]) for s in record["submissions"]]
+    latest = record.latest_tasks()
+    jobs = [str(s["job_id"]) for s in record.submissions]
     queue = queue_states(jobs)
-    cases = [_case_state(Path(c), latest.get(c), queue, batch_dir) for c in record["cases"]]
-    counts = {state: sum(1 for c in cases if c["state"] == state) for state in ("pending", "running", "done", "failed")}
+    cases = [_case_state(Path(c), latest.get(c), queue, batch_dir) for c in record.cases]
+    counts = {str(state): sum(1 for c in cases if c["state"] is state) for state in BatchState}
     return {"batch_dir": str(batch_dir), "scheduler": "slurm" if queue is not None else "files",
             "jobs": jobs, "counts": counts, "cases": cases,
-            "complete": counts["pending"] == 0 and counts["running"] == 0}
+            "complete": counts[BatchState.PENDING] == 0 and counts[BatchState.RUNNING] == 0}
 
 
 def collect(batch_dir) -> list[dict]:
@@ -603,21 +590,18 @@ def collect(batch_dir) -> list[dict]:
     (``cd`` the mean over the stopping window) and its design record; any
     other case only its ``state``, ``status`` and ``reason``.
     """
-    from cfd_cases.results import case_result
-
     report = batch_status(batch_dir)
     rows = []
     for entry in report["cases"]:
         case = Path(entry["case"])
-        record = read_case_record(case) if (case / "case.json").is_file() else None
-        inputs = record["inputs"] if record else {}
-        row = {"design": inputs.get("name", case.name), "state": entry["state"], "status": entry["state"],
+        record = CaseRecord.from_record(case) if (case / CASE_FILE).is_file() else None
+        row = {"design": record.name if record else case.name, "state": entry["state"], "status": entry["state"],
                "cd": None, "cd_window_std": None,
-               "cd_source": f"cfd ({inputs['preset']} preset)" if record else None,
-               "frontal_area_m2": inputs.get("frontal_area_m2"), "iterations": None, "cells": None,
+               "cd_source": f"cfd ({record.preset} preset)" if record else None,
+               "frontal_area_m2": record.frontal_area_m2 if record else None, "iterations": None, "cells": None,
                "wall_time_s": None, "reason": entry["reason"], "case": str(case),
-               "design_record": record.get("design") if record else None}
-        if entry["state"] == "done":
+               "design_record": record.design if record else None}
+        if entry["state"] is BatchState.DONE:
             result = case_result(case)
             row.update({"status": result["status"], "cd": result.get("cd"),
                         "cd_window_std": result.get("cd_window_std"), "iterations": result.get("iterations"),
@@ -630,44 +614,44 @@ def collect(batch_dir) -> list[dict]:
 # The status wrapper an array task runs
 
 
-def _mark(case: Path, event: str, task: str | None, exit_status: int | None, signal_name: str | None) -> int:
+class TaskEvent(StrEnum):
+    """What the status wrapper of an array task records."""
+
+    START = "start"
+    END = "end"
+    STOPPED = "stopped"
+
+
+def _mark(case: Path, event: TaskEvent, task: str | None, exit_status: int | None, signal_name: str | None) -> int:
     """Record an array task's start, end or stop in the case's status file.
 
     Returns the exit status the task should end with: 0 when the case
     finished, 1 otherwise.
     """
-    status = read_status(case)
-    state = status.get("state")
+    status = CaseStatus.from_record(case)
     slurm = {"task": task, "node": os.uname().nodename}
-    if event == "start":
+    if event is TaskEvent.START:
         if _finished(case):
             return 0  # the runner will skip it; its results stay as they are
-        _write(case, {"state": "running", "step": "starting", "started": _now(), "slurm": slurm})
+        CaseStatus(CaseState.RUNNING, step="starting", started=_now(), slurm=slurm).write(case)
         return 0
-    if state in FINISHED:
+    if status.state.finished:
         return 0
-    if state == "failed":
+    if status.state is CaseState.FAILED:
         return 1
-    step = status.get("step")
+    step = status.step
     log = f"log.{step}" if step and (case / f"log.{step}").is_file() else None
-    if event == "stopped":
+    if event is TaskEvent.STOPPED:
         reason = (f"stopped by Slurm (SIG{signal_name}: scancel, the time limit or a preemption) "
                   f"during step {step}; submit the batch again to rerun it")
     else:
         reason = (f"the run ended with exit status {exit_status} without recording an outcome "
                   f"(step {step}); see the task's Slurm log")
-    started = status.get("started")
-    record = {"state": "failed", "step": step, "reason": reason, "log": log,
-              "wall_time_s": _now() - started if started else None, "slurm": {**slurm, "signal": signal_name}}
-    for key in ("inputs_sha256", "n_procs", "openfoam_version", "started", "step_seconds"):
-        if key in status:
-            record[key] = status[key]
-    _write(case, record)
+    # What the run recorded (inputs, cores, version, start, step times) stays.
+    replace(status, state=CaseState.FAILED, reason=reason, log=log,
+            wall_time_s=_now() - status.started if status.started else None,
+            slurm={**slurm, "signal": signal_name}).write(case)
     return 1
-
-
-def _write(case: Path, status: dict) -> None:
-    atomic_write_text(case / "status.json", json.dumps(status, indent=2) + "\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -677,13 +661,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     mark = commands.add_parser("mark", help="record an array task's start, end or stop")
     mark.add_argument("case", type=Path)
-    mark.add_argument("event", choices=("start", "end", "stopped"))
+    mark.add_argument("event", type=TaskEvent, choices=list(TaskEvent))
     mark.add_argument("--task", default=None, help="JOB_TASK id of the array task")
     mark.add_argument("--exit-status", type=int, default=None)
     mark.add_argument("--signal", dest="signal_name", default=None)
     args = parser.parse_args(argv)
-    if not (args.case / "case.json").is_file():
-        parser.error(f"{args.case} is not a case folder (no case.json)")
+    if not (args.case / CASE_FILE).is_file():
+        parser.error(f"{args.case} is not a case folder (no {CASE_FILE})")
     return _mark(args.case, args.event, args.task, args.exit_status, args.signal_name)
 
 

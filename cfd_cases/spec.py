@@ -23,11 +23,10 @@ D / (base * 2^surface_level).
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import asdict, dataclass, field, fields, replace
 
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_positive
+from geomtools.validate import require_count, require_positive
 
 #: Air of the published study.
 RHO_AIR_KG_PER_M3 = 1.225
@@ -67,6 +66,9 @@ SETTING_RANGES = {
 #: Settings whose upper end is excluded: a relaxation factor of 2 or more
 #: reverses the correction instead of damping it.
 _BELOW_HIGH = ("relaxation_u", "relaxation_turbulence")
+
+#: Cores a case may run on: the limit of its decomposition.
+N_PROCS_RANGE = (1, 256)
 
 #: Inlet speeds a case may have, m/s: above about 100 m/s (Mach 0.3) air is
 #: no longer incompressible, and below 0.1 m/s the flow round a centimetre
@@ -126,9 +128,7 @@ class MeshPreset:
                 continue
             low, high = SETTING_RANGES[item.name]
             if item.type in ("int", int):
-                if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
-                    raise InvalidDesign(item.name, f"{item.name} must be a whole number from {low} to {high}, "
-                                                   f"got {value!r}")
+                require_count(item.name, value, item.name, low, high)
             else:
                 require_positive(item.name, value, item.name)
                 if item.name in _BELOW_HIGH and not value < high:
@@ -215,6 +215,11 @@ def preset(name: str, **overrides) -> MeshPreset:
     return replace(PRESETS[name], **overrides)
 
 
+def is_case_name(text) -> bool:
+    """Whether ``text`` can name a case: a non-empty string of letters, digits and ``._-``."""
+    return isinstance(text, str) and bool(text) and all(c.isalnum() or c in "._-" for c in text)
+
+
 @dataclass(frozen=True)
 class CfdCaseSpec:
     """One case: a closed body (metres, flow along +z into its open side) in the tunnel.
@@ -248,7 +253,7 @@ class CfdCaseSpec:
     design: dict | None = None
 
     def __post_init__(self):
-        if not self.name or any(not (c.isalnum() or c in "._-") for c in self.name):
+        if not is_case_name(self.name):
             raise InvalidDesign("name", f"case name {self.name!r} may hold only letters, digits and ._-")
         require_positive("frontal_area_m2", self.frontal_area_m2, "frontal area", "m^2")
         require_positive("ref_length_m", self.ref_length_m, "reference length", "m")
@@ -257,8 +262,7 @@ class CfdCaseSpec:
         if not low <= self.speed_m_per_s <= high:
             raise InvalidDesign("speed_m_per_s", f"flow speed must be from {low:g} to {high:g} m/s (incompressible "
                                 f"and turbulent round a small body), got {self.speed_m_per_s:g} m/s")
-        if isinstance(self.n_procs, bool) or not isinstance(self.n_procs, int) or not 1 <= self.n_procs <= 256:
-            raise InvalidDesign("n_procs", f"core count must be a whole number in 1..256, got {self.n_procs!r}")
+        require_count("n_procs", self.n_procs, "core count", *N_PROCS_RANGE)
 
     @property
     def inlet_k_m2_per_s2(self) -> float:

@@ -12,7 +12,6 @@ four walls, slip) and the body, ``body`` (a wall).
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 from importlib import metadata
@@ -23,10 +22,14 @@ import trimesh
 from foamlib import FoamFieldFile, FoamFile
 
 from cfd_cases.intersections import crossing_faces
+from cfd_cases.records import CASE_FILE, CASE_KIND, CASE_SCHEMA, STATUS_FILE
 from cfd_cases.spec import NU_AIR_M2_PER_S, RHO_AIR_KG_PER_M3, CfdCaseSpec, decomposition
 from geomtools.errors import InvalidDesign, MeshDefect
-from geomtools.export import atomic_write_text, write_stl
+from geomtools.export import write_stl
+from geomtools.meshcheck import as_stored, check_mesh
 from geomtools.outdir import OutputKind, claim_folder, remove_stale
+from geomtools.records import write_record
+from geomtools.solids import from_arrays
 
 #: Function-object names; the read-back looks for these.
 FORCES = "forces"
@@ -57,10 +60,8 @@ def case_steps(n_procs: int) -> list[tuple[str, list[str]]]:
     return MESH_STEPS + solve_steps(n_procs)
 
 
-#: The record that marks a folder as a case.
-CASE_RECORD = "case.json"
 #: What :func:`write_case` writes at the top of a case folder.
-WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", CASE_RECORD)
+WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", CASE_FILE)
 #: Logs of every step a case can run (``log.<step>``).
 STEP_LOGS = tuple(dict.fromkeys(f"log.{name}" for name, _ in case_steps(2) + solve_steps(1)))
 
@@ -87,8 +88,8 @@ class CaseFolderKind(OutputKind):
 #: Every case folder (``geomtools.outdir``): ``case.json`` marks one.
 CASE_FOLDER = CaseFolderKind(
     what="CFD case folder",
-    records=(CASE_RECORD,),
-    owned=(*WRITTEN, "status.json", "postProcessing", "plots", *STEP_LOGS, "mesh_study.json",
+    records=(CASE_FILE,),
+    owned=(*WRITTEN, STATUS_FILE, "postProcessing", "plots", *STEP_LOGS, "mesh_study.json",
            "mesh_study.png", "study_inputs.json"),
 )
 
@@ -127,9 +128,6 @@ def check_body(mesh_m: trimesh.Trimesh, spec: CfdCaseSpec) -> BodyInfo:
     frontal area (a millimetre STL read as metres is off by a million), and
     its size across the flow within a factor 1.5 of the reference length.
     """
-    from geomtools.meshcheck import as_stored, check_mesh
-    from geomtools.solids import from_arrays
-
     check_mesh(mesh_m, "body STL", single_body=True, file_scale=1.0)
     stored = as_stored(mesh_m, 1.0)
     size = float(np.linalg.norm(np.ptp(stored.vertices, axis=0)))
@@ -192,11 +190,11 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
     geometry = _tunnel(spec, info)
     case = Path(out_dir)
     try:
-        holds_case = (case / CASE_RECORD).is_file()
+        holds_case = (case / CASE_FILE).is_file()
     except OSError:
         holds_case = False  # a name too long, say: claim_folder says what is wrong
     if holds_case and not overwrite:
-        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_RECORD}); choose another "
+        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_FILE}); choose another "
                                    "folder or overwrite it (--overwrite)")
     case = claim_folder(case, CASE_FOLDER, overwrite=overwrite)
     for sub in ("0", "constant/triSurface", "system"):
@@ -213,7 +211,7 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
     _write_fields(case, spec)
     _write_scripts(case, spec)
     record = {
-        "kind": "aerotail-cfd-case",
+        "kind": CASE_KIND,
         "aerotail_version": _aerotail_version(),
         "inputs": spec.to_record(),
         "design": spec.design,
@@ -228,7 +226,7 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
         "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs)],
     }
     remove_stale(case, CASE_FOLDER, WRITTEN)
-    atomic_write_text(case / CASE_RECORD, json.dumps(record, indent=2) + "\n")
+    write_record(case / CASE_FILE, CASE_SCHEMA, record)
     return case
 
 

@@ -1,10 +1,14 @@
-"""Shared geometry kernel: 2D profiles, solids, mesh checks, export, rendering.
+"""Shared kernel: 2D profiles, solids, mesh checks, export, rendering, records.
 
 Modules: ``profiles`` (plane outlines), ``chords`` (exact chords and moments of
 convex polygons), ``solids`` (checked manifold3d primitives and booleans),
 ``meshcheck`` (checks of a mesh as its file stores it), ``export`` (atomic STL
-writing in mm or m), ``render`` (off-screen pictures), ``tolerances``,
-``errors``.
+writing in mm or m), ``render`` (off-screen pictures), ``records`` (JSON
+records with a schema, written atomically and read back checked),
+``materials`` (the one materials table of the frame budget, the gears and the
+prints), ``outdir`` (the output-folder rule), ``validate`` (checks of single
+parameters), ``lazy`` (package faces that load names on first use),
+``tolerances`` (the kernel's own), ``errors``.
 """
 
 from geomtools.errors import (

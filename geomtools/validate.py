@@ -25,8 +25,7 @@ def require_positive(field: str, value, what: str, unit: str = "") -> float:
     InvalidDesign
         For a bool, a non-number, NaN or infinity, zero or a negative value.
     """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InvalidDesign(field, f"{what} must be a finite number, got {value!r}")
+    value = require_finite(field, value, what)
     if value <= 0:
         unit_text = f" {unit}" if unit else ""
         raise InvalidDesign(field, f"{what} must be positive, got {value:g}{unit_text}")

@@ -10,16 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cfd_cases.forces import (
-    ColumnNotFound,
-    ForceFileError,
-    force_history,
-    read_function_object,
-    read_residuals,
-    read_table,
-    solver_log_residuals,
-    window_stats,
-)
+from cfd_cases.forces import force_history, window_stats
+from cfd_cases.residuals import read_residuals, solver_log_residuals
+from cfd_cases.tables import ColumnNotFound, ForceFileError, read_function_object, read_table
 from cfd_cases.plots import _case_record, _case_title, convergence_plot
 from geomtools.errors import AerotailError
 

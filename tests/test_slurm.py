@@ -23,7 +23,8 @@ import pytest
 from slurm_cluster import INSTALL_HINT, SlurmCluster, missing_daemons
 
 from cfd_cases.results import case_result
-from cfd_cases.runner import read_status, run_case
+from cfd_cases.records import read_status
+from cfd_cases.runner import run_case
 from cfd_cases.slurm import format_time_limit, parse_time_limit
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import write_case

@@ -11,6 +11,7 @@ from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, quantity_option
 from aerotail.rank_inputs import read_measured_csv, read_results
+from cfd_cases.records import CaseState
 from drag_inducers.rank_rows import DEFAULT_METRIC, METRICS, OperatingPoint
 from drag_inducers.ranking import rank_designs
 from drag_inducers.ranking_io import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
@@ -103,7 +104,7 @@ def _render(console: Console, record: dict) -> None:
                       + (f": {row['reason']}" if row.get("reason") else "") + ")", markup=False)
     if len(unranked) > NOTES_MAX:
         console.print(_more(len(unranked) - NOTES_MAX, "designs not ranked (ranking.csv lists them)"))
-    capped = [row for row in rows if row["rank"] is not None and row["status"] == "not_converged"]
+    capped = [row for row in rows if row["rank"] is not None and row["status"] == CaseState.NOT_CONVERGED]
     for row in capped[:NOTES_MAX]:
         console.print(f"note: {row['design']}: the CFD reached its iteration cap without meeting the "
                       "stopping rule; its C_d is the mean of the last window", markup=False)

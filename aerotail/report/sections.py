@@ -30,7 +30,10 @@ from aerotail.report.blocks import (
     _row,
     _spans,
 )
+from aerotail.stages.common import Outcome
 from aerotail.units import to_unit
+from cfd_cases.records import CaseState
+from drag_inducers.torque import TorqueModel
 
 # --------------------------------------------------------------------------- files
 
@@ -230,17 +233,17 @@ def _items(value) -> list:
 
 
 def _status_flag(status) -> Span:
-    tones = {"built": "ok", "current": "ok", "converged": "ok", "ok": "ok",
-             "not_converged": "warn", "skipped": "muted", "failed": "bad"}
+    tones = {Outcome.BUILT: "ok", Outcome.CURRENT: "ok", CaseState.CONVERGED: "ok", Outcome.OK: "ok",
+             CaseState.NOT_CONVERGED: "warn", "skipped": "muted", Outcome.FAILED: "bad"}
     if status is None:
         return "–"
     text = str(status).replace("_", " ")
     tone = tones.get(str(status), "warn")
-    return Flag("FAILED" if status == "failed" else text, tone)
+    return Flag("FAILED" if status == Outcome.FAILED else text, tone)
 
 
 def _row_tone(status) -> Tone | None:
-    return {"failed": "bad", "not_converged": "warn", "skipped": "muted"}.get(status)
+    return {Outcome.FAILED: "bad", CaseState.NOT_CONVERGED: "warn", "skipped": "muted"}.get(status)
 
 
 def _inputs_section(summary: dict) -> list[Block]:
@@ -310,7 +313,7 @@ def _designs_section(summary: dict, files: _Files) -> list[Block]:
         folder = d.get("folder")
         record = files.link_if_present(f"{folder}/design.json", "design.json", str(folder)) if folder else ("–",)
         note: Spans = ()
-        if d.get("status") == "failed":
+        if d.get("status") == Outcome.FAILED:
             note = _spans(str(d.get("error") or "no reason recorded"), " — log: ", files.link(d.get("log")))
         film = d.get("film")
         rows.append(_row(str(d.get("name", "?")), _status_flag(d.get("status")), _count(d.get("n_ribs")),
@@ -364,7 +367,7 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
         if note:
             blocks.append(Para((note,)))
     else:
-        ran = [c for c in cases if c.get("status") in ("converged", "not_converged")]
+        ran = [c for c in cases if c.get("status") in (CaseState.CONVERGED, CaseState.NOT_CONVERGED)]
         preset = f", preset {cfd['preset']}" if cfd.get("preset") else ""
         text = (f"{len(ran)} of {len(cases)} cases ran{preset}. "
                 f"C_d sources used by the ranking: {', '.join(sources) or 'none'}.")
@@ -377,7 +380,7 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
     for c in cases:
         status = c.get("status")
         detail: list[Span | Spans] = []
-        if status in ("failed", "skipped", "not_converged") or c.get("reason"):
+        if status in (Outcome.FAILED, "skipped", CaseState.NOT_CONVERGED) or c.get("reason"):
             detail.append(str(c.get("reason") or "no reason recorded"))
         if c.get("log"):
             detail += [" — log: " if detail else "log: ", files.link(c.get("log"))]
@@ -396,12 +399,13 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
     return blocks
 
 
+#: How a table names each torque model.
+_MODEL_LABEL = {TorqueModel.POINT: "point", TorqueModel.DISTRIBUTED: "distributed", TorqueModel.AMV: "AMV"}
+
 _RANK_OPTIONAL = (
     ("measured_torque_Nm", "measured (mN m)", lambda v: _num(v, "mNm")),
     ("cd_effective", "C_dE", lambda v: _num(v, decimals=2)),
-    ("error_point", "error point", _percent),
-    ("error_distributed", "error distributed", _percent),
-    ("error_amv", "error AMV", _percent),
+    *((f"error_{model}", f"error {label}", _percent) for model, label in _MODEL_LABEL.items()),
 )
 
 
@@ -446,7 +450,7 @@ def _ranking_section(summary: dict, files: _Files) -> list[Block]:
 
 
 #: Ranking metric key -> how the summary names its torque.
-_METRIC_TEXT = {"tau_point": "τ point", "tau_distributed": "τ distributed", "tau_amv": "τ AMV"}
+_METRIC_TEXT = {model.metric: f"τ {label}" for model, label in _MODEL_LABEL.items()}
 
 
 def _summary_section(summary: dict, files: _Files) -> list[Block]:
@@ -483,9 +487,9 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
         blocks.append(Gallery((files.picture(ranking["plot"], "ranking"),)))
 
     failed = [f"design {d.get('name', '?')}: {d.get('error') or 'no reason recorded'}"
-              for d in designs if d.get("status") == "failed"]
+              for d in designs if d.get("status") == Outcome.FAILED]
     failed += [f"CFD case {c.get('design', '?')}: {c.get('reason') or 'no reason recorded'}"
-               for c in _items(_section(summary, "cfd").get("cases")) if c.get("status") == "failed"]
+               for c in _items(_section(summary, "cfd").get("cases")) if c.get("status") == Outcome.FAILED]
     warnings = [str(w) for w in summary.get("warnings") or []]
     blocks.append(Heading(3, "Failures and warnings"))
     if failed:
@@ -499,7 +503,7 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
     if gears.get("enabled"):
         status = gears.get("status")
         verdict = gears.get("verdict")
-        if status == "failed" or not verdict:
+        if status == Outcome.FAILED or not verdict:
             text: list[Span] = [_status_flag(status)]
         else:
             text = [Flag(str(verdict), "ok" if verdict == "meshes" else "warn")]
@@ -613,19 +617,19 @@ def _prints_section(summary: dict, files: _Files) -> list[Block]:
 def _warnings_section(summary: dict, files: _Files) -> list[Block]:
     items: list[Spans] = [(Flag("warning", "warn"), ": " + str(w)) for w in summary.get("warnings") or []]
     for d in _items(summary.get("designs")):
-        if d.get("status") == "failed":
+        if d.get("status") == Outcome.FAILED:
             items.append(_spans(Flag("FAILED", "bad"), f" design {d.get('name', '?')}: "
                                 f"{d.get('error') or 'no reason recorded'} — log: ", files.link(d.get("log"))))
     for c in _items(_section(summary, "cfd").get("cases")):
-        if c.get("status") in ("failed", "not_converged"):
-            flag = Flag("FAILED", "bad") if c["status"] == "failed" else Flag("not converged", "warn")
+        if c.get("status") in (CaseState.FAILED, CaseState.NOT_CONVERGED):
+            flag = Flag("FAILED", "bad") if c["status"] == CaseState.FAILED else Flag("not converged", "warn")
             items.append(_spans(flag, f" CFD case of {c.get('design', '?')}: "
                                 f"{c.get('reason') or 'no reason recorded'} — log: ", files.link(c.get("log"))))
     for r in _items(_section(summary, "ranking").get("rows")):
-        if r.get("status") == "failed":
+        if r.get("status") == Outcome.FAILED:
             items.append((Flag("FAILED", "bad"), f" ranking of {r.get('design', '?')}"))
     gears = _section(summary, "gears")
-    if gears.get("enabled") and gears.get("status") == "failed":
+    if gears.get("enabled") and gears.get("status") == Outcome.FAILED:
         reasons = "; ".join(str(v) for v in gears.get("reasons") or []) or "no reason recorded"
         items.append((Flag("FAILED", "bad"), f" gear pair: {reasons}"))
     for p in _items(_section(summary, "prints").get("parts")):

@@ -6,9 +6,10 @@ import os
 import sys
 from pathlib import Path
 
-from aerotail.stages.common import StudyProgress, stage_current, write_stamp
+from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from cfd_cases.results import case_result, summary_line
-from cfd_cases.runner import run_case
+from cfd_cases.records import CaseState
+from cfd_cases.runner import openfoam_available, run_case
 from cfd_cases.slurm import BatchOptions, SlurmError, submit
 from cfd_cases.spec import CfdCaseSpec
 from cfd_cases.spec import preset as make_preset
@@ -17,19 +18,7 @@ from drag_inducers.design_record import DesignRecord
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.records import file_digest, json_digest
 
-__all__ = ["cfd_stage", "openfoam_available"]
-
-
-def openfoam_available() -> tuple[bool, str]:
-    """Whether the OpenFOAM tools a case needs are on PATH, and what is missing."""
-    import shutil
-
-    missing = [tool for tool in ("blockMesh", "surfaceFeatureExtract", "snappyHexMesh", "checkMesh",
-                                 "simpleFoam") if shutil.which(tool) is None]
-    if missing:
-        return False, (f"OpenFOAM is not installed ({', '.join(missing)} not on PATH; on Debian "
-                       f"apt-get install openfoam)")
-    return True, "OpenFOAM found"
+__all__ = ["cfd_stage"]
 
 
 def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> dict:
@@ -38,7 +27,7 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
     if not spec.cfd.run:
         section.update(available=None, note="CFD switched off in the study ([cfd] run = false)")
         return section
-    built = [row for row in designs if row["status"] != "failed"]
+    built = [row for row in designs if row["status"] != Outcome.FAILED]
     section["executor"] = spec.cfd.executor
     if spec.cfd.executor == "slurm":
         return _slurm_cfd_stage(spec, built, out, section, progress)
@@ -50,7 +39,7 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
     for row in built:
         name = row["name"]
         case = out / "cases" / name
-        entry = {"design": name, "case": f"cases/{name}", "status": "failed", "cd": None,
+        entry = {"design": name, "case": f"cases/{name}", "status": Outcome.FAILED, "cd": None,
                  "convergence_plot": None}
         try:
             _write_study_case(spec, row, out, case)
@@ -64,7 +53,7 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
             run_case(case, on_progress=told)
             entry = _case_entry(name, case, out)
         except (AerotailError, OSError) as exc:
-            entry.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
+            entry.update(status=Outcome.FAILED, reason=f"{type(exc).__name__}: {exc}")
         section["cases"].append(entry)
         progress.step(summary_line(entry, f"case {entry['design']}"))
     return section
@@ -93,7 +82,7 @@ def _case_entry(name: str, case: Path, out: Path) -> dict:
              "cd": result.get("cd"), "cd_window_std": result.get("cd_window_std"),
              "iterations": result.get("iterations"), "cells": result.get("cells"),
              "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
-    if result["status"] == "failed":
+    if result["status"] == CaseState.FAILED:
         entry["reason"] = result.get("reason")
         if result.get("log"):
             entry["log"] = os.path.relpath(result["log"], out)
@@ -120,7 +109,7 @@ def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict,
             cases.append((row["name"], case))
         except (AerotailError, OSError) as exc:
             section["cases"].append({"design": row["name"], "case": f"cases/{row['name']}",
-                                     "status": "failed", "cd": None, "convergence_plot": None,
+                                     "status": Outcome.FAILED, "cd": None, "convergence_plot": None,
                                      "reason": f"{type(exc).__name__}: {exc}"})
     if cases:
         options = BatchOptions(ntasks_per_case=spec.cfd.n_procs, max_parallel=spec.cfd.max_parallel,
@@ -139,8 +128,8 @@ def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict,
                                if record["job_id"] else "CFD cases on Slurm: none needed a run")
     for name, case in cases:
         entry = _case_entry(name, case, out)
-        if entry["status"] in ("pending", "running"):
-            entry["status"] = "submitted" if entry["status"] == "pending" else "running"
+        if entry["status"] in (CaseState.PENDING, CaseState.RUNNING):
+            entry["status"] = Outcome.SUBMITTED if entry["status"] == CaseState.PENDING else CaseState.RUNNING
             entry["reason"] = "on Slurm; run the study again when the batch has finished"
         section["cases"].append(entry)
         progress.step(summary_line(entry, f"case {entry['design']}"))

@@ -2,15 +2,34 @@
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
 
 from geomtools.records import RecordFileError, Schema, read_record, write_record
 
-__all__ = ["STAGE_SCHEMA", "StudyProgress", "stage_current", "write_stamp"]
+__all__ = ["STAGE_SCHEMA", "Outcome", "StudyProgress", "stage_current", "write_stamp"]
 
 #: Schema of a stage's stamp (``gears/stage.json``, ``prints/stage.json``,
 #: ``cases/NAME/study_inputs.json``): the hash of the inputs it was made from.
 STAGE_SCHEMA = Schema("aerotail-study-stage", 1)
+
+
+class Outcome(StrEnum):
+    """How a design, a study's case entry or a stage ended, beside the case
+    states of :class:`cfd_cases.records.CaseState` that a case entry also takes."""
+
+    #: Made by this run.
+    BUILT = "built"
+    #: Kept: an earlier run made it from the same inputs.
+    CURRENT = "current"
+    #: Could not be made; the entry holds the reason.
+    FAILED = "failed"
+    #: A case handed to Slurm and not finished yet.
+    SUBMITTED = "submitted"
+    #: A ranking row with a C_d that is not from this study's CFD.
+    OK = "ok"
+    #: The print stage wrote and checked its parts.
+    DONE = "done"
 
 
 class StudyProgress:

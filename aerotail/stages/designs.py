@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from aerotail.stages.common import StudyProgress
+from aerotail.stages.common import Outcome, StudyProgress
 from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
 from drag_inducers.films import FilmDesign
@@ -73,20 +73,20 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
     rows = []
     for name, design, reason in resolved:
         folder = out / "designs" / name
-        row = {"name": name, "folder": f"designs/{name}", "status": "failed", "preview": None}
+        row = {"name": name, "folder": f"designs/{name}", "status": Outcome.FAILED, "preview": None}
         if design is not None:
             digest = json_digest({"inputs": design.to_record(), "preview": preview})
             try:
-                row["status"] = "current"
+                row["status"] = Outcome.CURRENT
                 if not _is_current(folder, digest):
                     di_set = build_di_set(design)
                     di_set.record["inputs_sha256"] = digest
                     write_di_set(di_set, folder, preview=preview)
-                    row["status"] = "built"
+                    row["status"] = Outcome.BUILT
             except AerotailError as exc:
                 reason = str(exc)
-                row["status"] = "failed"
-        if row["status"] == "failed":
+                row["status"] = Outcome.FAILED
+        if row["status"] == Outcome.FAILED:
             folder.mkdir(parents=True, exist_ok=True)
             atomic_write_text(folder / "error.txt", f"design {name} could not be built:\n{reason}\n")
             # An earlier build's parts do not belong beside this failure.
@@ -103,5 +103,5 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
             row["_design"] = design
         rows.append(row)
         progress.step(f"design {name} {row['status']}"
-                      + (f": {row['error']}" if row["status"] == "failed" else ""))
+                      + (f": {row['error']}" if row["status"] == Outcome.FAILED else ""))
     return rows

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from aerotail.stages.common import StudyProgress, stage_current, write_stamp
+from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from aerotail.studyfile import gear_design
 from gears.pair import build_pair, write_pair
 from geomtools.errors import AerotailError
@@ -29,7 +29,7 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
         return {"enabled": False, "status": "not in the study"}
     g = spec.gears
     folder = out / "gears"
-    section = {"enabled": True, "folder": "gears", "status": "failed"}
+    section = {"enabled": True, "folder": "gears", "status": Outcome.FAILED}
     progress.stage("gear pair", None)
     try:
         table_digest = None
@@ -58,7 +58,7 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
             pictures={key: f"gears/{files[name]}" for key, name in _PICTURES if name in files},
             parts={name: f"gears/{files[name]}" for name in ("driving", "driven") if name in files})
     except AerotailError as exc:
-        section.update(status="failed", reason=str(exc))
+        section.update(status=Outcome.FAILED, reason=str(exc))
         folder.mkdir(parents=True, exist_ok=True)
         atomic_write_text(folder / "error.txt", f"the gear pair could not be built:\n{exc}\n")
         section["log"] = "gears/error.txt"
@@ -68,7 +68,7 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
 
 def gear_line(section: dict) -> str:
     """One line on the finished gear stage."""
-    if section.get("status") == "failed":
+    if section.get("status") == Outcome.FAILED:
         return f"gear pair failed: {section.get('reason')}"
     line = f"gear pair {section.get('status')}"
     wr = section.get("working_range_rad")

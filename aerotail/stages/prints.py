@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from aerotail.stages.common import StudyProgress, stage_current, write_stamp
+from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from aerotail.studyfile import gear_design
 from aerotail.units import parse_quantity
 from gears.body import Bore
@@ -42,7 +42,7 @@ def prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: St
         return {"enabled": False, "note": "print parts switched off in the study ([prints] run = false)",
                 "parts": []}
     material = get_material(spec.prints.material)
-    built = [(row["name"], row["_design"]) for row in designs if row["status"] != "failed"]
+    built = [(row["name"], row["_design"]) for row in designs if row["status"] != Outcome.FAILED]
     gear_ok = gears.get("enabled") and gears.get("status") == "meshes"
     digest = json_digest({"designs": [(name, design.to_record()) for name, design in built],
                           "gears": gears.get("inputs_sha256") if gear_ok else None,
@@ -57,7 +57,7 @@ def prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: St
         try:
             parts = _print_parts(spec, built, gears, gear_ok, material)
         except AerotailError as exc:
-            return {**section, "status": "failed", "reason": str(exc), "parts": []}
+            return {**section, "status": Outcome.FAILED, "reason": str(exc), "parts": []}
         progress.stage("print parts and slicer checks", len(parts))
         note = None
         try:
@@ -66,10 +66,10 @@ def prints_stage(spec, designs: list[dict], gears: dict, out: Path, progress: St
             note = f"{exc}: the parts are written and checked but not sliced"
             write_prints(parts, folder, slice=False)
         except AerotailError as exc:
-            return {**section, "status": "failed", "reason": str(exc), "parts": []}
+            return {**section, "status": Outcome.FAILED, "reason": str(exc), "parts": []}
         current = write_stamp(stamp, {"inputs_sha256": digest, "note": note})
     manifest = read_json(folder / "manifest.json")
-    section.update(status="done", note=current.get("note"), printer=manifest.get("printers"),
+    section.update(status=Outcome.DONE, note=current.get("note"), printer=manifest.get("printers"),
                    slicer=manifest.get("slicer"),
                    parts=[{**part, "file": f"prints/{part['file']}"} for part in manifest["parts"]])
     return section

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from aerotail.stages.common import Outcome
+from cfd_cases.records import CaseState
 from drag_inducers.rank_rows import OperatingPoint, RankRow
 from drag_inducers.ranking import rank_designs
 from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
@@ -23,17 +25,17 @@ def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str |
     name = row["name"]
     case = cases.get(name)
     if case is not None:
-        if case["status"] in ("converged", "not_converged") and case.get("cd") is not None:
-            label = "converged" if case["status"] == "converged" else "not converged: iteration cap"
+        if case["status"] in (CaseState.CONVERGED, CaseState.NOT_CONVERGED) and case.get("cd") is not None:
+            label = "converged" if case["status"] == CaseState.CONVERGED else "not converged: iteration cap"
             return case["status"], case["cd"], f"cfd ({spec.cfd.preset} preset, {label})", None
-        if case["status"] in ("submitted", "running"):
+        if case["status"] in (Outcome.SUBMITTED, CaseState.RUNNING):
             return case["status"], None, "cfd", case.get("reason")
-        return "failed", None, "cfd", case.get("reason") or f"CFD case {case['status']}"
+        return Outcome.FAILED, None, "cfd", case.get("reason") or f"CFD case {case['status']}"
     supplied = dict(spec.cfd.supplied_cd)
     if name in supplied:
-        return "ok", supplied[name], "supplied in the study file", None
+        return Outcome.OK, supplied[name], "supplied in the study file", None
     film = row["film"]
-    return ("ok", CATALOGUE_CD[film],
+    return (Outcome.OK, CATALOGUE_CD[film],
             f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})", None)
 
 
@@ -45,7 +47,7 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
     cases = {c["design"]: c for c in cfd.get("cases", [])}
     rows = []
     for row in designs:
-        if row["status"] == "failed":
+        if row["status"] == Outcome.FAILED:
             continue
         status, cd, source, reason = _cd_for(spec, row, cases)
         design = row["_design"]
@@ -63,10 +65,10 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
         csv_text = ",".join(CSV_COLUMNS) + "\n"
     # Designs that could not be built have no frame: they are listed, unranked.
     for row in designs:
-        if row["status"] == "failed":
-            cells = {"design": row["name"], "status": "failed"}
+        if row["status"] == Outcome.FAILED:
+            cells = {"design": row["name"], "status": Outcome.FAILED}
             csv_text += ",".join(cells.get(column, "") for column in CSV_COLUMNS) + "\n"
-            record["rows"].append({"design": row["name"], "status": "failed", "rank": None,
+            record["rows"].append({"design": row["name"], "status": Outcome.FAILED, "rank": None,
                                    "cd": None, "cd_source": None, "reason": row.get("error")})
     atomic_write_text(out / "ranking.csv", csv_text)
     write_record(out / "ranking.json", RANKING_SCHEMA, record)
