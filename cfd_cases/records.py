@@ -27,7 +27,7 @@ from pathlib import Path
 
 from cfd_cases.spec import N_PROCS_RANGE, CfdCaseSpec, MeshPreset, is_case_name
 from geomtools.errors import InvalidDesign
-from geomtools.records import Fields, Schema, read_json, shown, write_record
+from geomtools.records import Fields, Schema, read_record, shown, write_record
 
 __all__ = [
     "BATCH_KIND",
@@ -48,9 +48,9 @@ CASE_KIND = "aerotail-cfd-case"
 #: ``kind`` of a batch record.
 BATCH_KIND = "aerotail-cfd-batch"
 
-CASE_SCHEMA = Schema("aerotail-cfd-case", 1)
-STATUS_SCHEMA = Schema("aerotail-cfd-status", 1)
-BATCH_SCHEMA = Schema("aerotail-cfd-batch", 1)
+CASE_SCHEMA = Schema("aerotail-cfd-case", 1, untagged_is_v1=True)
+STATUS_SCHEMA = Schema("aerotail-cfd-status", 1, untagged_is_v1=True)
+BATCH_SCHEMA = Schema("aerotail-cfd-batch", 1, untagged_is_v1=True)
 MESH_STUDY_SCHEMA = Schema("aerotail-cfd-mesh-study", 1)
 
 #: File names of the records in a case folder.
@@ -79,16 +79,10 @@ class CaseState(StrEnum):
 def _read_object(path: Path, schema: Schema, field: str) -> tuple[dict, Fields]:
     """The JSON object of a record file and its checker, refusing another schema.
 
-    A record without ``schema`` reads as the current version (see the
-    module notes).
+    A record without ``schema`` reads as version 1 (see the module notes and
+    :attr:`geomtools.records.Schema.untagged_is_v1`).
     """
-    record = read_json(path, field)
-    check = Fields(path, field)
-    check.mapping(record, "")
-    found = record.get("schema", schema.tag)
-    if found != schema.tag:
-        check.fail(f"is a record of schema {shown(found)}, not \"{schema.tag}\"")
-    return record, check
+    return read_record(path, schema, field), Fields(path, field)
 
 
 def _case_folders(value, key: str, check: Fields) -> tuple[str, ...]:

@@ -67,6 +67,11 @@ class Schema:
 
     name: str
     version: int
+    #: Whether a record without a ``schema`` key is read as version 1: true
+    #: for the records that existed, and were written by hand in case
+    #: folders, before records carried the key; a reader of version 2 or
+    #: later, or of a record type that always had it, refuses one.
+    untagged_is_v1: bool = False
 
     @property
     def tag(self) -> str:
@@ -152,6 +157,8 @@ def read_record(path, schema: Schema, field: str = "record") -> dict:
     fields = Fields(path, field)
     fields.mapping(record, "")
     found = record.get("schema")
+    if found is None and schema.untagged_is_v1 and schema.version == 1:
+        return record
     if found != schema.tag:
         if found is None:
             fields.fail(f"has no 'schema' (expected \"{schema.tag}\"); it was written by an older "
