@@ -20,7 +20,7 @@ python=${PYTHON:-python3}
 # The fast tests: everything but the files that drive OpenFOAM and Slurm
 # for minutes, and the check that the running environment is the locked set
 # (this one is the newest releases on purpose).
-select=(--ignore=tests/test_cfd_cases.py --ignore=tests/test_slurm.py
+select=(--ignore=tests/cfd_cases/test_cases.py --ignore=tests/cfd_cases/test_slurm.py
         --deselect=tests/test_lock.py::test_the_installed_packages_are_exactly_the_locked_ones)
 case "${1:-}" in
     --all) select=(--deselect=tests/test_lock.py::test_the_installed_packages_are_exactly_the_locked_ones) ;;

@@ -40,7 +40,7 @@ from geomtools.errors import InvalidDesign, MissingComponent
 from geomtools.export import StlFileError, read_stl
 from geomtools.records import RecordFileError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: A 20 x 20 x 1 mm plate: the frontal area and reference length of its body.
 PLATE_AREA = ["--frontal-area", "4cm2", "--ref-length", "20mm"]

@@ -36,7 +36,7 @@ from drag_inducers.ranking_io import PLOT_MAX_DESIGNS
 from drag_inducers.torque import tail_torques
 from geomtools.errors import InvalidDesign
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OK_CSV = "design,cd\na.1,1.4\na.2,1.5\nc.2,1.38\n"
 POINT = ["--omega", "150rad/s"]
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import trimesh
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: Design a.2 of the rig: I frame, b = 3.5 cm, semi-cylinder on the short edges, style 2.
 BUILD_A2 = ["di", "build", "--ribs", "2", "--rim", "3.5cm", "--frame-length", "12cm",

@@ -23,7 +23,7 @@ from aerotail.cli import main
 from cli_helpers import run_error
 from gears import limits
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 PUBLISHED = ["gears", "build", "--g0", "1.96", "--slope", "0.306/rad", "--centre-distance", "3cm",
              "--teeth", "20", "--pressure-angle", "14.5deg"]

@@ -33,7 +33,7 @@ from aerotail.cli._common import (
 )
 from geomtools.errors import AerotailError, InfeasibleDesign, InvalidDesign
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 BUDGET = ["frame", "budget", "--balancer-mass", "5g", "--fraction", "0.1",
           "--section-diameter", "2mm", "--density", "1.11g/cm3"]

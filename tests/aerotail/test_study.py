@@ -22,7 +22,7 @@ from aerotail.study import StudyProgress, run_study
 from drag_inducers.rig import CATALOGUE_CD
 from aerotail.studyfile import load_study
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 MINI = """
 name = "mini study"

@@ -20,7 +20,7 @@ import trimesh
 from aerotail.cli import main
 from cli_helpers import run_error
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: The issue's command: the published pair.
 PUBLISHED = ["gears", "build", "--g0", "1.96", "--slope", "0.306/rad", "--centre-distance", "3cm",

@@ -1,6 +1,6 @@
 """Reading OpenFOAM force, coefficient and residual output by column header.
 
-Golden files live in tests/data/openfoam/<layout>/postProcessing: one real
+Golden files live in tests/cfd_cases/data/openfoam/<layout>/postProcessing: one real
 v1912 run (``v1912_real``) and hand-made files for the other layouts.
 """
 
