@@ -33,6 +33,9 @@ _LEAF = 4
 _CHUNK = 200_000
 #: Sine of the angle between two faces below which they count as parallel.
 _PARALLEL = 1e-9
+#: Default crossing depth, as a share of the body's diagonal: two faces that
+#: pass through each other by less are touching, not crossing.
+_DEPTH_REL = 1e-6
 
 
 def _overlap(lo: np.ndarray, hi: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -182,7 +185,7 @@ def crossing_faces(vertices, faces, depth: float | None = None, limit: int | Non
         return np.zeros((0, 2), dtype=np.int64)
     corners = vertices[faces]
     if depth is None:
-        depth = 1e-6 * float(np.linalg.norm(np.ptp(vertices, axis=0)))
+        depth = _DEPTH_REL * float(np.linalg.norm(np.ptp(vertices, axis=0)))
     pairs = _box_pairs(corners.min(axis=1), corners.max(axis=1))
     if len(pairs):
         shared = (faces[pairs[:, 0]][:, :, None] == faces[pairs[:, 1]][:, None, :]).sum(axis=(1, 2))

@@ -66,7 +66,7 @@ def _convex_ccw(polygon) -> np.ndarray:
         bad = (int(np.argmin(sin_turn)) + 1) % len(p)
         raise ValueError(f"polygon must be convex: vertex {bad} at {p[bad].tolist()} is reflex")
     turning = float(np.sum(np.arctan2(cross, dot)))
-    if abs(turning - 2.0 * math.pi) > 1e-6:
+    if abs(turning - 2.0 * math.pi) > TOL.turning_rad:
         raise ValueError(
             f"polygon must be simple and convex: its edges turn {turning / (2 * math.pi):.3g} times")
     return p

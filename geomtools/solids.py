@@ -79,7 +79,7 @@ def placed(solid: Manifold, rotation: np.ndarray, offset: np.ndarray, what: str)
     offset = np.asarray(offset, float)
     if rotation.shape != (3, 3) or offset.shape != (3,):
         raise ValueError(f"rotation must be (3, 3) and offset (3,), got {rotation.shape} and {offset.shape}")
-    if abs(np.linalg.det(rotation) - 1.0) > 1e-9:
+    if abs(np.linalg.det(rotation) - 1.0) > TOL.rotation_det:
         raise ValueError(f"rotation must have determinant +1, got {np.linalg.det(rotation):.6g}")
     matrix = np.ascontiguousarray(np.column_stack([rotation, offset]))
     return checked(solid.transform(matrix), what)
@@ -298,13 +298,13 @@ def ring_solid(polygon, ring_scale, ring_height_m) -> Manifold:
     z = np.asarray(ring_height_m, float)
     if s.ndim != 1 or s.shape != z.shape or len(s) < 2:
         raise ValueError(f"ring_scale and ring_height_m must be equal (k >= 2,) arrays, got {s.shape}, {z.shape}")
-    if abs(s[0] - 1.0) > 1e-12 or np.any(np.diff(s) >= 0) or s[-1] < 0:
+    if abs(s[0] - 1.0) > TOL.scale_rel or np.any(np.diff(s) >= 0) or s[-1] < 0:
         raise ValueError(f"ring_scale must decrease strictly from 1 to >= 0, got {s}")
     if np.any(np.diff(z) < 0) or z[-1] <= z[0]:
         raise ValueError(f"ring_height_m must not decrease and must rise overall, got {z}")
     angles = np.arctan2(poly[:, 1], poly[:, 0])
     turning = np.diff(np.unwrap(np.append(angles, angles[0])))
-    if np.any(turning <= 0) or abs(turning.sum() - 2 * np.pi) > 1e-6:
+    if np.any(turning <= 0) or abs(turning.sum() - 2 * np.pi) > TOL.turning_rad:
         raise GeometryError("ring_solid needs a polygon star-shaped about the origin")
     apex = s[-1] == 0.0
     rings = s[:-1] if apex else s

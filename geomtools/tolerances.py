@@ -25,6 +25,14 @@ class Tolerances:
     solver_rel: float = 1e-6
     #: Smallest triangle area, m^2, below which a facet is degenerate.
     degenerate_area_m2: float = 1e-16
+    #: A rotation matrix's determinant may differ from +1 by this, unitless
+    #: (the rounding of a product of a few rotations).
+    rotation_det: float = 1e-9
+    #: A ring scale within this of 1 is the full outline, unitless.
+    scale_rel: float = 1e-12
+    #: The edges of a simple closed polygon turn 2 pi within this, radians;
+    #: a polygon that winds twice or folds back is off by at least pi.
+    turning_rad: float = 1e-6
 
 
 TOL = Tolerances()

@@ -71,14 +71,7 @@ def require_count(field: str, value, what: str, low: int, high: int) -> int:
 def require_finite(field: str, value, what: str, unit: str = "") -> float:
     """``value`` as a float if it is a finite real number (of any sign).
 
-    Parameters
-    ----------
-    field : str
-        Design-record name of the parameter (``"slope_per_rad"``).
-    what : str
-        How the message names it ("slope slope_per_rad").
-    unit : str
-        Unit quoted after the value ("rad"); empty for a pure number.
+    The parameters are those of :func:`require_positive`.
 
     Raises
     ------

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import datetime
 import errno
+import importlib
 import logging
 import os
 import sys
@@ -32,19 +33,41 @@ import click
 
 from aerotail import __version__
 from aerotail.cli._common import PROG, UsageFailure, error_line, option_label
-from aerotail.cli.cfd import cfd_group
-from aerotail.cli.di import di_group
-from aerotail.cli.frame import frame_group
-from aerotail.cli.gears import gears_group
-from aerotail.cli.rank import rank_command
-from aerotail.cli.study import study_group
 from geomtools.errors import AerotailError
 
 __all__ = ["cli", "main"]
 
 
+#: Each command of the root group and the module and name that define it.
+COMMANDS = {
+    "frame": ("aerotail.cli.frame", "frame_group"),
+    "di": ("aerotail.cli.di", "di_group"),
+    "study": ("aerotail.cli.study", "study_group"),
+    "cfd": ("aerotail.cli.cfd", "cfd_group"),
+    "gears": ("aerotail.cli.gears", "gears_group"),
+    "rank": ("aerotail.cli.rank", "rank_command"),
+}
+
+
+class _LazyGroup(click.Group):
+    """The root group: a command's module is imported when it is asked for,
+    so ``aerotail gears ...`` does not pay for the CFD or the ranking code."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(COMMANDS) | set(self.commands))
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name in self.commands or name not in COMMANDS:
+            return super().get_command(ctx, name)
+        module, attribute = COMMANDS[name]
+        command = getattr(importlib.import_module(module), attribute)
+        self.add_command(command, name)
+        return command
+
+
 @click.group(
     PROG,
+    cls=_LazyGroup,
     context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
 )
 @click.version_option(__version__, "--version", prog_name=PROG)
@@ -56,12 +79,6 @@ def cli() -> None:
     """
 
 
-cli.add_command(frame_group)
-cli.add_command(di_group)
-cli.add_command(study_group)
-cli.add_command(cfd_group)
-cli.add_command(gears_group)
-cli.add_command(rank_command)
 
 
 def _subcommand_path(ctx: click.Context | None) -> str:
