@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from manifold3d import CrossSection, Error, Manifold, Mesh64, OpType
+from manifold3d import CrossSection, Error, JoinType, Manifold, Mesh64, OpType
 
 from geomtools.errors import GeometryError
 from geomtools.profiles import as_polygon, is_counter_clockwise
@@ -245,8 +245,6 @@ def offset_polygon(polygon, delta_m: float, round_segments: int = DEFAULT_SEGMEN
     -------
     (k, 2) float, metres, counter-clockwise
     """
-    from manifold3d import JoinType
-
     join = JoinType.Miter if delta_m < 0 else JoinType.Round
     result = cross_section(polygon).offset(delta_m, join, 10.0, round_segments)
     contours = result.to_polygons()

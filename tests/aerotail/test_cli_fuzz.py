@@ -145,14 +145,14 @@ def pool_for(path: tuple[str, ...], param: click.Parameter) -> list[str]:
 def leaf_commands():
     out = []
 
-    def walk(command, path):
+    def walk(command, path, ctx):
         if isinstance(command, click.Group):
-            for name, sub in sorted(command.commands.items()):
-                walk(sub, path + (name,))
+            for name in sorted(command.list_commands(ctx)):
+                walk(command.get_command(ctx, name), path + (name,), ctx)
         else:
             out.append((path, command))
 
-    walk(cli, ())
+    walk(cli, (), click.Context(cli))
     return out
 
 
