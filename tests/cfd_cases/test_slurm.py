@@ -14,6 +14,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -89,6 +90,20 @@ def processes_in(folder: Path) -> list[int]:
                     found.append(int(proc.name))
             except OSError:
                 continue
+    return found
+
+
+def runner_processes(case: Path) -> list[int]:
+    """Ids of the ``aerotail cfd run`` processes running ``case``."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            try:
+                words = (proc / "cmdline").read_bytes().decode(errors="replace").split("\0")
+            except OSError:
+                continue
+            if "aerotail.cli" in words and str(case.resolve()) in words:
+                found.append(int(proc.name))
     return found
 
 
@@ -254,8 +269,17 @@ def test_a_task_killed_past_its_trap_is_reported_failed(cluster, tmp_path):
     job = aerotail_json("cfd", "submit", case, "--slurm", env=cluster.env)["job_id"]
     wait_for(batch, cluster.env, lambda r: r["cases"][0]["step"] in ("snappyHexMesh", "checkMesh", "simpleFoam"))
     # SIGKILL to the task's shell: no trap runs, the status file still says running.
+    # The runner the shell started would live on (the test cluster tracks no
+    # process tree) and might finish the case before the check below; a lost
+    # node takes it too, so it is killed first, with the OpenFOAM it left.
+    runners = runner_processes(case)
+    assert runners, "the task's runner was not found"
+    for pid in runners:
+        os.kill(pid, signal.SIGKILL)
     killed = cluster.run("scancel", "--batch", "--signal=KILL", f"{job}_0")
     assert killed.returncode == 0, killed.stderr
+    for pid in processes_in(case):
+        os.kill(pid, signal.SIGKILL)
     status = wait_for(batch, cluster.env, lambda r: r["complete"])
     entry = status["cases"][0]
     assert read_status(case)["state"] == "running"
