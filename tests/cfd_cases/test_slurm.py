@@ -107,6 +107,21 @@ def runner_processes(case: Path) -> list[int]:
     return found
 
 
+def parent_of(pid: int) -> int:
+    """The parent process id of ``pid``."""
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    return int(stat.rsplit(")", 1)[1].split()[1])
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` is a process that has not ended (a zombie has)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
 @pytest.fixture(scope="module")
 def cluster():
     with SlurmCluster() as running:
@@ -271,14 +286,21 @@ def test_a_task_killed_past_its_trap_is_reported_failed(cluster, tmp_path):
     # SIGKILL to the task's shell: no trap runs, the status file still says running.
     # The runner the shell started would live on (the test cluster tracks no
     # process tree) and might finish the case before the check below; a lost
-    # node takes it too, so it is killed first, with the OpenFOAM it left.
+    # node takes it too.  It is frozen first (were it killed first, the shell
+    # would see it end and mark the case failed), then killed after the
+    # shell, with the OpenFOAM it left.
     runners = runner_processes(case)
     assert runners, "the task's runner was not found"
+    shells = {parent_of(pid) for pid in runners}
     for pid in runners:
-        os.kill(pid, signal.SIGKILL)
+        os.kill(pid, signal.SIGSTOP)
     killed = cluster.run("scancel", "--batch", "--signal=KILL", f"{job}_0")
     assert killed.returncode == 0, killed.stderr
-    for pid in processes_in(case):
+    deadline = time.monotonic() + 60
+    while any(alive(pid) for pid in shells):
+        assert time.monotonic() < deadline, "the task's shell outlived its SIGKILL by a minute"
+        time.sleep(0.1)
+    for pid in runners + processes_in(case):
         os.kill(pid, signal.SIGKILL)
     status = wait_for(batch, cluster.env, lambda r: r["complete"])
     entry = status["cases"][0]
