@@ -127,6 +127,7 @@ def run_study(spec, out_dir, preview: bool = True, progress: StudyProgress | Non
 
     for row in designs:
         row.pop("_design", None)
+        row.pop("_record", None)
     gears.pop("_built", None)
     summary = {
         "study": {"name": spec.name, "source": spec.source, "inputs": spec.to_record()},

@@ -59,7 +59,7 @@ that a misspelt key never silently falls back to a default::
     bore = "hex:5.5mm"
 
     [prints]
-    material = "pla"              # pla, petg or tough-2000
+    material = "pla"              # pla, petg, abs or tough-2000 (any case)
     slice = true
     pinion = { teeth = 12, module = "1.5mm", rack_teeth = 20 }   # optional
 """

@@ -14,7 +14,6 @@ from cfd_cases.slurm import BatchOptions, SlurmError, submit
 from cfd_cases.spec import CfdCaseSpec
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
-from drag_inducers.design_record import DesignRecord
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.records import file_digest, json_digest
 
@@ -42,7 +41,7 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
         entry = {"design": name, "case": f"cases/{name}", "status": Outcome.FAILED, "cd": None,
                  "convergence_plot": None}
         try:
-            _write_study_case(spec, row, out, case)
+            _write_study_case(spec, row, case)
 
             def told(step, iteration, total, name=name):
                 if iteration is not None:
@@ -59,10 +58,10 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
     return section
 
 
-def _write_study_case(spec, row: dict, out: Path, case: Path) -> None:
+def _write_study_case(spec, row: dict, case: Path) -> None:
     """Write (or keep, when its inputs are unchanged) the CFD case of a built design."""
     name = row["name"]
-    design = DesignRecord.from_record(out / row["folder"])
+    design = row["_record"]
     mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
     case_spec = CfdCaseSpec(name=name, frontal_area_m2=design.reference_area_m2,
                             ref_length_m=design.reference_length_m,
@@ -105,7 +104,7 @@ def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict,
     for row in built:
         case = out / "cases" / row["name"]
         try:
-            _write_study_case(spec, row, out, case)
+            _write_study_case(spec, row, case)
             cases.append((row["name"], case))
         except (AerotailError, OSError) as exc:
             section["cases"].append({"design": row["name"], "case": f"cases/{row['name']}",

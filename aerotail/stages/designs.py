@@ -58,16 +58,21 @@ def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DI
     return out
 
 
-def _is_current(folder: Path, digest: str) -> bool:
-    """Whether ``folder`` holds a design built from inputs of hash ``digest``."""
+def _current_record(folder: Path, digest: str) -> DesignRecord | None:
+    """The record in ``folder`` if it was built from inputs of hash ``digest``, else None."""
     try:
-        return DesignRecord.from_record(folder).inputs_sha256 == digest
+        record = DesignRecord.from_record(folder)
     except RecordFileError:
-        return False
+        return None
+    return record if record.inputs_sha256 == digest else None
 
 
 def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyProgress) -> list[dict]:
-    """Build (or keep) every design; one row per design, failures with their reason."""
+    """Build (or keep) every design; one row per design, failures with their reason.
+
+    A built row keeps its :class:`DIDesign` under ``_design`` and its read-back
+    record under ``_record`` for the later stages (the study drops both).
+    """
     resolved = resolve_designs(spec, optimisation)
     progress.stage("building designs", len(resolved))
     rows = []
@@ -78,10 +83,12 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
             digest = json_digest({"inputs": design.to_record(), "preview": preview})
             try:
                 row["status"] = Outcome.CURRENT
-                if not _is_current(folder, digest):
+                record = _current_record(folder, digest)
+                if record is None:
                     di_set = build_di_set(design)
                     di_set.record["inputs_sha256"] = digest
                     write_di_set(di_set, folder, preview=preview)
+                    record = DesignRecord.from_record(folder)
                     row["status"] = Outcome.BUILT
             except AerotailError as exc:
                 reason = str(exc)
@@ -93,7 +100,6 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
             remove_stale(folder, DESIGN_OUTPUT, {"error.txt"})
             row.update(error=reason, log=f"designs/{name}/error.txt")
         else:
-            record = DesignRecord.from_record(folder)
             frame = design.frame
             row.update(n_ribs=frame.n_ribs, rim_m=frame.rim_m, film=design.film.kind.value,
                        arch=design.film.arch.value, style=int(design.style),
@@ -101,6 +107,7 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
                        frame_mass_kg=record.frame_mass_kg, reference_length_m=record.reference_length_m,
                        preview=f"designs/{name}/{record.preview}" if record.preview else None)
             row["_design"] = design
+            row["_record"] = record
         rows.append(row)
         progress.step(f"design {name} {row['status']}"
                       + (f": {row['error']}" if row["status"] == Outcome.FAILED else ""))
