@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+from cfd_cases.symmetry import SYMMETRY_SETTINGS
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_count, require_positive
 
@@ -33,13 +34,28 @@ RHO_AIR_KG_PER_M3 = 1.225
 NU_AIR_M2_PER_S = 1.5e-5
 
 
-#: k-epsilon models of OpenFOAM v1912 that share the wall functions written here.
-TURBULENCE_MODELS = ("realizableKE", "kEpsilon", "RNGkEpsilon")
+#: RAS models of OpenFOAM v1912 a case may use: the k-epsilon family (wall
+#: functions of the log layer: nutkWallFunction, epsilonWallFunction) and
+#: k-omega SST (omegaWallFunction and Spalding's law, nutUSpaldingWallFunction,
+#: which holds from the viscous sublayer to the log layer, so near-wall layers
+#: of any y+ may be added).
+TURBULENCE_MODELS = ("realizableKE", "kEpsilon", "RNGkEpsilon", "kOmegaSST")
+#: Models that solve for omega rather than epsilon.
+OMEGA_MODELS = ("kOmegaSST",)
+
+#: Solvers: the steady SIMPLE solver, or the transient PIMPLE one run at a
+#: fixed time step (``courant``) for ``max_iterations`` steps, its C_d averaged
+#: over the last ``cd_window`` steps.
+SOLVERS = ("simpleFoam", "pimpleFoam")
+#: Peak speed round a bluff body relative to the inlet speed, used to size a
+#: transient time step from the Courant number (a cup's rim sees about 1.6 U).
+PEAK_SPEED_RATIO = 2.0
 
 
 #: The range of every number of a preset, ends included (floats must also be
 #: positive).  Refinement levels past 7 at the body or 6 in the wake are
-#: beyond what a desktop meshes; a window of one iteration is no average;
+#: beyond what a desktop meshes; the stopping rule's window needs three
+#: values at least (a line through two has no scatter to judge it by);
 #: clearances and the wake box are bounded only against typing errors (the
 #: tunnel's cell count is checked when a case is written).
 SETTING_RANGES = {
@@ -47,7 +63,7 @@ SETTING_RANGES = {
     "surface_level": (0, 7),
     "wake_level": (0, 6),
     "max_iterations": (1, 100_000),
-    "cd_window": (2, 10_000),
+    "cd_window": (3, 10_000),
     "cd_tolerance": (1e-15, 1.0),
     "cd_rule_start": (0, 100_000),
     "wake_upstream": (0.0, 50.0),
@@ -61,6 +77,8 @@ SETTING_RANGES = {
     "cells_between_levels": (1, 10),
     "relaxation_u": (0.0, 2.0),
     "relaxation_turbulence": (0.0, 2.0),
+    "wall_layers": (0, 10),
+    "courant": (0.0, 20.0),
 }
 
 #: Settings whose upper end is excluded: a relaxation factor of 2 or more
@@ -85,19 +103,23 @@ class MeshPreset:
     #: Refinement levels at the body surface (and its feature edges) and in the wake box.
     surface_level: int
     wake_level: int
-    #: Iteration cap of simpleFoam.
+    #: Iteration cap of the solver (time steps of the transient one).
     max_iterations: int = 1000
-    #: Stopping rule: the running mean of C_d over ``cd_window`` iterations
-    #: changes by less than ``cd_tolerance`` (runTimeControl, average).
-    #: v1912's average condition compares the window mean from one iteration
-    #: to the next, so its tolerance bounds the drift per iteration: 2e-4
-    #: lets C_d drift at most 0.01 over a 50-iteration window (1e-3 let the
-    #: standard hemisphere stop at iteration 179 while C_d still rose 0.5 %
-    #: per 30 iterations).
+    #: Stopping rule (:mod:`cfd_cases.stopping`, applied by the runner): C_d
+    #: has settled when, over the last ``cd_window`` iterations (time steps),
+    #: its least-squares drift across the window plus two standard errors of
+    #: that drift is at most ``cd_tolerance`` of |mean C_d|: 1e-3 is 0.1 % of
+    #: C_d across the window.  ``cd_tolerance`` is relative since this rule
+    #: came in; cases written before it held an absolute bound on v1912's
+    #: runTimeControl ``average`` condition, |window mean - current C_d|
+    #: (2e-4), which a settled C_d that wiggles by more never meets (the
+    #: plate's ``ci`` case ran to its cap with a window std of 0.00015 on
+    #: 1.166).  Their records still read, the number taken as relative.
     cd_window: int = 50
-    cd_tolerance: float = 2e-4
-    #: The rule looks only from this iteration on: earlier, while the flow
-    #: sets up, the window mean can stand still by chance for a moment.
+    cd_tolerance: float = 1e-3
+    #: The rule looks only from this iteration on (its first window ends at
+    #: ``cd_rule_start + cd_window``): earlier, while the flow sets up, C_d
+    #: can turn through a flat stretch that a window would call settled.
     cd_rule_start: int = 200
     #: Wake box: from ``wake_upstream`` D before the body to ``wake_downstream``
     #: D behind it, ``wake_half_width`` D to each side of its centre.
@@ -120,6 +142,17 @@ class MeshPreset:
     #: below 2; values above 1 over-relax and, as a rule, diverge.
     relaxation_u: float = 0.9
     relaxation_turbulence: float = 0.7
+    #: Near-wall cell layers snappyHexMesh adds on the body (0: none); only with
+    #: k-omega SST, whose wall treatment holds at any y+.
+    wall_layers: int = 0
+    #: The solver (:data:`SOLVERS`).
+    solver: str = "simpleFoam"
+    #: Courant number of the transient solver's fixed time step, on the
+    #: smallest cell at :data:`PEAK_SPEED_RATIO` times the inlet speed.
+    courant: float = 1.0
+    #: ``auto``: cut the tunnel at the body's mirror planes through the flow
+    #: axis (:mod:`cfd_cases.symmetry`); ``off``: the whole tunnel.
+    symmetry: str = "off"
 
     def __post_init__(self):
         for item in fields(self):
@@ -139,6 +172,15 @@ class MeshPreset:
         if not isinstance(self.turbulence_model, str) or self.turbulence_model not in TURBULENCE_MODELS:
             raise InvalidDesign("turbulence_model", f"unknown turbulence model {self.turbulence_model!r}; "
                                 f"choose one of {', '.join(TURBULENCE_MODELS)}")
+        if not isinstance(self.solver, str) or self.solver not in SOLVERS:
+            raise InvalidDesign("solver", f"unknown solver {self.solver!r}; choose one of {', '.join(SOLVERS)}")
+        if not isinstance(self.symmetry, str) or self.symmetry not in SYMMETRY_SETTINGS:
+            raise InvalidDesign("symmetry", f"symmetry must be one of {', '.join(SYMMETRY_SETTINGS)}, "
+                                f"got {self.symmetry!r}")
+        if self.wall_layers and self.turbulence_model not in OMEGA_MODELS:
+            raise InvalidDesign("wall_layers", f"wall_layers {self.wall_layers} needs a wall treatment valid at "
+                                f"any y+: use turbulence_model kOmegaSST (the {self.turbulence_model} wall "
+                                "functions assume the first cell in the log layer)")
         if self.max_iterations <= self.cd_rule_start + self.cd_window:
             raise InvalidDesign("max_iterations", f"max_iterations {self.max_iterations} must exceed the "
                                 f"stopping rule's start {self.cd_rule_start} plus its window {self.cd_window}")
@@ -148,6 +190,22 @@ class MeshPreset:
         base = ref_length_m / self.base_cells_per_length
         return {"base_cell_m": base, "surface_cell_m": base / 2 ** self.surface_level,
                 "wake_cell_m": base / 2 ** self.wake_level}
+
+    @property
+    def transient(self) -> bool:
+        return self.solver == "pimpleFoam"
+
+    def time_step_s(self, ref_length_m: float, speed_m_per_s: float) -> float | None:
+        """The transient solver's fixed time step (None for the steady solver).
+
+        ``courant`` times the smallest cell over :data:`PEAK_SPEED_RATIO` times
+        the inlet speed.
+        """
+        if not self.transient:
+            return None
+        sizes = self.cell_sizes(ref_length_m)
+        smallest = min(sizes["surface_cell_m"], sizes["wake_cell_m"])
+        return self.courant * smallest / (PEAK_SPEED_RATIO * speed_m_per_s)
 
     def refined(self, factor: float) -> "MeshPreset":
         """The same preset with every cell ``factor`` times smaller (for a mesh study).
@@ -285,7 +343,18 @@ class CfdCaseSpec:
                 "inlet_k_m2_per_s2": self.inlet_k_m2_per_s2,
                 "inlet_epsilon_m2_per_s3": self.inlet_epsilon_m2_per_s3,
                 "reynolds_number": self.reynolds_number,
-                "cell_sizes": self.mesh.cell_sizes(self.ref_length_m)}
+                "cell_sizes": self.mesh.cell_sizes(self.ref_length_m),
+                "time_step_s": self.time_step_s}
+
+    @property
+    def time_step_s(self) -> float | None:
+        """The transient solver's time step (None for the steady solver)."""
+        return self.mesh.time_step_s(self.ref_length_m, self.speed_m_per_s)
+
+    @property
+    def inlet_omega_per_s(self) -> float:
+        """omega = epsilon / (C_mu k), the same inlet turbulence as epsilon."""
+        return self.inlet_epsilon_m2_per_s3 / (0.09 * self.inlet_k_m2_per_s2)
 
 
 def decomposition(n_procs: int) -> tuple[int, int, int]:
@@ -301,3 +370,36 @@ def decomposition(n_procs: int) -> tuple[int, int, int]:
         smallest = min(range(3), key=lambda i: (split[i], -i))
         split[smallest] *= p
     return split[0], split[1], split[2]
+
+
+#: Numerical uncertainty of a C_d computed on each preset's mesh, as a
+#: fraction of C_d: the band a case carries when no mesh study of its own
+#: gives it a grid convergence index (:func:`cfd_cases.results.case_result`).
+#: The bands come from the three-level mesh studies of the README's CFD
+#: section, measured by ``python benchmarks/cfd_candidates.py``.  Until those
+#: are in, the figures stand for the differences between neighbouring levels
+#: of the hemisphere cup's ``standard`` study, about 5 % (1.345 on the medium
+#: mesh against 1.272 on the fine one: 5.7 % of the fine value) and 1.5 %
+#: (1.365 on the coarse mesh against 1.345).
+PRESET_CD_UNCERTAINTY = {  # lead: replace with the measured band
+    "ci": 0.05,
+    "standard": 0.05,
+    "accurate": 0.05,
+}
+
+
+def preset_cd_uncertainty(name: str) -> float:
+    """The relative C_d uncertainty of preset ``name`` (0.05 is 5 % of C_d).
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``preset``: a name that is not a preset, or a preset with
+        no measured band in :data:`PRESET_CD_UNCERTAINTY`.
+    """
+    if name not in PRESETS:
+        raise InvalidDesign("preset", f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
+    if name not in PRESET_CD_UNCERTAINTY:
+        raise InvalidDesign("preset", f"preset {name!r} has no measured C_d uncertainty; presets with one: "
+                                      f"{', '.join(PRESET_CD_UNCERTAINTY)}")
+    return PRESET_CD_UNCERTAINTY[name]

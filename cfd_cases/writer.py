@@ -2,8 +2,10 @@
 
 The case is self-contained: the body's STL (metres) is in
 ``constant/triSurface``, every dictionary is written with foamlib, and the
-``Allrun`` / ``Allclean`` scripts run it with plain OpenFOAM.  ``case.json``
-records the design, the inputs, the mesh sizes and the aerotail version.
+``Allrun`` / ``Allclean`` scripts run it with plain OpenFOAM (to the iteration
+cap: the C_d stopping rule is the runner's, see :func:`_write_control`).
+``case.json`` records the design, the inputs, the mesh sizes and the aerotail
+version.
 
 Geometry: flow along +z; the body's open side faces -z (upstream).  The
 tunnel's patches are ``inlet`` (z min), ``outlet`` (z max), ``sides`` (the
@@ -13,7 +15,8 @@ four walls, slip) and the body, ``body`` (a wall).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+import signal
+from dataclasses import dataclass, replace
 from importlib import metadata
 from pathlib import Path
 
@@ -22,8 +25,10 @@ import trimesh
 from foamlib import FoamFieldFile, FoamFile
 
 from cfd_cases.intersections import crossing_faces
+from cfd_cases.symmetry import AXES, Symmetry, symmetry_of, turned
 from cfd_cases.records import CASE_FILE, CASE_KIND, CASE_SCHEMA, STATUS_FILE
-from cfd_cases.spec import NU_AIR_M2_PER_S, RHO_AIR_KG_PER_M3, CfdCaseSpec, decomposition
+from cfd_cases.spec import (NU_AIR_M2_PER_S, OMEGA_MODELS, RHO_AIR_KG_PER_M3, SOLVERS, CfdCaseSpec,
+                             decomposition)
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.export import write_stl
 from geomtools.meshcheck import as_stored, check_mesh
@@ -35,7 +40,14 @@ from geomtools.solids import from_arrays
 FORCES = "forces"
 COEFFS = "forceCoeffs"
 RESIDUALS = "solverInfo"
+YPLUS = "yPlus"
+#: The C_d stopping rule, as ``case.json`` names it: the runner applies it
+#: (:mod:`cfd_cases.stopping`); it is no function object of the case.
 STOP_RULE = "cdSettled"
+#: The signal on which the solver writes its last time and ends
+#: (``OptimisationSwitches/stopAtWriteNowSignal`` of ``controlDict``): the
+#: runner sends it when the stopping rule is met.
+STOP_SIGNAL = signal.SIGUSR1
 
 #: The steps of a case, in order: (log name, command). ``{np}`` marks the
 #: solver's MPI width.  Allrun and the runner both follow this list.
@@ -47,23 +59,24 @@ MESH_STEPS = [
 ]
 
 
-def solve_steps(n_procs: int) -> list[tuple[str, list[str]]]:
-    """Solver steps: serial, or decompose / mpirun / reconstruct."""
+def solve_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list[str]]]:
+    """Solver steps: serial, or decompose / mpirun / reconstruct (``solver`` of :data:`cfd_cases.spec.SOLVERS`)."""
     if n_procs == 1:
-        return [("simpleFoam", ["simpleFoam"])]
+        return [(solver, [solver])]
     return [("decomposePar", ["decomposePar", "-force"]),
-            ("simpleFoam", ["mpirun", "-np", str(n_procs), "simpleFoam", "-parallel"]),
+            (solver, ["mpirun", "-np", str(n_procs), solver, "-parallel"]),
             ("reconstructPar", ["reconstructPar", "-latestTime"])]
 
 
-def case_steps(n_procs: int) -> list[tuple[str, list[str]]]:
-    return MESH_STEPS + solve_steps(n_procs)
+def case_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list[str]]]:
+    return MESH_STEPS + solve_steps(n_procs, solver)
 
 
 #: What :func:`write_case` writes at the top of a case folder.
 WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", CASE_FILE)
 #: Logs of every step a case can run (``log.<step>``).
-STEP_LOGS = tuple(dict.fromkeys(f"log.{name}" for name, _ in case_steps(2) + solve_steps(1)))
+STEP_LOGS = tuple(dict.fromkeys(f"log.{name}" for solver in SOLVERS
+                                 for name, _ in case_steps(2, solver) + solve_steps(1, solver)))
 
 
 @dataclass(frozen=True)
@@ -187,7 +200,11 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
         the rule refuses.
     """
     info = check_body(body_m, spec)
-    geometry = _tunnel(spec, info)
+    symmetry = symmetry_of(body_m, spec.mesh.symmetry)
+    if symmetry.planes and symmetry.normal_deg != 0.0:
+        body_m = turned(body_m, symmetry)
+        info = replace(info, bounds_m=np.asarray(body_m.bounds))
+    geometry = _tunnel(spec, info, symmetry)
     case = Path(out_dir)
     try:
         holds_case = (case / CASE_FILE).is_file()
@@ -206,9 +223,9 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
     _write_snappy(case, spec, info, geometry)
     _write_physics(case, spec.mesh)
     _write_numerics(case, spec.mesh)
-    _write_control(case, spec, info)
+    _write_control(case, spec, info, symmetry)
     _write_decomposition(case, spec)
-    _write_fields(case, spec)
+    _write_fields(case, spec, symmetry)
     _write_scripts(case, spec)
     record = {
         "kind": CASE_KIND,
@@ -220,21 +237,30 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
                  "projected_area_m2": info.projected_area_m2},
         "tunnel": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in geometry.items()},
         "flow_direction": [0.0, 0.0, 1.0],
-        "patches": {"inlet": "z min", "outlet": "z max", "sides": "slip walls", "body": "no-slip wall"},
+        "patches": {"inlet": "z min", "outlet": "z max", "sides": "slip walls", "body": "no-slip wall",
+                    **({"symmetry": f"symmetry planes {', '.join(p + ' = centre' for p in symmetry.planes)}"}
+                       if symmetry.planes else {})},
+        "symmetry": symmetry.to_record(),
         "function_objects": {"forces": FORCES, "coefficients": COEFFS, "residuals": RESIDUALS,
-                             "stop_rule": STOP_RULE},
-        "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs)],
+                             "stop_rule": STOP_RULE, "y_plus": YPLUS},
+        "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs, spec.mesh.solver)],
     }
     remove_stale(case, CASE_FOLDER, WRITTEN)
     write_record(case / CASE_FILE, CASE_SCHEMA, record)
     return case
 
 
-def _tunnel(spec: CfdCaseSpec, info: BodyInfo) -> dict:
-    """Tunnel box, base cell counts, wake box and a point in the fluid."""
+def _tunnel(spec: CfdCaseSpec, info: BodyInfo, symmetry: Symmetry) -> dict:
+    """Tunnel box, base cell counts, wake box and a point in the fluid.
+
+    At a mirror plane the tunnel keeps its half on the plane's + side.
+    """
     lo, hi = info.bounds_m
     m = spec.mesh
     box_lo = np.array([lo[0] - m.side_clearance_m, lo[1] - m.side_clearance_m, lo[2] - m.upstream_m])
+    for axis, name in enumerate(AXES):
+        if name in symmetry.planes:
+            box_lo[axis] = symmetry.centre_m[axis]
     box_hi = np.array([hi[0] + m.side_clearance_m, hi[1] + m.side_clearance_m, hi[2] + m.downstream_m])
     base = m.cell_sizes(spec.ref_length_m)["base_cell_m"]
     counts = np.maximum(1.0, np.ceil((box_hi - box_lo) / base))
@@ -255,11 +281,14 @@ def _tunnel(spec: CfdCaseSpec, info: BodyInfo) -> dict:
     wake_hi = centre + np.array([m.wake_half_width * D, m.wake_half_width * D, m.wake_downstream * D])
     wake_lo = np.maximum(wake_lo, box_lo + base)
     wake_hi = np.minimum(wake_hi, box_hi - base)
+    for axis, name in enumerate(AXES):
+        if name in symmetry.planes:  # the wake box reaches through the cut, not a cell short of it
+            wake_lo[axis] = box_lo[axis] - base
     # A point in the fluid, upstream of the body, off every base-cell face.
     gap = lo[2] - box_lo[2]
     inside = np.array([centre[0] + 0.1234 * base, centre[1] + 0.0567 * base, lo[2] - 0.437 * gap])
     return {"min_m": box_lo, "max_m": box_hi, "cells": cells.tolist(), "wake_min_m": wake_lo,
-            "wake_max_m": wake_hi, "location_in_mesh_m": inside}
+            "wake_max_m": wake_hi, "location_in_mesh_m": inside, "symmetry_planes": list(symmetry.planes)}
 
 
 def _header(path: Path) -> FoamFile:
@@ -277,10 +306,15 @@ def _write_block_mesh(case: Path, spec: CfdCaseSpec, g: dict) -> None:
         d["blocks"] = ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [int(c) for c in g["cells"]],
                        "simpleGrading", [1, 1, 1]]
         d["edges"] = []
+        # The faces at y min, x max, y max and x min; a cut plane's face is the symmetry patch.
+        walls = {"y": [0, 1, 5, 4], "x+": [1, 2, 6, 5], "y+": [2, 3, 7, 6], "x": [3, 0, 4, 7]}
+        cut = [walls[name] for name in g["symmetry_planes"]]
+        sides = [face for name, face in walls.items() if name not in g["symmetry_planes"]]
         d["boundary"] = [
             ("inlet", {"type": "patch", "faces": [[0, 3, 2, 1]]}),
             ("outlet", {"type": "patch", "faces": [[4, 5, 6, 7]]}),
-            ("sides", {"type": "patch", "faces": [[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]}),
+            ("sides", {"type": "patch", "faces": sides}),
+            *([("symmetry", {"type": "symmetry", "faces": cut})] if cut else []),
         ]
         d["mergePatchPairs"] = []
 
@@ -300,7 +334,7 @@ def _write_snappy(case: Path, spec: CfdCaseSpec, info: BodyInfo, g: dict) -> Non
     with _header(case / "system" / "snappyHexMeshDict") as d:
         d["castellatedMesh"] = True
         d["snap"] = True
-        d["addLayers"] = False
+        d["addLayers"] = m.wall_layers > 0
         d["geometry"] = {
             "body": {"type": "triSurfaceMesh", "file": '"body.stl"'},
             "wake": {"type": "searchableBox", "min": _vector(g["wake_min_m"]), "max": _vector(g["wake_max_m"])},
@@ -322,13 +356,20 @@ def _write_snappy(case: Path, spec: CfdCaseSpec, info: BodyInfo, g: dict) -> Non
         d["snapControls"] = {"nSmoothPatch": 3, "tolerance": 2.0, "nSolveIter": 100, "nRelaxIter": 5,
                              "nFeatureSnapIter": 10, "implicitFeatureSnap": False,
                              "explicitFeatureSnap": True, "multiRegionFeatureSnap": False}
-        d["addLayersControls"] = {"relativeSizes": True, "layers": {}, "expansionRatio": 1.0,
-                                  "finalLayerThickness": 0.3, "minThickness": 0.1, "nGrow": 0,
+        layers = {"body": {"nSurfaceLayers": m.wall_layers}} if m.wall_layers else {}
+        d["addLayersControls"] = {"relativeSizes": True, "layers": layers, "expansionRatio": 1.2,
+                                  "finalLayerThickness": 0.4, "minThickness": 0.05, "nGrow": 0,
                                   "featureAngle": 60, "nRelaxIter": 3, "nSmoothSurfaceNormals": 1,
                                   "nSmoothNormals": 3, "nSmoothThickness": 10, "maxFaceThicknessRatio": 0.5,
                                   "maxThicknessToMedialRatio": 0.3, "minMedialAxisAngle": 90,
                                   "nBufferCellsNoExtrude": 0, "nLayerIter": 50}
-        d["meshQualityControls"] = {"maxNonOrtho": 65, "maxBoundarySkewness": 20, "maxInternalSkewness": 4,
+        # Boundary faces are held to checkMesh's skewness limit, not snappy's
+        # usual 20: both measure a boundary face's skewness the same way, but
+        # checkMesh fails any face above 4, internal or not.  At 20, feature
+        # snapping left one body face of rig design e.1 at 7.7 (two of a.1
+        # at 4.5), which checkMesh then failed; at 4 snappy scales back the
+        # displacement of those few faces and every rig design passes.
+        d["meshQualityControls"] = {"maxNonOrtho": 65, "maxBoundarySkewness": 4, "maxInternalSkewness": 4,
                                     "maxConcave": 80, "minVol": 1e-15, "minTetQuality": 1e-15,
                                     "minArea": -1, "minTwist": 0.02, "minDeterminant": 0.001,
                                     "minFaceWeight": 0.05, "minVolRatio": 0.01, "minTriangleTwist": -1,
@@ -347,44 +388,77 @@ def _write_physics(case: Path, mesh) -> None:
 
 
 def _write_numerics(case: Path, mesh) -> None:
+    """fvSchemes and fvSolution: SIMPLEC for the steady solver; for the
+    transient one, second-order backward time stepping and PIMPLE with two
+    outer correctors (the same spatial schemes either way)."""
+    turbulence = "omega" if mesh.turbulence_model in OMEGA_MODELS else "epsilon"
     with _header(case / "system" / "fvSchemes") as d:
-        d["ddtSchemes"] = {"default": "steadyState"}
+        d["ddtSchemes"] = {"default": "backward" if mesh.transient else "steadyState"}
         d["gradSchemes"] = {"default": ("Gauss", "linear"), "grad(U)": ("cellLimited", "Gauss", "linear", 1)}
+        # "bounded" removes the continuity error of a steady run; not for a transient one.
+        bounded = () if mesh.transient else ("bounded",)
         d["divSchemes"] = {
             "default": "none",
-            "div(phi,U)": ("bounded", "Gauss", "linearUpwind", "grad(U)"),
-            "div(phi,k)": ("bounded", "Gauss", "upwind"),
-            "div(phi,epsilon)": ("bounded", "Gauss", "upwind"),
+            "div(phi,U)": (*bounded, "Gauss", "linearUpwind", "grad(U)"),
+            "div(phi,k)": (*bounded, "Gauss", "upwind"),
+            f"div(phi,{turbulence})": (*bounded, "Gauss", "upwind"),
             "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear"),
         }
         d["laplacianSchemes"] = {"default": ("Gauss", "linear", "limited", "corrected", 0.33)}
         d["interpolationSchemes"] = {"default": "linear"}
         d["snGradSchemes"] = {"default": ("limited", "corrected", 0.33)}
         d["wallDist"] = {"method": "meshWave"}
+    fields = f'"(U|k|{turbulence})"'
     with _header(case / "system" / "fvSolution") as d:
+        if mesh.transient:
+            d["solvers"] = {
+                "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0.01},
+                "pFinal": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0},
+                f'"(U|k|{turbulence})Final"': {"solver": "smoothSolver", "smoother": "symGaussSeidel",
+                                                "tolerance": 1e-7, "relTol": 0},
+                fields: {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-7,
+                         "relTol": 0.1},
+            }
+            d["PIMPLE"] = {"nOuterCorrectors": 2, "nCorrectors": 2, "nNonOrthogonalCorrectors": 0,
+                           "consistent": True}
+            d["relaxationFactors"] = {"equations": {'".*"': 1}}
+            return
         d["solvers"] = {
             "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-7, "relTol": 0.05},
-            '"(U|k|epsilon)"': {"solver": "smoothSolver", "smoother": "symGaussSeidel",
-                                "tolerance": 1e-8, "relTol": 0.1},
+            fields: {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-8, "relTol": 0.1},
         }
         d["SIMPLE"] = {"nNonOrthogonalCorrectors": 0, "consistent": True,
-                       "residualControl": {"p": 1e-6, "U": 1e-7, '"(k|epsilon)"': 1e-7}}
+                       "residualControl": {"p": 1e-6, "U": 1e-7, f'"(k|{turbulence})"': 1e-7}}
         d["relaxationFactors"] = {"equations": {"U": mesh.relaxation_u,
-                                                '"(k|epsilon)"': mesh.relaxation_turbulence}}
+                                                f'"(k|{turbulence})"': mesh.relaxation_turbulence}}
 
 
-def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo) -> None:
+def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symmetry) -> None:
+    """controlDict: the iteration cap, the force, coefficient and residual
+    function objects, and the stop signal.
+
+    The C_d stopping rule is the runner's (:mod:`cfd_cases.stopping`), not an
+    OpenFOAM function object: v1912's runTimeControl ``average`` condition
+    compares |window mean - current C_d| with its tolerance, so a settled C_d
+    that wiggles by more never stops, and no v1912 condition computes the
+    rule's drift.  When the rule is met the runner sends :data:`STOP_SIGNAL`,
+    on which the solver (serial, or every rank through ``mpirun``) finishes
+    its iteration, writes that time and ends.  A plain ``./Allrun`` has no
+    one to send it and runs to the cap (``max_iterations``).
+    """
     m = spec.mesh
     centre = 0.5 * (info.bounds_m[0] + info.bounds_m[1])
     common = {"patches": ["body"], "rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": _vector(centre),
               "writeControl": "timeStep", "writeInterval": 1, "log": False}
     with _header(case / "system" / "controlDict") as d:
-        d["application"] = "simpleFoam"
+        d["application"] = m.solver
         d["startFrom"] = "latestTime"
         d["startTime"] = 0
         d["stopAt"] = "endTime"
-        d["endTime"] = m.max_iterations
-        d["deltaT"] = 1
+        d["OptimisationSwitches"] = {"stopAtWriteNowSignal": int(STOP_SIGNAL)}
+        step = spec.time_step_s or 1
+        d["endTime"] = m.max_iterations * step
+        d["deltaT"] = step
         d["writeControl"] = "timeStep"
         d["writeInterval"] = m.max_iterations
         d["purgeWrite"] = 1
@@ -398,15 +472,14 @@ def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo) -> None:
             FORCES: {"type": "forces", "libs": ['"libforces.so"'], **common},
             COEFFS: {"type": "forceCoeffs", "libs": ['"libforces.so"'], **common,
                      "liftDir": [0.0, 1.0, 0.0], "dragDir": [0.0, 0.0, 1.0], "pitchAxis": [1.0, 0.0, 0.0],
-                     "magUInf": spec.speed_m_per_s, "lRef": spec.ref_length_m, "Aref": spec.frontal_area_m2},
+                     "magUInf": spec.speed_m_per_s, "lRef": spec.ref_length_m,
+                     # The computed part of a cut body has its share of the frontal area.
+                     "Aref": spec.frontal_area_m2 / symmetry.factor},
             RESIDUALS: {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],
-                        "writeControl": "timeStep", "writeInterval": 1, "fields": ["p", "U", "k", "epsilon"]},
-            STOP_RULE: {"type": "runTimeControl", "libs": ['"libutilityFunctionObjects.so"'],
-                        "timeStart": m.cd_rule_start,
-                        "conditions": {"cdAverage": {"type": "average", "functionObject": COEFFS,
-                                                     "fields": ["Cd"], "tolerance": m.cd_tolerance,
-                                                     "window": m.cd_window, "windowType": "exact"}},
-                        "satisfiedAction": "end"},
+                        "writeControl": "timeStep", "writeInterval": 1,
+                        "fields": ["p", "U", "k", "omega" if m.turbulence_model in OMEGA_MODELS else "epsilon"]},
+            YPLUS: {"type": "yPlus", "libs": ['"libfieldFunctionObjects.so"'], "writeControl": "writeTime",
+                    "log": False},
         }
 
 
@@ -417,9 +490,19 @@ def _write_decomposition(case: Path, spec: CfdCaseSpec) -> None:
         d["coeffs"] = {"n": list(decomposition(spec.n_procs)), "order": "xyz"}
 
 
-def _write_fields(case: Path, spec: CfdCaseSpec) -> None:
-    k, eps = spec.inlet_k_m2_per_s2, spec.inlet_epsilon_m2_per_s3
+def _write_fields(case: Path, spec: CfdCaseSpec, symmetry: Symmetry) -> None:
+    """Initial and boundary fields: k and epsilon with log-layer wall
+    functions, or k and omega with Spalding's law for k-omega SST; a cut
+    tunnel's ``symmetry`` patch mirrors every field."""
+    k = spec.inlet_k_m2_per_s2
     inflow = [0.0, 0.0, spec.speed_m_per_s]
+
+    def turbulence(value, wall):
+        return {"inlet": {"type": "fixedValue", "value": value},
+                "outlet": {"type": "inletOutlet", "inletValue": value, "value": value},
+                "sides": {"type": "slip"},
+                "body": {"type": wall, "value": value}}
+
     fields = {
         "U": ("volVectorField", [0, 1, -1, 0, 0, 0, 0], inflow, {
             "inlet": {"type": "fixedValue", "value": inflow},
@@ -434,26 +517,26 @@ def _write_fields(case: Path, spec: CfdCaseSpec) -> None:
             "sides": {"type": "slip"},
             "body": {"type": "zeroGradient"},
         }),
-        "k": ("volScalarField", [0, 2, -2, 0, 0, 0, 0], k, {
-            "inlet": {"type": "fixedValue", "value": k},
-            "outlet": {"type": "inletOutlet", "inletValue": k, "value": k},
-            "sides": {"type": "slip"},
-            "body": {"type": "kqRWallFunction", "value": k},
-        }),
-        "epsilon": ("volScalarField", [0, 2, -3, 0, 0, 0, 0], eps, {
-            "inlet": {"type": "fixedValue", "value": eps},
-            "outlet": {"type": "inletOutlet", "inletValue": eps, "value": eps},
-            "sides": {"type": "slip"},
-            "body": {"type": "epsilonWallFunction", "value": eps},
-        }),
-        "nut": ("volScalarField", [0, 2, -1, 0, 0, 0, 0], 0.0, {
-            "inlet": {"type": "calculated", "value": 0.0},
-            "outlet": {"type": "calculated", "value": 0.0},
-            "sides": {"type": "slip"},
-            "body": {"type": "nutkWallFunction", "value": 0.0},
-        }),
+        "k": ("volScalarField", [0, 2, -2, 0, 0, 0, 0], k, turbulence(k, "kqRWallFunction")),
     }
+    if spec.mesh.turbulence_model in OMEGA_MODELS:
+        omega = spec.inlet_omega_per_s
+        fields["omega"] = ("volScalarField", [0, 0, -1, 0, 0, 0, 0], omega, turbulence(omega, "omegaWallFunction"))
+        nut_wall = "nutUSpaldingWallFunction"
+    else:
+        eps = spec.inlet_epsilon_m2_per_s3
+        fields["epsilon"] = ("volScalarField", [0, 2, -3, 0, 0, 0, 0], eps,
+                             turbulence(eps, "epsilonWallFunction"))
+        nut_wall = "nutkWallFunction"
+    fields["nut"] = ("volScalarField", [0, 2, -1, 0, 0, 0, 0], 0.0, {
+        "inlet": {"type": "calculated", "value": 0.0},
+        "outlet": {"type": "calculated", "value": 0.0},
+        "sides": {"type": "slip"},
+        "body": {"type": nut_wall, "value": 0.0},
+    })
     for name, (class_name, dims, internal, boundary) in fields.items():
+        if symmetry.planes:
+            boundary = {**boundary, "symmetry": {"type": "symmetry"}}
         with FoamFieldFile(case / "0" / name) as f:
             f["dimensions"] = FoamFile.DimensionSet(*dims)
             f["internalField"] = internal
@@ -478,7 +561,7 @@ def _write_scripts(case: Path, spec: CfdCaseSpec) -> None:
         '    "$@" > "log.$name" 2>&1 || { echo "$name failed: see log.$name" >&2; exit 1; }',
         "}",
     ]
-    for name, cmd in case_steps(spec.n_procs):
+    for name, cmd in case_steps(spec.n_procs, spec.mesh.solver):
         if cmd[0] == "mpirun":
             cmd = ["mpirun", "$mpi_flags", "--oversubscribe", "-x", "WM_PROJECT_DIR"] + cmd[1:]
         lines.append(f"run {name} {' '.join(cmd)}")
