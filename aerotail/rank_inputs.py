@@ -4,13 +4,16 @@
 
 * a CFD case folder (it holds ``case.json``), or a folder whose direct
   sub-folders are case folders.  Each case's C_d and status come from
-  :func:`cfd_cases.results.case_result`; its frame and connection style from
+  :func:`cfd_cases.results.case_result`, and so its C_d uncertainty (a
+  mesh study's GCI or the preset's band); its frame and connection style from
   the design record that ``aerotail cfd case --design`` stores under the
   top-level ``"design"`` key of ``case.json``; its name is the case name.
   Failed and unfinished cases keep their status and are not ranked.
 * a CSV file with the columns ``design`` and ``cd`` and, optionally,
-  ``ribs``, ``rim_m``, ``frame_length_m``, ``style``, ``section_diameter_m``
-  and ``frontal_area_m2``.  A rig design (``a.1`` .. ``e.2``) gets its
+  ``ribs``, ``rim_m``, ``frame_length_m``, ``style``, ``section_diameter_m``,
+  ``frontal_area_m2`` and ``cd_uncertainty`` (in C_d's units, a finite
+  number >= 0; an empty cell, or no such column, leaves it unknown).  A
+  rig design (``a.1`` .. ``e.2``) gets its
   frame from the published frame optimisation when its frame cells are
   empty; any other design must give ``ribs``, ``rim_m``, ``frame_length_m``
   and ``style``.  An empty ``cd`` cell makes a row of status ``no_cd``, kept
@@ -23,7 +26,8 @@ the designs being ranked, a measurement of any other design is refused.
 What is refused, always with the file (and line) at fault:
 
 * a C_d that is not a finite number in ``(0, 10]``
-  (``geomtools.validate.MAX_CD``) and a measured torque that is not a
+  (``geomtools.validate.MAX_CD``), a C_d uncertainty that is negative, not
+  finite or given without a C_d, and a measured torque that is not a
   positive finite number;
 * a file that is not text, a header without ``design`` and ``cd`` (or
   ``torque_Nm``), unknown or repeated columns, a row of the wrong length, a
@@ -85,7 +89,7 @@ MEASURED_FIELD = "measured"
 
 #: Columns of a results CSV: required, then optional.
 RESULTS_COLUMNS = ("design", "cd", "ribs", "rim_m", "frame_length_m", "style", "section_diameter_m",
-                   "frontal_area_m2")
+                   "frontal_area_m2", "cd_uncertainty")
 _REQUIRED = ("design", "cd")
 _FRAME_COLUMNS = ("ribs", "rim_m", "frame_length_m", "style")
 MEASURED_COLUMNS = ("design", "torque_Nm")
@@ -268,10 +272,15 @@ def read_results_csv(path) -> list[RankRow]:
             area = None
             if cells.get("frontal_area_m2", ""):
                 area = _quantity(RESULTS_FIELD, where, "frontal_area_m2", cells["frontal_area_m2"], "area", "m2")
+            spread = None
+            if cells.get("cd_uncertainty", ""):
+                spread = _quantity(RESULTS_FIELD, where, "cd_uncertainty", cells["cd_uncertainty"],
+                                   "dimensionless", "")
             try:
                 row = RankRow(design=name, frame=frame, style=style, cd=cd, cd_source="csv",
                               status="ok" if cd is not None else "no_cd", reference_area_m2=area,
-                              reason=None if cd is not None else "no C_d in the table", origin=where)
+                              reason=None if cd is not None else "no C_d in the table", origin=where,
+                              cd_uncertainty=spread, cd_uncertainty_source=None if spread is None else "csv")
             except InvalidDesign as exc:
                 raise _error(RESULTS_FIELD, where, str(exc)) from exc
             yield line, where, name, row
@@ -451,7 +460,8 @@ def read_case(case_dir) -> RankRow:
         return RankRow(design=name, frame=frame, style=style, cd=result.get("cd"),
                        cd_source=f"cfd ({preset} preset)", status=result["status"],
                        reference_area_m2=result["frontal_area_m2"], reason=result.get("reason"),
-                       origin=str(case))
+                       origin=str(case), cd_uncertainty=result.get("cd_uncertainty"),
+                       cd_uncertainty_source=result.get("cd_uncertainty_source"))
     except InvalidDesign as exc:
         raise _error(RESULTS_FIELD, case, str(exc)) from exc
 

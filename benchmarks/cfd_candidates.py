@@ -1,7 +1,7 @@
 """Three-level mesh studies of the candidate CFD set-ups on the two validation bodies.
 
 Run: .venv/bin/python benchmarks/cfd_candidates.py --out cfd-candidates
-     [--bodies hemisphere plate] [--candidates rke sst sst-layers pimple] [--cores 2]
+     [--bodies hemisphere plate] [--candidates rke sst sst-layers pimple] [--cores 2] [--symmetry auto]
 
 For each body (the hemisphere cup of 12 cm perimeter and the 2 x 2 cm plate)
 and each steady candidate, the case is written at ``--fine`` base cells per D
@@ -87,11 +87,11 @@ def level_row(case: Path, thickness_m: float) -> dict:
             "y_plus": y_plus(case)}
 
 
-def steady_study(body: str, key: str, out: Path, fine: float, ratio: float, cores: int) -> dict:
+def steady_study(body: str, key: str, out: Path, fine: float, ratio: float, cores: int, symmetry: str) -> dict:
     shape, perimeter, _ = BODIES[body]
     built = build_shape_set(ShapeDesign(shape, perimeter_m=perimeter))
     record = built.record
-    mesh = preset("ci", base_cells_per_length=fine, **CANDIDATES[key][1])
+    mesh = preset("ci", base_cells_per_length=fine, symmetry=symmetry, **CANDIDATES[key][1])
     spec = CfdCaseSpec(f"{body}-{key}", record["frontal_area_m2"], record["reference_length_m"], mesh=mesh,
                        preset_name="ci", n_procs=cores, design=record)
     case = out / f"{body}-{key}"
@@ -103,7 +103,7 @@ def steady_study(body: str, key: str, out: Path, fine: float, ratio: float, core
                                                       f"C_d {row['cd']}, {row['cells']} cells", flush=True))
     thickness = body_thickness_m(built.parts["di"])
     levels = [level_row(Path(row["case"]), thickness) for row in study["levels"]]
-    return {"body": body, "candidate": key, "label": CANDIDATES[key][0], "ratio": ratio,
+    return {"body": body, "candidate": key, "label": CANDIDATES[key][0], "ratio": ratio, "symmetry": symmetry,
             "thickness_m": thickness, "levels": levels, "grid_convergence": study["grid_convergence"],
             "study_wall_s": time.time() - t0}
 
@@ -125,17 +125,18 @@ def shedding(time_s: np.ndarray, cd: np.ndarray) -> tuple[float | None, np.ndarr
     return period, means
 
 
-def transient_run(body: str, out: Path, cores: int) -> dict:
+def transient_run(body: str, out: Path, cores: int, symmetry: str) -> dict:
     shape, perimeter, _ = BODIES[body]
     built = build_shape_set(ShapeDesign(shape, perimeter_m=perimeter))
     record = built.record
-    base = preset("ci", **CANDIDATES["pimple"][1])
+    base = preset("ci", symmetry=symmetry, **CANDIDATES["pimple"][1])
     D, U = record["reference_length_m"], 16.0
     dt = base.time_step_s(D, U)
     steps = int(round((STARTUP_FLOWS + AVERAGE_FLOWS) * D / U / dt))
     window = int(round(AVERAGE_FLOWS * D / U / dt))
+    # The run is planned to its end: a stopping rule that cannot be met.
     mesh = preset("ci", max_iterations=steps, cd_window=window, cd_rule_start=steps - window - 1,
-                  **CANDIDATES["pimple"][1])
+                  cd_tolerance=1e-12, symmetry=symmetry, **CANDIDATES["pimple"][1])
     spec = CfdCaseSpec(f"{body}-pimple", record["frontal_area_m2"], D, speed_m_per_s=U, mesh=mesh,
                        preset_name="ci", n_procs=cores, design=record)
     case = out / f"{body}-pimple"
@@ -152,7 +153,8 @@ def transient_run(body: str, out: Path, cores: int) -> dict:
                 "cd_max": float(cd.max()), "period_s": period,
                 "strouhal": (D / (U * period)) if period else None, "periods": int(len(means)),
                 "cd_period_mean_std": float(means.std(ddof=1)) if len(means) > 1 else None})
-    return {"body": body, "candidate": "pimple", "label": CANDIDATES["pimple"][0], "levels": [row]}
+    return {"body": body, "candidate": "pimple", "label": CANDIDATES["pimple"][0], "symmetry": symmetry,
+            "levels": [row]}
 
 
 def print_study(entry: dict) -> None:
@@ -185,6 +187,8 @@ def main() -> None:
     parser.add_argument("--fine", type=float, default=2.6, help="base cells per D of the finest level")
     parser.add_argument("--ratio", type=float, default=1.3)
     parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--symmetry", choices=["off", "auto"], default="off",
+                        help="auto: a quarter of the tunnel for these two bodies (cfd_cases.symmetry)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     results_file = args.out / "results.json"
@@ -196,8 +200,8 @@ def main() -> None:
                 print_study(next(e for e in results if (e["body"], e["candidate"]) == (body, key)))
                 continue
             print(f"{body}: {CANDIDATES[key][0]}", flush=True)
-            entry = (transient_run(body, args.out, args.cores) if key == "pimple"
-                     else steady_study(body, key, args.out, args.fine, args.ratio, args.cores))
+            entry = (transient_run(body, args.out, args.cores, args.symmetry) if key == "pimple"
+                     else steady_study(body, key, args.out, args.fine, args.ratio, args.cores, args.symmetry))
             results.append(entry)
             write_record(results_file, RESULTS_SCHEMA, {"studies": results})
             print_study(entry)

@@ -2,14 +2,27 @@
 
 from __future__ import annotations
 
+import math
 import re
+from dataclasses import asdict
 from pathlib import Path
 
 from cfd_cases.forces import force_history, window_stats
-from cfd_cases.records import CaseRecord, CaseState, CaseStatus
+from cfd_cases.records import MESH_STUDY_SCHEMA, CaseRecord, CaseState, CaseStatus
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, preset_cd_uncertainty
 from cfd_cases.tables import ForceFileError
 from cfd_cases.writer import COEFFS, FORCES
-from geomtools.records import RecordFileError
+from geomtools.records import Fields, RecordFileError, read_record, shown
+
+#: The record of a mesh study, in the folder of its finest case (written by
+#: :func:`cfd_cases.mesh_study.run_mesh_study`, which imports this module).
+MESH_STUDY_FILE = "mesh_study.json"
+
+#: Largest relative difference between the C_d a mesh study recorded for its
+#: finest level and the case's C_d now for the study to count as the case's:
+#: both are the same mean of the same force file, so anything above rounding
+#: means the case ran again after the study.
+STUDY_CD_REL_TOL = 1e-9
 
 
 def mesh_summary(case: Path) -> dict:
@@ -30,11 +43,29 @@ def case_result(case_dir) -> dict:
     ``cd`` and ``drag_N`` are means over the stopping rule's window (the last
     ``cd_window`` iterations), ``cd_window_std`` the spread of C_d there.
 
+    ``cd_uncertainty`` (same units as ``cd``) is the numerical uncertainty of
+    a finished case's C_d: the discretisation part and the iterative scatter
+    ``cd_window_std`` added in quadrature,
+    ``sqrt((u_rel cd)^2 + cd_window_std^2)``.  The relative discretisation
+    part ``u_rel`` is the fine-grid GCI of the case's own mesh study (its
+    ``mesh_study.json``) when that study is valid (monotonic convergence) and
+    this case is its finest level, with the C_d the study recorded for it;
+    otherwise the band of the case's preset
+    (:func:`cfd_cases.spec.preset_cd_uncertainty`).  The GCI is a band of
+    about 95 % coverage (Roache's safety factor) and the window spread one
+    standard deviation, so the sum is an estimate of the numerical error, not
+    a confidence interval.  ``cd_uncertainty_source`` says which:
+    ``"gci <mesh_study.json>"`` or ``"preset <name>"``, followed by why a
+    study was not used or which of the preset's settings the case overrides;
+    a case of a preset with no band has ``cd_uncertainty`` None and a source
+    saying so.  Both are None for a case that has not finished.
+
     Raises
     ------
     RecordFileError
         For a broken ``case.json`` or ``status.json``, or a finished case
-        whose force files are missing or malformed.
+        whose force files are missing or malformed (a broken
+        ``mesh_study.json`` is not used, and the source says why).
     """
     case = Path(case_dir)
     record = CaseRecord.from_record(case)
@@ -50,7 +81,73 @@ def case_result(case_dir) -> dict:
         result["log"] = str(case / status.log) if status.log else None
     if state.finished:
         result.update(_drag(case, record, state))
+        result.update(_cd_uncertainty(case, record, result["cd"], result["cd_window_std"]))
+    else:
+        result.update(cd_uncertainty=None, cd_uncertainty_source=None)
     return result
+
+
+def _cd_uncertainty(case: Path, record: CaseRecord, cd: float, window_std: float) -> dict:
+    """``cd_uncertainty`` and ``cd_uncertainty_source`` of a finished case (see :func:`case_result`)."""
+    relative, source = _study_gci(case, cd)
+    if relative is None:
+        name = record.preset
+        if name not in PRESETS or name not in PRESET_CD_UNCERTAINTY:
+            why = "no such preset" if name not in PRESETS else "the preset has no measured band"
+            return {"cd_uncertainty": None,
+                    "cd_uncertainty_source": f"unknown: preset {name!r} ({why})" + (f"; {source}" if source else "")}
+        relative = preset_cd_uncertainty(name)
+        notes = []
+        preset_values, case_values = asdict(PRESETS[name]), asdict(record.mesh)
+        changed = [key for key, value in case_values.items() if preset_values.get(key) != value]
+        if changed:
+            notes.append(f"the case overrides {', '.join(changed)}")
+        if source:
+            notes.append(source)
+        source = f"preset {name}" + (f" ({'; '.join(notes)})" if notes else "")
+    return {"cd_uncertainty": math.hypot(relative * abs(cd), window_std or 0.0), "cd_uncertainty_source": source}
+
+
+def _study_gci(case: Path, cd: float) -> tuple[float | None, str | None]:
+    """``(gci_fine, "gci <path>")`` of the case's own mesh study if it applies, else
+    ``(None, why not)``; ``(None, None)`` without a study.
+
+    A ``mesh_study.json`` that is not what a mesh study writes is not used,
+    and the reason names its fault: refusing the case for it would also stop
+    the mesh study that writes it anew.
+    """
+    path = case / MESH_STUDY_FILE
+    if not path.exists():
+        return None, None
+    try:
+        return _checked_gci(path, cd)
+    except RecordFileError as exc:
+        return None, f"mesh study {path} not used: {exc.reason}"
+
+
+def _checked_gci(path: Path, cd: float) -> tuple[float | None, str]:
+    """:func:`_study_gci` of an existing study file; raises ``RecordFileError`` for a broken one."""
+    study = read_record(path, MESH_STUDY_SCHEMA, "case")
+    check = Fields(path, "case")
+    levels = check.entry(study, "levels")
+    if not isinstance(levels, list) or not levels:
+        check.fail(f"'levels' must be a non-empty list, got {shown(levels)}")
+    finest = check.mapping(levels[0], "levels[0]")
+    level_cd = check.number(finest.get("cd"), "levels[0].cd", optional=True)
+    gci = study.get("grid_convergence")
+    unused = f"mesh study {path} not used"
+    if gci is None:
+        return None, f"{unused}: fewer than three of its levels finished"
+    check.mapping(gci, "grid_convergence")
+    if not check.flag(check.entry(gci, "valid", "grid_convergence"), "grid_convergence.valid"):
+        convergence = gci.get("convergence") if isinstance(gci.get("convergence"), str) else "not monotonic"
+        return None, f"{unused}: {convergence} convergence, no error estimate"
+    if level_cd is None or abs(level_cd - cd) > STUDY_CD_REL_TOL * abs(cd):
+        return None, (f"{unused}: it recorded C_d {level_cd!r} for this case, which now reads {cd!r} "
+                      "(run again after the study)")
+    fine = check.number(check.entry(gci, "gci_fine", "grid_convergence"), "grid_convergence.gci_fine",
+                        nonnegative=True)
+    return fine, f"gci {path}"
 
 
 def _drag(case: Path, record: CaseRecord, state: CaseState) -> dict:
@@ -75,6 +172,8 @@ def _drag(case: Path, record: CaseRecord, state: CaseState) -> dict:
     drag_mean = None
     if history.drag_N is not None and len(history.drag_N):
         drag_mean, _ = window_stats(history.drag_N, min(window, len(history.drag_N)))
+        # A tunnel cut at mirror planes holds 1/2 or 1/4 of the body.
+        drag_mean *= 2 ** len((record.tunnel or {}).get("symmetry_planes", []))
     return {"cd": cd_mean, "cd_window_std": cd_std, "drag_N": drag_mean, "cd_last": float(history.cd[-1])}
 
 

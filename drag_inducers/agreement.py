@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drag_inducers.rank_rows import DEFAULT_METRIC, check_metric
+from drag_inducers.separation import overlap_counts, overlapping_pairs, pair_count
 from drag_inducers.torque import TorqueModel
 
 __all__ = [
@@ -236,6 +237,21 @@ class RankComparison:
         Designs at the same rank in both orders, in measured order.
     moved : tuple of str
         The other designs, in measured order.
+    n_with_uncertainty : int
+        Compared designs whose model torque has a stated uncertainty; the
+        counts below are over the pairs of these
+        (``drag_inducers.separation``).  0 when none has one.
+    n_not_separated : int or None
+        Pairs of them whose torque intervals overlap: the model cannot tell
+        which is larger.  None when no design has an uncertainty.
+    n_discordant_not_separated : int or None
+        Discordant pairs among those; None when no design has an
+        uncertainty or when more than
+        :data:`~drag_inducers.separation.PAIR_BUDGET` pairs overlap (they are
+        then counted, not examined).
+    discordant_not_separated : tuple of bool
+        For each listed discordant pair, whether its intervals overlap
+        (False also when one of the two has no uncertainty).
     """
 
     metric: str
@@ -248,6 +264,15 @@ class RankComparison:
     discordant_pairs: tuple[tuple[str, str], ...]
     same_place: tuple[str, ...]
     moved: tuple[str, ...]
+    n_with_uncertainty: int = 0
+    n_not_separated: int | None = None
+    n_discordant_not_separated: int | None = None
+    discordant_not_separated: tuple[bool, ...] = ()
+
+    @property
+    def n_pairs_with_uncertainty(self) -> int:
+        """Pairs of the designs with an uncertainty: those the separation counts cover."""
+        return pair_count(self.n_with_uncertainty)
 
     @property
     def agrees(self) -> bool:
@@ -264,17 +289,40 @@ class RankComparison:
         if not self.n_discordant:
             head += f"all {self.n_pairs:,} pairs ordered alike."
         else:
-            pairs = ", ".join(f"{low} above {high}" for high, low in self.discordant_pairs)
+            marks = self.discordant_not_separated or (False,) * len(self.discordant_pairs)
+            pairs = ", ".join(f"{low} above {high}" + (" (not separated)" if close else "")
+                              for (high, low), close in zip(self.discordant_pairs, marks))
             if self.n_discordant > len(self.discordant_pairs):
                 pairs += f" and {self.n_discordant - len(self.discordant_pairs):,} more"
             head += (f"{self.n_discordant:,} of {self.n_pairs:,} pairs ordered differently "
                      f"(the model puts {pairs}).")
+        head += self.separation_summary()
         agree = listing(f"{d} ({self.measured_rank[d]})" for d in self.same_place) or "none"
         text = f"{head} Agrees on {agree}"
         if self.moved:
             disagree = listing(f"{d} (model {self.model_rank[d]}, measured {self.measured_rank[d]})"
                                 for d in self.moved)
             text += f"; disagrees on {disagree}"
+        return text + "."
+
+    def separation_summary(self) -> str:
+        """The sentence on the pairs the uncertainty cannot separate (empty when no design has one)."""
+        if self.n_not_separated is None:
+            return ""
+        known = self.n_pairs_with_uncertainty
+        text = (f" Within the torque uncertainty, {self.n_not_separated:,} of "
+                f"{known:,} pairs are not separated (their intervals overlap)")
+        if self.n_discordant:
+            if self.n_discordant_not_separated is None:
+                text += ", the discordant ones among them not counted (too many overlapping pairs)"
+            else:
+                text += (f", {self.n_discordant_not_separated:,} of the {self.n_discordant:,} discordant "
+                         "pairs among them")
+        unknown = self.n_pairs - known
+        if unknown:
+            missing = len(self.designs) - self.n_with_uncertainty
+            text += (f"; {unknown:,} pairs involve a design whose C_d has no stated uncertainty "
+                     f"({missing:,} design{'s' if missing != 1 else ''})")
         return text + "."
 
     def to_record(self) -> dict:
@@ -285,14 +333,22 @@ class RankComparison:
                 "discordant_pairs": [list(pair) for pair in self.discordant_pairs],
                 "discordant_pairs_listed_max": LISTED_MAX,
                 "same_place": list(self.same_place), "moved": list(self.moved),
-                "agrees": self.agrees, "text": self.summary()}
+                "agrees": self.agrees, "designs_with_uncertainty": self.n_with_uncertainty,
+                "pairs_with_uncertainty": self.n_pairs_with_uncertainty,
+                "not_separated_pairs": self.n_not_separated,
+                "discordant_not_separated_pairs": self.n_discordant_not_separated,
+                "discordant_pairs_not_separated": list(self.discordant_not_separated),
+                "text": self.summary()}
 
 
 def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, float],
-                     metric: str = DEFAULT_METRIC) -> RankComparison:
+                     metric: str = DEFAULT_METRIC,
+                     uncertainty_Nm: Mapping[str, float | None] | None = None) -> RankComparison:
     """Set a model's torques against measured ones, over the designs in both.
 
-    ``O(n log n)`` in the number of designs compared.
+    ``O(n log n)`` in the number of designs compared (and, with
+    uncertainties, in the pairs that overlap, up to
+    :data:`~drag_inducers.separation.PAIR_BUDGET`).
 
     Parameters
     ----------
@@ -301,6 +357,10 @@ def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, fl
         matter).
     metric : str
         Label of the model (one of :data:`METRICS`).
+    uncertainty_Nm : mapping of str to float or None, optional
+        Design name -> uncertainty of its model torque, N m (in the scale of
+        ``model_Nm``); a design missing or None has none.  Adds the counts of
+        the pairs the uncertainty cannot separate.
 
     Raises
     ------
@@ -328,8 +388,38 @@ def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, fl
     rho = spearman_rho([model[n] for n in ordered], [measured[n] for n in ordered])
     same = tuple(n for n in ordered if model_rank[n] == measured_rank[n])
     moved = tuple(n for n in ordered if model_rank[n] != measured_rank[n])
+    separation = _separation(ordered, model, measured_rank, model_rank, uncertainty_Nm or {}, listed)
     return RankComparison(metric=check_metric(metric), designs=tuple(ordered), model_rank=model_rank,
                           measured_rank=measured_rank, spearman_rho=rho,
-                          n_pairs=len(names) * (len(names) - 1) // 2, n_discordant=int(counts.sum()),
-                          discordant_pairs=tuple(listed), same_place=same, moved=moved)
+                          n_pairs=pair_count(len(names)), n_discordant=int(counts.sum()),
+                          discordant_pairs=tuple(listed), same_place=same, moved=moved, **separation)
+
+
+def _separation(ordered: list[str], model: dict, measured_rank: dict, model_rank: dict,
+                uncertainty_Nm: Mapping[str, float | None], listed: list[tuple[str, str]]) -> dict:
+    """The separation fields of a :class:`RankComparison` (see there)."""
+    spread = {n: float(uncertainty_Nm[n]) for n in ordered if uncertainty_Nm.get(n) is not None}
+    if not spread:
+        return {}
+    known = list(spread)
+    torque = np.array([model[n] for n in known])
+    width = np.array([spread[n] for n in known])
+    not_separated = int(overlap_counts(torque, width).sum()) // 2
+    discordant = None
+    pairs = overlapping_pairs(torque, width)
+    if pairs is not None:
+        first, second = pairs
+        measured = np.array([measured_rank[n] for n in known])
+        modelled = np.array([model_rank[n] for n in known])
+        discordant = int(np.count_nonzero((measured[first] - measured[second])
+                                          * (modelled[first] - modelled[second]) < 0))
+
+    def overlap(a: str, b: str) -> bool:
+        # The comparisons of drag_inducers.separation, so that a pair reads the same here and there.
+        return (a in spread and b in spread and model[a] - spread[a] <= model[b] + spread[b]
+                and model[b] - spread[b] <= model[a] + spread[a])
+
+    return {"n_with_uncertainty": len(known), "n_not_separated": not_separated,
+            "n_discordant_not_separated": discordant,
+            "discordant_not_separated": tuple(overlap(a, b) for a, b in listed)}
 

@@ -64,7 +64,17 @@ class DesignTorques:
     def torque_Nm(self, metric) -> float:
         """The torque of one model, given as a metric (``"tau_amv"``) or a
         :class:`~drag_inducers.torque.TorqueModel`, N m."""
-        return getattr(self, TorqueModel.from_metric(metric).torque_key)
+        if isinstance(metric, TorqueModel):
+            return getattr(self, metric.torque_key)
+        key = _TORQUE_KEYS.get(metric) if type(metric) is str else None
+        return getattr(self, key if key is not None else TorqueModel.from_metric(metric).torque_key)
+
+
+#: Metric -> the attribute of its torque: a ranking of 10,000 designs asks for
+#: some 200,000 torques, and ``TorqueModel.from_metric`` walks the enum.  Keyed
+#: by plain strings only (a model, a ``StrEnum``, equals its value ``"amv"``,
+#: which is no metric).
+_TORQUE_KEYS = {model.metric: model.torque_key for model in TorqueModel}
 
 
 def outline_moments(x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.torque import RHO_AIR_KG_PER_M3, TorqueModel, require_di_count
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_cd, require_positive
+from geomtools.validate import require_cd, require_finite, require_positive
 
 __all__ = [
     "AREA_REL_TOL",
@@ -143,6 +143,13 @@ class RankRow:
         Why the row is not ranked (a failed case's reason).
     origin : str, optional
         Where the row was read (a case folder, ``file.csv:3``).
+    cd_uncertainty : float, optional
+        Uncertainty of ``cd``, in its units (``cfd_cases.results``'s
+        ``cd_uncertainty``); None when it is not known (a catalogue C_d, one
+        typed into a study file): the row is then neither separated from the
+        others nor not (``drag_inducers.separation``).
+    cd_uncertainty_source : str, optional
+        Where the uncertainty came from (``"preset ci"``, ``"gci ..."``).
 
     Raises
     ------
@@ -151,8 +158,9 @@ class RankRow:
         ``FrameDesign``, ``style`` for an unknown style, ``status`` for an
         empty status, ``cd`` for a rankable row without a C_d or a C_d
         that is not a finite number in ``(0, MAX_CD]``,
-        ``frontal_area_m2`` for a reference area that is not the frame's.
-        Each message names the design.
+        ``frontal_area_m2`` for a reference area that is not the frame's,
+        ``cd_uncertainty`` for one that is not a finite number >= 0 or is
+        given without a C_d.  Each message names the design.
     """
 
     design: str
@@ -164,6 +172,8 @@ class RankRow:
     reference_area_m2: float | None = None
     reason: str | None = None
     origin: str | None = None
+    cd_uncertainty: float | None = None
+    cd_uncertainty_source: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.design, str) or not self.design.strip():
@@ -199,6 +209,21 @@ class RankRow:
                     f"is {frame_area * 1e4:.4g} cm^2 (they must agree within {AREA_REL_TOL:.0%}); "
                     "rescale the C_d to the frame's area or fix the area")
             object.__setattr__(self, "reference_area_m2", area)
+        if self.cd_uncertainty is not None:
+            if self.cd is None:
+                raise InvalidDesign("cd_uncertainty", f"{who}: a C_d uncertainty of {self.cd_uncertainty!r} "
+                                                      "is given but no C_d")
+            try:
+                spread = require_finite("cd_uncertainty", self.cd_uncertainty, "C_d uncertainty")
+            except InvalidDesign as exc:
+                raise InvalidDesign("cd_uncertainty", f"{who}: {exc}") from exc
+            if spread < 0:
+                raise InvalidDesign("cd_uncertainty", f"{who}: the C_d uncertainty must not be negative, "
+                                                      f"got {spread:g}")
+            object.__setattr__(self, "cd_uncertainty", spread)
+        if self.cd_uncertainty_source is not None and not isinstance(self.cd_uncertainty_source, str):
+            raise InvalidDesign("cd_uncertainty_source", f"{who}: the source of the C_d uncertainty must be text, "
+                                                         f"got {self.cd_uncertainty_source!r}")
 
     @property
     def rankable(self) -> bool:

@@ -24,6 +24,11 @@ Choices, stated once (the inputs' own are in ``drag_inducers.rank_rows``):
 * A measured torque must be a positive finite number; an operating point at
   which a design's torques are not positive finite numbers (an overflow) is
   refused.
+* A C_d with an uncertainty gives every model's torque the same relative
+  uncertainty (the models are linear in C_d, ``drag_inducers.separation``);
+  ranked designs whose intervals of the metric's torque overlap are marked
+  as not separated from each other, and the comparisons with a measurement
+  count such pairs.  A design without an uncertainty is not marked.
 
 Scale: ``O(n log n)`` in the number ``n`` of designs.  The files a ranking
 is written to are made by ``drag_inducers.ranking_io``.  Pure; SI
@@ -34,13 +39,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from drag_inducers.agreement import RankComparison, compare_rankings, competition_ranks, listing
+from drag_inducers.agreement import LISTED_MAX, RankComparison, compare_rankings, competition_ranks, listing
 from drag_inducers.batch_torques import DesignTorques, batch_torques
 from drag_inducers.rank_rows import DEFAULT_METRIC, METRICS, RANKABLE_STATUSES, OperatingPoint, RankRow, check_metric
+from drag_inducers.separation import overlap_listing, pair_count, torque_uncertainty_Nm
 from drag_inducers.torque import TorqueModel, point_factor_Nm
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_positive
@@ -78,6 +84,13 @@ class RankedDesign:
     rel_error : dict or None
         Metric -> ``(model - measured) / measured``, for a ranked design
         with a measurement.
+    not_separated_count : int or None
+        How many other ranked designs its interval of the metric's torque
+        overlaps; None when it is not ranked or its C_d has no uncertainty.
+    not_separated_from : tuple of str or None
+        Those designs among the :data:`~drag_inducers.agreement.LISTED_MAX`
+        ranked above and below it, in rank order (all of them in a ranking
+        of up to ``LISTED_MAX + 1`` designs); None as for the count.
     """
 
     row: RankRow
@@ -90,6 +103,8 @@ class RankedDesign:
     measured_torque_Nm: float | None = None
     cd_effective: float | None = None
     rel_error: dict | None = field(default=None, compare=False)
+    not_separated_count: int | None = None
+    not_separated_from: tuple[str, ...] | None = None
 
     @property
     def design(self) -> str:
@@ -108,6 +123,13 @@ class RankedDesign:
         check_metric(metric)
         return None if self.torques is None else self.torques.torque_Nm(metric)
 
+    def torque_uncertainty_Nm(self, metric) -> float | None:
+        """The uncertainty of the torque by ``metric`` (a metric or a ``TorqueModel``), N m:
+        that torque times the C_d's relative uncertainty; None if not ranked or the C_d has none."""
+        if self.torques is None or self.row.cd_uncertainty is None:
+            return None
+        return torque_uncertainty_Nm(self.torques.torque_Nm(metric), self.row.cd, self.row.cd_uncertainty)
+
     def to_record(self) -> dict:
         """Plain-data record, SI with the unit in the keys; missing values are None."""
         t = self.torques
@@ -120,7 +142,13 @@ class RankedDesign:
             "frontal_area_m2": self.frontal_area_m2,
             "cd": self.row.cd,
             "cd_source": self.row.cd_source,
+            "cd_uncertainty": self.row.cd_uncertainty,
+            "cd_uncertainty_source": self.row.cd_uncertainty_source,
             **{model.torque_key: None if t is None else t.torque_Nm(model) for model in TorqueModel},
+            "torque_uncertainty_Nm": self.torque_uncertainty_Nm(self.metric),
+            **{f"{model.metric}_uncertainty_Nm": self.torque_uncertainty_Nm(model) for model in TorqueModel},
+            "not_separated_count": self.not_separated_count,
+            "not_separated_from": None if self.not_separated_from is None else list(self.not_separated_from),
             "lever_arm_m": None if t is None else t.lever_arm_m,
             "u_mass_avg_m_per_s": None if t is None else t.u_mass_avg_m_per_s,
             "radial_extent_m": None if t is None else list(t.radial_extent_m),
@@ -191,6 +219,21 @@ class Ranking:
     def measured(self) -> bool:
         return any(d.measured_torque_Nm is not None for d in self.designs)
 
+    def separation_record(self) -> dict:
+        """How far the torque uncertainty separates the ranked designs, by the metric.
+
+        ``designs_with_uncertainty`` of the ``designs_ranked``, the ``pairs``
+        of those and how many are ``not_separated``; ``listed_max`` names
+        per design at most.
+        """
+        known = [d for d in self.ranked if d.not_separated_count is not None]
+        return {"metric": self.metric, "designs_ranked": len(self.ranked),
+                "designs_with_uncertainty": len(known), "pairs": pair_count(len(known)),
+                "not_separated_pairs": sum(d.not_separated_count for d in known) // 2,
+                "listed_max": LISTED_MAX,
+                "rule": "two designs are not separated when their intervals torque +- uncertainty overlap; "
+                        "a design whose C_d has no stated uncertainty is not marked"}
+
     def design(self, name: str) -> RankedDesign:
         """The design called ``name``.
 
@@ -217,6 +260,7 @@ class Ranking:
             "rows": [d.to_record() for d in self.designs],
             "not_ranked": [d.design for d in self.unranked],
             "measured": self.measured,
+            "separation": self.separation_record(),
             "mean_abs_rel_error": None if self.mean_abs_rel_error is None else dict(self.mean_abs_rel_error),
             "agreement": None if self.comparison is None else self.comparison.to_record(),
             "agreement_by_metric": {m: c.to_record() for m, c in self.comparisons.items()},
@@ -319,7 +363,7 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
             max_balance_angle_deg=angle, measured_torque_Nm=tau_e,
             cd_effective=None if cd_e is None else float(cd_e), rel_error=errors))
 
-    ranked = sorted((d for d in items if d.ranked), key=lambda d: (d.rank, d.design))
+    ranked = _separated(sorted((d for d in items if d.ranked), key=lambda d: (d.rank, d.design)), metric)
     unranked = [d for d in items if not d.ranked]
 
     comparisons = {}
@@ -330,7 +374,23 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
     if len(common) >= 2:
         truth = {d.design: d.measured_torque_Nm for d in common}
         for m in METRICS:
-            comparisons[m] = compare_rankings({d.design: d.torque_Nm(m) for d in common}, truth, m)
+            comparisons[m] = compare_rankings({d.design: d.torque_Nm(m) for d in common}, truth, m,
+                                              {d.design: d.torque_uncertainty_Nm(m) for d in common})
     return Ranking(point=point, metric=metric, designs=tuple(ranked + unranked), comparisons=comparisons,
                    mean_abs_rel_error=mean_errors)
+
+
+def _separated(ranked: list[RankedDesign], metric: str) -> list[RankedDesign]:
+    """``ranked`` (in rank order) with the designs each is not separated from, by ``metric``."""
+    known = [i for i, d in enumerate(ranked) if d.row.cd_uncertainty is not None]
+    if not known:
+        return ranked
+    torque = np.array([ranked[i].torque_Nm(metric) for i in known])
+    spread = np.array([ranked[i].torque_uncertainty_Nm(metric) for i in known])
+    counts, listed = overlap_listing(torque, spread, LISTED_MAX)
+    out = list(ranked)
+    for k, i in enumerate(known):
+        out[i] = replace(ranked[i], not_separated_count=int(counts[k]),
+                         not_separated_from=tuple(ranked[known[j]].design for j in listed[k]))
+    return out
 

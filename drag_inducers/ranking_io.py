@@ -32,9 +32,17 @@ __all__ = [
     "write_ranking_csv",
 ]
 
-#: Columns of ``ranking.csv``, in order.
+#: Columns of ``ranking.csv``, in order.  The uncertainty columns come last
+#: (older readers keep their positions): ``cd_uncertainty`` in C_d's units,
+#: ``torque_uncertainty_Nm`` of the ranking metric's torque, and the ranked
+#: designs whose torque intervals overlap this one's: how many
+#: (``not_separated_count``) and which (``not_separated_from``, names joined
+#: by ``;``, see :attr:`~drag_inducers.ranking.RankedDesign.not_separated_from`).
+#: All empty for a C_d without an uncertainty.
 CSV_COLUMNS = ("design", "status", "frontal_area_m2", "cd", "cd_source",
-               *(model.torque_key for model in TorqueModel), "max_balance_angle_deg", "rank")
+               *(model.torque_key for model in TorqueModel), "max_balance_angle_deg", "rank",
+               "cd_uncertainty", "cd_uncertainty_source", "torque_uncertainty_Nm", "not_separated_count",
+               "not_separated_from")
 
 #: Most designs :func:`plot_ranking` draws (the top ones by rank): four bars
 #: each stay readable on one chart, and a chart of thousands would take
@@ -66,6 +74,8 @@ def _csv_value(value) -> str:
         return ""
     if isinstance(value, float):
         return repr(value)
+    if isinstance(value, (list, tuple)):
+        return ";".join(map(str, value))
     return str(value)
 
 
@@ -117,7 +127,10 @@ def plot_ranking(ranking: Ranking, out_png, title: str | None = None,
 
     Three bars per ranked design (point, distributed, mass-averaged
     velocity) and, where a design was measured, a fourth, hatched, for the
-    measurement; designs in rank order, torques in mN m.  Only the top
+    measurement; designs in rank order, torques in mN m.  The ranking
+    metric's bars carry error bars of their torque uncertainty where the
+    C_d has one; a design whose interval overlaps another's has its label
+    marked ``~`` (not separated).  Only the top
     ``max_designs`` designs are drawn; the title then says so ("top 20 of
     10,000 ranked designs").  Unranked designs are listed under the chart
     with their status (the first few, and how many more).  Drawn on a
@@ -143,11 +156,20 @@ def plot_ranking(ranking: Ranking, out_png, title: str | None = None,
             values = [np.nan if d.measured_torque_Nm is None else d.measured_torque_Nm * 1e3 for d in ranked]
         else:
             values = [d.torque_Nm(name) * 1e3 for d in ranked]
-        tallest = max([tallest, *(v for v in values if np.isfinite(v))])
         label = _LABELS[name] + (" (ranked by)" if name == ranking.metric else "")
+        # Error bars on the metric's bars where the C_d has an uncertainty
+        # (NaN draws none: an unknown uncertainty is not a zero one).
+        spread = [d.torque_uncertainty_Nm(name) for d in ranked] if name == ranking.metric else []
+        errors = None
+        if any(s is not None for s in spread):
+            errors = np.array([np.nan if s is None else s * 1e3 for s in spread])
+            label += " ± uncertainty"
+        tops = np.asarray(values, float) + (0.0 if errors is None else np.nan_to_num(errors))
+        tallest = max([tallest, *(v for v in tops if np.isfinite(v))])
         axes.bar(x + (k - (len(series) - 1) / 2) * width, values, width, label=label, color=_COLOURS[name],
-                 hatch="//" if name == MEASURED_KEY else None, edgecolor="white" if name == MEASURED_KEY else None)
-    axes.set_xticks(x, [f"{d.design}\n#{d.rank}" for d in ranked])
+                 hatch="//" if name == MEASURED_KEY else None, edgecolor="white" if name == MEASURED_KEY else None,
+                 yerr=errors, capsize=3, error_kw={"elinewidth": 1.0, "ecolor": "#222222"})
+    axes.set_xticks(x, [f"{d.design}{' ~' if d.not_separated_count else ''}\n#{d.rank}" for d in ranked])
     axes.set_ylabel("torque of all DIs (mN m)")
     p = ranking.point
     text = title or (f"torque by design and model: omega = {p.omega_rad_per_s:g} rad/s, "
@@ -164,13 +186,17 @@ def plot_ranking(ranking: Ranking, out_png, title: str | None = None,
     else:
         axes.text(0.5, 0.5, "no design could be ranked", ha="center", va="center", transform=axes.transAxes)
     unranked = ranking.unranked
+    notes = []
+    if any(d.not_separated_count for d in ranked):
+        notes.append("~ not separated from another design (torque intervals overlap)")
     if unranked:
-        listed = listing((f"{d.design} ({d.status})" for d in unranked), 8)
-        figure.text(0.01, 0.01, f"not ranked: {listed}", fontsize="small", ha="left", va="bottom")
+        notes.append(f"not ranked: {listing((f'{d.design} ({d.status})' for d in unranked), 8)}")
+    if notes:
+        figure.text(0.01, 0.01, "; ".join(notes), fontsize="small", ha="left", va="bottom")
     # Fixed margins in inches (tick labels of two lines, the y label, the
     # title, the note of unranked designs): tight_layout would draw the
     # figure once more to measure them.
-    bottom_in = 0.75 + (0.3 if unranked else 0.0)
+    bottom_in = 0.75 + (0.3 if notes else 0.0)
     figure.subplots_adjust(left=0.9 / width_in, right=1.0 - 0.25 / width_in, bottom=bottom_in / height_in,
                            top=1.0 - 0.45 / height_in)
     buffer = io.BytesIO()

@@ -40,6 +40,7 @@ from aerotail.cli._common import (
     json_option,
     progress,
     quantity_option,
+    stdout_console,
 )
 from aerotail.cli.cfd_batch import collect_command, status_command, submit_command
 from aerotail.cli.cfd_design import read_design
@@ -108,6 +109,9 @@ def _parse_settings(settings) -> dict:
                    "2 to 10000, surface_level 0 to 7, wake_level 0 to 6, base_cells_per_length 0.25 to 64, "
                    "cells_between_levels 1 to 10, relaxation_u and relaxation_turbulence below 2, "
                    "turbulence_intensity up to 1, cd_tolerance up to 1.")
+@click.option("--symmetry", type=click.Choice(["auto", "off"]), default=None,
+              help="auto: cut the tunnel at the body's mirror planes through the flow axis (half or a quarter "
+                   "of the cells); off: the whole tunnel (default: the preset's, off).")
 @click.option("--np", "n_procs", type=count_type("--np"), default=1, show_default=True,
               help=count_help("--np", "Cores of the solver run."))
 @click.option("--name", default=None,
@@ -118,12 +122,15 @@ def _parse_settings(settings) -> dict:
               help="Replace the case in --out; a folder holding anything but a case is never emptied.")
 @json_option
 def case_command(design_path, stl_path, stl_unit, frontal_area_m2, ref_length_m, speed_m_per_s, preset,
-                 settings, n_procs, name, out_dir, overwrite, json_out):
+                 settings, symmetry, n_procs, name, out_dir, overwrite, json_out):
     """Write a complete OpenFOAM case for a design's body or any closed STL."""
     if (design_path is None) == (stl_path is None):
         fail("--design", None, "give exactly one of --design and --stl")
     overrides = _parse_settings(settings)
     fields = {**FIELD_TO_OPTION, **{k: f"--set {k}" for k in overrides}}
+    if symmetry is not None:
+        overrides["symmetry"] = symmetry
+        fields["symmetry"] = "--symmetry"
     design = None
     if design_path is not None:
         # Sizes taken from the design record are the record's fault, not an option's.
@@ -240,11 +247,20 @@ def run_command(cases, n_procs, jobs, force, json_out):
 @click.argument("case", type=PathText("folder"))
 @json_option
 def forces_command(case, json_out):
-    """Status, drag and C_d of a case (means over the stopping window)."""
+    """Status, drag and C_d of a case (means over the stopping window), with its uncertainty."""
     case_folder("CASE", case)
     with record_errors("CASE"):
         result = case_result(case)
     emit(result, json_out, title=f"case {case}")
+    if not json_out and result.get("cd") is not None:
+        stdout_console().print(cd_line(result), markup=False)
+
+
+def cd_line(result: dict) -> str:
+    """``C_d 1.398 ± 0.07 (preset ci)`` of a finished case's :func:`~cfd_cases.results.case_result`."""
+    spread = result.get("cd_uncertainty")
+    shown = "unknown" if spread is None else f"{spread:.2g}"
+    return f"C_d {result['cd']:.4g} ± {shown} ({result.get('cd_uncertainty_source') or 'no source recorded'})"
 
 
 @cfd_group.command("mesh-study")

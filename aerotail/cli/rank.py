@@ -77,20 +77,31 @@ def _render(console: Console, record: dict) -> None:
     table = Table(title=f"ranking by {metric} at omega = {point['omega_rad_per_s']:g} rad/s, "
                         f"L = {point['tail_radius_m'] * 100:g} cm, {point['count']} DIs",
                   caption=caption)
+    # The uncertainty columns only when some C_d has one (a table of C_d
+    # alone keeps its width); "-" where a C_d has none.
+    spread = any(row.get("cd_uncertainty") is not None for row in rows)
     columns = ["rank", "design", "status", "A cm^2", "C_d", "C_d source"]
+    if spread:
+        columns.insert(5, "± C_d")
     columns += [_HEADS[m] + (" *" if m == metric else "") for m in METRICS]
+    if spread:
+        columns += [f"± {_HEADS[metric]}", "not separated from"]
     if angle:
         columns.append("theta_max deg")
     if measured:
         columns += ["measured", "C_dE", f"{_HEADS[metric]} err %"]
     for col in columns:
-        left = col in ("design", "status", "C_d source")
-        table.add_column(col, justify="left" if left else "right", no_wrap=left)
+        left = col in ("design", "status", "C_d source", "not separated from")
+        table.add_column(col, justify="left" if left else "right", no_wrap=left and col != "not separated from")
     error_key = f"rel_error_{TorqueModel.from_metric(metric)}"
     for row in shown:
         cells = ["-" if row["rank"] is None else str(row["rank"]), row["design"], row["status"],
                  _number(row["frontal_area_m2"], 1e4), _number(row["cd"], 1, ".3f"), row["cd_source"]]
+        if spread:
+            cells.insert(5, _number(row["cd_uncertainty"], 1, ".3f"))
         cells += [_number(row[f"{m}_Nm"], 1e3) for m in METRICS]
+        if spread:
+            cells += [_number(row["torque_uncertainty_Nm"], 1e3), _separation_cell(row)]
         if angle:
             cells.append(_number(row["max_balance_angle_deg"], 1, ".1f"))
         if measured:
@@ -98,6 +109,11 @@ def _render(console: Console, record: dict) -> None:
                       _number(row[error_key], 100, "+.1f")]
         table.add_row(*cells)
     console.print(table)
+    separation = ranking.get("separation") or {}
+    if separation.get("designs_with_uncertainty"):
+        console.print(f"within the torque uncertainty, {separation['not_separated_pairs']:,} of "
+                      f"{separation['pairs']:,} pairs of the {separation['designs_with_uncertainty']:,} designs "
+                      "with one are not separated (their intervals overlap)", markup=False)
     unranked = [row for row in rows if row["rank"] is None]
     for row in unranked[:NOTES_MAX]:
         console.print(f"not ranked: {row['design']} ({row['status']}"
@@ -121,6 +137,23 @@ def _render(console: Console, record: dict) -> None:
                       "ranked designs")
     names = ", ".join(Path(path).name for path in record["files"].values())
     console.print(f"written to {record['out_dir']} ({names})", markup=False)
+
+
+#: Names the table's "not separated from" cell spells out before "N more".
+SEPARATION_NAMES = 3
+
+
+def _separation_cell(row: dict) -> str:
+    """The designs a row is not separated from: ``none``, a few names and how many
+    more, or ``-`` when its C_d has no uncertainty (or it is not ranked)."""
+    count = row.get("not_separated_count")
+    if count is None:
+        return "-"
+    if not count:
+        return "none"
+    names = row["not_separated_from"][:SEPARATION_NAMES]
+    more = count - len(names)
+    return ", ".join(names) + (f" +{more:,}" if more else "")
 
 
 def _check_effective_cd(ranking, option: str, value) -> None:
@@ -176,8 +209,11 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
     folders, made with 'aerotail cfd case --design') or a CSV with the
     columns design and cd, plus ribs, rim_m, frame_length_m and style for
     designs other than the rig's a.1 .. e.2 (optional: section_diameter_m,
-    frontal_area_m2).  Failed or unfinished cases are listed, not ranked.
-    A C_d must lie in (0, 10].  The chart shows the top --plot-top designs.
+    frontal_area_m2, cd_uncertainty).  Failed or unfinished cases are listed,
+    not ranked.  A C_d must lie in (0, 10].  A C_d's uncertainty (a CFD
+    case's, or the CSV's cd_uncertainty) gives the torque's; designs whose
+    torque intervals overlap are marked not separated.  The chart shows the
+    top --plot-top designs.
     """
 
     if not results.strip():

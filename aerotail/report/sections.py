@@ -387,10 +387,11 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
         case = c.get("case")
         case_cell = files.link_if_present(f"{case}/case.json", str(case), str(case)) if case else ("–",)
         rows.append(_row(str(c.get("design", "?")), case_cell, _status_flag(status), _num(c.get("cd"), decimals=3),
+                         _num(c.get("cd_uncertainty"), decimals=3), str(c.get("cd_uncertainty_source") or "–"),
                          _count(c.get("iterations")), _count(c.get("cells")), _duration(c.get("wall_time_s")),
                          _spans(*detail) or ("–",), tone=_row_tone(status)))
-    blocks.append(Table(("design", "case", "status", "C_d", "iterations", "cells", "wall time", "reason / log"),
-                        tuple(rows)))
+    blocks.append(Table(("design", "case", "status", "C_d", "± C_d", "uncertainty from", "iterations", "cells",
+                         "wall time", "reason / log"), tuple(rows)))
     plots = [c for c in cases if c.get("convergence_plot")]
     if plots:
         blocks += [Heading(3, "Convergence"),
@@ -401,6 +402,31 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
 
 #: How a table names each torque model.
 _MODEL_LABEL = {TorqueModel.POINT: "point", TorqueModel.DISTRIBUTED: "distributed", TorqueModel.AMV: "AMV"}
+
+#: Names a "not separated from" cell spells out before "N more".
+_SEPARATION_NAMES = 4
+
+
+def _separation_cell(row: dict) -> str:
+    """The designs a ranking row is not separated from: ``none``, names, or ``–``
+    when its C_d has no uncertainty (or it is not ranked)."""
+    count = row.get("not_separated_count")
+    if not _is_number(count):
+        return "–"
+    if not count:
+        return "none"
+    names = [str(n) for n in (row.get("not_separated_from") or [])][:_SEPARATION_NAMES]
+    more = int(count) - len(names)
+    return ", ".join(names) + (f" and {more:,} more" if more > 0 else "")
+
+
+def _separation_text(separation) -> str:
+    """One sentence on the pairs the uncertainty leaves unseparated, or nothing."""
+    if not isinstance(separation, dict) or not separation.get("designs_with_uncertainty"):
+        return ""
+    return (f"Within the torque uncertainty, {_count(separation.get('not_separated_pairs'))} of "
+            f"{_count(separation.get('pairs'))} pairs of the {_count(separation.get('designs_with_uncertainty'))} "
+            "designs with one are not separated (their intervals overlap).")
 
 _RANK_OPTIONAL = (
     ("measured_torque_Nm", "measured (mN m)", lambda v: _num(v, "mNm")),
@@ -425,6 +451,9 @@ def _ranking_section(summary: dict, files: _Files) -> list[Block]:
                                  + (f" at {', '.join(point)}" if point else "") + ".",)),
                            Para(("Table as CSV: ",) + files.link(ranking.get("csv")))]
     optional = [spec for spec in _RANK_OPTIONAL if any(r.get(spec[0]) is not None for r in rows)]
+    # The uncertainty columns when some C_d has one; "–" where a C_d has none.
+    spread = any(_is_number(r.get("cd_uncertainty")) for r in rows)
+    metric_text = _METRIC_TEXT.get(str(ranking.get("metric") or "").removesuffix("_Nm"), "τ")
 
     def order(row):
         rank = row.get("rank")
@@ -433,15 +462,25 @@ def _ranking_section(summary: dict, files: _Files) -> list[Block]:
     table_rows = []
     for r in sorted(rows, key=order):
         status = r.get("status")
+        uncertain = ((_num(r.get("cd_uncertainty"), decimals=3), _num(r.get("torque_uncertainty_Nm"), "mNm"),
+                      _separation_cell(r)) if spread else ())
         table_rows.append(_row(_count(r.get("rank")), str(r.get("design", "?")),
                                _status_flag(status) if status else "–", _num(r.get("frontal_area_m2"), "cm2"),
                                _num(r.get("cd"), decimals=3), str(r.get("cd_source") or "–"),
                                _num(r.get("tau_point_Nm"), "mNm"), _num(r.get("tau_distributed_Nm"), "mNm"),
-                               _num(r.get("tau_amv_Nm"), "mNm"), _num(r.get("max_balance_angle_deg"), decimals=1),
+                               _num(r.get("tau_amv_Nm"), "mNm"), *uncertain,
+                               _num(r.get("max_balance_angle_deg"), decimals=1),
                                *(fmt(r.get(key)) for key, _, fmt in optional), tone=_row_tone(status)))
+    uncertain_titles = (("± C_d", f"± {metric_text} (mN m)", "not separated from") if spread else ())
     blocks.append(Table(("rank", "design", "status", "frontal area (cm²)", "C_d", "C_d source", "τ point (mN m)",
-                         "τ distributed (mN m)", "τ AMV (mN m)", "max balance angle (°)",
+                         "τ distributed (mN m)", "τ AMV (mN m)", *uncertain_titles, "max balance angle (°)",
                          *(title for _, title, _ in optional)), tuple(table_rows)))
+    if spread:
+        blocks.append(Para((_separation_text(ranking.get("separation"))
+                            + " ± is the numerical uncertainty of a CFD C_d (its mesh study's grid convergence "
+                              "index, or its preset's band, with the solver's window scatter in quadrature) and "
+                              "of the torques, which are linear in C_d; – where a C_d has none stated "
+                              "(catalogue or supplied values).",), "muted"))
     if ranking.get("plot"):
         blocks.append(Para(("The ranking chart is in the ", Link("summary", "#summary"), " above.",)))
     else:
@@ -466,21 +505,27 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
     if ranked:
         blocks.append(Para((f"{len(ranked)} of {len(rows)} designs ranked by {metric_text}"
                             + (f" ({len(designs)} in the study)." if designs else "."),)))
-        cases = {c.get("design"): c for c in _items(_section(summary, "cfd").get("cases"))}
         top = []
         for r in ranked[:3]:
-            case = cases.get(r.get("design")) or {}
-            std = case.get("cd_window_std")
+            spread = r.get("cd_uncertainty")
             cd = _num(r.get("cd"), decimals=3)
-            if _is_number(r.get("cd")) and _is_number(std) and str(r.get("cd_source", "")).startswith("cfd"):
-                cd += f" ± {_num(std, decimals=4)}"
-            top.append(_row(_count(r.get("rank")), str(r.get("design", "?")),
-                            _num(r.get(metric_key), "mNm"), cd, str(r.get("cd_source") or "–")))
+            torque = _num(r.get(metric_key), "mNm")
+            if _is_number(r.get("cd")) and _is_number(spread):
+                cd += f" ± {_num(spread, decimals=3)}"
+                if _is_number(r.get("torque_uncertainty_Nm")):
+                    torque += f" ± {_num(r['torque_uncertainty_Nm'], 'mNm')}"
+            top.append(_row(_count(r.get("rank")), str(r.get("design", "?")), torque, cd,
+                            str(r.get("cd_source") or "–")))
         blocks += [Heading(3, "Top designs"),
                    Table(("rank", "design", f"{metric_text} (mN m)", "C_d", "C_d source"), tuple(top))]
         if any("±" in row.cells[3][0] for row in top if row.cells[3]):
-            blocks.append(Para(("± is the standard deviation of C_d over the solver's stopping window "
-                                "(iterative scatter, not a discretisation error).",), "muted"))
+            blocks.append(Para(("± is the numerical uncertainty of the CFD C_d: its mesh study's grid convergence "
+                                "index or its preset's band, with the scatter over the solver's stopping window "
+                                "added in quadrature; the torque's follows, the models being linear in C_d. "
+                                + _separation_text(ranking.get("separation")),), "muted"))
+        agreement = ranking.get("agreement")
+        if isinstance(agreement, dict) and agreement:
+            blocks.append(Para((_agreement_line(agreement),)))
     else:
         blocks.append(Para(("No design was ranked.",), "warn"))
     if ranking.get("plot"):
@@ -530,16 +575,35 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
     return blocks
 
 
+def _agreement_line(agreement: dict) -> str:
+    """Spearman's rho against the measurement with the pairs the uncertainty cannot separate."""
+    rho = agreement.get("spearman")
+    text = "Spearman rank correlation ρ = " + (_num(rho, decimals=3) if rho is not None else "not computed")
+    if _is_number(agreement.get("designs")):
+        text += f" over {_count(agreement['designs'])} measured designs ({_count(agreement.get('pairs'))} pairs"
+        if _is_number(agreement.get("discordant")):
+            text += f", {_count(agreement['discordant'])} ordered differently"
+        text += ")"
+    pairs = agreement.get("not_separated_pairs")
+    if _is_number(pairs):
+        text += (f"; the CFD cannot separate {_count(pairs)} of the {_count(agreement.get('pairs_with_uncertainty'))} "
+                 "pairs with a C_d uncertainty (their torque intervals overlap)")
+        discordant = agreement.get("discordant_not_separated_pairs")
+        if _is_number(discordant) and _is_number(agreement.get("discordant")) and agreement["discordant"]:
+            text += f", {_count(discordant)} of the {_count(agreement['discordant'])} discordant ones among them"
+    elif "not_separated_pairs" in agreement:
+        text += "; no C_d has a stated uncertainty, so no pair is marked separated or not"
+    return text + "."
+
+
 def _comparison_section(summary: dict) -> list[Block]:
     agreement = _section(summary, "ranking").get("agreement")
     if not isinstance(agreement, dict) or not agreement:
         return [Para(("No published ranking to compare against.",), "muted")]
-    rho = agreement.get("spearman")
     blocks: list[Block] = []
     if agreement.get("text"):
         blocks.append(Para((str(agreement["text"]),)))
-    blocks.append(Para(("Spearman rank correlation ρ = " + (_num(rho, decimals=3) if rho is not None
-                                                            else "not computed") + ".",)))
+    blocks.append(Para((_agreement_line(agreement),)))
     agrees = [str(v) for v in agreement.get("agrees") or []]
     disagrees = [str(v) for v in agreement.get("disagrees") or []]
     blocks.append(Bullets(((Flag("agrees", "ok"), ": " + (", ".join(agrees) or "none")),

@@ -79,6 +79,8 @@ def _case_entry(name: str, case: Path, out: Path) -> dict:
     result = case_result(case)
     entry = {"design": name, "case": f"cases/{name}", "status": result["status"],
              "cd": result.get("cd"), "cd_window_std": result.get("cd_window_std"),
+             "cd_uncertainty": result.get("cd_uncertainty"),
+             "cd_uncertainty_source": result.get("cd_uncertainty_source"),
              "iterations": result.get("iterations"), "cells": result.get("cells"),
              "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
     if result["status"] == CaseState.FAILED:

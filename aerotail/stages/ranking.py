@@ -20,23 +20,29 @@ __all__ = ["RANKING_SCHEMA", "rank_stage"]
 RANKING_SCHEMA = Schema("aerotail-ranking", 1)
 
 
-def _cd_for(spec, row: dict, cases: dict) -> tuple[str, float | None, str, str | None]:
-    """``(status, cd, cd_source, reason)`` the ranking uses for a built design."""
+def _cd_for(spec, row: dict, cases: dict) -> dict:
+    """What the ranking uses for a built design: ``status``, ``cd``, ``cd_source``,
+    ``reason`` and, for a finished CFD case, ``cd_uncertainty`` and its source
+    (:func:`cfd_cases.results.case_result`); a C_d supplied in the study file or
+    taken from the catalogue has no stated uncertainty (None)."""
     name = row["name"]
     case = cases.get(name)
     if case is not None:
         if case["status"] in (CaseState.CONVERGED, CaseState.NOT_CONVERGED) and case.get("cd") is not None:
             label = "converged" if case["status"] == CaseState.CONVERGED else "not converged: iteration cap"
-            return case["status"], case["cd"], f"cfd ({spec.cfd.preset} preset, {label})", None
+            return {"status": case["status"], "cd": case["cd"], "cd_source": f"cfd ({spec.cfd.preset} preset, {label})",
+                    "cd_uncertainty": case.get("cd_uncertainty"),
+                    "cd_uncertainty_source": case.get("cd_uncertainty_source")}
         if case["status"] in (Outcome.SUBMITTED, CaseState.RUNNING):
-            return case["status"], None, "cfd", case.get("reason")
-        return Outcome.FAILED, None, "cfd", case.get("reason") or f"CFD case {case['status']}"
+            return {"status": case["status"], "cd": None, "cd_source": "cfd", "reason": case.get("reason")}
+        return {"status": Outcome.FAILED, "cd": None, "cd_source": "cfd",
+                "reason": case.get("reason") or f"CFD case {case['status']}"}
     supplied = dict(spec.cfd.supplied_cd)
     if name in supplied:
-        return Outcome.OK, supplied[name], "supplied in the study file", None
+        return {"status": Outcome.OK, "cd": supplied[name], "cd_source": "supplied in the study file"}
     film = row["film"]
-    return (Outcome.OK, CATALOGUE_CD[film],
-            f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})", None)
+    return {"status": Outcome.OK, "cd": CATALOGUE_CD[film],
+            "cd_source": f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})"}
 
 
 def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
@@ -49,11 +55,10 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
     for row in designs:
         if row["status"] == Outcome.FAILED:
             continue
-        status, cd, source, reason = _cd_for(spec, row, cases)
         design = row["_design"]
-        rows.append(RankRow(design=row["name"], frame=design.frame, style=design.style, cd=cd,
-                            cd_source=source, status=status, reason=reason,
-                            origin=cases[row["name"]]["case"] if row["name"] in cases else None))
+        rows.append(RankRow(design=row["name"], frame=design.frame, style=design.style,
+                            origin=cases[row["name"]]["case"] if row["name"] in cases else None,
+                            **_cd_for(spec, row, cases)))
     measured = {k: v for k, v in spec.measured_Nm if any(r.design == k for r in rows)}
     if rows:
         ranking = rank_designs(rows, point, metric=op.metric, measured_torques_Nm=measured or None)
@@ -87,9 +92,15 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
         a = record["agreement"]
         agreement = {"text": "Against the measured torques: " + a["text"],
                      "spearman": a["spearman_rho"], "agrees": a["same_place"],
-                     "disagrees": a["moved"], "discordant_pairs": a["discordant_pairs"]}
+                     "disagrees": a["moved"], "discordant_pairs": a["discordant_pairs"],
+                     "designs": len(a["designs"]), "pairs": a["n_pairs"],
+                     "discordant": a["n_discordant_pairs"],
+                     "pairs_with_uncertainty": a["pairs_with_uncertainty"],
+                     "not_separated_pairs": a["not_separated_pairs"],
+                     "discordant_not_separated_pairs": a["discordant_not_separated_pairs"]}
     return {"metric": op.metric, "omega_rad_per_s": op.omega_rad_per_s,
             "tail_radius_m": op.tail_radius_m, "speed_m_per_s": op.speed_m_per_s,
             "csv": "ranking.csv", "json": "ranking.json", "plot": plot, "rows": record["rows"],
             "agreement": agreement, "agreement_by_metric": record.get("agreement_by_metric"),
+            "separation": record.get("separation"),
             "mean_abs_rel_error": record.get("mean_abs_rel_error")}

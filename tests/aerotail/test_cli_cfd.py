@@ -1,10 +1,13 @@
 """The cfd commands end to end: case from a design or an STL, run, forces; bad input."""
 
 import json
+import math
 import subprocess
 import sys
 
 import pytest
+
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY
 
 # A short run whose stopping rule cannot be met: the iteration cap ends it.
 QUICK = ["--set", "max_iterations=40", "--set", "cd_rule_start=5", "--set", "cd_window=10",
@@ -39,6 +42,15 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     assert result["iterations"] == 40 and result["cells"] > 1000 and result["mesh_ok"]
     forces = json.loads(aerotail("cfd", "forces", case, "--json").stdout)
     assert forces["cd"] == pytest.approx(result["cd"])
+    # The ci preset's band and the window scatter, in quadrature; the case overrides the
+    # stopping rule, and the source says so.
+    band = PRESET_CD_UNCERTAINTY["ci"]
+    assert forces["cd_uncertainty"] == pytest.approx(math.hypot(band * forces["cd"], forces["cd_window_std"]))
+    assert forces["cd_uncertainty_source"].startswith("preset ci (the case overrides max_iterations")
+    assert result["cd_uncertainty"] == forces["cd_uncertainty"]
+    human = aerotail("cfd", "forces", case)
+    assert human.returncode == 0, human.stderr
+    assert f"C_d {forces['cd']:.4g} ± {forces['cd_uncertainty']:.2g} (preset ci" in human.stdout
     assert (case / "plots" / "convergence.png").is_file()
     again = json.loads(aerotail("cfd", "run", case, "--json").stdout)["cases"][0]
     assert again["skipped"]
@@ -95,6 +107,19 @@ def test_mesh_study_logs_each_level_and_reports_the_grid_convergence(plate_desig
     for line, level in zip(lines, study["levels"]):
         assert f"{level['cells']:,} cells" in line and level["status"].replace("_", " ") in line
     assert study["grid_convergence"] is not None
+    # The finest level's uncertainty is the study's GCI if the study converged
+    # monotonically, else the preset's band with the reason; a coarser level's
+    # is the band (its cells differ from the preset's).
+    finest = json.loads(aerotail("cfd", "forces", case, "--json").stdout)
+    if study["grid_convergence"]["valid"]:
+        assert finest["cd_uncertainty_source"] == f"gci {case / 'mesh_study.json'}"
+        assert finest["cd_uncertainty"] == pytest.approx(
+            math.hypot(study["grid_convergence"]["gci_fine"] * finest["cd"], finest["cd_window_std"]))
+    else:
+        assert f"mesh study {case / 'mesh_study.json'} not used: {study['grid_convergence']['convergence']}" in \
+            finest["cd_uncertainty_source"]
+    coarse = json.loads(aerotail("cfd", "forces", study["levels"][1]["case"], "--json").stdout)
+    assert coarse["cd_uncertainty_source"].startswith("preset ci (the case overrides base_cells_per_length")
     again = aerotail("cfd", "mesh-study", case, "--levels", "3", "--ratio", "1.5", "--json")
     assert again.returncode == 0 and again.stderr == ""
     assert [lv["cd"] for lv in json.loads(again.stdout)["levels"]] == [lv["cd"] for lv in study["levels"]]

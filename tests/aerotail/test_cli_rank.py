@@ -20,7 +20,8 @@ from drag_inducers.ranking_io import CSV_COLUMNS
 from drag_inducers.torque import effective_cd
 
 HEADER = ("design,status,frontal_area_m2,cd,cd_source,tau_point_Nm,tau_distributed_Nm,tau_amv_Nm,"
-          "max_balance_angle_deg,rank")
+          "max_balance_angle_deg,rank,cd_uncertainty,cd_uncertainty_source,torque_uncertainty_Nm,"
+          "not_separated_count,not_separated_from")
 
 
 @pytest.fixture(scope="module")
@@ -101,6 +102,38 @@ def test_human_table_and_measured_file(designs, tmp_path, capsys):
     assert [r["design"] for r in ranking["rows"]][-1] == "e.1"
 
 
+def test_a_csv_uncertainty_gives_the_torque_interval_and_the_table_columns(rig_csv, tmp_path, capsys):
+    """cd_uncertainty in a results CSV: each torque carries the C_d's relative
+    uncertainty, the overlaps are marked, and the table shows both; a row
+    without one shows "-"."""
+    lines = rig_csv.read_text().splitlines()
+    body = [f"{line},{0.05 * float(line.split(',')[1])!r}" if not line.startswith("e.") else f"{line},"
+            for line in lines[1:]]
+    results = tmp_path / "u.csv"
+    results.write_text("design,cd,cd_uncertainty\n" + "\n".join(body) + "\n")
+    record = run_json(capsys, ["rank", results, "--omega", "150rad/s", "--metric", "tau_point", "--out",
+                               tmp_path / "o", "--measured-rig", "--no-plot"])
+    rows = {r["design"]: r for r in record["ranking"]["rows"]}
+    # At C_dE the point torque is the measurement, so its uncertainty is 5 % of it.
+    assert rows["a.2"]["torque_uncertainty_Nm"] == pytest.approx(0.05 * RIG_TORQUE_NM["a.2"], rel=1e-9)
+    assert rows["a.2"]["cd_uncertainty_source"] == "csv"
+    # 5 % about 24.98 and 23.02 mN m overlap (23.73 < 24.17); 17.93 and 17.25 too; not 17.25 and 15.46.
+    assert rows["a.1"]["not_separated_from"] == ["b.2"] and rows["b.2"]["not_separated_from"] == ["a.1"]
+    assert rows["d.2"]["not_separated_from"] == ["d.1"] and rows["a.2"]["not_separated_from"] == []
+    assert rows["e.1"]["cd_uncertainty"] is None and rows["e.1"]["not_separated_count"] is None
+    assert record["ranking"]["separation"]["designs_with_uncertainty"] == 8
+    assert "not separated" in record["ranking"]["agreement"]["text"]
+    status = main(["rank", str(results), "--omega", "150rad/s", "--metric", "tau_point", "--out",
+                   str(tmp_path / "o"), "--no-plot"])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert "± C_d" in out and "not separated from" in out
+    (a1,) = [cells for cells in (line.split("│") for line in out.splitlines())
+             if len(cells) > 2 and cells[2].strip() == "a.1"]
+    assert "b.2" in a1[12] and a1[11].strip() == "1.25"  # ± point: 5 % of 24.98 mN m
+    assert "pairs of the 8 designs with one are not separated" in " ".join(out.split())
+
+
 @pytest.mark.parametrize("make, args, fragments", [
     (None, ["missing.csv", "--omega", "150"], ["RESULTS 'missing.csv'", "no such file or folder"]),
     ("name,cd\na.1,1.4\n", ["{results}", "--omega", "150"], ["RESULTS:", ":1:", "required column(s) design"]),
@@ -118,6 +151,12 @@ def test_human_table_and_measured_file(designs, tmp_path, capsys):
     ("design,cd\na.1,1.4\n", ["{results}", "--omega", "150", "--measured", "{results}", "--measured-rig"],
      ["--measured-rig", "at most one"]),
     ("design,cd\na.1,1.4\n", ["{results}", "--pendulum-moment", "48mNm"], ["--omega", "required"]),
+    ("design,cd,cd_uncertainty\na.1,1.4,-0.1\n", ["{results}", "--omega", "150"],
+     ["RESULTS:", ":2:", "design a.1", "must not be negative, got -0.1"]),
+    ("design,cd,cd_uncertainty\na.1,,0.1\n", ["{results}", "--omega", "150"],
+     ["RESULTS:", ":2:", "design a.1", "no C_d"]),
+    ("design,cd,cd_uncertainty\na.1,1.4,lots\n", ["{results}", "--omega", "150"],
+     ["RESULTS:", ":2:", "cd_uncertainty 'lots'"]),
 ])
 def test_bad_input_is_one_line_naming_the_option(tmp_path, capsys, make, args, fragments):
     results = tmp_path / "results.csv"
@@ -170,12 +209,23 @@ def test_cfd_results_folder(cfd_folder, tmp_path, capsys):
     for name in ("a.2", "e.1"):
         row = rows[name]
         assert row["status"] == "not_converged" and row["cd_source"] == "cfd (ci preset)"
-        assert row["cd"] == case_result(root / name)["cd"]
+        result = case_result(root / name)
+        assert row["cd"] == result["cd"]
         assert 0.5 < row["cd"] < 3.0
+        # The case's uncertainty (the ci preset's band with its window scatter) carried to the torque.
+        assert row["cd_uncertainty"] == result["cd_uncertainty"] > 0
+        assert row["cd_uncertainty_source"] == result["cd_uncertainty_source"]
+        assert row["cd_uncertainty_source"].startswith("preset ci")
+        assert row["torque_uncertainty_Nm"] == pytest.approx(row["tau_amv_Nm"] * row["cd_uncertainty"] / row["cd"],
+                                                             rel=1e-12)
+        assert row["not_separated_count"] in (0, 1)
         assert row["reference_area_m2"] == pytest.approx(row["frontal_area_m2"], rel=1e-12)
     assert rows["a.2"]["rank"] == 1 and rows["e.1"]["rank"] == 2
     assert rows["c.1"]["status"] == "pending" and rows["c.1"]["rank"] is None and rows["c.1"]["tau_amv_Nm"] is None
     assert record["ranking"]["not_ranked"] == ["c.1"]
     assert record["ranking"]["agreement"]["designs"] == ["a.2", "e.1"]
+    assert record["ranking"]["agreement"]["pairs_with_uncertainty"] == 1
+    assert record["ranking"]["agreement"]["not_separated_pairs"] == rows["a.2"]["not_separated_count"]
+    assert rows["c.1"]["cd_uncertainty"] is None and rows["c.1"]["not_separated_count"] is None
     lines = (tmp_path / "ranking.csv").read_text().splitlines()
     assert lines[0] == HEADER and lines[-1].startswith("c.1,pending,")

@@ -32,7 +32,7 @@ from drag_inducers.agreement import LISTED_MAX, compare_rankings, spearman_rho
 from drag_inducers.agreement import competition_ranks as _competition_ranks
 from drag_inducers.rank_rows import OperatingPoint, RankRow
 from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import PLOT_MAX_DESIGNS
+from drag_inducers.ranking_io import CSV_COLUMNS, PLOT_MAX_DESIGNS
 from drag_inducers.torque import tail_torques
 from geomtools.errors import InvalidDesign
 
@@ -463,7 +463,10 @@ def test_the_table_shows_the_first_rows_and_counts_the_rest(tmp_path, capsys):
 
 
 def test_ten_thousand_designs_through_the_real_command(tmp_path):
-    results = write_designs(tmp_path / "results.csv", 10_000)
+    # Every C_d with a 5 % uncertainty: the separation of 10,000 designs too.
+    rows = [f"{row},{0.05 * float(row.split(',')[1])!r}" for row in design_rows(10_000)]
+    results = write(tmp_path / "results.csv", "design,cd,ribs,rim_m,frame_length_m,style,cd_uncertainty\n"
+                    + "\n".join(rows) + "\n")
     rng = random.Random(2)
     write(tmp_path / "m.csv", "design,torque_Nm\n" + "".join(f"d{i:05d},{rng.uniform(0.005, 0.03)!r}\n"
                                                             for i in range(10_000)))
@@ -474,8 +477,14 @@ def test_ten_thousand_designs_through_the_real_command(tmp_path):
     assert done.stderr == ""
     assert "the chart shows the top 20 of 10,000 ranked designs" in done.stdout
     lines = (tmp_path / "o" / "ranking.csv").read_text().splitlines()
-    assert len(lines) == 10_001 and lines[1].endswith(",1")
+    assert len(lines) == 10_001 and lines[1].split(",")[CSV_COLUMNS.index("rank")] == "1"
     record = json.loads((tmp_path / "o" / "ranking.json").read_text())
+    separation = record["separation"]
+    assert separation["designs_with_uncertainty"] == 10_000 and separation["pairs"] == 10_000 * 9_999 // 2
+    counts = [row["not_separated_count"] for row in record["rows"]]
+    assert sum(counts) == 2 * separation["not_separated_pairs"]
+    assert all(len(row["not_separated_from"]) == min(row["not_separated_count"], LISTED_MAX)
+               for row in record["rows"])
     assert record["plot"]["designs_shown"] == PLOT_MAX_DESIGNS and record["plot"]["designs_ranked"] == 10_000
     agreement = record["agreement"]
     assert agreement["n_pairs"] == 10_000 * 9_999 // 2

@@ -68,7 +68,8 @@ pinion = { teeth = 12, module = "1.5mm", rack_teeth = 10 }
 """
 
 RANKING_COLUMNS = ["design", "status", "frontal_area_m2", "cd", "cd_source", "tau_point_Nm",
-                   "tau_distributed_Nm", "tau_amv_Nm", "max_balance_angle_deg", "rank"]
+                   "tau_distributed_Nm", "tau_amv_Nm", "max_balance_angle_deg", "rank", "cd_uncertainty",
+                   "cd_uncertainty_source", "torque_uncertainty_Nm", "not_separated_count", "not_separated_from"]
 MANIFEST_KEYS = {"part", "file", "material", "volume_m3", "mass_kg", "bbox_mm", "watertight",
                  "sliced", "print_time_s", "filament_g"}
 needs_slicer = pytest.mark.skipif(shutil.which("prusa-slicer") is None,
@@ -134,6 +135,10 @@ def test_ranking_csv_has_every_design_and_the_failed_one_unranked(mini):
     assert "supplied" in rows["a1"]["cd_source"]
     assert float(rows["c2"]["cd"]) == pytest.approx(CATALOGUE_CD["dome"])
     assert "catalogue" in rows["c2"]["cd_source"]
+    # Catalogue and supplied C_d have no stated uncertainty: neither separated nor not.
+    for name in ("a1", "c2"):
+        assert rows[name]["cd_uncertainty"] == rows[name]["torque_uncertainty_Nm"] == ""
+        assert rows[name]["not_separated_count"] == rows[name]["not_separated_from"] == ""
     ranks = sorted(int(r["rank"]) for r in rows.values() if r["rank"])
     assert ranks == [1, 2]
     assert any("bad" in w and "not ranked" in w for w in summary["warnings"])
@@ -331,6 +336,12 @@ def test_cfd_cases_run_and_a_broken_case_is_reported_failed(tmp_path):
     rows = {r["design"]: r for r in read_ranking(out)}
     assert rows["e1"]["cd_source"].startswith("cfd (ci preset")
     assert float(rows["e1"]["cd"]) == pytest.approx(cases["e1"]["cd"])
+    # Each CFD C_d carries its uncertainty into the ranking, and the pair is marked.
+    assert float(rows["e1"]["cd_uncertainty"]) == pytest.approx(cases["e1"]["cd_uncertainty"])
+    assert rows["e1"]["cd_uncertainty_source"] == cases["e1"]["cd_uncertainty_source"]
+    assert rows["e1"]["cd_uncertainty_source"].startswith("preset ci")
+    assert rows["e1"]["not_separated_count"] in ("0", "1")
+    assert summary["ranking"]["separation"]["designs_with_uncertainty"] == 2
 
     # Break d2's case on purpose: its body file no longer holds a surface.
     body = next((out / "cases" / "d2" / "constant" / "triSurface").glob("*.stl"))

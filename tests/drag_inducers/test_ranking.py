@@ -354,7 +354,8 @@ def test_ranking_csv_has_exactly_the_columns(rig, tmp_path):
     path = write_ranking_csv(ranking, tmp_path / "out" / "ranking.csv")
     text = path.read_text()
     assert text.splitlines()[0] == ("design,status,frontal_area_m2,cd,cd_source,tau_point_Nm,tau_distributed_Nm,"
-                                    "tau_amv_Nm,max_balance_angle_deg,rank")
+                                    "tau_amv_Nm,max_balance_angle_deg,rank,cd_uncertainty,cd_uncertainty_source,"
+                                    "torque_uncertainty_Nm,not_separated_count,not_separated_from")
     assert tuple(text.splitlines()[0].split(",")) == CSV_COLUMNS
     assert text == ranking_csv(ranking)
     ok, failed = list(csv.DictReader(io.StringIO(text)))
@@ -364,7 +365,11 @@ def test_ranking_csv_has_exactly_the_columns(rig, tmp_path):
     assert float(ok["frontal_area_m2"]) == frame.frontal_area_m2
     assert failed == {"design": "b.2", "status": "failed", "frontal_area_m2": repr(frame.frontal_area_m2),
                       "cd": "", "cd_source": "cfd (ci preset)", "tau_point_Nm": "", "tau_distributed_Nm": "",
-                      "tau_amv_Nm": "", "max_balance_angle_deg": "", "rank": ""}
+                      "tau_amv_Nm": "", "max_balance_angle_deg": "", "rank": "", "cd_uncertainty": "",
+                      "cd_uncertainty_source": "", "torque_uncertainty_Nm": "", "not_separated_count": "",
+                      "not_separated_from": ""}
+    # A C_d without an uncertainty (here from a table) is neither separated nor not.
+    assert ok["cd_uncertainty"] == ok["torque_uncertainty_Nm"] == ok["not_separated_count"] == ""
     assert not list(tmp_path.glob("out/.ranking.csv.*")), "temporary file left behind"
 
 
