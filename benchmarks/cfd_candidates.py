@@ -157,6 +157,24 @@ def transient_run(body: str, out: Path, cores: int, symmetry: str) -> dict:
             "levels": [row]}
 
 
+def level_band(entry: dict, level: int = 2) -> float | None:
+    """The numerical band of one level's C_d, relative, from its study.
+
+    Monotonic: Roache's safety factor times the level's distance from the
+    Richardson extrapolate.  Oscillatory or divergent: the safety factor times
+    half the range of the three levels (Celik et al.'s advice for
+    oscillatory convergence), over the level's C_d.
+    """
+    values = [row["cd"] for row in entry["levels"]]
+    gc = entry.get("grid_convergence")
+    if len(values) < 3 or any(v is None for v in values) or not gc:
+        return None
+    f = values[level - 1]
+    if gc["convergence"] == "monotonic":
+        return 1.25 * abs(f - gc["cd_extrapolated"]) / abs(f)
+    return 1.25 * 0.5 * (max(values) - min(values)) / abs(f)
+
+
 def print_study(entry: dict) -> None:
     print(f"\n{entry['body']}, {entry['label']}")
     print(f"{'level':>5} {'D/base':>6} {'cells':>8} {'iter':>5} {'wall s':>7} {'C_d':>7} {'std':>7} "
@@ -172,7 +190,8 @@ def print_study(entry: dict) -> None:
     gc = entry.get("grid_convergence")
     if gc:
         print(f"  {gc['convergence']}: observed order {gc['observed_order']:.2f}, extrapolated C_d "
-              f"{gc['cd_extrapolated']:.4f}, GCI fine {100 * gc['gci_fine']:.2f} %")
+              f"{gc['cd_extrapolated']:.4f}, GCI fine {100 * gc['gci_fine']:.2f} %; band of level 1 "
+              f"{100 * level_band(entry, 1):.2f} %, of level 2 {100 * level_band(entry, 2):.2f} %")
     if entry["candidate"] == "pimple":
         row = entry["levels"][0]
         print(f"  mean C_d {row['cd_mean']:.4f} over {row['periods']} periods (St {row['strouhal']}), "

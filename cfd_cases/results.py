@@ -11,6 +11,7 @@ from cfd_cases.forces import force_history, window_stats
 from cfd_cases.records import MESH_STUDY_SCHEMA, CaseRecord, CaseState, CaseStatus
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, preset_cd_uncertainty
 from cfd_cases.tables import ForceFileError
+from cfd_cases.wall import y_plus
 from cfd_cases.writer import COEFFS, FORCES
 from geomtools.records import Fields, RecordFileError, read_record, shown
 
@@ -81,6 +82,7 @@ def case_result(case_dir) -> dict:
         result["log"] = str(case / status.log) if status.log else None
     if state.finished:
         result.update(_drag(case, record, state))
+        result["y_plus"] = _y_plus(case)
         result.update(_cd_uncertainty(case, record, result["cd"], result["cd_window_std"]))
     else:
         result.update(cd_uncertainty=None, cd_uncertainty_source=None)
@@ -148,6 +150,15 @@ def _checked_gci(path: Path, cd: float) -> tuple[float | None, str]:
     fine = check.number(check.entry(gci, "gci_fine", "grid_convergence"), "grid_convergence.gci_fine",
                         nonnegative=True)
     return fine, f"gci {path}"
+
+
+def _y_plus(case: Path) -> dict | None:
+    """y+ on the body (:func:`cfd_cases.wall.y_plus`); a malformed file is the case's fault."""
+    try:
+        return y_plus(case)
+    except ForceFileError as exc:
+        raise RecordFileError(exc.path or case / "postProcessing", f"the y+ file cannot be read: {exc}",
+                              "case") from None
 
 
 def _drag(case: Path, record: CaseRecord, state: CaseState) -> dict:

@@ -218,17 +218,29 @@ class MeshPreset:
         return replace(self, base_cells_per_length=self.base_cells_per_length * factor)
 
 
-#: ``ci``: D/2 base cells, D/16 at the body and in the wake: about 57 k
-#: cells for the hemisphere, about a minute on two cores.  ``standard``: D/4
-#: base, D/32 at the body and in the wake.  ``accurate``: D/4 base, D/32 at
-#: the body, D/64 in the wake (the wake matters more than the body surface).
-#: Body cells stay at D/32: finer ones push y+ below the wall-function range
-#: (the spec's mesh study), and here D/64 body cells drove the hemisphere's
-#: C_d down past 1.28 and still falling at 340 iterations.
+#: ``ci``: D/2 base cells, D/16 at the body and in the wake: about 14 k
+#: cells for the hemisphere's quarter tunnel, half a minute on two cores.
+#: ``standard``: D/4 base, D/32 at the body and in the wake.  ``accurate``:
+#: D/4 base, D/32 at the body, D/64 in the wake (the wake matters more than
+#: the body surface).  Body cells stay at D/32: finer ones push y+ below the
+#: wall-function range (the spec's mesh study).
+#:
+#: Every preset cuts the tunnel at the body's mirror planes (``symmetry
+#: auto``) and keeps realizable k-epsilon with wall functions: of the
+#: set-ups whose three-level studies the README's CFD section tabulates
+#: (``benchmarks/cfd_candidates.py``), it is the one whose C_d converged
+#: monotonically on the hemisphere cup with the smallest GCI (0.93 % on the
+#: D/2.6 level), and whose plate C_d moved least between levels (all three
+#: models oscillate on the plate).  On the whole tunnel the same model's
+#: cup C_d oscillated between levels (1.334, 1.407, 1.348 from coarse to
+#: fine), its ci run still wandering (window std 0.007 against 0.0003).
 PRESETS = {
-    "ci": MeshPreset(base_cells_per_length=2.0, surface_level=3, wake_level=3, max_iterations=600),
-    "standard": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=3, max_iterations=1000),
-    "accurate": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=4, max_iterations=1500),
+    "ci": MeshPreset(base_cells_per_length=2.0, surface_level=3, wake_level=3, max_iterations=600,
+                     symmetry="auto"),
+    "standard": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=3, max_iterations=1000,
+                           symmetry="auto"),
+    "accurate": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=4, max_iterations=1500,
+                           symmetry="auto"),
 }
 
 
@@ -375,16 +387,19 @@ def decomposition(n_procs: int) -> tuple[int, int, int]:
 #: Numerical uncertainty of a C_d computed on each preset's mesh, as a
 #: fraction of C_d: the band a case carries when no mesh study of its own
 #: gives it a grid convergence index (:func:`cfd_cases.results.case_result`).
-#: The bands come from the three-level mesh studies of the README's CFD
-#: section, measured by ``python benchmarks/cfd_candidates.py``.  Until those
-#: are in, the figures stand for the differences between neighbouring levels
-#: of the hemisphere cup's ``standard`` study, about 5 % (1.345 on the medium
-#: mesh against 1.272 on the fine one: 5.7 % of the fine value) and 1.5 %
-#: (1.365 on the coarse mesh against 1.345).
-PRESET_CD_UNCERTAINTY = {  # lead: replace with the measured band
-    "ci": 0.05,
-    "standard": 0.05,
-    "accurate": 0.05,
+#: Measured by ``python benchmarks/cfd_candidates.py --symmetry auto`` (the
+#: README's CFD section): the studies' levels are D/2.6, D/2 (the ci mesh)
+#: and D/1.54 base cells, and a level's band is the safety factor 1.25 times
+#: its distance from the Richardson extrapolate where the study converged
+#: monotonically (hemisphere cup: 2.67 % for ci, 0.93 % for D/2.6), and 1.25
+#: times half the range of the three levels where it oscillated (plate:
+#: 2.10 % and 2.07 %).  ``ci`` takes the larger of its two; ``standard`` and
+#: ``accurate`` are finer than any level measured and take the finest
+#: level's band, 2.07 %, not a band of their own.
+PRESET_CD_UNCERTAINTY = {
+    "ci": 0.027,
+    "standard": 0.021,
+    "accurate": 0.021,
 }
 
 

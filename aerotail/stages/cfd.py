@@ -82,7 +82,7 @@ def _case_entry(name: str, case: Path, out: Path) -> dict:
              "cd_uncertainty": result.get("cd_uncertainty"),
              "cd_uncertainty_source": result.get("cd_uncertainty_source"),
              "iterations": result.get("iterations"), "cells": result.get("cells"),
-             "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
+             "y_plus": result.get("y_plus"), "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
     if result["status"] == CaseState.FAILED:
         entry["reason"] = result.get("reason")
         if result.get("log"):
