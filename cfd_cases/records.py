@@ -40,6 +40,7 @@ __all__ = [
     "CaseRecord",
     "CaseState",
     "CaseStatus",
+    "StopRule",
     "read_status",
 ]
 
@@ -74,6 +75,23 @@ class CaseState(StrEnum):
     def finished(self) -> bool:
         """The run ended with a result (the stopping rule or the iteration cap)."""
         return self in (CaseState.CONVERGED, CaseState.NOT_CONVERGED)
+
+
+class StopRule(StrEnum):
+    """What ended a finished run: its ``status.json`` ``stop_rule``.
+
+    ``cd_settled``: the C_d window statistic of :mod:`cfd_cases.stopping` was
+    met (the runner stopped the solver, or the last window met it at the cap);
+    ``residual_control``: the steady solver reached its residual targets;
+    ``iteration_cap``: the cap came first and the last window does not meet
+    the rule; ``solver_end``: the solver ended before the cap for none of
+    these reasons (a hand-edited ``controlDict``, say).
+    """
+
+    CD_SETTLED = "cd_settled"
+    RESIDUAL_CONTROL = "residual_control"
+    ITERATION_CAP = "iteration_cap"
+    SOLVER_END = "solver_end"
 
 
 def _read_object(path: Path, schema: Schema, field: str) -> tuple[dict, Fields]:
@@ -217,7 +235,17 @@ class CaseStatus:
     log : str or None
         The failed step's log, relative to the case folder.
     iterations : int or None
-        Solver iterations of a finished case.
+        Solver iterations (time steps) of a finished case.
+    stop_rule : StopRule or None
+        What ended a finished run.
+    stop_iteration : int or None
+        The iteration at which the C_d rule was met, or of the last window
+        judged (None when no window was judged).
+    stop_window : dict or None
+        The rule's figures there (:meth:`cfd_cases.stopping.RuleVerdict.to_record`:
+        the latest window's ``window``, ``tolerance``, ``mean_cd``, ``drift``,
+        ``spread``, ``drift_bound`` and ``settled``; ``hold``, the windows in a
+        row the rule needs, ``held``, those that met it, and ``met``).
     n_procs : int or None
         Cores the run used.
     inputs_sha256 : str or None
@@ -240,6 +268,9 @@ class CaseStatus:
     reason: str | None = None
     log: str | None = None
     iterations: int | None = None
+    stop_rule: StopRule | None = None
+    stop_iteration: int | None = None
+    stop_window: dict | None = None
     n_procs: int | None = None
     inputs_sha256: str | None = None
     openfoam_version: str | None = None
@@ -270,9 +301,13 @@ class CaseStatus:
         times = {key: check.number(status.get(key), key, optional=True, nonnegative=True)
                  for key in ("wall_time_s", "openfoam_time_s", "started")}
         objects = {key: None if status.get(key) is None else dict(check.mapping(status[key], key))
-                   for key in ("step_seconds", "slurm")}
+                   for key in ("step_seconds", "slurm", "stop_window")}
+        rule = status.get("stop_rule")
         return cls(state=state, log=check.file_name(status.get("log"), "log"),
                    iterations=check.whole(status.get("iterations"), "iterations", *ITERATIONS_RANGE, optional=True),
+                   stop_rule=None if rule is None else StopRule(check.choice(rule, "stop_rule", StopRule)),
+                   stop_iteration=check.whole(status.get("stop_iteration"), "stop_iteration", *ITERATIONS_RANGE,
+                                              optional=True),
                    n_procs=check.whole(status.get("n_procs"), "n_procs", *N_PROCS_RANGE, optional=True),
                    **texts, **times, **objects)
 

@@ -4,11 +4,29 @@ Each step of ``case.json`` runs as its own process with its output in
 ``log.<step>`` inside the case; ``status.json`` (written atomically) says at
 every moment which step runs and, at the end, how the case ended:
 
-- ``converged``: the C_d stopping rule ended the run before the cap;
-- ``not_converged``: the solver reached the iteration cap;
+- ``converged``: the C_d stopping rule (:mod:`cfd_cases.stopping`) was met:
+  from the preset's ``cd_rule_start`` on, the runner judges the latest
+  windows of ``cd_window`` values of the solver's coefficient file at every
+  look (the drift of each within ``cd_tolerance``, several windows in a row)
+  and, when the rule is met, sends the solver :data:`~cfd_cases.writer.STOP_SIGNAL`,
+  on which it writes its last time and ends; a last window that meets the
+  rule at the cap counts too, and so does a steady run that reached its
+  residual targets;
+- ``not_converged``: the solver reached the iteration cap and its last window
+  does not meet the rule;
 - ``failed``: a step failed (its exit status, a FOAM FATAL ERROR, a floating
   point exception, checkMesh's failed checks) or the solver diverged (C_d not
   finite, or beyond ``CD_LIMIT``), with the reason and the log.
+
+``status.json`` records what ended a finished run (``stop_rule``, a
+:class:`~cfd_cases.records.StopRule`), the iteration at which the rule was
+met or last judged (``stop_iteration``) and the rule's figures there
+(``stop_window``: the latest window's drift, spread and drift bound as
+fractions of C_d, and the windows in a row that met it).
+
+The solver is whichever step of the case is neither a meshing step nor
+``decomposePar`` / ``reconstructPar``, so the steady and the transient
+solvers are watched alike (an "iteration" of the transient one is a time step).
 
 A case whose status says it finished from the same inputs (a hash of
 ``case.json``'s inputs and the body STL) is not run again.
@@ -32,13 +50,14 @@ from pathlib import Path
 from foamlib import FoamFile
 
 from cfd_cases.plots import convergence_plot
-from cfd_cases.records import CaseRecord, CaseState, CaseStatus
-from cfd_cases.spec import decomposition
-from cfd_cases.writer import COEFFS, case_steps
+from cfd_cases.records import CaseRecord, CaseState, CaseStatus, StopRule
+from cfd_cases.spec import SOLVERS, decomposition
+from cfd_cases.stopping import RuleVerdict, rule_verdict
+from cfd_cases.writer import COEFFS, MESH_STEPS, STOP_SIGNAL, case_steps
 from geomtools.errors import MissingComponent
 from geomtools.records import RecordFileError
 
-__all__ = ["CD_LIMIT", "RunOutcome", "inputs_hash", "openfoam_available", "openfoam_environment",
+__all__ = ["CD_LIMIT", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available", "openfoam_environment",
            "openfoam_version", "run_case"]
 
 #: |C_d| beyond this is divergence, not drag.
@@ -49,6 +68,10 @@ DEBIAN_PROJECT_DIR = "/usr/share/openfoam"
 OPENFOAM_HINT = "on Debian, `apt-get install openfoam` (scripts/setup.sh installs it)"
 #: Seconds between looks at a running step.
 POLL_S = 0.5
+#: Steps around the solver that are not it (besides the meshing steps).
+PARALLEL_STEPS = ("decomposePar", "reconstructPar")
+#: What the steady solver prints when its residual targets are met.
+_RESIDUALS_MET = re.compile(r"^\s*\S+ solution converged in \S+ iterations", re.M)
 
 
 @dataclass(frozen=True)
@@ -77,7 +100,7 @@ class RunOutcome:
 def _executables(n_procs: int) -> list[str]:
     """The programs the steps of a case on ``n_procs`` cores run (``mpirun``'s solver too)."""
     names = []
-    for _, cmd in case_steps(n_procs):
+    for _, cmd in [step for solver in SOLVERS for step in case_steps(n_procs, solver)]:
         names.append(cmd[0])
         if cmd[0] == "mpirun":
             names.append(cmd[3])
@@ -181,33 +204,108 @@ def _log_failure(log: Path) -> str | None:
     return f"MPI abort{where}"
 
 
-def _latest_cd(case: Path) -> tuple[int, float] | None:
-    """(iteration, C_d) of the last row of the running coefficient file."""
-    folder = case / "postProcessing" / COEFFS
-    files = sorted(folder.glob("*/coefficient*.dat"), key=lambda p: p.stat().st_mtime)
-    if not files:
-        return None
-    try:
-        with files[-1].open("rb") as handle:
-            head = handle.read(4096).decode(errors="replace").splitlines()
-            handle.seek(0, os.SEEK_END)
-            handle.seek(max(0, handle.tell() - 4096))
-            lines = handle.read().decode(errors="replace").splitlines()
-    except OSError:
-        return None
-    header = None
-    for line in head:
-        if line.startswith("#") and "Cd" in line.split():
-            header = line.lstrip("#").split()
-    for line in reversed(lines):
-        parts = line.split()
-        if not parts or line.startswith("#"):
-            continue
+class _CdTail:
+    """C_d per iteration of the running solver, read from its coefficient file as it grows.
+
+    Only complete lines are read (the solver may be half-way through one);
+    the ``Cd`` column is found by the file's header.  A run continued into a
+    new part of the file (``coefficient_0.dat``...) goes on from there.
+    """
+
+    def __init__(self, case: Path):
+        self.folder = case / "postProcessing" / COEFFS
+        self.values: list[float] = []
+        self._path: Path | None = None
+        self._offset = 0
+        self._partial = b""
+        self._column: int | None = None
+        self._line = 0
+
+    def read(self) -> int:
+        """Read what was added since the last call; the number of new values.
+
+        Raises
+        ------
+        ValueError
+            For a complete line that holds no number in the ``Cd`` column.
+        """
+        files = sorted(self.folder.glob("*/coefficient*.dat"), key=lambda p: p.stat().st_mtime)
+        if not files:
+            return 0
+        if files[-1] != self._path:
+            self._path, self._offset, self._partial, self._column, self._line = files[-1], 0, b"", None, 0
         try:
-            column = header.index("Cd") if header else 1
-            return int(float(parts[0])), float(parts[column])
-        except (ValueError, IndexError):
-            continue
+            with self._path.open("rb") as handle:
+                handle.seek(self._offset)
+                chunk = handle.read()
+        except OSError:
+            return 0
+        self._offset += len(chunk)
+        lines = (self._partial + chunk).split(b"\n")
+        self._partial = lines.pop()
+        added = 0
+        for raw in lines:
+            self._line += 1
+            line = raw.decode(errors="replace").strip()
+            if not line:
+                continue
+            if line.startswith("#"):
+                names = line.lstrip("#").split()
+                if "Cd" in names:
+                    self._column = names.index("Cd")
+                continue
+            if self._column is None:
+                raise ValueError(f"{self._path}, line {self._line}: a row before any header names the Cd column")
+            parts = line.split()
+            try:
+                value = float(parts[self._column])
+            except (ValueError, IndexError):
+                raise ValueError(f"{self._path}, line {self._line}: no C_d in {line[:80]!r}") from None
+            self.values.append(value)
+            added += 1
+        return added
+
+
+def is_solver_step(name: str) -> bool:
+    """Whether step ``name`` of a case's ``steps`` is its solver: neither a
+    meshing step nor :data:`PARALLEL_STEPS`."""
+    return name not in {step for step, _ in MESH_STEPS} and name not in PARALLEL_STEPS
+
+
+def _divergence(values: list[float], start: int) -> str | None:
+    """Why C_d from ``values[start]`` on is divergence, not drag (None when it is not)."""
+    for index in range(start, len(values)):
+        cd = values[index]
+        if not math.isfinite(cd) or abs(cd) > CD_LIMIT:
+            return f"the solver diverged: C_d = {cd:g} at iteration {index + 1}"
+    return None
+
+
+def _judge(values: list[float], mesh) -> RuleVerdict | None:
+    """The stopping rule on the C_d so far; None until a whole window lies past ``cd_rule_start``."""
+    return rule_verdict(values, mesh.cd_window, mesh.cd_tolerance, mesh.cd_rule_start)
+
+
+def _stop(process: subprocess.Popen) -> None:
+    """Ask the solver to write its last time and end (serial, or mpirun, which passes it to every rank)."""
+    try:
+        os.killpg(process.pid, STOP_SIGNAL)
+    except ProcessLookupError:
+        pass
+
+
+def _stop_signal_missing(case: Path) -> str | None:
+    """Why the case's controlDict cannot be stopped by :data:`STOP_SIGNAL` (None when it can)."""
+    path = case / "system" / "controlDict"
+    try:
+        switches = FoamFile(path).get("OptimisationSwitches") or {}
+    except (OSError, ValueError) as exc:  # FoamFileDecodeError is a ValueError
+        return f"system/controlDict cannot be read: {exc}"
+    if switches.get("stopAtWriteNowSignal") != int(STOP_SIGNAL):
+        return (f"system/controlDict does not set OptimisationSwitches/stopAtWriteNowSignal to "
+                f"{int(STOP_SIGNAL)} ({STOP_SIGNAL.name}), so the C_d stopping rule "
+                "could not end the solver: the case was written before the rule; write it again "
+                "(aerotail cfd case ... --overwrite)")
     return None
 
 
@@ -247,7 +345,9 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     Returns
     -------
     RunOutcome
-        A failed case is an outcome, not an exception: batches go on.
+        A failed case is an outcome, not an exception: batches go on.  A case
+        whose ``controlDict`` has no stop signal (written before the C_d
+        stopping rule) fails before anything runs.
 
     Raises
     ------
@@ -275,7 +375,15 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     step_seconds: dict[str, float] = {}
     base = CaseStatus(CaseState.RUNNING, inputs_sha256=digest, n_procs=procs, openfoam_version=openfoam_version(env),
                       started=started)
-    for name, cmd in case_steps(procs):
+    unstoppable = _stop_signal_missing(case)
+    if unstoppable is not None:
+        replace(base, state=CaseState.FAILED, reason=unstoppable, wall_time_s=0.0).write(case)
+        return RunOutcome(case, CaseState.FAILED, unstoppable, False, 0.0)
+    tail = _CdTail(case)
+    met: RuleVerdict | None = None
+    met_at = None
+    solver_log = None
+    for name, cmd in case_steps(procs, record.mesh.solver):
         replace(base, step=name, step_seconds=dict(step_seconds)).write(case)
         if on_progress:
             on_progress(name, None, max_iterations)
@@ -285,18 +393,12 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
             process = subprocess.Popen(_mpi_command(cmd), cwd=case, env=env, stdout=out,
                                        stderr=subprocess.STDOUT, start_new_session=True)
             reason = None
-            while process.poll() is None:
-                time.sleep(POLL_S)
-                if name == "simpleFoam":
-                    latest = _latest_cd(case)
-                    if latest is not None:
-                        iteration, cd = latest
-                        if on_progress:
-                            on_progress(name, iteration, max_iterations)
-                        if not math.isfinite(cd) or abs(cd) > CD_LIMIT:
-                            reason = f"the solver diverged: C_d = {cd:g} at iteration {iteration}"
-                            _kill(process)
-                            break
+            if is_solver_step(name):
+                solver_log = log
+                reason, met, met_at = _watch_solver(process, name, tail, record.mesh, on_progress)
+            else:
+                while process.poll() is None:
+                    time.sleep(POLL_S)
         step_seconds[name] = time.time() - t0
         openfoam_seconds += step_seconds[name]
         reason = reason or _step_failure(name, cmd, log, process.returncode)
@@ -305,14 +407,87 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
             replace(base, state=CaseState.FAILED, step=name, reason=reason, log=log.name, wall_time_s=wall,
                     openfoam_time_s=openfoam_seconds, step_seconds=step_seconds).write(case)
             return RunOutcome(case, CaseState.FAILED, reason, False, wall)
-    latest = _latest_cd(case)
-    iterations = latest[0] if latest else 0
-    state = CaseState.CONVERGED if 0 < iterations < max_iterations else CaseState.NOT_CONVERGED
+    iterations = len(tail.values)
+    try:
+        state, rule, window, at = _ending(tail.values, record.mesh, met, met_at, solver_log)
+    except ValueError as exc:
+        reason = f"the stopping rule cannot judge the last window: {exc}"
+        wall = time.time() - started
+        replace(base, state=CaseState.FAILED, step=solver_log.name.removeprefix("log.") if solver_log else None,
+                reason=reason, log=solver_log.name if solver_log else None, iterations=iterations,
+                wall_time_s=wall, openfoam_time_s=openfoam_seconds, step_seconds=step_seconds).write(case)
+        return RunOutcome(case, CaseState.FAILED, reason, False, wall)
     plot = _convergence_plot(case, record.mesh.cd_window)
     wall = time.time() - started
-    replace(base, state=state, iterations=iterations, wall_time_s=wall, openfoam_time_s=openfoam_seconds,
-            plot=plot, step_seconds=step_seconds).write(case)
+    replace(base, state=state, iterations=iterations, stop_rule=rule, stop_iteration=at,
+            stop_window=window.to_record() if window else None, wall_time_s=wall,
+            openfoam_time_s=openfoam_seconds, plot=plot, step_seconds=step_seconds).write(case)
     return RunOutcome(case, state, None, False, wall)
+
+
+def _watch_solver(process: subprocess.Popen, name: str, tail: _CdTail, mesh,
+                  on_progress) -> tuple[str | None, RuleVerdict | None, int | None]:
+    """Follow the solver to its end: C_d read at every look, divergence ends it
+    (killed), the stopping rule met stops it (:data:`STOP_SIGNAL`, once).
+
+    Returns
+    -------
+    (reason, met, met_at)
+        Why it failed (None when it did not); the rule's figures when it was
+        met and the iteration it was met at (None, None when it was not).
+    """
+    met, met_at, checked = None, None, 0
+    while True:
+        ended = process.poll() is not None
+        if not ended:
+            time.sleep(POLL_S)
+        try:
+            added = tail.read()
+            reason = _divergence(tail.values, checked)
+            checked = len(tail.values)
+            if reason is None and added and met is None and not ended:
+                verdict = _judge(tail.values, mesh)
+                if verdict is not None and verdict.met:
+                    met, met_at = verdict, len(tail.values)
+                    _stop(process)
+        except ValueError as exc:
+            reason = f"the stopping rule cannot follow C_d: {exc}"
+        if reason is not None:
+            if not ended:
+                _kill(process)
+            return reason, met, met_at
+        if added and on_progress:
+            on_progress(name, len(tail.values), mesh.max_iterations)
+        if ended:
+            return None, met, met_at
+
+
+def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | None,
+            solver_log: Path | None) -> tuple[CaseState, StopRule, RuleVerdict | None, int | None]:
+    """How a solver run that did not fail ended: state, stop rule, the rule's
+    figures and the iteration they are of.
+
+    Converged when the rule was met while the solver ran, or its last window
+    meets it, or a steady run ended before the cap on its residual targets;
+    otherwise not converged (at the cap, or ended early for no known reason).
+
+    Raises
+    ------
+    ValueError
+        When the last windows cannot be judged (:func:`cfd_cases.stopping.rule_verdict`).
+    """
+    if met is not None:
+        return CaseState.CONVERGED, StopRule.CD_SETTLED, met, met_at
+    last = _judge(values, mesh)
+    at = len(values) if last is not None else None
+    if last is not None and last.met:
+        return CaseState.CONVERGED, StopRule.CD_SETTLED, last, at
+    if len(values) < mesh.max_iterations:
+        text = solver_log.read_text(errors="replace") if solver_log and solver_log.is_file() else ""
+        if values and _RESIDUALS_MET.search(text):
+            return CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, last, at
+        return CaseState.NOT_CONVERGED, StopRule.SOLVER_END, last, at
+    return CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, last, at
 
 
 def _step_failure(name: str, cmd: list[str], log: Path, returncode: int) -> str | None:
@@ -324,9 +499,15 @@ def _step_failure(name: str, cmd: list[str], log: Path, returncode: int) -> str 
     if reason is not None:
         return f"{name} failed: {reason}"
     if name == "checkMesh":
-        failed = re.search(r"Failed (\d+) mesh checks", log.read_text(errors="replace"))
+        text = log.read_text(errors="replace")
+        failed = re.search(r"Failed (\d+) mesh checks", text)
         if failed and int(failed.group(1)) > 0:
-            return f"checkMesh failed {failed.group(1)} mesh checks"
+            # checkMesh marks each failed check's line with "***" ("***Max
+            # skewness = 7.66, 1 highly skew faces detected ..."): quote them.
+            flagged = [line.strip().lstrip("*").strip() for line in text.splitlines()
+                       if line.lstrip().startswith("***")]
+            detail = f": {'; '.join(flagged[:3])}" if flagged else ""
+            return f"checkMesh failed {failed.group(1)} mesh checks{detail} (see {log.name})"
     if name == "snappyHexMesh":
         return _check_snappy(log)
     return None

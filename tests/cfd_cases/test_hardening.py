@@ -598,7 +598,7 @@ def test_unwritable_batch_and_csv_files_are_one_line(capsys, case, tmp_path):
     (["cfd", "case", "--set", "max_iterations=300.5"], ["--set max_iterations", "whole number"]),
     (["cfd", "case", "--set", "max_iterations=1e400"], ["--set max_iterations"]),
     (["cfd", "case", "--set", "max_iterations=100"], ["max_iterations 100", "must exceed"]),
-    (["cfd", "case", "--set", "cd_window=1"], ["--set cd_window", "2 to 10000"]),
+    (["cfd", "case", "--set", "cd_window=2"], ["--set cd_window", "3 to 10000"]),
     (["cfd", "case", "--set", "cd_tolerance=nan"], ["--set cd_tolerance", "finite"]),
     (["cfd", "case", "--set", "cd_tolerance=0"], ["--set cd_tolerance", "positive"]),
     (["cfd", "case", "--set", "relaxation_u=2"], ["--set relaxation_u", "below 2"]),

@@ -1,0 +1,251 @@
+"""When a run's drag coefficient has settled: the window statistic of the stopping rule.
+
+The rule looks at the last ``window`` values of C_d, one per iteration of the
+steady solver (one per time step of the transient one), and asks whether they
+show that C_d moves across the window by less than ``tolerance`` of itself.
+
+The statistic
+-------------
+Number the window's values c_0 ... c_{n-1} and centre their positions,
+x_i = i - (n - 1)/2, so that sum x_i = 0 and S_xx = sum x_i^2 = n (n^2 - 1)/12.
+The least-squares line c = m + b x through them has m the window mean and
+b = sum x_i c_i / S_xx.  With r_i = c_i - m - b x_i the scatter about that line:
+
+- drift D = b n / |m|: the change of C_d the line gives across the n
+  iterations of the window, as a fraction of C_d (signed);
+- spread S = s / |m| with s^2 = sum r_i^2 / (n - 2): the scatter of C_d about
+  its trend, as a fraction of C_d;
+- standard error of the drift, were the scatter independent from one
+  iteration to the next: SE = n s / (|m| sqrt(S_xx)) = S sqrt(12 n / (n^2 - 1));
+- drift bound B = |D| + 2 SE: the largest drift the window is consistent with
+  (about 95 % one-sided for normal scatter).
+
+The window has settled when B <= tolerance.  The rule is met when each of
+the last h = max(1, round(0.2 n)) windows (ending at the last h values, each
+wholly from ``start`` on) has settled: 10 windows in a row for n = 50.
+
+Why a settled run meets it and a drifting one does not
+-----------------------------------------------------
+A settled run has b near 0, so |D| is of the order of SE and B of about 3 SE,
+i.e. 3 S sqrt(12/n): a C_d of 1.166 with an independent scatter of 0.00015
+(S = 1.3e-4, the plate's window as the issue reported it) over n = 50 has B
+of about 2e-4, a fifth of the default tolerance 1e-3.  A run that drifts has |D| itself above the tolerance:
+C_d rising 0.5 % per 30 iterations gives D = 0.83 % over 50.  The SE term
+bounds the spread: a run whose scatter could hide a drift of the tolerance's
+size fails however flat its fitted line happens to be, so a slow drift buried
+in noise (0.08 % per window in a scatter of 0.05 %: B = 0.13 %) fails although
+its D alone would pass, and so does a run that oscillates (a stalled unsteady
+solution, S of a percent) at any phase of its oscillation; for n = 50 the
+spread alone must be below about the tolerance.
+
+Why windows in a row
+--------------------
+Where C_d turns (an overshoot, or a slow wander), b passes through 0 and one
+window can meet the bound by chance; |b| grows again a few iterations on.
+Measured on the ``ci`` preset (serial, v1912, tolerance 1e-3), the value it
+settled at being the mean over iterations 801 to 1000:
+
+- 2 x 2 cm plate, quarter tunnel (``symmetry auto``): one window met at
+  iteration 294 (C_d 1.125, the top of its rise, 1.6 % above 1.1065); ten
+  in a row at 543 (1.1075, 0.1 % above);
+- hemisphere cup, whole tunnel: one window at 259 (1.412; it then wandered
+  to 1.418 and settled at 1.403); ten in a row at 504 (1.400);
+- plate, whole tunnel: one window at 601, ten at 610 (1.166, 0.13 % above
+  1.1647); with tolerance 1.5e-3 one window at 266 (1.190, 2.2 % above) and
+  ten in a row at 275: the hold does not make a loose tolerance safe.
+
+A settled run meets the bound on every window, so the hold costs it h - 1
+iterations.
+
+What it does not bound
+----------------------
+B bounds the drift across one window, not the distance to the converged value:
+a run that approaches its limit as exp(-t / tau) with tau longer than the
+window still has about (tau / n) D to go (the plates above, tau of about
+100 iterations, stopped 0.1 % from where they settled).  A wiggle slower than the window reads as drift (the
+run goes on); one much faster than the window is treated as independent
+scatter, and a steady run whose C_d keeps oscillating (a stalled unsteady
+solution) meets the rule only if its spread is below about the tolerance.
+The rule is applied only from ``cd_rule_start`` on, after the flow has set up.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CONFIDENCE_FACTOR", "HOLD_FRACTION", "MIN_WINDOW", "RuleVerdict", "Settling", "hold_length",
+           "rule_verdict", "settling"]
+
+#: Standard errors of the drift added to it in the drift bound.
+CONFIDENCE_FACTOR = 2.0
+#: Fewest values a window may hold: a line through two has no scatter to judge it by.
+MIN_WINDOW = 3
+#: Windows in a row the rule needs, as a fraction of the window length.
+HOLD_FRACTION = 0.2
+
+
+@dataclass(frozen=True)
+class Settling:
+    """The stopping rule's statistic on one window of C_d (see the module notes).
+
+    Attributes
+    ----------
+    window : int
+        Values in the window (iterations, or time steps).
+    tolerance : float
+        Largest drift bound of a settled window, as a fraction of C_d.
+    mean_cd : float
+        Mean C_d over the window.
+    drift : float
+        D: the fitted change of C_d across the window over |mean C_d| (signed).
+    spread : float
+        S: the scatter of C_d about its fitted trend over |mean C_d|.
+    drift_bound : float
+        B = |D| + 2 SE(D), fraction of C_d.
+    """
+
+    window: int
+    tolerance: float
+    mean_cd: float
+    drift: float
+    spread: float
+    drift_bound: float
+
+    @property
+    def settled(self) -> bool:
+        """The window's drift bound is within the tolerance."""
+        return self.drift_bound <= self.tolerance
+
+    def to_record(self) -> dict:
+        """The figures as ``status.json`` keeps them."""
+        return {"window": self.window, "tolerance": self.tolerance, "mean_cd": self.mean_cd,
+                "drift": self.drift, "spread": self.spread, "drift_bound": self.drift_bound,
+                "settled": self.settled}
+
+
+def settling(cd, window: int, tolerance: float) -> Settling:
+    """The stopping rule's statistic on the last ``window`` values of ``cd``.
+
+    Parameters
+    ----------
+    cd : (n,) float
+        C_d per iteration (per time step), oldest first; n >= ``window``.
+    window : int
+        Values the rule looks at, at least :data:`MIN_WINDOW`.
+    tolerance : float
+        Largest drift bound of a settled window, as a fraction of C_d
+        (1e-3: 0.1 % of C_d across the window).
+
+    Raises
+    ------
+    ValueError
+        When ``cd`` is not a 1-D array of at least ``window`` values, a value
+        of the window is not finite, the window mean is 0 (a relative drift
+        has no meaning), or ``window`` or ``tolerance`` is out of range.
+    """
+    values = np.asarray(cd, dtype=float)
+    if values.ndim != 1:
+        raise ValueError(f"cd must be a (n,) array, got shape {values.shape}")
+    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < MIN_WINDOW:
+        raise ValueError(f"window must be an integer >= {MIN_WINDOW}, got {window!r}")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float, np.floating)) \
+            or not math.isfinite(tolerance) or not tolerance > 0:
+        raise ValueError(f"tolerance must be a positive finite number, got {tolerance!r}")
+    if len(values) < window:
+        raise ValueError(f"a window of {window} needs at least {window} values of C_d, got {len(values)}")
+    tail = values[-window:]
+    bad = np.flatnonzero(~np.isfinite(tail))
+    if len(bad):
+        raise ValueError(f"C_d is {tail[bad[0]]} at value {len(values) - window + bad[0] + 1} of {len(values)}: "
+                         "no statistic of a diverged run")
+    n = int(window)
+    mean = float(np.mean(tail))
+    if mean == 0.0:
+        raise ValueError(f"the mean C_d over the last {n} values is 0: a drift relative to it has no meaning")
+    x = np.arange(n) - (n - 1) / 2.0
+    sxx = n * (n * n - 1) / 12.0
+    slope = float(np.dot(x, tail - mean)) / sxx
+    residuals = tail - mean - slope * x
+    scatter = math.sqrt(float(np.dot(residuals, residuals)) / (n - 2))
+    scale = abs(mean)
+    drift = slope * n / scale
+    spread = scatter / scale
+    standard_error = spread * n / math.sqrt(sxx)
+    return Settling(window=n, tolerance=float(tolerance), mean_cd=mean, drift=drift, spread=spread,
+                    drift_bound=abs(drift) + CONFIDENCE_FACTOR * standard_error)
+
+
+def hold_length(window: int) -> int:
+    """Windows in a row the rule needs for a window of ``window`` values: max(1, round(0.2 window))."""
+    return max(1, round(HOLD_FRACTION * window))
+
+
+@dataclass(frozen=True)
+class RuleVerdict:
+    """The stopping rule on a C_d history (see the module notes).
+
+    Attributes
+    ----------
+    met : bool
+        Each of the last ``hold`` windows has settled.
+    hold : int
+        Windows in a row the rule needs (:func:`hold_length`).
+    held : int
+        Windows in a row, the latest first, that have settled (at most ``hold``).
+    last : Settling
+        The statistic on the latest window.
+    """
+
+    met: bool
+    hold: int
+    held: int
+    last: Settling
+
+    def to_record(self) -> dict:
+        """The latest window's figures with the hold, as ``status.json`` keeps them."""
+        return {**self.last.to_record(), "hold": self.hold, "held": self.held, "met": self.met}
+
+
+def rule_verdict(cd, window: int, tolerance: float, start: int = 0) -> RuleVerdict | None:
+    """The stopping rule on a C_d history: the statistic on its last windows.
+
+    Parameters
+    ----------
+    cd : (n,) float
+        C_d per iteration (per time step), oldest first: value ``i`` (from 0)
+        is of iteration ``i + 1``.
+    window, tolerance
+        As :func:`settling`.
+    start : int
+        The rule looks only at windows wholly after the first ``start`` values.
+
+    Returns
+    -------
+    RuleVerdict or None
+        None while no window lies wholly after ``start``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`settling`, on the windows it looks at; for ``start`` not a
+        whole number >= 0.
+    """
+    values = np.asarray(cd, dtype=float)
+    if isinstance(start, bool) or not isinstance(start, (int, np.integer)) or start < 0:
+        raise ValueError(f"start must be an integer >= 0, got {start!r}")
+    if values.ndim != 1:
+        raise ValueError(f"cd must be a (n,) array, got shape {values.shape}")
+    if len(values) < start + window:
+        return None
+    hold = hold_length(window)
+    last = settling(values, window, tolerance)
+    held = 0
+    while held < hold and len(values) - held >= start + window:
+        figures = last if held == 0 else settling(values[:len(values) - held], window, tolerance)
+        if not figures.settled:
+            break
+        held += 1
+    return RuleVerdict(met=held == hold, hold=hold, held=held, last=last)

@@ -1,0 +1,352 @@
+"""The C_d stopping rule: its window statistic, how the runner reads C_d as the
+solver writes it and how it names a run's end, and (with OpenFOAM) the runner
+stopping a real solver early, serial and under ``mpirun -np 2``.
+"""
+
+import json
+import os
+
+import numpy as np
+import pytest
+from foamlib import FoamFile
+
+from cfd_cases.records import CaseState, CaseStatus, StopRule
+from cfd_cases.results import case_result
+from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
+from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
+from cfd_cases.writer import MESH_STEPS, STOP_SIGNAL, write_case
+from drag_inducers.build import ShapeDesign, build_shape_set
+from geomtools.records import RecordFileError
+
+#: The 2 x 2 cm plate's ci run as the issue saw it: C_d 1.166, window std 0.00015.
+PLATE_CD = 1.166
+PLATE_STD = 1.5e-4
+TOL = 1e-3
+WINDOW = 50
+
+
+def _plate_like(seed: int, n: int = 300) -> np.ndarray:
+    """A settled C_d: the plate's noise plus a tiny wiggle of a 7-iteration period."""
+    i = np.arange(n)
+    rng = np.random.default_rng(seed)
+    return PLATE_CD + PLATE_STD * rng.standard_normal(n) + 5e-5 * np.sin(2 * np.pi * i / 7)
+
+
+# --------------------------------------------------------------------------
+# the statistic
+# --------------------------------------------------------------------------
+
+def test_statistic_is_the_least_squares_line_and_its_standard_error():
+    rng = np.random.default_rng(3)
+    values = 1.3 + 0.01 * rng.standard_normal(80)
+    n = 30
+    tail = values[-n:]
+    x = np.arange(n, dtype=float)
+    slope, intercept = np.polyfit(x, tail, 1)
+    residuals = tail - (slope * x + intercept)
+    s = np.sqrt(np.sum(residuals ** 2) / (n - 2))
+    standard_error = s / np.sqrt(np.sum((x - x.mean()) ** 2))
+    mean = tail.mean()
+    got = settling(values, n, TOL)
+    assert got.window == n and got.tolerance == TOL
+    assert got.mean_cd == pytest.approx(mean, rel=1e-14)
+    assert got.drift == pytest.approx(slope * n / mean, rel=1e-9)
+    assert got.spread == pytest.approx(s / mean, rel=1e-9)
+    assert got.drift_bound == pytest.approx(abs(slope * n / mean) + CONFIDENCE_FACTOR * standard_error * n / mean,
+                                            rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_a_settled_plate_run_is_accepted(seed):
+    got = settling(_plate_like(seed), WINDOW, TOL)
+    assert got.settled, got
+    # About 3 standard errors of a flat line: 3 * 0.49 * 1.3e-4, a fifth of the tolerance.
+    assert got.drift_bound < 0.35 * TOL
+    assert got.spread == pytest.approx(np.hypot(PLATE_STD, 5e-5 / np.sqrt(2)) / PLATE_CD, rel=0.35)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_drifting_run_is_refused(seed):
+    # C_d rising 0.5 % per 30 iterations (the standard hemisphere that the
+    # old rule stopped at iteration 179), with the plate's noise.
+    i = np.arange(300)
+    rng = np.random.default_rng(seed)
+    values = PLATE_CD * (1 + 0.005 * i / 30) + PLATE_STD * rng.standard_normal(len(i))
+    got = settling(values, WINDOW, TOL)
+    assert not got.settled
+    assert got.drift == pytest.approx(0.005 * WINDOW / 30 * PLATE_CD / got.mean_cd, rel=0.05)
+    assert got.drift_bound > 5 * TOL
+
+
+def test_a_clean_drift_inside_the_tolerance_passes_but_not_in_noise():
+    n = WINDOW
+    i = np.arange(n)
+    line = PLATE_CD * (1 + 0.0009 * (i - (n - 1) / 2) / n)
+    clean = settling(line, n, TOL)
+    assert clean.settled
+    assert clean.drift == pytest.approx(0.0009, rel=1e-9) and clean.spread == pytest.approx(0, abs=1e-12)
+    # The same drift in a scatter of 0.05 % of C_d: the data no longer show it below 0.1 %.
+    noisy = settling(line + 0.0005 * PLATE_CD * (-1.0) ** i, n, TOL)
+    assert abs(noisy.drift) < TOL and noisy.spread == pytest.approx(0.0005, rel=0.03)
+    assert not noisy.settled and noisy.drift_bound > 1.3 * TOL
+
+
+@pytest.mark.parametrize("phase", range(10))
+def test_an_oscillating_run_is_refused_at_every_phase(phase):
+    # A stalled unsteady solution: +-1 % with a period of 10 iterations.  Its
+    # fitted line is flatter than its scatter; the spread's share of the
+    # bound alone is several tolerances.
+    i = np.arange(phase, phase + WINDOW)
+    got = settling(1.2 * (1 + 0.01 * np.sin(2 * np.pi * i / 10)), WINDOW, TOL)
+    assert got.spread == pytest.approx(0.01 / np.sqrt(2), rel=0.05)
+    assert abs(got.drift) < got.spread
+    assert not got.settled and got.drift_bound - abs(got.drift) > 5 * TOL
+
+
+def test_only_the_last_window_counts_and_sign_is_kept():
+    values = np.concatenate([np.linspace(0.2, 3.0, 100), np.full(WINDOW, 1.25)])
+    got = settling(values, WINDOW, TOL)
+    assert got.settled and got.drift == 0 and got.spread == 0 and got.mean_cd == pytest.approx(1.25)
+    falling = settling(-np.linspace(1.0, 0.9, 20), 20, TOL)
+    assert falling.mean_cd < 0 and falling.drift > 0       # |C_d| falls: a negative C_d rising
+    assert falling.drift == pytest.approx(0.1 * 20 / 19 / 0.95, rel=1e-9)
+    # A diverged value before the window is not the statistic's business.
+    assert settling(np.r_[np.nan, np.full(MIN_WINDOW, 1.0)], MIN_WINDOW, TOL).settled
+
+
+def test_the_record_holds_the_figures():
+    record = settling(_plate_like(0), WINDOW, TOL).to_record()
+    assert set(record) == {"window", "tolerance", "mean_cd", "drift", "spread", "drift_bound", "settled"}
+    assert record["settled"] is True
+    assert json.loads(json.dumps(record)) == record
+
+
+@pytest.mark.parametrize("values, window, tolerance, message", [
+    (np.ones(10), 11, TOL, "at least 11 values of C_d, got 10"),
+    (np.ones(10), 2, TOL, "window must be an integer >= 3"),
+    (np.ones(10), 0, TOL, "window must be an integer >= 3"),
+    (np.ones(10), True, TOL, "window must be an integer"),
+    (np.ones(10), 5.0, TOL, "window must be an integer"),
+    (np.ones(10), 5, 0.0, "tolerance must be a positive finite number"),
+    (np.ones(10), 5, -1e-3, "tolerance must be a positive finite number"),
+    (np.ones(10), 5, float("nan"), "tolerance must be a positive finite number"),
+    (np.ones(10), 5, float("inf"), "tolerance must be a positive finite number"),
+    (np.ones((5, 2)), 3, TOL, "must be a \\(n,\\) array"),
+    (np.r_[np.ones(8), np.nan, 1.0], 5, TOL, "C_d is nan at value 9 of 10"),
+    (np.r_[np.ones(8), np.inf, 1.0], 5, TOL, "C_d is inf at value 9 of 10"),
+    (np.array([1.0, -1.0, 0.0, 1.0, -1.0]), 5, TOL, "mean C_d over the last 5 values is 0"),
+])
+def test_statistic_refuses_what_it_cannot_judge(values, window, tolerance, message):
+    with pytest.raises(ValueError, match=message):
+        settling(values, window, tolerance)
+
+
+# --------------------------------------------------------------------------
+# the rule: windows in a row
+# --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("window, hold", [(3, 1), (5, 1), (8, 2), (50, 10), (100, 20), (10_000, 2000)])
+def test_hold_is_a_fifth_of_the_window(window, hold):
+    assert hold_length(window) == hold
+
+
+def test_a_settled_run_meets_the_rule_on_every_window():
+    values = _plate_like(4, 300)
+    verdict = rule_verdict(values, WINDOW, TOL, start=200)
+    assert verdict.met and verdict.held == verdict.hold == 10
+    assert verdict.last == settling(values, WINDOW, TOL)
+    assert verdict.to_record() == {**verdict.last.to_record(), "hold": 10, "held": 10, "met": True}
+
+
+def test_a_turning_point_meets_one_window_but_not_the_rule():
+    # C_d turning at iteration 301 (1.7 % over 100 iterations either side):
+    # windows centred near the turn have a flat line, eight in a row, not ten.
+    i = np.arange(400)
+    values = 1.2 + 2e-6 * (i - 300) ** 2
+    single = [n for n in range(250, 401) if settling(values[:n], WINDOW, TOL).settled]
+    assert single == list(range(322, 330))
+    verdicts = [rule_verdict(values[:n], WINDOW, TOL, start=200) for n in range(250, 401)]
+    assert not any(v.met for v in verdicts)
+    assert max(v.held for v in verdicts) == 8
+
+
+def test_the_rule_looks_only_past_its_start():
+    values = np.full(300, 1.25)
+    assert rule_verdict(values[:249], WINDOW, TOL, start=200) is None
+    first = rule_verdict(values[:250], WINDOW, TOL, start=200)
+    assert first.held == 1 and not first.met         # one window past the start, ten needed
+    assert not rule_verdict(values[:258], WINDOW, TOL, start=200).met
+    assert rule_verdict(values[:259], WINDOW, TOL, start=200).met
+    assert rule_verdict(values[:59], WINDOW, TOL).met
+    with pytest.raises(ValueError, match="start must be an integer >= 0"):
+        rule_verdict(values, WINDOW, TOL, start=-1)
+    with pytest.raises(ValueError, match="window must be an integer"):
+        rule_verdict(values, 2, TOL)
+
+
+def test_preset_window_and_tolerance_ranges():
+    from geomtools.errors import InvalidDesign
+
+    assert preset("ci").cd_tolerance == 1e-3
+    assert preset("ci", cd_window=MIN_WINDOW).cd_window == MIN_WINDOW
+    with pytest.raises(InvalidDesign, match="cd_window"):
+        preset("ci", cd_window=MIN_WINDOW - 1)
+
+
+# --------------------------------------------------------------------------
+# the runner's reading of C_d and its verdict
+# --------------------------------------------------------------------------
+
+HEADER = ("# Force coefficients\n# dragDir : (0 0 1)\n#\n"
+          "# Time          \tCd              \tCs              \tCl\n")
+
+
+def test_the_coefficient_file_is_read_as_it_grows(tmp_path):
+    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
+    path.parent.mkdir(parents=True)
+    tail = _CdTail(tmp_path)
+    assert tail.read() == 0 and tail.values == []
+    path.write_text(HEADER + "1\t5.0e-01\t0\t0\n2\t9.2e-01\t0")     # the solver is half-way through row 2
+    assert tail.read() == 1 and tail.values == [0.5]
+    with path.open("a") as handle:
+        handle.write("\t0\n3\t1.1e+00\t0\t0\n")
+    assert tail.read() == 2 and tail.values == [0.5, 0.92, 1.1]
+    assert tail.read() == 0
+    with path.open("a") as handle:
+        handle.write("4\tgarbage\t0\t0\n")
+    with pytest.raises(ValueError, match="line 8: no C_d"):
+        tail.read()
+
+
+def test_a_row_before_the_header_is_refused(tmp_path):
+    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
+    path.parent.mkdir(parents=True)
+    path.write_text("1 0.5 0 0\n")
+    with pytest.raises(ValueError, match="before any header names the Cd column"):
+        _CdTail(tmp_path).read()
+
+
+def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
+    assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
+    for name in [step for step, _ in MESH_STEPS] + ["decomposePar", "reconstructPar"]:
+        assert not is_solver_step(name), name
+
+
+RULE = preset("ci", max_iterations=400, cd_rule_start=100, cd_window=WINDOW, cd_tolerance=TOL)
+
+
+@pytest.mark.parametrize("length, log, expected", [
+    (400, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # the last windows meet it at the cap
+    (170, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # and before it, whatever ended the solver
+    (155, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # six windows past the start, ten needed
+    (140, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # no window past the rule's start yet
+    (140, "\nSIMPLE solution converged in 140 iterations\n", (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL)),
+])
+def test_ending_of_a_settled_history(tmp_path, length, log, expected):
+    (tmp_path / "log.simpleFoam").write_text(log)
+    state, rule, window, at = _ending(list(_plate_like(1, length)), RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule) == expected
+    judged = length >= RULE.cd_rule_start + RULE.cd_window
+    assert (window is not None and window.last.settled and at == length) if judged else (window is None and at is None)
+    if judged:
+        assert window.met == (state is CaseState.CONVERGED)
+
+
+def test_ending_of_a_drifting_history(tmp_path):
+    (tmp_path / "log.simpleFoam").write_text("")
+    drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
+    state, rule, window, at = _ending(drifting, RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule, at) == (CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, 400)
+    assert not window.met and not window.last.settled and window.held == 0
+    # Residual targets met before any window lies past the rule's start.
+    (tmp_path / "log.simpleFoam").write_text("SIMPLE solution converged in 120 iterations\n")
+    state, rule, window, at = _ending(drifting[:120], RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule, window, at) == (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, None, None)
+    # The rule met while the solver ran is what ended it, whatever came after.
+    met = rule_verdict(_plate_like(2), WINDOW, TOL, start=100)
+    assert met.met
+    assert _ending(drifting, RULE, met, 260, None) == (CaseState.CONVERGED, StopRule.CD_SETTLED, met, 260)
+
+
+def test_status_records_the_stop_and_reads_old_ones(tmp_path):
+    window = rule_verdict(_plate_like(0), WINDOW, TOL, start=200).to_record()
+    CaseStatus(CaseState.CONVERGED, iterations=253, stop_rule=StopRule.CD_SETTLED, stop_iteration=251,
+               stop_window=window).write(tmp_path)
+    status = CaseStatus.from_record(tmp_path)
+    assert status.stop_rule is StopRule.CD_SETTLED and status.stop_iteration == 251
+    assert status.stop_window == window
+    # A status written before the rule (no stop fields) still reads.
+    old = {"state": "not_converged", "iterations": 600, "n_procs": 2, "wall_time_s": 12.5}
+    (tmp_path / "status.json").write_text(json.dumps(old))
+    status = CaseStatus.from_record(tmp_path)
+    assert status.state is CaseState.NOT_CONVERGED and status.stop_rule is None and status.stop_window is None
+    (tmp_path / "status.json").write_text(json.dumps({**old, "stop_rule": "luck"}))
+    with pytest.raises(RecordFileError, match="'stop_rule' must be one of cd_settled"):
+        CaseStatus.from_record(tmp_path)
+
+
+# --------------------------------------------------------------------------
+# real runs: the runner stops the solver
+# --------------------------------------------------------------------------
+
+_available, _note = openfoam_available(2)
+needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
+
+#: A coarse plate whose rule is met at its first window: C_d moves by a few
+#: percent per iteration at iteration 20, well inside a 100 % tolerance.
+EARLY = {"max_iterations": 300, "cd_rule_start": 20, "cd_window": 5, "cd_tolerance": 1.0,
+         "surface_level": 2, "wake_level": 2}
+
+
+def _plate(out, n_procs, **settings):
+    built = build_shape_set(ShapeDesign("plate", perimeter_m=0.08))
+    record = built.record
+    spec = CfdCaseSpec("plate", record["frontal_area_m2"], record["reference_length_m"],
+                       mesh=preset("ci", **settings), n_procs=n_procs, design=record)
+    return write_case(spec, built.parts["di"], out)
+
+
+def test_written_control_dict_carries_the_stop_signal_and_no_openfoam_rule(tmp_path):
+    case = _plate(tmp_path / "plate", 1, **EARLY)
+    control = FoamFile(case / "system" / "controlDict")
+    assert control["OptimisationSwitches"]["stopAtWriteNowSignal"] == int(STOP_SIGNAL)
+    functions = control["functions"]
+    assert not [name for name in functions if functions[name]["type"] == "runTimeControl"]
+    assert control["endTime"] == EARLY["max_iterations"]
+
+
+@needs_openfoam
+@pytest.mark.parametrize("n_procs", [1, 2])
+def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
+    case = _plate(tmp_path / "plate", n_procs, **EARLY)
+    outcome = run_case(case)
+    assert outcome.status == CaseState.CONVERGED, outcome.reason
+    status = json.loads((case / "status.json").read_text())
+    assert status["stop_rule"] == "cd_settled"
+    first_window = EARLY["cd_rule_start"] + EARLY["cd_window"]
+    # Judged at a look every half second, stopped at the end of the next iteration.
+    assert first_window <= status["stop_iteration"] < status["iterations"] <= status["stop_iteration"] + 10
+    assert status["iterations"] < EARLY["max_iterations"] / 2
+    assert status["stop_window"]["met"] and status["stop_window"]["drift_bound"] <= EARLY["cd_tolerance"]
+    solver_log = (case / "log.simpleFoam").read_text()
+    assert "sigStopAtWriteNow : setting up write and stop" in solver_log
+    # The solver wrote its last time (reconstructed from the ranks under mpirun).
+    last = case / str(status["iterations"])
+    assert (last / "U").is_file() and (last / "p").is_file()
+    if n_procs == 2:
+        assert "Time = " + str(status["iterations"]) in (case / "log.reconstructPar").read_text()
+    result = case_result(case)
+    assert result["status"] == "converged" and result["iterations"] == status["iterations"]
+    assert 0.3 < result["cd"] < 3.0
+
+
+@needs_openfoam
+def test_a_case_without_the_stop_signal_fails_before_it_runs(tmp_path):
+    case = _plate(tmp_path / "plate", 1, **EARLY)
+    with FoamFile(case / "system" / "controlDict") as control:
+        del control["OptimisationSwitches"]
+    outcome = run_case(case)
+    assert outcome.status == CaseState.FAILED
+    assert "stopAtWriteNowSignal" in outcome.reason and "write it again" in outcome.reason
+    assert not (case / "log.blockMesh").exists()
