@@ -7,6 +7,8 @@ states and the checked records ``case.json``, ``status.json`` and
 ``batch.json``), :mod:`~cfd_cases.runner`, :mod:`~cfd_cases.tables` (the
 tables of OpenFOAM's function objects), :mod:`~cfd_cases.forces` (the drag
 history), :mod:`~cfd_cases.residuals`, :mod:`~cfd_cases.results`,
+:mod:`~cfd_cases.stopping` (when C_d has settled), :mod:`~cfd_cases.symmetry`
+(mirror planes of a body, for a cut tunnel), :mod:`~cfd_cases.wall` (y+),
 :mod:`~cfd_cases.mesh_study`, :mod:`~cfd_cases.gci`, :mod:`~cfd_cases.plots`
 and :mod:`~cfd_cases.slurm`.
 """

@@ -43,7 +43,6 @@ RESIDUALS = "solverInfo"
 YPLUS = "yPlus"
 #: The C_d stopping rule, as ``case.json`` names it: the runner applies it
 #: (:mod:`cfd_cases.stopping`); it is no function object of the case.
-STOP_RULE = "cdSettled"
 #: The signal on which the solver writes its last time and ends
 #: (``OptimisationSwitches/stopAtWriteNowSignal`` of ``controlDict``): the
 #: runner sends it when the stopping rule is met.
@@ -242,7 +241,7 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
                        if symmetry.planes else {})},
         "symmetry": symmetry.to_record(),
         "function_objects": {"forces": FORCES, "coefficients": COEFFS, "residuals": RESIDUALS,
-                             "stop_rule": STOP_RULE, "y_plus": YPLUS},
+                             "y_plus": YPLUS},
         "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs, spec.mesh.solver)],
     }
     remove_stale(case, CASE_FOLDER, WRITTEN)

@@ -106,9 +106,10 @@ def _parse_settings(settings) -> dict:
 @click.option("--set", "settings", multiple=True, metavar="NAME=VALUE",
               help="Override a preset number (e.g. max_iterations=300, wake_level=4); repeatable. "
                    "Ranges: max_iterations up to 100000 and above cd_rule_start + cd_window, cd_window "
-                   "2 to 10000, surface_level 0 to 7, wake_level 0 to 6, base_cells_per_length 0.25 to 64, "
+                   "3 to 10000, surface_level 0 to 7, wake_level 0 to 6, base_cells_per_length 0.25 to 64, "
                    "cells_between_levels 1 to 10, relaxation_u and relaxation_turbulence below 2, "
-                   "turbulence_intensity up to 1, cd_tolerance up to 1.")
+                   "turbulence_intensity up to 1, cd_tolerance (relative) up to 1; turbulence_model kOmegaSST with "
+                   "wall_layers 0 to 10, solver pimpleFoam with courant up to 20.")
 @click.option("--symmetry", type=click.Choice(["auto", "off"]), default=None,
               help="auto: cut the tunnel at the body's mirror planes through the flow axis (half or a quarter "
                    "of the cells); off: the whole tunnel (default: the preset's, off).")
