@@ -365,9 +365,10 @@ def _write_snappy(case: Path, spec: CfdCaseSpec, info: BodyInfo, g: dict) -> Non
         # Boundary faces are held to checkMesh's skewness limit, not snappy's
         # usual 20: both measure a boundary face's skewness the same way, but
         # checkMesh fails any face above 4, internal or not.  At 20, feature
-        # snapping left one body face of rig design e.1 at 7.7 (two of a.1
-        # at 4.5), which checkMesh then failed; at 4 snappy scales back the
-        # displacement of those few faces and every rig design passes.
+        # snapping left a body face of rig design e.1 at 7.7 (whole tunnel)
+        # and one of e.2 at 4.4 (half tunnel), which checkMesh then failed;
+        # at 4 snappy scales back the snap of those few faces, and the
+        # hemisphere's and the plate's meshes are unchanged to the byte.
         d["meshQualityControls"] = {"maxNonOrtho": 65, "maxBoundarySkewness": 4, "maxInternalSkewness": 4,
                                     "maxConcave": 80, "minVol": 1e-15, "minTetQuality": 1e-15,
                                     "minArea": -1, "minTwist": 0.02, "minDeterminant": 0.001,
