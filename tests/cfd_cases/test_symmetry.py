@@ -103,7 +103,8 @@ def test_quarter_tunnel_case(tmp_path):
     vertices = np.asarray(FoamFile(case / "system" / "blockMeshDict")["vertices"], dtype=float)
     assert vertices[:, 0].min() == pytest.approx(0.0, abs=1e-12)
     assert vertices[:, 1].min() == pytest.approx(0.0, abs=1e-12)
-    full = CfdCaseSpec("plate", record["frontal_area_m2"], record["reference_length_m"], mesh=preset("ci"))
+    full = CfdCaseSpec("plate", record["frontal_area_m2"], record["reference_length_m"],
+                       mesh=preset("ci", symmetry="off"))
     whole = write_case(full, built.parts["di"], tmp_path / "whole")
     assert "symmetry" not in dict(FoamFile(whole / "system" / "blockMeshDict")["boundary"])
 
