@@ -32,8 +32,10 @@ from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 
 #: A coarse mesh and a short run: the stopping rule cannot be met, the cap ends it.
+#: The whole tunnel: a cut one finishes a case in about half the time, too
+#: soon for the tests that cancel or kill a task while it runs.
 QUICK = {"max_iterations": 20, "cd_rule_start": 5, "cd_window": 5, "cd_tolerance": 1e-12,
-         "surface_level": 2, "wake_level": 2}
+         "surface_level": 2, "wake_level": 2, "symmetry": "off"}
 #: Same mesh, same iterations, one core: the batch's C_d must be the local runner's to this.
 CD_REL_TOL = 1e-6
 BATCH_TIMEOUT_S = 300
