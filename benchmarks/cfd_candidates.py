@@ -38,6 +38,7 @@ from cfd_cases.records import CaseRecord
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.wall import y_plus
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.records import write_record, Schema
@@ -60,19 +61,6 @@ RESULTS_SCHEMA = Schema("aerotail-cfd-candidates", 1)
 def body_thickness_m(mesh: trimesh.Trimesh) -> float:
     """Mean thickness of a thin shell: its volume over half its surface area."""
     return float(abs(mesh.volume) / (0.5 * mesh.area))
-
-
-def y_plus(case: Path) -> dict | None:
-    """y+ on the body at the last write: min, mean over its faces and max."""
-    files = sorted((case / "postProcessing" / "yPlus").glob("*/yPlus*.dat"))
-    if not files:
-        return None
-    rows = [line.split() for line in files[-1].read_text().splitlines() if line and not line.startswith("#")]
-    rows = [r for r in rows if len(r) >= 5 and r[1] == "body"]
-    if not rows:
-        return None
-    low, high, mean = (float(v) for v in rows[-1][2:5])
-    return {"min": low, "mean": mean, "max": high}
 
 
 def level_row(case: Path, thickness_m: float) -> dict:
