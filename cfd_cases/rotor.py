@@ -38,8 +38,9 @@ from cfd_cases.intersections import crossing_faces
 from cfd_cases.records import CASE_FILE, ROTOR_KIND, ROTOR_SCHEMA
 from cfd_cases.spec import (NU_AIR_M2_PER_S, OMEGA_MODELS, PRESETS, RHO_AIR_KG_PER_M3, MeshPreset,
                              decomposition, is_case_name)
-from cfd_cases.writer import (CASE_FOLDER, CROSSING_DEPTH, FORCES, MAX_BASE_CELLS, RESIDUALS, STOP_SIGNAL,
-                              WRITTEN, YPLUS, _aerotail_version, _vector, _write_numerics, solve_steps)
+from cfd_cases.writer import (CASE_FOLDER, CROSSING_DEPTH, FORCES, MAX_BASE_CELLS, RESIDUALS, STOP_REQUEST,
+                              WRITTEN, YPLUS, _aerotail_version, _vector, _write_numerics, solve_steps,
+                              stop_request_function)
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.meshcheck import as_stored, check_mesh
 from geomtools.outdir import claim_folder, remove_stale
@@ -545,7 +546,7 @@ def _write_mrf(case: Path, spec: RotorSpec) -> None:
 def write_rotor_control(case: Path, application: str, max_iterations: int, patches: list[str],
                         parts: dict[str, list[str]], fields: list[str], y_plus: bool = True,
                         time_step_s: float = 1.0) -> None:
-    """controlDict of a rotor case: the iteration cap, the stop signal, a
+    """controlDict of a rotor case: the iteration cap, the stop request, a
     ``forces`` object over all rotor ``patches`` and one per part, with
     ``CofR`` at the origin (on the axis), the residuals and y+."""
     common = {"rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": [0.0, 0.0, 0.0],
@@ -555,7 +556,6 @@ def write_rotor_control(case: Path, application: str, max_iterations: int, patch
         d["startFrom"] = "latestTime"
         d["startTime"] = 0
         d["stopAt"] = "endTime"
-        d["OptimisationSwitches"] = {"stopAtWriteNowSignal": int(STOP_SIGNAL)}
         d["endTime"] = max_iterations * time_step_s
         d["deltaT"] = time_step_s
         d["writeControl"] = "timeStep"
@@ -567,7 +567,8 @@ def write_rotor_control(case: Path, application: str, max_iterations: int, patch
         d["timeFormat"] = "general"
         d["timePrecision"] = 8
         d["runTimeModifiable"] = False
-        functions = {FORCES: {"type": "forces", "libs": ['"libforces.so"'], "patches": patches, **common}}
+        functions = {STOP_REQUEST: stop_request_function(),
+                     FORCES: {"type": "forces", "libs": ['"libforces.so"'], "patches": patches, **common}}
         for name, own in parts.items():
             functions[f"{FORCES}_{name}"] = {"type": "forces", "libs": ['"libforces.so"'], "patches": own, **common}
         functions[RESIDUALS] = {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],

@@ -41,7 +41,6 @@ import os
 import re
 import shutil
 import signal
-import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -53,12 +52,14 @@ from cfd_cases.plots import convergence_plot
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, StopRule, read_case_record
 from cfd_cases.spec import SOLVERS, decomposition
 from cfd_cases.stopping import RuleVerdict, rule_verdict
-from cfd_cases.writer import COEFFS, FORCES, MESH_STEPS, STOP_SIGNAL, case_steps, solve_steps
+from cfd_cases.writer import (COEFFS, FORCES, MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT,
+                              case_steps, solve_steps)
 from geomtools.errors import MissingComponent
+from geomtools.processes import Interrupted, StallBound, Supervised
 from geomtools.records import RecordFileError
 
-__all__ = ["CD_LIMIT", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available", "openfoam_environment",
-           "openfoam_version", "run_case"]
+__all__ = ["CD_LIMIT", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available",
+           "openfoam_environment", "openfoam_version", "request_stop", "run_case"]
 
 #: |C_d| beyond this is divergence, not drag.
 CD_LIMIT = 100.0
@@ -68,6 +69,8 @@ DEBIAN_PROJECT_DIR = "/usr/share/openfoam"
 OPENFOAM_HINT = "on Debian, `apt-get install openfoam` (scripts/setup.sh installs it)"
 #: Seconds between looks at a running step.
 POLL_S = 0.5
+#: Iterations a solver may run after a stop request before it is ended as deaf to it.
+STOP_GRACE_ITERATIONS = 20
 #: Steps around the solver that are not it (besides the meshing steps).
 PARALLEL_STEPS = ("decomposePar", "reconstructPar")
 #: What the steady solver prints when its residual targets are met.
@@ -337,39 +340,28 @@ def _judge(values: list[float], mesh) -> RuleVerdict | None:
     return rule_verdict(values, mesh.cd_window, mesh.cd_tolerance, mesh.cd_rule_start)
 
 
-def _stop(process: subprocess.Popen) -> None:
-    """Ask the solver to write its last time and end (serial, or mpirun, which passes it to every rank)."""
-    try:
-        os.killpg(process.pid, STOP_SIGNAL)
-    except ProcessLookupError:
-        pass
+def request_stop(case: Path) -> None:
+    """Ask the case's solver to write its next time and end: the request file
+    of :data:`~cfd_cases.writer.STOP_REQUEST`, written whole (a temporary file
+    renamed), so that the master rank never reads half of it."""
+    partial = case / f".{STOP_REQUEST_FILE}.partial"
+    partial.write_text(STOP_REQUEST_TEXT)
+    os.replace(partial, case / STOP_REQUEST_FILE)
 
 
-def _stop_signal_missing(case: Path) -> str | None:
-    """Why the case's controlDict cannot be stopped by :data:`STOP_SIGNAL` (None when it can)."""
+def _stop_request_missing(case: Path) -> str | None:
+    """Why the case's controlDict cannot take a stop request (None when it can)."""
     path = case / "system" / "controlDict"
     try:
-        switches = FoamFile(path).get("OptimisationSwitches") or {}
+        functions = FoamFile(path).get("functions") or {}
     except (OSError, ValueError) as exc:  # FoamFileDecodeError is a ValueError
         return f"system/controlDict cannot be read: {exc}"
-    if switches.get("stopAtWriteNowSignal") != int(STOP_SIGNAL):
-        return (f"system/controlDict does not set OptimisationSwitches/stopAtWriteNowSignal to "
-                f"{int(STOP_SIGNAL)} ({STOP_SIGNAL.name}), so the C_d stopping rule "
-                "could not end the solver: the case was written before the rule; write it again "
-                "(aerotail cfd case ... --overwrite)")
+    entry = functions.get(STOP_REQUEST) if hasattr(functions, "get") else None
+    if not hasattr(entry, "get") or entry.get("type") != "abort":
+        return (f"system/controlDict has no '{STOP_REQUEST}' function object (type abort), so the C_d "
+                "stopping rule could not end the solver: the case was written by an older aerotail; "
+                "write it again (aerotail cfd case ... --overwrite)")
     return None
-
-
-def _kill(process: subprocess.Popen) -> None:
-    try:
-        os.killpg(process.pid, signal.SIGTERM)
-        process.wait(timeout=10)
-    except (ProcessLookupError, subprocess.TimeoutExpired):
-        try:
-            os.killpg(process.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        process.wait()
 
 
 def _set_procs(case: Path, n_procs: int) -> None:
@@ -379,7 +371,8 @@ def _set_procs(case: Path, n_procs: int) -> None:
 
 
 def run_case(case_dir, n_procs: int | None = None, force: bool = False,
-             on_progress: Callable[[str, int | None, int], None] | None = None) -> RunOutcome:
+             on_progress: Callable[[str, int | None, int], None] | None = None,
+             stall: StallBound = StallBound()) -> RunOutcome:
     """Run one case to its end and record how it ended.
 
     Parameters
@@ -392,18 +385,26 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         Run even if the status says it finished from the same inputs.
     on_progress : callable(step, iteration, max_iterations), optional
         Told the running step and, for the solver, the latest iteration.
+    stall : StallBound
+        How long a step may go without its log growing before it is ended as
+        hung (every process it started with it) and the case failed with the
+        reason ``hung: no progress for N s after iteration K``.
 
     Returns
     -------
     RunOutcome
         A failed case is an outcome, not an exception: batches go on.  A case
-        whose ``controlDict`` has no stop signal (written before the C_d
-        stopping rule) fails before anything runs.
+        whose ``controlDict`` cannot take a stop request (written before it)
+        fails before anything runs.
 
     Raises
     ------
     RecordFileError
         For a broken ``case.json`` or ``status.json`` (before anything runs).
+    Interrupted
+        On SIGINT or SIGTERM (:func:`geomtools.processes.install_interrupt_handlers`):
+        the running step and all it started are ended first, and the status
+        says the case failed, interrupted, with the step and iteration.
     """
     case = Path(case_dir)
     record = read_case_record(case)
@@ -417,59 +418,70 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         _set_procs(case, procs)
     max_iterations = record.mesh.max_iterations
     started = time.time()
-    # A rerun starts clean: stale processor folders or force files would mix
-    # an earlier run's history into this one's.
+    # A rerun starts clean: stale processor folders, force files or a stop
+    # request would mix an earlier run's history into this one's.
     for old in [*case.glob("processor*"), case / "postProcessing"]:
         if old.exists():
             shutil.rmtree(old)
-    openfoam_seconds = 0.0
+    (case / STOP_REQUEST_FILE).unlink(missing_ok=True)
     step_seconds: dict[str, float] = {}
     base = CaseStatus(CaseState.RUNNING, inputs_sha256=digest, n_procs=procs, openfoam_version=openfoam_version(env),
                       started=started)
-    unstoppable = _stop_signal_missing(case)
+    unstoppable = _stop_request_missing(case)
     if unstoppable is not None:
         replace(base, state=CaseState.FAILED, reason=unstoppable, wall_time_s=0.0).write(case)
         return RunOutcome(case, CaseState.FAILED, unstoppable, False, 0.0)
     rotor = isinstance(record, RotorRecord)
     tail = _TorqueTail(case, record) if rotor else _CdTail(case)
     limit = torque_limit_Nm(record) if rotor else CD_LIMIT
-    met: RuleVerdict | None = None
-    met_at = None
+    watch = _SolverWatch(tail, record.mesh, limit)
     solver_log = None
+
+    def failed(name: str, reason: str, log: str | None) -> RunOutcome:
+        wall = time.time() - started
+        replace(base, state=CaseState.FAILED, step=name, reason=reason, log=log, wall_time_s=wall,
+                iterations=len(tail.values) if solver_log else None,
+                openfoam_time_s=sum(step_seconds.values()), step_seconds=dict(step_seconds)).write(case)
+        return RunOutcome(case, CaseState.FAILED, reason, False, wall)
+
     for name, cmd in steps_of(record, procs):
         replace(base, step=name, step_seconds=dict(step_seconds)).write(case)
         if on_progress:
             on_progress(name, None, max_iterations)
         log = case / f"log.{name}"
         t0 = time.time()
-        with log.open("w") as out:
-            process = subprocess.Popen(_mpi_command(cmd), cwd=case, env=env, stdout=out,
-                                       stderr=subprocess.STDOUT, start_new_session=True)
-            reason = None
-            if is_solver_step(name):
-                solver_log = log
-                reason, met, met_at = _watch_solver(process, name, tail, record.mesh, on_progress, limit)
+        solver = is_solver_step(name)
+        if solver:
+            solver_log = log
+        try:
+            proc = Supervised(_mpi_command(cmd), log, cwd=case, env=env, bound=stall)
+            if solver:
+                reason = watch.follow(proc, case, name, on_progress)
             else:
-                while process.poll() is None:
-                    time.sleep(POLL_S)
+                proc.wait(POLL_S)
+                reason = None
+        except Interrupted as exc:
+            step_seconds[name] = time.time() - t0
+            where = f" at iteration {len(tail.values)}" if solver else ""
+            failed(name, f"interrupted by {signal_name(exc.signum)} during {name}{where}", log.name)
+            raise
         step_seconds[name] = time.time() - t0
-        openfoam_seconds += step_seconds[name]
-        reason = reason or _step_failure(name, cmd, log, process.returncode)
+        if reason is None and proc.hung_after_s is not None:
+            where = f"after iteration {len(tail.values)}" if solver else f"in {name}"
+            reason = (f"hung: no progress for {proc.hung_after_s:.0f} s {where} (its log did not grow; "
+                      f"bound {stall.seconds(proc.longest_silence_s):.0f} s = {stall.describe()}); "
+                      "every process of the step was ended")
+        reason = reason or _step_failure(name, cmd, log, proc.process.returncode)
         if reason is not None:
-            wall = time.time() - started
-            replace(base, state=CaseState.FAILED, step=name, reason=reason, log=log.name, wall_time_s=wall,
-                    openfoam_time_s=openfoam_seconds, step_seconds=step_seconds).write(case)
-            return RunOutcome(case, CaseState.FAILED, reason, False, wall)
+            return failed(name, reason, log.name)
     iterations = len(tail.values)
+    openfoam_seconds = sum(step_seconds.values())
     try:
-        state, rule, window, at = _ending(tail.values, record.mesh, met, met_at, solver_log)
+        state, rule, window, at = _ending(tail.values, record.mesh, watch.met, watch.met_at, solver_log)
     except ValueError as exc:
-        reason = f"the stopping rule cannot judge the last window: {exc}"
-        wall = time.time() - started
-        replace(base, state=CaseState.FAILED, step=solver_log.name.removeprefix("log.") if solver_log else None,
-                reason=reason, log=solver_log.name if solver_log else None, iterations=iterations,
-                wall_time_s=wall, openfoam_time_s=openfoam_seconds, step_seconds=step_seconds).write(case)
-        return RunOutcome(case, CaseState.FAILED, reason, False, wall)
+        name = solver_log.name.removeprefix("log.") if solver_log else None
+        return failed(name, f"the stopping rule cannot judge the last window: {exc}",
+                      solver_log.name if solver_log else None)
     plot = _convergence_plot(case, record.mesh.cd_window, tail.values if rotor else None)
     wall = time.time() - started
     replace(base, state=state, iterations=iterations, stop_rule=rule, stop_iteration=at,
@@ -478,41 +490,64 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     return RunOutcome(case, state, None, False, wall)
 
 
-def _watch_solver(process: subprocess.Popen, name: str, tail: _CdTail, mesh,
-                  on_progress, limit: float = CD_LIMIT) -> tuple[str | None, RuleVerdict | None, int | None]:
-    """Follow the solver to its end: C_d read at every look, divergence ends it
-    (killed), the stopping rule met stops it (:data:`STOP_SIGNAL`, once).
+def signal_name(signum: int) -> str:
+    """``SIGINT`` for 2, ``signal 99`` for a number with no name."""
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
 
-    Returns
-    -------
-    (reason, met, met_at)
-        Why it failed (None when it did not); the rule's figures when it was
-        met and the iteration it was met at (None, None when it was not).
+
+class _SolverWatch:
+    """Follows the solver to its end: C_d (or the torque) read at every look;
+    divergence ends it; the stopping rule met asks it to stop (once, by the
+    request file); a solver deaf to the request for
+    :data:`STOP_GRACE_ITERATIONS` is ended.
+
+    Attributes
+    ----------
+    met : RuleVerdict or None
+        The rule's figures when it was met.
+    met_at : int or None
+        The iteration it was met at.
     """
-    met, met_at, checked = None, None, 0
-    while True:
-        ended = process.poll() is not None
-        if not ended:
-            time.sleep(POLL_S)
-        try:
-            added = tail.read()
-            reason = _divergence(tail.values, checked, limit, tail.what)
-            checked = len(tail.values)
-            if reason is None and added and met is None and not ended:
-                verdict = _judge(tail.values, mesh)
-                if verdict is not None and verdict.met:
-                    met, met_at = verdict, len(tail.values)
-                    _stop(process)
-        except ValueError as exc:
-            reason = f"the stopping rule cannot follow {tail.what}: {exc}"
-        if reason is not None:
+
+    def __init__(self, tail: _CdTail, mesh, limit: float):
+        self.tail, self.mesh, self.limit = tail, mesh, limit
+        self.met: RuleVerdict | None = None
+        self.met_at: int | None = None
+
+    def follow(self, proc: Supervised, case: Path, name: str, on_progress) -> str | None:
+        """Why the solver failed (None when it did not): divergence, a
+        coefficient file the rule cannot follow, a stop request not taken."""
+        tail, checked = self.tail, 0
+        while True:
+            code = proc.poll()
+            ended = code is not None
             if not ended:
-                _kill(process)
-            return reason, met, met_at
-        if added and on_progress:
-            on_progress(name, len(tail.values), mesh.max_iterations)
-        if ended:
-            return None, met, met_at
+                time.sleep(POLL_S)
+            try:
+                added = tail.read()
+                reason = _divergence(tail.values, checked, self.limit, tail.what)
+                checked = len(tail.values)
+                if reason is None and added and self.met is None and not ended:
+                    verdict = _judge(tail.values, self.mesh)
+                    if verdict is not None and verdict.met:
+                        self.met, self.met_at = verdict, len(tail.values)
+                        request_stop(case)
+                if (reason is None and not ended and self.met_at is not None
+                        and len(tail.values) > self.met_at + STOP_GRACE_ITERATIONS):
+                    reason = (f"the solver ran {len(tail.values) - self.met_at} iterations past the stop "
+                              f"request of iteration {self.met_at} without ending")
+            except ValueError as exc:
+                reason = f"the stopping rule cannot follow {tail.what}: {exc}"
+            if reason is not None:
+                proc.end()
+                return reason
+            if added and on_progress:
+                on_progress(name, len(tail.values), self.mesh.max_iterations)
+            if ended:
+                return None
 
 
 def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | None,

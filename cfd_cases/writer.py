@@ -15,7 +15,6 @@ four walls, slip) and the body, ``body`` (a wall).
 from __future__ import annotations
 
 import re
-import signal
 from dataclasses import dataclass, replace
 from importlib import metadata
 from pathlib import Path
@@ -43,10 +42,23 @@ RESIDUALS = "solverInfo"
 YPLUS = "yPlus"
 #: The C_d stopping rule, as ``case.json`` names it: the runner applies it
 #: (:mod:`cfd_cases.stopping`); it is no function object of the case.
-#: The signal on which the solver writes its last time and ends
-#: (``OptimisationSwitches/stopAtWriteNowSignal`` of ``controlDict``): the
-#: runner sends it when the stopping rule is met.
-STOP_SIGNAL = signal.SIGUSR1
+#: The function object that ends the solver on request: OpenFOAM's
+#: ``abort``, whose master rank looks for :data:`STOP_REQUEST_FILE` in the
+#: case folder at the end of every iteration and broadcasts what it found,
+#: so that every rank takes the request on the same iteration; it then
+#: writes that time and ends.  The runner writes the file when the
+#: stopping rule is met.
+STOP_REQUEST = "stopRequest"
+#: The request file, in the case folder (``$FOAM_CASE``).
+STOP_REQUEST_FILE = "stop-request"
+#: What the request file says (``abort``'s ``action=`` line).
+STOP_REQUEST_TEXT = "action=writeNow\n"
+
+
+def stop_request_function() -> dict:
+    """The ``controlDict`` entry of :data:`STOP_REQUEST`."""
+    return {"type": "abort", "libs": ['"libutilityFunctionObjects.so"'],
+            "file": f'"$FOAM_CASE/{STOP_REQUEST_FILE}"', "action": "writeNow"}
 
 #: The steps of a case, in order: (log name, command). ``{np}`` marks the
 #: solver's MPI width.  Allrun and the runner both follow this list.
@@ -435,16 +447,17 @@ def _write_numerics(case: Path, mesh) -> None:
 
 def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symmetry) -> None:
     """controlDict: the iteration cap, the force, coefficient and residual
-    function objects, and the stop signal.
+    function objects, and the stop request.
 
     The C_d stopping rule is the runner's (:mod:`cfd_cases.stopping`), not an
     OpenFOAM function object: v1912's runTimeControl ``average`` condition
     compares |window mean - current C_d| with its tolerance, so a settled C_d
     that wiggles by more never stops, and no v1912 condition computes the
-    rule's drift.  When the rule is met the runner sends :data:`STOP_SIGNAL`,
-    on which the solver (serial, or every rank through ``mpirun``) finishes
-    its iteration, writes that time and ends.  A plain ``./Allrun`` has no
-    one to send it and runs to the cap (``max_iterations``).
+    rule's drift.  When the rule is met the runner writes the request file of
+    :data:`STOP_REQUEST`, on which the solver (serial, or every rank on the
+    same iteration) writes the next time and ends.  A plain ``./Allrun`` has
+    no one to write it and runs to the cap (``max_iterations``); a user may
+    write it by hand (``echo action=writeNow > stop-request``).
     """
     m = spec.mesh
     centre = 0.5 * (info.bounds_m[0] + info.bounds_m[1])
@@ -455,7 +468,6 @@ def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symm
         d["startFrom"] = "latestTime"
         d["startTime"] = 0
         d["stopAt"] = "endTime"
-        d["OptimisationSwitches"] = {"stopAtWriteNowSignal": int(STOP_SIGNAL)}
         step = spec.time_step_s or 1
         d["endTime"] = m.max_iterations * step
         d["deltaT"] = step
@@ -469,6 +481,7 @@ def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symm
         d["timePrecision"] = 8
         d["runTimeModifiable"] = False
         d["functions"] = {
+            STOP_REQUEST: stop_request_function(),
             FORCES: {"type": "forces", "libs": ['"libforces.so"'], **common},
             COEFFS: {"type": "forceCoeffs", "libs": ['"libforces.so"'], **common,
                      "liftDir": [0.0, 1.0, 0.0], "dragDir": [0.0, 0.0, 1.0], "pitchAxis": [1.0, 0.0, 0.0],

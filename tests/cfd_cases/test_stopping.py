@@ -15,7 +15,7 @@ from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
-from cfd_cases.writer import MESH_STEPS, STOP_SIGNAL, write_case
+from cfd_cases.writer import MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.records import RecordFileError
 
@@ -307,11 +307,13 @@ def _plate(out, n_procs, **settings):
     return write_case(spec, built.parts["di"], out)
 
 
-def test_written_control_dict_carries_the_stop_signal_and_no_openfoam_rule(tmp_path):
+def test_written_control_dict_carries_the_stop_request_and_no_openfoam_rule(tmp_path):
     case = _plate(tmp_path / "plate", 1, **EARLY)
     control = FoamFile(case / "system" / "controlDict")
-    assert control["OptimisationSwitches"]["stopAtWriteNowSignal"] == int(STOP_SIGNAL)
+    assert "OptimisationSwitches" not in control  # no signal: a request every rank takes on one iteration
     functions = control["functions"]
+    assert functions[STOP_REQUEST]["type"] == "abort" and functions[STOP_REQUEST]["action"] == "writeNow"
+    assert functions[STOP_REQUEST]["file"].strip('"') == f"$FOAM_CASE/{STOP_REQUEST_FILE}"
     assert not [name for name in functions if functions[name]["type"] == "runTimeControl"]
     assert control["endTime"] == EARLY["max_iterations"]
 
@@ -330,7 +332,8 @@ def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
     assert status["iterations"] < EARLY["max_iterations"] / 2
     assert status["stop_window"]["met"] and status["stop_window"]["drift_bound"] <= EARLY["cd_tolerance"]
     solver_log = (case / "log.simpleFoam").read_text()
-    assert "sigStopAtWriteNow : setting up write and stop" in solver_log
+    assert "USER REQUESTED ABORT" in solver_log and "sigStopAtWriteNow" not in solver_log
+    assert not (case / STOP_REQUEST_FILE).exists()  # the solver removes the request when it ends
     # The solver wrote its last time (reconstructed from the ranks under mpirun).
     last = case / str(status["iterations"])
     assert (last / "U").is_file() and (last / "p").is_file()
@@ -342,11 +345,11 @@ def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
 
 
 @needs_openfoam
-def test_a_case_without_the_stop_signal_fails_before_it_runs(tmp_path):
+def test_a_case_without_the_stop_request_fails_before_it_runs(tmp_path):
     case = _plate(tmp_path / "plate", 1, **EARLY)
     with FoamFile(case / "system" / "controlDict") as control:
-        del control["OptimisationSwitches"]
+        del control["functions"][STOP_REQUEST]
     outcome = run_case(case)
     assert outcome.status == CaseState.FAILED
-    assert "stopAtWriteNowSignal" in outcome.reason and "write it again" in outcome.reason
+    assert STOP_REQUEST in outcome.reason and "write it again" in outcome.reason
     assert not (case / "log.blockMesh").exists()
