@@ -59,7 +59,7 @@ from geomtools.processes import Interrupted, StallBound, Supervised
 from geomtools.records import RecordFileError
 
 __all__ = ["CD_LIMIT", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available",
-           "openfoam_environment", "openfoam_version", "request_stop", "run_case"]
+           "mpi_command", "openfoam_environment", "openfoam_version", "request_stop", "run_case", "steps_of"]
 
 #: |C_d| beyond this is divergence, not drag.
 CD_LIMIT = 100.0
@@ -174,7 +174,9 @@ def inputs_hash(case: Path) -> str:
     return digest.hexdigest()
 
 
-def _mpi_command(cmd: list[str]) -> list[str]:
+def mpi_command(cmd: list[str]) -> list[str]:
+    """A step's command as the runner starts it: ``mpirun`` with the options
+    this machine needs (oversubscription, the project's environment, root)."""
     if cmd[0] != "mpirun":
         return cmd
     extra = ["--oversubscribe", "-x", "WM_PROJECT_DIR"]
@@ -454,7 +456,7 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         if solver:
             solver_log = log
         try:
-            proc = Supervised(_mpi_command(cmd), log, cwd=case, env=env, bound=stall)
+            proc = Supervised(mpi_command(cmd), log, cwd=case, env=env, bound=stall)
             if solver:
                 reason = watch.follow(proc, case, name, on_progress)
             else:
@@ -468,8 +470,8 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         step_seconds[name] = time.time() - t0
         if reason is None and proc.hung_after_s is not None:
             where = f"after iteration {len(tail.values)}" if solver else f"in {name}"
-            reason = (f"hung: no progress for {proc.hung_after_s:.0f} s {where} (its log did not grow; "
-                      f"bound {stall.seconds(proc.longest_silence_s):.0f} s = {stall.describe()}); "
+            reason = (f"hung: no progress for {proc.hung_after_s:.1f} s {where} (its log did not grow; "
+                      f"bound {stall.seconds(proc.longest_silence_s):.1f} s = {stall.describe()}); "
                       "every process of the step was ended")
         reason = reason or _step_failure(name, cmd, log, proc.process.returncode)
         if reason is not None:

@@ -8,7 +8,11 @@
   one line ``aerotail: error: ...`` on stderr, without a usage block;
 - 1: any other :class:`~geomtools.errors.AerotailError`, also as one line;
   and an internal error (a bug): one line naming the exception and the log
-  file that holds its traceback, never a bare traceback.
+  file that holds its traceback, never a bare traceback;
+- 130 and 143: interrupted by SIGINT (Ctrl-C) or SIGTERM (a batch system),
+  one line ``aerotail: error: interrupted by SIGINT``; every program the
+  command started (OpenFOAM, MPI, the slicer) is ended first
+  (:mod:`geomtools.processes`).
 
 A file the system refuses (permission denied, a name too long, a full disk)
 is the user's to fix: exit 2, one line naming the file.  Library warnings
@@ -22,8 +26,10 @@ import errno
 import importlib
 import logging
 import os
+import signal
 import sys
 import tempfile
+import threading
 import traceback
 import warnings
 from collections.abc import Sequence
@@ -33,6 +39,7 @@ import click
 
 from aerotail import __version__
 from aerotail.cli._common import PROG, UsageFailure, error_line, option_label
+from geomtools import processes
 from geomtools.errors import AerotailError
 
 __all__ = ["cli", "main"]
@@ -131,10 +138,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit status (0, 1 or 2; see the module docstring).
+        The exit status (0, 1, 2, 3, 130 or 143; see the module docstring).
     """
     warnings.simplefilter("ignore")
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)
+    handlers = threading.current_thread() is threading.main_thread()
+    if handlers:
+        processes.install_interrupt_handlers()
+    try:
+        return _run(argv)
+    except KeyboardInterrupt as exc:  # arrived outside the command (while an error was reported)
+        return _interrupted(exc)
+    finally:
+        processes.end_all()
+        if handlers:
+            processes.restore_interrupt_handlers()
+
+
+def _interrupted(exc: BaseException | None) -> int:
+    """Report an interrupt in one line; its exit status (128 + the signal)."""
+    signum = exc.signum if isinstance(exc, processes.Interrupted) else processes.interrupt_signal()
+    interrupt = processes.Interrupted(signum or signal.SIGINT)
+    processes.end_all()
+    click.echo(error_line(str(interrupt)), err=True)
+    return interrupt.exit_status
+
+
+def _run(argv: Sequence[str] | None) -> int:
     try:
         result = cli.main(
             args=list(argv) if argv is not None else None,
@@ -154,7 +184,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(error_line(exc.format_message()), err=True)
         return exc.exit_code
-    except click.Abort:
+    except click.Abort as exc:  # click's name for an interrupt (KeyboardInterrupt, EOF at a prompt)
+        if isinstance(exc.__context__, KeyboardInterrupt) or processes.interrupt_signal() is not None:
+            return _interrupted(exc.__context__)
         click.echo(error_line("aborted"), err=True)
         return 1
     except AerotailError as exc:
@@ -165,9 +197,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _internal_error(exc)
         click.echo(error_line(_os_message(exc)), err=True)
         return 2
-    except KeyboardInterrupt:
-        click.echo(error_line("interrupted"), err=True)
-        return 130
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
     except Exception as exc:  # a bug: one line and the traceback in a log
         return _internal_error(exc)
     return result if isinstance(result, int) else 0

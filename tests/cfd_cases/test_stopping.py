@@ -18,6 +18,7 @@ from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_
 from cfd_cases.writer import MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.records import RecordFileError
+from plate_cases import EARLY, plate_case
 
 #: The 2 x 2 cm plate's ci run as the issue saw it: C_d 1.166, window std 0.00015.
 PLATE_CD = 1.166
@@ -293,18 +294,7 @@ def test_status_records_the_stop_and_reads_old_ones(tmp_path):
 _available, _note = openfoam_available(2)
 needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
 
-#: A coarse plate whose rule is met at its first window: C_d moves by a few
-#: percent per iteration at iteration 20, well inside a 100 % tolerance.
-EARLY = {"max_iterations": 300, "cd_rule_start": 20, "cd_window": 5, "cd_tolerance": 1.0,
-         "surface_level": 2, "wake_level": 2}
-
-
-def _plate(out, n_procs, **settings):
-    built = build_shape_set(ShapeDesign("plate", perimeter_m=0.08))
-    record = built.record
-    spec = CfdCaseSpec("plate", record["frontal_area_m2"], record["reference_length_m"],
-                       mesh=preset("ci", **settings), n_procs=n_procs, design=record)
-    return write_case(spec, built.parts["di"], out)
+_plate = plate_case
 
 
 def test_written_control_dict_carries_the_stop_request_and_no_openfoam_rule(tmp_path):
