@@ -34,12 +34,14 @@ import functools
 import re
 import shutil
 import subprocess
+import tempfile
 import time
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from geomtools.errors import AerotailError, MissingComponent
+from geomtools.processes import StallBound, Supervised
 
 __all__ = ["DEFAULT_SLICER", "SLICE_TIMEOUT_S", "SliceFailed", "SliceResult", "find_slicer",
            "parse_duration_s", "read_gcode_estimates", "read_sl1_estimates", "slice_stl", "slicer_version"]
@@ -49,6 +51,9 @@ DEFAULT_SLICER = "prusa-slicer"
 
 #: Longest a single slice may take, s.
 SLICE_TIMEOUT_S = 300.0
+#: No slice is judged hung before it has been silent this long, seconds: its
+#: longest stage (G-code export of a large part) prints nothing for a while.
+SLICER_STALL_FLOOR_S = 60.0
 
 #: How a missing slicer is put right.
 INSTALL_HINT = ("install PrusaSlicer: apt-get install prusa-slicer (Debian/Ubuntu; the project's "
@@ -204,7 +209,8 @@ def read_sl1_estimates(path) -> tuple[float, float]:
 
 
 def slice_stl(stl_path, config_path, output_path, technology: str, density_g_per_cm3: float,
-              slicer=None, timeout_s: float = SLICE_TIMEOUT_S) -> SliceResult:
+              slicer=None, timeout_s: float = SLICE_TIMEOUT_S, stall: StallBound = StallBound(SLICER_STALL_FLOOR_S)
+              ) -> SliceResult:
     """Slice one STL (millimetres) with PrusaSlicer and read its estimates.
 
     Parameters
@@ -219,14 +225,18 @@ def slice_stl(stl_path, config_path, output_path, technology: str, density_g_per
     slicer : path-like or None
         The binary (:func:`find_slicer`).
     timeout_s : float, s
+        The longest a slice may take in all.
+    stall : StallBound
+        How long the slicer may go without its log or its output growing
+        before it is ended as hung (with every process it started).
 
     Raises
     ------
     MissingComponent
         When the slicer is not installed.
     SliceFailed
-        When it fails, times out, writes nothing or writes no estimates; the
-        message quotes the end of its stderr.
+        When it fails, hangs, times out, writes nothing or writes no
+        estimates; the message quotes the end of its output.
     """
     if technology not in ("fff", "sla"):
         raise ValueError(f"technology must be 'fff' or 'sla', got {technology!r}")
@@ -236,22 +246,39 @@ def slice_stl(stl_path, config_path, output_path, technology: str, density_g_per
     partial = output.with_name(f".{output.stem}.partial{output.suffix}")
     partial.unlink(missing_ok=True)
     action = "--export-gcode" if technology == "fff" else "--export-sla"
-    command = [str(binary), "--loglevel", "1", action, "--load", str(config_path),
+    # Log level 3 (info) names each stage as it starts: the watchdog's sign of life.
+    command = [str(binary), "--loglevel", "3", action, "--load", str(config_path),
                "--output", str(partial), str(stl_path)]
+    name = Path(stl_path).name
     start = time.monotonic()
-    try:
-        run = subprocess.run(command, capture_output=True, text=True, timeout=timeout_s, check=False)
-    except subprocess.TimeoutExpired as exc:
-        partial.unlink(missing_ok=True)
-        raise SliceFailed(f"PrusaSlicer did not finish slicing {Path(stl_path).name} within {timeout_s:g} s",
-                          command, None, _tail(str(exc.stderr or "")), _tail(str(exc.stdout or ""))) from None
+    with tempfile.TemporaryDirectory(prefix="aerotail-slicer-") as folder:
+        log = Path(folder) / "slicer.log"
+
+        def progress():
+            return tuple(path.stat().st_size if path.exists() else -1 for path in (log, partial))
+
+        proc = Supervised(command, log, bound=stall, progress=progress)
+        code = proc.poll()
+        while code is None:
+            if time.monotonic() - start > timeout_s:
+                proc.end()
+                partial.unlink(missing_ok=True)
+                raise SliceFailed(f"PrusaSlicer did not finish slicing {name} within {timeout_s:g} s",
+                                  command, None, _tail(log.read_text(errors="replace")), "")
+            time.sleep(0.05)
+            code = proc.poll()
+        text = _tail(log.read_text(errors="replace"))
     elapsed = time.monotonic() - start
-    stderr, stdout = _tail(run.stderr), _tail(run.stdout)
-    if run.returncode != 0 or not partial.is_file() or partial.stat().st_size == 0:
+    if proc.hung_after_s is not None:
         partial.unlink(missing_ok=True)
-        why = (f"exit status {run.returncode}" if run.returncode != 0 else "it wrote no output")
-        raise SliceFailed(f"PrusaSlicer failed to slice {Path(stl_path).name} ({why}); its stderr ends:\n"
-                          f"{stderr or '(empty)'}", command, run.returncode, stderr, stdout)
+        raise SliceFailed(f"PrusaSlicer hung slicing {name}: no progress for {proc.hung_after_s:.1f} s "
+                          f"(bound {stall.seconds(proc.longest_silence_s):.1f} s = {stall.describe()}); it was "
+                          "ended", command, code, text, "")
+    if code != 0 or not partial.is_file() or partial.stat().st_size == 0:
+        partial.unlink(missing_ok=True)
+        why = (f"exit status {code}" if code != 0 else "it wrote no output")
+        raise SliceFailed(f"PrusaSlicer failed to slice {name} ({why}); its output ends:\n"
+                          f"{text or '(empty)'}", command, code, text, "")
     try:
         if technology == "fff":
             print_time, grams, ml = read_gcode_estimates(partial)
@@ -261,7 +288,7 @@ def slice_stl(stl_path, config_path, output_path, technology: str, density_g_per
     except (ValueError, KeyError, zipfile.BadZipFile) as exc:
         partial.unlink(missing_ok=True)
         raise SliceFailed(f"PrusaSlicer sliced {Path(stl_path).name} but its output has no estimates: {exc}",
-                          command, run.returncode, stderr, stdout) from None
+                          command, code, text, "") from None
     partial.replace(output)
     return SliceResult(output=output, technology=technology, print_time_s=print_time, material_g=grams,
                        material_ml=ml, elapsed_s=elapsed)

@@ -12,7 +12,9 @@ import json
 import math
 import re
 import shutil
+import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +25,7 @@ from geomtools.errors import InvalidDesign, MissingComponent
 from geomtools.export import read_stl
 from geomtools.materials import MATERIALS, Material, PrintProcess, get_material
 from geomtools.meshcheck import as_stored, inspect_mesh
+from geomtools.processes import TERM_GRACE_S, StallBound
 from geomtools.records import write_record
 from geomtools.solids import rotation_about
 from prints.checks import check_printable, min_wall_for
@@ -329,11 +332,29 @@ def test_slicer_failure_carries_its_stderr(tmp_path):
     junk.write_text("solid nothing\nendsolid nothing\n")
     config = tmp_path / "fff.ini"
     config.write_text(MK3S.slicer_config(PLA))
-    with pytest.raises(SliceFailed, match="stderr ends") as info:
+    with pytest.raises(SliceFailed, match="output ends") as info:
         slice_stl(junk, config, tmp_path / "junk.gcode", "fff", PLA.density_g_per_cm3)
     assert info.value.returncode != 0
     assert "junk.stl" in info.value.stderr_tail
     assert not (tmp_path / "junk.gcode").exists()
+
+
+def test_a_slicer_that_hangs_is_ended_with_what_it_started(tmp_path):
+    """A slicer that starts a child and then never writes: ended within its
+    bound, reported as hung, and neither process is left."""
+    fake = tmp_path / "prusa-slicer"
+    pids = tmp_path / "pids"
+    fake.write_text(f"#!/bin/sh\nsleep 600 &\necho $$ $! > {pids}\nwait\n")
+    fake.chmod(0o755)
+    stl = tmp_path / "cube.stl"
+    stl.write_text("solid nothing\nendsolid nothing\n")
+    t0 = time.monotonic()
+    with pytest.raises(SliceFailed, match=r"PrusaSlicer hung slicing cube.stl: no progress for \d"):
+        slice_stl(stl, tmp_path / "fff.ini", tmp_path / "cube.gcode", "fff", 1.24, slicer=fake,
+                  stall=StallBound(floor_s=1.0, pace_factor=2.0))
+    assert time.monotonic() - t0 < 1.0 + 2.0 + TERM_GRACE_S
+    for pid in pids.read_text().split():
+        assert not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1][:3]
 
 
 @pytest.fixture(scope="module")
