@@ -62,6 +62,11 @@ OMEGA_RANGE_RAD_PER_S = (0.01, 5000.0)
 #: The rotor must be centred on its axis: the centre of its bounding box in
 #: the plane of rotation within this fraction of its tip radius of the axis.
 CENTRE_TOL = 0.05
+#: Fewest cells of the wake level (the refinement within half a D of the
+#: rotor) between the rotor's ends and the ends of its zone along the axis:
+#: topoSet puts a cell in the zone by its centre, so a thinner gap leaves the
+#: cells on the rotor's end faces half in, half out of the turning frame.
+ZONE_GAP_CELLS = 2
 #: Prefix of a stationary body's patches.
 STATIONARY = "fixed"
 
@@ -107,7 +112,8 @@ class RotorSpec:
     zone_radius_factor : float
         Radius of the rotating zone in tip radii (above 1).
     zone_gap_factor : float
-        The zone reaches this many D beyond the rotor at each end along the axis.
+        The zone reaches this many D beyond the rotor at each end along the
+        axis: at least :data:`ZONE_GAP_CELLS` cells of the preset's wake level.
     box_factor : float
         Half the size of the box of still air, in tip radii (a cube centred
         on the origin); it must hold the zone with room to spare.
@@ -147,6 +153,15 @@ class RotorSpec:
             raise InvalidDesign("zone_radius_factor", "the rotating zone's radius must be 1.05 to 3 tip radii "
                                 f"(it must hold the rotor with a gap), got {self.zone_radius_factor:g}")
         require_positive("zone_gap_factor", self.zone_gap_factor, "zone gap", "D")
+        wake_cell = self.mesh.cell_sizes(self.ref_length_m)["wake_cell_m"] if isinstance(self.mesh, MeshPreset) \
+            else None
+        if wake_cell is not None and self.zone_gap_factor * self.ref_length_m < ZONE_GAP_CELLS * wake_cell:
+            raise InvalidDesign(
+                "zone_gap_factor",
+                f"the zone must reach at least {ZONE_GAP_CELLS} of the cells round the rotor "
+                f"({ZONE_GAP_CELLS} x {wake_cell * 1e3:.4g} mm = {ZONE_GAP_CELLS * wake_cell / self.ref_length_m:.4g} "
+                f"D at wake_level {self.mesh.wake_level}) past its ends, so that every cell on the rotor's end "
+                f"faces turns with it; got {self.zone_gap_factor:g} D")
         require_positive("box_factor", self.box_factor, "box size factor")
         if not self.box_factor >= self.zone_radius_factor + 0.5:
             raise InvalidDesign("box_factor", f"the box's half size ({self.box_factor:g} tip radii) must exceed "

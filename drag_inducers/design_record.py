@@ -10,14 +10,23 @@ the frontal area and the reference area and length of C_d.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 from enum import StrEnum
 from pathlib import Path
 
+import numpy as np
 import trimesh
 
-from geomtools.export import UNIT_SCALE, StlFileError, read_stl
-from geomtools.records import Fields, RecordFileError, Schema, read_json, read_record
+from drag_inducers.frame import FrameDesign
+from drag_inducers.layout import ConnectionStyle, radial_extent_m
+from drag_inducers.parts import TailDesign
+
+from geomtools.export import MAX_STL_BYTES, UNIT_SCALE, StlFileError, read_stl
+from geomtools.files import FileRefused, read_regular_file
+from geomtools.errors import InvalidDesign
+from geomtools.records import Fields, RecordFileError, Schema, read_json, read_record, shown
 from geomtools.validate import require_positive
 
 __all__ = ["DESIGN_FILE", "DESIGN_SCHEMA", "DesignKind", "DesignRecord"]
@@ -33,6 +42,14 @@ DESIGN_SCHEMA = Schema("aerotail-design", 1)
 #: a command line can point at the option that stands for them.
 FIELD = "design"
 
+
+#: How far a spinning tail's tip radius may stray, as a factor either way,
+#: from the outer radius of the design's outline (as a body's outline and
+#: width may from the options that state them, ``aerotail cfd case``).
+TIP_RADIUS_FACTOR = 1.5
+#: How far a DI centre may lie from the tail radius, relatively (the record
+#: holds it to the last digit; rounding is all that may separate them).
+CENTRE_REL_TOL = 1e-6
 
 #: The keys of C_d's reference quantities: key, what it is, unit.
 _REFERENCES = (("reference_area_m2", "the reference area of C_d", "m^2"),
@@ -51,8 +68,8 @@ class DesignKind(StrEnum):
 def _looks_like_stl(path: Path) -> bool:
     """Whether the file at ``path`` is an STL: a binary one by its size, an ASCII one by its start."""
     try:
-        data = path.read_bytes()
-    except OSError:
+        data = read_regular_file(path, MAX_STL_BYTES, "an STL file")
+    except FileRefused:
         return False
     if len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little"):
         return True
@@ -200,7 +217,7 @@ class DesignRecord:
             Against this record, when the body file is missing or is not a
             usable STL (quoting :func:`geomtools.export.read_stl`'s reason).
         """
-        if not self.body_path.is_file():
+        if not self.body_path.exists():  # anything else there, read_stl names
             raise RecordFileError(self.path, f"names the body {self.body_file!r}, but {self.body_path} "
                                              f"does not exist", FIELD)
         try:
@@ -208,16 +225,66 @@ class DesignRecord:
         except StlFileError as exc:
             raise RecordFileError(self.path, f"its body {self.body_path}: {exc.reason}", FIELD) from None
 
+    def t_frame(self) -> tuple[FrameDesign, ConnectionStyle, TailDesign]:
+        """The frame, connection style and tail of a T-frame design, as
+        ``aerotail di build`` would take them (``inputs.frame``,
+        ``inputs.style``, ``inputs.tail``).
+
+        Raises
+        ------
+        RecordFileError
+            Against this record, for a design of another kind, a missing or
+            mistyped key, and values ``di build`` refuses (one rib, a tail too
+            short for the DI, ...), quoting the rule they break.
+        """
+        fields = Fields(self.path, FIELD)
+        if self.kind is not DesignKind.T_FRAME:
+            fields.fail(f"'kind' is {self.kind.value!r}: only a T-frame DI (aerotail di build, kind "
+                        f"{DesignKind.T_FRAME.value!r}) has a frame, a connection style and a tail")
+        inputs = fields.mapping(fields.entry(self.record, "inputs"), "inputs")
+        frame = fields.mapping(fields.entry(inputs, "frame", "inputs"), "inputs.frame")
+        tail = fields.mapping(fields.entry(inputs, "tail", "inputs"), "inputs.tail")
+        ribs = fields.entry(frame, "n_ribs", "inputs.frame")
+        if isinstance(ribs, bool) or not isinstance(ribs, int):
+            fields.fail(f"'inputs.frame.n_ribs' must be a whole number, got {shown(ribs)}")
+        lengths = {key: fields.number(fields.entry(frame, key, "inputs.frame"), f"inputs.frame.{key}")
+                   for key in ("rim_m", "frame_length_m", "section_diameter_m")}
+        known = {f.name for f in dataclass_fields(TailDesign)}
+        unknown = sorted(set(tail) - known)
+        if unknown:
+            fields.fail(f"'inputs.tail' holds unknown key(s) {', '.join(unknown)}")
+        tail_values = {key: fields.number(value, f"inputs.tail.{key}") for key, value in tail.items()}
+        style = fields.entry(inputs, "style", "inputs")
+        try:
+            built_frame = FrameDesign(ribs, lengths["rim_m"], lengths["frame_length_m"],
+                                      lengths["section_diameter_m"])
+            built_style = ConnectionStyle.parse(style)
+            built_tail = TailDesign(**tail_values)
+            built_tail.check_frame(built_frame, built_style)
+            radial_extent_m(built_frame, built_style, built_tail.tail_radius_m)
+        except InvalidDesign as exc:
+            fields.fail(f"its inputs are no design aerotail di build makes: {exc}")
+        return built_frame, built_style, built_tail
+
     def read_rotor(self) -> SpinningTail:
         """The tail as it spins (``files.rotor``, metres) with its axis, DI
         centres and the radius that splits rod and hub from the DIs.
+
+        The record is checked against what ``aerotail di build`` writes: a
+        T-frame design (:meth:`t_frame`), the rotor file in the record's
+        ``stl_unit``, the axis ``[0, 1, 0]`` through the origin
+        ``[0, 0, 0]``, two DI centres at the tail radius on the x axis, a
+        split radius between the axis and them, and a tail whose tip radius
+        is within a factor :data:`TIP_RADIUS_FACTOR` of the outline's outer
+        radius (a file in metres labelled millimetres is off by 1000).
 
         Raises
         ------
         RecordFileError
             Against this record, when it has no ``rotor`` entry or file (a
             catalogue shape, or a design built before tails were spun: build
-            it again) or the file is not a usable STL.
+            it again), the file is not a usable STL, or a field above is not
+            what ``di build`` writes (quoting the value).
         """
         fields = Fields(self.path, FIELD)
         files = self.record.get("files")
@@ -226,24 +293,50 @@ class DesignRecord:
         if not isinstance(entry, dict) or not isinstance(rotor, dict):
             fields.fail("has no spinning tail ('files.rotor' and 'rotor'): a T-frame design built by "
                         "aerotail di build has one; build the design again")
+        frame, style, tail = self.t_frame()
         name = fields.file_name(entry.get("file"), "files.rotor.file", optional=False)
         unit = fields.choice(entry.get("unit"), "files.rotor.unit", UNIT_SCALE)
+        stated = fields.choice(self.record.get("stl_unit"), "stl_unit", UNIT_SCALE)
+        if unit != stated:
+            fields.fail(f"'files.rotor.unit' is {shown(unit)} but the record's 'stl_unit' is {shown(stated)}")
+        axis = rotor.get("axis")
+        if axis != [0.0, 1.0, 0.0]:
+            fields.fail(f"'rotor.axis' must be [0, 1, 0] (the tail spins about y), got {shown(axis)}")
+        origin = rotor.get("origin_m")
+        if origin != [0.0, 0.0, 0.0]:
+            fields.fail(f"'rotor.origin_m' must be [0, 0, 0] (the tail spins about y through the origin, "
+                        f"as di build writes it), got {shown(origin)}")
+        L = tail.tail_radius_m
+        split = fields.number(fields.entry(rotor, "split_radius_m", "rotor"), "rotor.split_radius_m", positive=True)
+        if not split < L:
+            fields.fail(f"'rotor.split_radius_m' ({split:g} m) must lie between the axis and the DI centres "
+                        f"at the tail radius {L:g} m")
+        centres = rotor.get("di_centres_m")
+        if not (isinstance(centres, list) and len(centres) == 2
+                and all(isinstance(c, list) and len(c) == 3 for c in centres)):
+            fields.fail(f"'rotor.di_centres_m' must be the two DI centres [x, y, z], got {shown(centres)}")
+        points = [[fields.number(x, f"rotor.di_centres_m[{i}][{j}]") for j, x in enumerate(c)]
+                  for i, c in enumerate(centres)]
+        for i, (x, y, z) in enumerate(points):
+            if abs(math.hypot(x, z) - L) > CENTRE_REL_TOL * L or abs(y) > CENTRE_REL_TOL * L:
+                fields.fail(f"'rotor.di_centres_m[{i}]' is {shown(centres[i])}: a DI centre lies in the plane "
+                            f"of rotation at the tail radius {L:g} m ('inputs.tail.tail_radius_m')")
         path = self.folder / name
-        if not path.is_file():
+        if not path.exists():  # anything else there (a folder, a device), read_stl names
             fields.fail(f"names the spinning tail {name!r}, but {path} does not exist")
         try:
             mesh = read_stl(path, unit, field=FIELD)
         except StlFileError as exc:
             raise RecordFileError(self.path, f"its spinning tail {path}: {exc.reason}", FIELD) from None
-        axis = rotor.get("axis")
-        if axis != [0.0, 1.0, 0.0]:
-            fields.fail(f"'rotor.axis' must be [0, 1, 0] (the tail spins about y), got {axis!r}")
-        split = fields.number(fields.entry(rotor, "split_radius_m", "rotor"), "rotor.split_radius_m", positive=True)
-        centres = rotor.get("di_centres_m")
-        if not (isinstance(centres, list) and all(isinstance(c, list) and len(c) == 3 for c in centres)):
-            fields.fail(f"'rotor.di_centres_m' must be a list of points, got {centres!r}")
+        vertices = np.asarray(mesh.vertices, float)
+        tip = float(np.max(np.hypot(vertices[:, 0], vertices[:, 2])))
+        outer = radial_extent_m(frame, style, L)[1]
+        if not outer / TIP_RADIUS_FACTOR <= tip <= outer * TIP_RADIUS_FACTOR:
+            fields.fail(f"its spinning tail {path} reaches {tip:.4g} m from the axis read in "
+                        f"{shown(unit)}, but the design's outline ends at {outer:.4g} m: not within a factor "
+                        f"{TIP_RADIUS_FACTOR:g} (is 'files.rotor.unit' right?)")
         return SpinningTail(mesh_m=mesh, axis="y", split_radius_m=split,
-                            di_centres_m=tuple(tuple(float(x) for x in c) for c in centres))
+                            di_centres_m=tuple(tuple(p) for p in points))
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,17 @@ import numpy as np
 import trimesh
 
 from geomtools.errors import InvalidDesign
+from geomtools.files import FileRefused, read_regular_file
 from geomtools.meshcheck import MeshReport, check_mesh
 
 #: Scale from the internal unit (metre) to each file unit.
 UNIT_SCALE = {"m": 1.0, "mm": 1000.0}
+
+#: The longest STL file :func:`read_stl` reads, bytes: two million triangles
+#: of a binary STL, some 400,000 of an ASCII one; twenty times the finest
+#: body aerotail writes (a gear body of about 101,000 triangles), and what
+#: the mesh checks judge in bounded time.
+MAX_STL_BYTES = 100_000_000
 
 
 def _current_umask() -> int:
@@ -203,18 +210,15 @@ def _stl_triangles(path: Path) -> np.ndarray:
     Raises
     ------
     StlFileError
-        For a file that cannot be read, is empty, is of another format, whose
+        For a file that cannot be read, is no regular file (a device, a
+        pipe) or longer than :data:`MAX_STL_BYTES`, is empty, is of another format, whose
         binary header's triangle count does not fit its size, or that holds
         no triangles or coordinates that are not finite numbers.
     """
     try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise StlFileError(path, "is a folder, not an STL file") from None
-    except FileNotFoundError:
-        raise StlFileError(path, "no such file") from None
-    except OSError as exc:
-        raise StlFileError(path, f"cannot be read ({(exc.strerror or str(exc)).lower()})") from None
+        data = read_regular_file(path, MAX_STL_BYTES, "an STL file")
+    except FileRefused as exc:
+        raise StlFileError(path, exc.reason) from None
     size = len(data)
     if size == 0:
         raise StlFileError(path, "the file is empty (0 bytes)")
@@ -292,7 +296,8 @@ def read_stl(path, unit: str, field: str = "stl") -> trimesh.Trimesh:
     ValueError
         For a unit other than ``"mm"`` and ``"m"``.
     StlFileError
-        For a file that is missing, empty, not an STL (a gzip, OBJ or other
+        For a file that is missing, not a regular file (a folder, a device,
+        a pipe), longer than :data:`MAX_STL_BYTES`, empty, not an STL (a gzip, OBJ or other
         text file), a binary STL whose header's triangle count does not fit
         the file's size, a malformed ASCII STL, no triangles, or a coordinate
         that is not a finite number.

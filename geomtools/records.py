@@ -28,9 +28,16 @@ from pathlib import Path, PurePosixPath
 
 from geomtools.errors import InvalidDesign
 from geomtools.export import atomic_write_text, json_ready
+from geomtools.files import FileRefused, read_regular_file
 
-__all__ = ["Fields", "RecordFileError", "Schema", "file_digest", "json_digest", "read_json", "read_record",
+__all__ = ["MAX_RECORD_BYTES", "Fields", "RecordFileError", "Schema", "file_digest", "json_digest", "read_json", "read_record",
            "write_record"]
+
+
+#: The longest record file :func:`read_json` reads, bytes.  The largest
+#: record aerotail writes, a gear pair's ``mesh_check.json`` with every sample
+#: of its mesh check, stays under a few megabytes.
+MAX_RECORD_BYTES = 50_000_000
 
 
 class RecordFileError(InvalidDesign):
@@ -110,19 +117,16 @@ def read_json(path, field: str = "record"):
     Raises
     ------
     RecordFileError
-        For a file that cannot be read, is empty, is not UTF-8 text or is
-        not JSON (with the line and column of the fault).  NaN and
+        For a file that cannot be read, is no regular file (a folder, a
+        device, a pipe), is longer than :data:`MAX_RECORD_BYTES`, is empty,
+        is not UTF-8 text or is not JSON (with the line and column of the fault).  NaN and
         infinity, which Python's reader would let through, are refused.
     """
     path = Path(path)
     try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise RecordFileError(path, "is a folder, not a record file", field) from None
-    except FileNotFoundError:
-        raise RecordFileError(path, "no such file", field) from None
-    except OSError as exc:
-        raise RecordFileError(path, f"cannot be read ({(exc.strerror or str(exc)).lower()})", field) from None
+        data = read_regular_file(path, MAX_RECORD_BYTES, "a record file")
+    except FileRefused as exc:
+        raise RecordFileError(path, exc.reason, field) from None
     if not data.strip():
         raise RecordFileError(path, f"is empty ({len(data)} bytes), not a JSON record", field)
     try:

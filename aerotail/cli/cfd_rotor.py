@@ -53,7 +53,8 @@ def _common(function):
         click.option("--zone-radius", "zone_radius_factor", type=float, default=1.3, show_default=True,
                      help="Radius of the rotating zone, in tip radii (1.05 to 3)."),
         click.option("--zone-gap", "zone_gap_factor", type=float, default=0.5, show_default=True,
-                     help="The zone reaches this many D past the rotor at each end along the axis."),
+                     help="The zone reaches this many D past the rotor at each end along the axis: at least "
+                          "two cells of the wake level (0.125 for ci)."),
         click.option("--box", "box_factor", type=float, default=3.0, show_default=True,
                      help="Half the size of the box of still air, in tip radii."),
         click.option("--np", "n_procs", type=count_type("--np"), default=1, show_default=True,

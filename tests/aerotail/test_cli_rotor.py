@@ -2,13 +2,18 @@
 short real run read back through ``cfd run`` and ``cfd forces``."""
 
 import json
+import os
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import trimesh
 
+from aerotail.cli import main
 from cli_helpers import run_error
+from geomtools.export import MAX_STL_BYTES
 
 # A short run whose stopping rule cannot be met: the iteration cap ends it.
 QUICK = ["--set", "max_iterations=30", "--set", "cd_rule_start=5", "--set", "cd_window=10",
@@ -112,3 +117,137 @@ def test_rotor_off_its_axis_is_one_line(tmp_path, capsys):
     bar.export(tmp_path / "off.stl")
     line = run_error(capsys, ["cfd", "rotor-case", "--stl", str(tmp_path / "off.stl"), "--out", str(tmp_path / "x")])
     assert "--axis" in line and "not centred on its axis" in line
+
+
+# --------------------------------------------------------------------------- hostile STL files
+
+
+def special_file(tmp_path, kind):
+    """A path that is no STL to read whole: a device that never ends, a pipe with no
+    writer, a file larger than the readers' bound (sparse: it takes no disk)."""
+    if kind == "zero":
+        return Path("/dev/zero")
+    if kind == "fifo":
+        path = tmp_path / "pipe.stl"
+        os.mkfifo(path)
+        return path
+    path = tmp_path / "huge.stl"
+    with open(path, "wb") as handle:
+        handle.truncate(MAX_STL_BYTES + 1)
+    return path
+
+
+SPECIAL = [("zero", "is a character device, not a regular file"), ("fifo", "is a pipe, not a regular file"),
+           ("huge", f"is {MAX_STL_BYTES + 1:,} bytes long, more than the {MAX_STL_BYTES:,} bytes")]
+
+
+@pytest.mark.parametrize("kind, words", SPECIAL)
+def test_rotor_case_refuses_an_stl_that_is_no_bounded_regular_file(tmp_path, kind, words):
+    path = special_file(tmp_path, kind)
+    # A subprocess with a timeout: the old reader never returned on /dev/zero or a pipe.
+    done = aerotail("cfd", "rotor-case", "--ref-length", "40mm", "--stl", path, "--out", tmp_path / "x", timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"aerotail: error: --stl '{path}': "), done.stderr
+    assert words in lines[0], lines[0]
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("kind, words", SPECIAL)
+def test_cfd_case_refuses_an_stl_that_is_no_bounded_regular_file(tmp_path, kind, words):
+    path = special_file(tmp_path, kind)
+    done = aerotail("cfd", "case", "--stl", path, "--frontal-area", "4cm2", "--ref-length", "2cm",
+                    "--out", tmp_path / "x", timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"aerotail: error: --stl '{path}': "), done.stderr
+    assert words in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("kind, words", SPECIAL)
+def test_tail_case_refuses_a_rotor_stl_that_is_no_bounded_regular_file(designs, tmp_path, kind, words):
+    folder = tmp_path / "design"
+    shutil.copytree(designs / "t2", folder)
+    (folder / "rotor.stl").unlink()
+    target = special_file(tmp_path, kind)
+    (folder / "rotor.stl").symlink_to(target)
+    done = aerotail("cfd", "tail-case", "--design", folder / "design.json", "--out", tmp_path / "x", timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and "--design" in lines[0] and "rotor.stl" in lines[0], done.stderr
+    assert words in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("kind", ["zero", "fifo"])
+def test_tail_case_refuses_a_design_record_that_is_no_regular_file(tmp_path, kind):
+    path = special_file(tmp_path, kind)
+    done = aerotail("cfd", "tail-case", "--design", path, "--out", tmp_path / "x", timeout=60)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.startswith(f"aerotail: error: --design '{path}': ") and "not a regular file" in done.stderr
+
+
+# --------------------------------------------------------------------------- the design record of a tail case
+
+
+def edited_design(designs, tmp_path, edit):
+    folder = tmp_path / "design"
+    shutil.copytree(designs / "t2", folder)
+    path = folder / "design.json"
+    record = json.loads(path.read_text())
+    edit(record)
+    path.write_text(json.dumps(record))
+    return path
+
+
+def _set(record, keys, value):
+    *head, last = keys
+    for key in head:
+        record = record[key]
+    record[last] = value
+
+
+@pytest.mark.parametrize("keys, value, words", [
+    (("files", "rotor", "unit"), "m", ["'files.rotor.unit' is \"m\"", "'stl_unit' is \"mm\""]),
+    (("kind",), "catalogue-shape", ["'kind' is 'catalogue-shape'", "t-frame-di"]),
+    (("rotor", "origin_m"), [0.01, 0.0, 0.0], ["'rotor.origin_m' must be [0, 0, 0]", "[0.01, 0.0, 0.0]"]),
+    (("inputs", "frame", "n_ribs"), 1, ["no design aerotail di build makes", "rib count must be at least 2, got 1"]),
+    (("inputs", "frame", "n_ribs"), "two", ["'inputs.frame.n_ribs' must be a whole number", "\"two\""]),
+    (("inputs", "tail", "tail_radius_m"), 0.01, ["no design aerotail di build makes", "tail radius L = 10 mm",
+                                                 "inside the hub"]),
+    (("rotor", "di_centres_m"), [[0.08, 0.0, 0.0], [-0.05, 0.0, 0.0]],
+     ["'rotor.di_centres_m[0]'", "tail radius 0.05 m"]),
+    (("rotor", "di_centres_m"), [["a", 0, 0], [-0.05, 0, 0]], ["'rotor.di_centres_m[0][0]' must be a finite number"]),
+    (("rotor", "di_centres_m"), [[0.05, 0.0, 0.0]], ["'rotor.di_centres_m' must be the two DI centres"]),
+    (("rotor", "split_radius_m"), 0.2, ["'rotor.split_radius_m' (0.2 m)"]),
+])
+def test_tail_case_refuses_a_design_record_di_build_would_not_write(designs, tmp_path, capsys, keys, value, words):
+    path = edited_design(designs, tmp_path, lambda record: _set(record, keys, value))
+    line = run_error(capsys, ["cfd", "tail-case", "--design", str(path), "--out", str(tmp_path / "x")])
+    assert line.startswith(f"aerotail: error: --design '{path}': "), line
+    for word in words:
+        assert word in line, line
+    assert not (tmp_path / "x").exists()
+
+
+def test_tail_case_refuses_a_rotor_in_metres_labelled_millimetres(designs, tmp_path, capsys):
+    def both_in_metres(record):
+        record["stl_unit"] = "m"
+        record["files"]["rotor"]["unit"] = "m"
+
+    path = edited_design(designs, tmp_path, both_in_metres)
+    line = run_error(capsys, ["cfd", "tail-case", "--design", str(path), "--out", str(tmp_path / "x")])
+    assert "reaches 77.01 m from the axis" in line and "outline ends at 0.075 m" in line, line
+    assert "factor 1.5" in line and "files.rotor.unit" in line
+
+
+@pytest.mark.parametrize("gap, accepted", [("1e-9", False), ("0.12", False), ("0.125", True), ("0.5", True)])
+def test_the_zone_gap_holds_two_cells_of_the_wake_level(designs, tmp_path, capsys, gap, accepted):
+    args = ["cfd", "tail-case", "--design", str(designs / "t2" / "design.json"), "--zone-gap", gap,
+            "--out", str(tmp_path / "x"), "--json"]
+    if accepted:
+        assert main(args) == 0
+        assert json.loads(capsys.readouterr().out)["zone_gap_factor"] == float(gap)
+        return
+    line = run_error(capsys, args)
+    assert line.startswith("aerotail: error: --zone-gap: "), line
+    assert "2 x 3.125 mm = 0.125 D at wake_level 3" in line and f"got {float(gap):g} D" in line, line
