@@ -82,6 +82,7 @@ from pathlib import Path
 from typing import Any
 
 from aerotail.units import KINDS, UnitError, parse_quantity
+from cfd_cases.slurm import TIME_LIMIT_RANGE_S, format_time_limit
 from cfd_cases.spec import preset as make_preset
 from drag_inducers.films import Arch, FilmKind
 from drag_inducers.optimise import FrameLimits
@@ -94,6 +95,7 @@ from gears.pair import GearPairDesign
 from gears.requirements import JumpRequirements
 from gears.tables import read_ratio_table
 from geomtools.errors import AerotailError, InvalidDesign
+from geomtools.files import FileRefused, read_regular_file
 from geomtools.validate import MAX_CD
 from geomtools.materials import get_material
 
@@ -114,6 +116,9 @@ NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 FILMS = tuple(sorted(kind.value for kind in FilmKind))
 ARCHES = tuple(arch.value for arch in Arch)
 MAX_DESIGNS = 200
+#: The longest study file read, bytes: a study of :data:`MAX_DESIGNS` designs
+#: written out one table each takes some 20 kB.
+MAX_STUDY_BYTES = 1_000_000
 #: What ``[cfd] mode`` may say: the uniform-flow (tunnel) cases, the tail
 #: cases (each design's tail spinning in still air), or both.
 CFD_MODES = ("uniform", "tail", "both")
@@ -418,20 +423,33 @@ def _family(reader: _Reader) -> list[DesignEntry]:
     return entries
 
 
+#: The keys of ``[gears]`` that give the pair its ratio: a linear one needs
+#: ``g0`` and ``slope`` together (as ``gears build --g0 --slope``).
+RATIO_KEYS = ("g0", "slope", "ellipse", "ratio_table", "expression")
+
+
 def _gears(reader: _Reader) -> GearSettings:
-    sources = [key for key in ("slope", "ellipse", "ratio_table", "expression")
-               if key in reader.table]
+    # An explicit [gears] table says where the ratio comes from: a table of
+    # teeth and bores alone would otherwise build the published ratio unseen.
+    given = [key for key in RATIO_KEYS if key in reader.table]
+    sources = sorted({"slope" if key == "g0" else key for key in given}, key=RATIO_KEYS.index)
+    if not sources:
+        raise reader.error("names no ratio source: give g0 with slope, ellipse, ratio_table or "
+                           "expression (as gears build does)")
     if len(sources) > 1:
-        raise reader.error(f"give one ratio source, got {', '.join(sources)}")
-    source = sources[0] if sources else "slope"
+        raise reader.error(f"give one ratio source, got {', '.join(given)}")
+    source = sources[0]
+    if source == "slope" and not {"g0", "slope"} <= set(given):
+        missing = "slope" if "g0" in given else "g0"
+        raise reader.error(f"a linear ratio needs both g0 and slope; {missing} is missing", missing)
     settings = GearSettings(
         centre_distance_m=reader.quantity("centre_distance", "length", "3cm"),
         teeth=reader.integer("teeth", 20, low=1, high=MAX_TEETH),
         pressure_angle_rad=reader.quantity("pressure_angle", "angle", "14.5deg"),
         thickness_m=reader.quantity("thickness", "length", "6mm"),
         bore=reader.text("bore", "hex:5.5mm"),
-        g0=reader.quantity("g0", "dimensionless", 1.96) if source == "slope" else None,
-        slope_per_rad=reader.quantity("slope", "per_angle", "0.306/rad", positive=False)
+        g0=reader.quantity("g0", "dimensionless") if source == "slope" else None,
+        slope_per_rad=reader.quantity("slope", "per_angle", positive=False)
         if source == "slope" else None,
         eccentricity=reader.quantity("ellipse", "dimensionless", None, positive=False)
         if source == "ellipse" else None,
@@ -577,7 +595,16 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
     if max_parallel is not None:
         cfd_reader.table["max_parallel"] = max_parallel
         max_parallel = cfd_reader.integer("max_parallel", None, low=1, high=10**5)
+    raw_time = cfd_reader.table.get("time", "1h")
     time_limit = cfd_reader.quantity("time", "time", "1h")
+    low, high = TIME_LIMIT_RANGE_S
+    if not low <= time_limit <= high:
+        # The Slurm wall-time limit of each case's task, held to the range of
+        # `aerotail cfd submit --time`: Slurm counts limits in whole minutes,
+        # and a limit past a year is no limit a cluster grants.
+        raise cfd_reader.error(f"must be from {format_time_limit(low)} (a minute) to "
+                               f"{format_time_limit(high)} (365 days), the range of cfd submit --time; "
+                               f"got {_shown(raw_time)} ({time_limit:g} s)", "time")
     cfd_reader.done()
     cfd = CfdSettings(run=run, preset=preset, n_procs=n_procs,
                       settings=tuple(sorted(raw_set.items())), supplied_cd=tuple(supplied),
@@ -644,14 +671,15 @@ def load_study(path) -> StudySpec:
     Raises
     ------
     StudyFileError
-        For a missing or unreadable file, TOML syntax errors (with line and
+        For a missing or unreadable file, one that is not a regular file (a
+        folder, a device, a pipe) or longer than :data:`MAX_STUDY_BYTES`, TOML syntax errors (with line and
         column) and everything :func:`parse_study` refuses.
     """
     target = Path(path)
     try:
-        text = target.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise StudyFileError(f"cannot read study file {target}: {exc.strerror or exc}") from None
+        text = read_regular_file(target, MAX_STUDY_BYTES, "a study file").decode("utf-8")
+    except FileRefused as exc:
+        raise StudyFileError(f"cannot read study file {target}: {exc.reason}") from None
     except UnicodeDecodeError:
         raise StudyFileError(f"{target}: the study file is not UTF-8 text") from None
     try:
@@ -668,6 +696,8 @@ def default_study() -> StudySpec:
         "name": "published rig study (built-in default)",
         "rig_designs": True,
         "measured": {"torques": {name: value for name, value in RIG_TORQUE_NM.items()}},
-        "gears": {},
+        # The published pair (the rig paper's ratio, 1.96 - 0.306 theta); the
+        # rest of [gears] keeps its defaults, which are that pair's.
+        "gears": {"g0": 1.96, "slope": "0.306/rad"},
     }
     return parse_study(data, source="built-in")

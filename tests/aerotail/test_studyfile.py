@@ -1,7 +1,9 @@
 """Study files: the format is checked key by key, and no input ends in a traceback."""
 
 import math
+import os
 import string
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -183,13 +185,13 @@ def test_fuzzed_study_text_never_escapes_as_a_traceback(tmp_path_factory, text):
 
 @pytest.mark.parametrize("text, words", [
     ("rig_designs = true\n[limits]\nmax_ribs = 1\n", ["[limits.max_ribs]", "between"]),
-    ("rig_designs = true\n[gears]\nslope = '0.33/rad'\n", ["[gears]", "zero"]),
-    ("rig_designs = true\n[gears]\nteeth = 3\n", ["[gears]", "too few"]),
-    ("rig_designs = true\n[gears]\nbore = 'square:3mm'\n", ["[gears]", "square"]),
+    ("rig_designs = true\n[gears]\ng0 = 1.96\nslope = '0.33/rad'\n", ["[gears]", "zero"]),
+    ("rig_designs = true\n[gears]\nellipse = 0.3\nteeth = 3\n", ["[gears]", "too few"]),
+    ("rig_designs = true\n[gears]\nellipse = 0.3\nbore = 'square:3mm'\n", ["[gears]", "square"]),
     ("rig_designs = true\n[gears]\nratio_table = 'missing.csv'\n", ["[gears]", "missing.csv"]),
-    ("rig_designs = true\n[gears]\nbody_mass = '1mg'\n", ["[gears]", "body mass"]),
-    ("rig_designs = true\n[gears]\nstroke = '-2cm'\n", ["[gears.stroke]"]),
-    ("rig_designs = true\n[gears]\nchoose = 'yes'\n", ["[gears.choose]", "true or false"]),
+    ("rig_designs = true\n[gears]\nellipse = 0.3\nbody_mass = '1mg'\n", ["[gears]", "body mass"]),
+    ("rig_designs = true\n[gears]\nellipse = 0.3\nstroke = '-2cm'\n", ["[gears.stroke]"]),
+    ("rig_designs = true\n[gears]\nellipse = 0.3\nchoose = 'yes'\n", ["[gears.choose]", "true or false"]),
 ])
 def test_limits_and_gears_are_checked_when_read(tmp_path, text, words):
     path = tmp_path / "study.toml"
@@ -231,7 +233,8 @@ def test_a_bad_cfd_mode_is_refused_naming_the_key(tmp_path, text, words):
 
 def test_the_gear_jump_and_the_design_search_are_read(tmp_path):
     path = tmp_path / "study.toml"
-    path.write_text("rig_designs = true\n[gears]\nbody_mass = '150g'\njump_height = '0.8m'\n"
+    path.write_text("rig_designs = true\n[gears]\ng0 = 1.96\nslope = '0.306/rad'\n"
+                    "body_mass = '150g'\njump_height = '0.8m'\n"
                     "stroke = '15cm'\nchoose = true\n")
     gears = load_study(path).gears
     assert (gears.body_mass_kg, gears.jump_height_m, gears.stroke_m) == pytest.approx((0.15, 0.8, 0.15))
@@ -240,3 +243,61 @@ def test_the_gear_jump_and_the_design_search_are_read(tmp_path):
     assert (published.body_mass_kg, published.jump_height_m, published.stroke_m, published.choose) == (
         pytest.approx(0.1), pytest.approx(1.0), pytest.approx(0.2), False)
 
+
+
+@pytest.mark.parametrize("time", ["1e9h", "9000h", "30s", "0.5min"])
+def test_a_cfd_time_limit_outside_a_minute_to_a_year_is_refused(tmp_path, time):
+    path = tmp_path / "study.toml"
+    path.write_text(f"rig_designs = true\n[cfd]\ntime = '{time}'\n")
+    with pytest.raises(StudyFileError) as info:
+        load_study(path)
+    message = str(info.value)
+    for word in ("[cfd.time]", repr(time), "a minute", "365 days", "cfd submit --time"):
+        assert word in message, message
+
+
+@pytest.mark.parametrize("time, seconds", [("1min", 60.0), ("36h", 129600.0), ("8760h", 365 * 86400.0)])
+def test_a_cfd_time_limit_within_the_range_is_read(tmp_path, time, seconds):
+    path = tmp_path / "study.toml"
+    path.write_text(f"rig_designs = true\n[cfd]\ntime = '{time}'\n")
+    assert load_study(path).cfd.time_limit_s == pytest.approx(seconds)
+
+
+@pytest.mark.parametrize("body, words", [
+    ("teeth = 20\n", ["[gears]", "no ratio source", "g0 with slope", "ellipse", "ratio_table", "expression"]),
+    ("", ["[gears]", "no ratio source"]),
+    ("slope = '0.3/rad'\nteeth = 20\n", ["[gears.g0]", "needs both g0 and slope", "g0 is missing"]),
+    ("g0 = 1.5\n", ["[gears.slope]", "slope is missing"]),
+    ("g0 = 1.5\nellipse = 0.3\n", ["one ratio source", "g0, ellipse"]),
+])
+def test_an_explicit_gears_table_must_name_its_ratio_source(tmp_path, body, words):
+    path = tmp_path / "study.toml"
+    path.write_text("rig_designs = true\n[gears]\n" + body)
+    with pytest.raises(StudyFileError) as info:
+        load_study(path)
+    for word in words:
+        assert word in str(info.value), str(info.value)
+
+
+def test_the_built_in_study_names_the_published_ratio():
+    gears = default_study().gears
+    assert (gears.g0, gears.slope_per_rad) == (pytest.approx(1.96), pytest.approx(0.306))
+    assert default_study().raw["gears"] == {"g0": 1.96, "slope": "0.306/rad"}
+
+
+@pytest.mark.parametrize("special", ["/dev/zero", "fifo"])
+def test_a_study_file_that_is_no_regular_file_is_refused_at_once(tmp_path, special):
+    path = Path(special)
+    if special == "fifo":
+        path = tmp_path / "study.toml"
+        os.mkfifo(path)
+    with pytest.raises(StudyFileError) as info:
+        load_study(path)
+    assert "not a regular file" in str(info.value) and str(path) in str(info.value)
+
+
+def test_a_study_file_over_the_size_bound_is_refused(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text("rig_designs = true\n" + "# padding\n" * 200_000)
+    with pytest.raises(StudyFileError, match="bytes long, more than the 1,000,000 bytes"):
+        load_study(path)
