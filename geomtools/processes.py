@@ -14,7 +14,10 @@ ranks, the slicer) runs as a :class:`Supervised` process:
   (SIGTERM, then SIGCONT so that a stopped process hears it) and killing
   what is still there after :data:`TERM_GRACE_S`;
 - registered while it runs, so that an interrupt (SIGINT, SIGTERM, see
-  :func:`install_interrupt_handlers`) or the interpreter's exit ends it too.
+  :func:`install_interrupt_handlers`) or the interpreter's exit ends it too;
+- told by the kernel (``PR_SET_PDEATHSIG``) to end when the thread that
+  started it dies, so that even a SIGKILL of aerotail does not leave it
+  running (``mpirun`` then ends its ranks).
 
 An interrupt is an :class:`Interrupted` exception (a ``KeyboardInterrupt``)
 carrying the signal's number: raised in the main thread by the handler, and
@@ -24,6 +27,7 @@ in any thread that polls a supervised process after it arrived.
 from __future__ import annotations
 
 import atexit
+import ctypes
 import math
 import os
 import signal
@@ -98,6 +102,19 @@ _received: list[int] = []
 _live: dict[int, "Supervised"] = {}
 _lock = threading.Lock()
 _previous_handlers: dict[int, object] = {}
+#: prctl(2)'s option: the signal a process gets when its parent thread dies.
+_PR_SET_PDEATHSIG = 1
+try:
+    _libc = ctypes.CDLL(None, use_errno=True)
+    _prctl = _libc.prctl
+except (OSError, AttributeError):  # pragma: no cover - not Linux
+    _prctl = None
+
+
+def _end_with_parent() -> None:
+    """In the child, before it runs its program: SIGTERM when aerotail dies."""
+    if _prctl is not None:
+        _prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
 
 def interrupt_signal() -> int | None:
@@ -242,22 +259,28 @@ class Supervised:
     bound : StallBound
         How long it may go without progress.
     progress : callable() -> object, optional
-        A sign of progress: any change of its value counts (the log's size
-        when not given).
+        A sign of progress: any change of its value counts (the size of the
+        log, and of ``error_log``, when not given).
+    error_log : path-like, optional
+        Its standard error, apart (with the log when not given).
     """
 
     def __init__(self, command: Sequence[str], log, cwd=None, env: dict | None = None,
-                 bound: StallBound = StallBound(), progress: Callable[[], object] | None = None):
+                 bound: StallBound = StallBound(), progress: Callable[[], object] | None = None,
+                 error_log=None):
         check_interrupt()
         self.command = list(command)
         self.log = Path(log)
+        self.error_log = Path(error_log) if error_log is not None else None
         self.bound = bound
         self._progress = progress or self._log_size
         self.hung_after_s: float | None = None
         self.longest_silence_s = 0.0
-        with self.log.open("wb") as out:
-            self.process = subprocess.Popen(self.command, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT,
-                                            stdin=subprocess.DEVNULL, start_new_session=True)
+        with self.log.open("wb") as out, (self.error_log.open("wb") if self.error_log else open(os.devnull)) as err:
+            self.process = subprocess.Popen(self.command, cwd=cwd, env=env, stdout=out,
+                                            stderr=err if self.error_log else subprocess.STDOUT,
+                                            stdin=subprocess.DEVNULL, start_new_session=True,
+                                            preexec_fn=_end_with_parent)
         with _lock:
             _live[self.process.pid] = self
         self._marker = self._progress()
@@ -267,11 +290,14 @@ class Supervised:
     def pid(self) -> int:
         return self.process.pid
 
-    def _log_size(self) -> int:
-        try:
-            return self.log.stat().st_size
-        except OSError:
-            return -1
+    def _log_size(self) -> tuple[int, ...]:
+        sizes = []
+        for path in (self.log, self.error_log):
+            try:
+                sizes.append(path.stat().st_size if path is not None else 0)
+            except OSError:
+                sizes.append(-1)
+        return tuple(sizes)
 
     def silence_s(self) -> float:
         """Seconds since the last sign of progress."""

@@ -20,6 +20,7 @@ from PIL import Image
 
 from aerotail.report import SECTIONS, write_report
 from drag_inducers.rig import RIG_TORQUE_NM
+from geomtools.processes import StallBound, Supervised
 
 EVIL = "<script>alert('x')</script> & c.1"
 CHROMIUM = shutil.which("chromium")
@@ -362,12 +363,18 @@ def test_an_empty_record_renders(tmp_path):
 
 
 def _chromium(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
-    """Run headless Chromium with its own profile; its stderr chatter (D-Bus...) is ignored."""
+    """Run headless Chromium with its own profile, supervised (ended with all
+    the processes it forks when silent for a minute); its stderr chatter
+    (D-Bus...) is ignored."""
     command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                f"--user-data-dir={tmp_path / 'chromium-profile'}", *args]
-    done = subprocess.run(command, check=False, capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, f"{' '.join(command)} exited {done.returncode}:\n{done.stderr[-2000:]}"
-    return done
+    out, err = tmp_path / "chromium.out", tmp_path / "chromium.err"
+    proc = Supervised(command, out, error_log=err, bound=StallBound(floor_s=60.0))
+    code = proc.wait(0.1)
+    stderr = err.read_text(errors="replace")
+    assert proc.hung_after_s is None, f"{' '.join(command)} hung:\n{stderr[-2000:]}"
+    assert code == 0, f"{' '.join(command)} exited {code}:\n{stderr[-2000:]}"
+    return subprocess.CompletedProcess(command, code, out.read_text(errors="replace"), stderr)
 
 
 def _body_counts(dom: str) -> dict:

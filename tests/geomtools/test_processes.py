@@ -3,9 +3,11 @@ everything it started, and an interrupt ends every live one."""
 
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -121,3 +123,20 @@ def test_an_interrupt_ends_the_child_of_a_polling_thread(tmp_path):
     assert not _alive(proc.pid)
     processes.install_interrupt_handlers()  # forget the interrupt for the tests after this one
     processes.restore_interrupt_handlers()
+
+
+def test_a_child_does_not_outlive_a_killed_parent(tmp_path):
+    """SIGKILL leaves the parent no chance to clean up: the kernel ends the child."""
+    pid_file = tmp_path / "pid"
+    parent = (f"import os, signal, sys, time\nsys.path.insert(0, {str(Path(processes.__file__).parents[1])!r})\n"
+              "from geomtools.processes import Supervised\n"
+              f"proc = Supervised([sys.executable, '-c', 'import time; time.sleep(600)'], {str(tmp_path / 'log')!r})\n"
+              f"open({str(pid_file)!r}, 'w').write(str(proc.pid))\n"
+              "os.kill(os.getpid(), signal.SIGKILL)\n")
+    done = subprocess.run([sys.executable, "-c", parent], timeout=60)
+    assert done.returncode == -signal.SIGKILL
+    child = int(pid_file.read_text())
+    deadline = time.monotonic() + 5
+    while _alive(child) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(child)
