@@ -31,7 +31,7 @@ from drag_inducers.layout import radial_extent_m as _radial_extent_m
 from drag_inducers.limits import MAX_DI_COUNT
 from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_cd, require_positive
+from geomtools.validate import MAX_CD, require_cd, require_positive
 
 __all__ = [
     "MEASURED_KEY",
@@ -284,8 +284,9 @@ def polygon_torques(placed_polygon, *, cd: float, omega_rad_per_s: float, tail_r
         For a non-positive ``cd``, ``omega_rad_per_s``, ``rho_kg_per_m3``,
         ``tail_radius_m`` or torque, a ``count`` that is not an integer >= 1,
         an outline that is not convex or crosses the rotation axis
-        (``placed_polygon``), or a DI centre outside the outline
-        (``tail_radius_m``).
+        (``placed_polygon``), a DI centre outside the outline
+        (``tail_radius_m``), or a measured torque whose effective C_d is above
+        :data:`~geomtools.validate.MAX_CD` (``measured_torque_Nm``).
     """
     cd = require_cd("cd", cd, "drag coefficient Cd")
     omega = require_positive("omega_rad_per_s", omega_rad_per_s, "tail speed omega", "rad/s")
@@ -334,6 +335,15 @@ def polygon_torques(placed_polygon, *, cd: float, omega_rad_per_s: float, tail_r
     cd_e = None
     if measured_torque_Nm is not None:
         cd_e = effective_cd(measured_torque_Nm, area, omega, L, n, rho)
+        if not cd_e <= MAX_CD:
+            # No drag the DIs can give at this operating point: most often a
+            # torque in N m typed as mN m, or one measured at another speed.
+            raise InvalidDesign(
+                "measured_torque_Nm",
+                f"a measured torque of {measured_torque_Nm:g} N m ({measured_torque_Nm * 1e3:g} mN m) implies an "
+                f"effective C_d of {cd_e:.4g} for {n} DI(s) of {area * 1e4:.4g} cm^2 at omega = {omega:g} rad/s, "
+                f"L = {L * 100:g} cm: above {MAX_CD:g}, beyond any drag coefficient (a torque in N m given as "
+                f"mN m, or measured at another speed?)")
 
     angle = by_model = rights = None
     if pendulum_moment_Nm is not None:

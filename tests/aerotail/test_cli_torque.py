@@ -127,3 +127,23 @@ def test_root_command_when_attached():
     if "torque" not in di_group.commands:
         pytest.skip("torque is not attached to 'aerotail di' yet")
     assert main(["di", "torque", *RIG_C2, "--json"]) == 0
+
+
+@pytest.mark.parametrize("torque, implied", [("1e9mNm", "1.602e+08"), ("1Nm", "160.2")])
+def test_a_measured_torque_whose_effective_cd_is_above_10_is_refused(run, torque, implied):
+    result = run("--ribs", "3", "--rim", "1cm", "--cd", "1.4", "--omega", "150rad/s",
+                 "--measured-torque", torque, "--json")
+    assert result.exit_code == 2 and result.stdout == ""
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith("aerotail: error: --measured-torque: a measured torque of "), line
+    assert f"effective C_d of {implied}" in line and "above 10" in line, line
+
+
+def test_a_measured_torque_at_the_cd_bound_is_accepted(run):
+    # Just under C_d 10 (the point model's torque per unit C_d times 9.99) is a drag the DIs can give.
+    frame = FrameDesign(3, 0.01, 0.12)
+    per_cd = tail_torques(frame, 2, cd=1.0, omega_rad_per_s=150.0).tau_point_Nm
+    result = run("--ribs", "3", "--rim", "1cm", "--cd", "1.4", "--omega", "150rad/s",
+                 "--measured-torque", f"{9.99 * per_cd:.9g}Nm", "--json")
+    assert result.exit_code == 0, result.stderr
+    assert json.loads(result.stdout)["cd_effective"] == pytest.approx(9.99, rel=1e-6)
