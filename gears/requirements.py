@@ -35,6 +35,7 @@ __all__ = [
     "STROKE_RANGE_M",
     "JumpRequirements",
     "check_range",
+    "margin_range_rad",
     "rotational_profile",
 ]
 
@@ -202,9 +203,11 @@ def rotational_profile(turn_rad: float = 2.0 * math.pi,
     Raises
     ------
     InvalidDesign
-        If ``turn_rad`` or ``margin_rad`` is not a finite number > 0, or
+        If ``turn_rad`` or ``margin_rad`` is not a finite number > 0,
         ``turn_rad`` exceeds one revolution (:data:`MAX_TURN_RAD`), which no
-        gear pair can turn through.
+        gear pair can turn through, or ``margin_rad`` is outside
+        :func:`margin_range_rad`: so small that the ratio ends below the
+        pair's range, or larger than the turn, which flattens the profile.
 
     Notes
     -----
@@ -218,5 +221,38 @@ def rotational_profile(turn_rad: float = 2.0 * math.pi,
     """
     theta = driving_turn(turn_rad)
     rho = require_positive("margin_rad", margin_rad, f"margin_rad = {margin_rad!r}", "rad")
+    low, high = margin_range_rad(theta)
+    if rho < low:
+        raise InvalidDesign(
+            "margin_rad", f"margin_rad = {rho:g} rad leaves the ratio at the end of the turn at "
+                          f"rho R = {rho / (theta / 2.0 + rho):.3g}, below the {RATIO_RANGE[0]:g} a gear pair may "
+                          f"reach (gears build refuses it); over a turn of {theta:.4g} rad the margin must be at "
+                          f"least {low:.4g} rad")
+    if rho > high:
+        raise InvalidDesign(
+            "margin_rad", f"margin_rad = {rho:g} rad is more than the turn itself ({theta:.4g} rad): the ratio "
+                          f"would fall by less than half over the turn (G0 {(theta + rho) / (theta / 2.0 + rho):.4g}, "
+                          f"at the end {rho / (theta / 2.0 + rho):.4g}) and the output torque T_spring / Gr start "
+                          f"at {theta / (theta + rho):.2g} of the constant value the profile is made for: no CVT "
+                          f"left (the published margin is 0.13 rad)")
     slope = 1.0 / (theta / 2.0 + rho)
     return (theta + rho) * slope, slope
+
+
+def margin_range_rad(turn_rad: float) -> tuple[float, float]:
+    """The margins ``rho`` :func:`rotational_profile` accepts over a turn ``Theta``, rad.
+
+    The ratio at the end of the turn is ``rho R = rho / (Theta / 2 + rho)``:
+    at least :data:`~gears.limits.RATIO_RANGE`'s lower end, which a built
+    pair may reach, so ``rho >= r Theta / (2 (1 - r))`` (0.0317 rad over a
+    whole turn).  And at most the turn itself, ``rho <= Theta``: the spring's
+    output torque over the turn is ``T_spring / Gr = T_full / (Theta R) (Theta
+    - theta) / (Theta - theta + rho)``, the constant ``T_full / (Theta R)``
+    of the ideal profile (``rho = 0``) times a factor that starts at
+    ``Theta / (Theta + rho)``; at ``rho = Theta`` it starts at one half, and
+    the ratio falls only from 4/3 to 2/3.  A larger margin flattens the
+    profile towards a constant ratio of 1, which is no CVT.
+    """
+    theta = driving_turn(turn_rad)
+    r = RATIO_RANGE[0]
+    return r * theta / (2.0 * (1.0 - r)), theta

@@ -122,7 +122,9 @@ def _render_design(console: Console, record: dict) -> None:
 @gears_group.command("design")
 @requirement_options
 @quantity_option("--margin", "margin_rad", kind="angle", unit="rad", positive=True,
-                 default="0.13", show_default=True, help="Ratio margin rho of the gear pair.")
+                 default="0.13", show_default=True,
+                 help="Ratio margin rho of the gear pair, G0 = (Theta + rho) R: from the margin that ends "
+                      "the ratio at 0.01 (0.0317 rad over a whole turn) to the turn itself.")
 @quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True,
                  default="360deg", show_default=True,
                  help="Driving-gear turn Theta, at most one revolution (as for gears build).")

@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from aerotail.cli.gears import gears_group
-from gears.requirements import JumpRequirements, rotational_profile
+from gears.requirements import JumpRequirements, margin_range_rad, rotational_profile
 from geomtools.errors import InvalidDesign
 
 PUBLISHED = JumpRequirements(body_mass_kg=0.1, jump_height_m=1.0, stroke_m=0.2)
@@ -70,11 +70,28 @@ def test_invalid_requirements_name_the_field(field, bad):
 
 
 @pytest.mark.parametrize("field, kwargs", [("turn_rad", {"turn_rad": 0.0}),
-                                           ("margin_rad", {"margin_rad": -0.1})])
+                                           ("margin_rad", {"margin_rad": -0.1}),
+                                           ("margin_rad", {"margin_rad": 100.0}),
+                                           ("margin_rad", {"turn_rad": 1.0, "margin_rad": 1.01}),
+                                           ("margin_rad", {"margin_rad": 0.0317})])
 def test_invalid_rotational_inputs(field, kwargs):
     with pytest.raises(InvalidDesign) as info:
         rotational_profile(**kwargs)
     assert info.value.field == field
+
+
+@pytest.mark.parametrize("turn", [0.5, math.pi, 2 * math.pi])
+def test_the_margin_range_ends_where_the_end_ratio_reaches_its_bound_and_at_the_turn(turn):
+    low, high = margin_range_rad(turn)
+    g0, slope = rotational_profile(turn, low)
+    assert g0 - slope * turn == pytest.approx(0.01, rel=1e-12)  # the pair's lowest ratio
+    g0, slope = rotational_profile(turn, high)
+    assert high == turn
+    assert (g0, g0 - slope * turn) == (pytest.approx(4 / 3, rel=1e-12), pytest.approx(2 / 3, rel=1e-12))
+    with pytest.raises(InvalidDesign, match="more than the turn itself"):
+        rotational_profile(turn, high * (1 + 1e-9))
+    with pytest.raises(InvalidDesign, match="below the 0.01"):
+        rotational_profile(turn, low * (1 - 1e-9))
 
 
 def test_record_keys_are_si_and_plain():

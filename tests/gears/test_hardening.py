@@ -378,6 +378,25 @@ def test_design_accepts_one_revolution(capsys):
     assert record["rotational"]["turn_rad"] == pytest.approx(2 * math.pi)
 
 
+@pytest.mark.parametrize("margin, turn, words", [
+    ("100rad", "360deg", ("margin_rad = 100 rad is more than the turn itself (6.283 rad)", "no CVT left",
+                          "start at 0.059 of the constant value")),
+    ("6.3rad", "360deg", ("more than the turn itself",)),
+    ("0.2rad", "10deg", ("margin_rad = 0.2 rad is more than the turn itself (0.1745 rad)",)),
+    ("0.03rad", "360deg", ("rho R = 0.00946, below the 0.01 a gear pair may reach", "at least 0.03173 rad")),
+])
+def test_design_refuses_a_margin_that_degenerates_the_profile(capsys, margin, turn, words):
+    refused(capsys, ["gears", "design", *REQUIREMENTS, "--margin", margin, "--turn", turn], "--margin", *words)
+
+
+@pytest.mark.parametrize("margin", ["0.0318rad", "0.13rad", "6.28rad"])
+def test_design_accepts_a_margin_within_its_range(capsys, margin):
+    rot = succeeds(capsys, ["gears", "design", *REQUIREMENTS, "--margin", margin])["rotational"]
+    # The profile ends within the pair's ratio range and falls by at least half.
+    end = rot["g0"] - rot["slope_per_rad"] * rot["turn_rad"]
+    assert 0.01 <= end <= rot["g0"] / 2 + 1e-3
+
+
 @pytest.mark.parametrize("extra, option", [
     (["--body-mass", "1e300kg"], "--body-mass"),
     (["--jump-height", "1e300m"], "--jump-height"),
