@@ -1,0 +1,87 @@
+"""The main job interrupted for real: SIGTERM to `aerotail study run` while
+a case's 2-rank solver runs ends it at once with status 143, records the
+case as interrupted, leaves no OpenFOAM or MPI process, and a second run
+takes the study up again and finishes it."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cfd_cases.runner import openfoam_available
+
+_available, _note = openfoam_available(2)
+needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
+
+STUDY = """
+name = "interrupted"
+
+[[design]]
+name = "d2"
+ribs = 4
+film = "dome"
+style = 2
+
+[cfd]
+run = true
+np = 2
+set = { max_iterations = 60, cd_rule_start = 5, cd_window = 5, cd_tolerance = 1e-12, surface_level = 2, wake_level = 2 }
+
+[prints]
+run = false
+"""
+
+
+def processes_in(folder: Path) -> list[tuple[int, str]]:
+    """(pid, name) of every live process whose working folder is in ``folder``."""
+    found = []
+    root = str(folder.resolve())
+    for entry in os.scandir("/proc"):
+        if not entry.name.isdigit():
+            continue
+        try:
+            cwd = os.readlink(f"/proc/{entry.name}/cwd")
+            with open(f"/proc/{entry.name}/stat") as handle:
+                stat = handle.read()
+        except OSError:
+            continue
+        if (cwd == root or cwd.startswith(root + "/")) and stat.rsplit(")", 1)[1].split()[0] not in ("Z", "X"):
+            found.append((int(entry.name), stat[stat.index("(") + 1:stat.rindex(")")]))
+    return found
+
+
+@needs_openfoam
+def test_sigterm_to_the_study_ends_its_case_and_a_rerun_finishes_it(tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(STUDY)
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "aerotail.cli", "study", "run", str(study), "--out", str(out), "--no-preview"]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    log = out / "cases" / "d2" / "log.simpleFoam"
+    deadline = time.monotonic() + 300
+    while not (log.is_file() and re.search(r"^Time = 3$", log.read_text(), re.M)):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the solver did not start"
+        time.sleep(0.05)
+    assert len([pid for pid, name in processes_in(out) if name == "simpleFoam"]) == 2
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines()[-1] == "aerotail: error: interrupted by SIGTERM"
+    assert not processes_in(out)
+    status = json.loads((out / "cases" / "d2" / "status.json").read_text())
+    assert status["state"] == "failed"
+    assert status["reason"].startswith("interrupted by SIGTERM during simpleFoam at iteration ")
+
+    again = subprocess.run(command + ["--json"], capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr
+    cases = {c["design"]: c for c in json.loads(again.stdout)["cfd"]["cases"]}
+    assert cases["d2"]["status"] == "not_converged"  # 60 iterations, a tolerance never met: by design
+    assert not processes_in(out)
