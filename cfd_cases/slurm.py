@@ -643,13 +643,17 @@ def _mark(case: Path, event: TaskEvent, task: str | None, exit_status: int | Non
         return 0
     if status.state.finished:
         return 0
-    if status.state is CaseState.FAILED:
+    # The runner records an interrupt itself (it ended the step first); the
+    # task's stop still says who sent it.
+    interrupted = status.state is CaseState.FAILED and (status.reason or "").startswith("interrupted by ")
+    if status.state is CaseState.FAILED and not (event is TaskEvent.STOPPED and interrupted):
         return 1
     step = status.step
     log = f"log.{step}" if step and (case / f"log.{step}").is_file() else None
     if event is TaskEvent.STOPPED:
+        where = f" ({status.reason})" if interrupted else ""
         reason = (f"stopped by Slurm (SIG{signal_name}: scancel, the time limit or a preemption) "
-                  f"during step {step}; submit the batch again to rerun it")
+                  f"during step {step}{where}; submit the batch again to rerun it")
     else:
         reason = (f"the run ended with exit status {exit_status} without recording an outcome "
                   f"(step {step}); see the task's Slurm log")
