@@ -61,13 +61,13 @@ from pathlib import Path
 
 import numpy as np
 
-from gears.mesh_check import MESH_CHECK_SCHEMA, MeshCheck
+from gears.mesh_check import MeshCheck
+from gears.pair_record import read_pair_record
 from gears.requirements import JumpRequirements
 from gears.simulate import Method, simulate_stroke
 from gears.stroke import Actuator, StrokeModel, StrokeResult, TableGearbox, Variant
-from gears.tables import read_pitch_csv
 from geomtools.errors import InvalidDesign
-from geomtools.records import Fields, RecordFileError, read_record
+from geomtools.records import Fields, RecordFileError
 
 __all__ = [
     "AS_CUT_TOL",
@@ -99,6 +99,9 @@ class AsCutTolerances:
     #: curves' by this much, rad: both come from the same samples, so only
     #: rounding separates them; more means the files are of different pairs.
     phi_agreement_rad: float = 1e-6
+    #: The same for the driven pitch radius at each sample, as a share of the
+    #: centre distance (it sets the driving radius ``A - r2`` of the as-cut ratio).
+    r2_agreement_rel: float = 1e-6
     #: Two driving angles this close are the same, rad (the ends of the
     #: working range and of the design's turn).
     angle_rad: float = 1e-9
@@ -199,30 +202,22 @@ def read_cut_pair(folder) -> CutPair:
         sample); lists of unequal length, values that are not finite
         numbers, driving or driven angles that do not rise strictly; a pair
         that does not mesh; a sample inside the working range without
-        contact; and files that disagree on the designed driven angle.
+        contact; files that disagree on the designed driven angle or pitch
+        radius; and everything :func:`gears.pair_record.read_pair_record`
+        refuses (a design ``gears build`` would not take or that does not
+        make the folder's pitch curves, module and circular pitch).
     """
     folder = Path(folder)
     path = folder / MESH_CHECK_FILE
-    try:
-        if not folder.is_dir():
-            raise RecordFileError(folder, "is not a folder of a built pair (aerotail gears build "
-                                          "writes one)" if folder.exists() else "no such folder",
-                                  "pair")
-        if not path.exists():
-            raise RecordFileError(path, "no such file; the folder is not a built pair (aerotail "
-                                        "gears build writes it)", "pair")
-    except OSError as exc:  # a name too long, a folder that may not be read
-        raise RecordFileError(folder, f"cannot be read ({(exc.strerror or str(exc)).lower()})",
-                              "pair") from None
-    try:
-        check = MeshCheck.from_record(path)
-    except RecordFileError as exc:
-        raise RecordFileError(exc.path, exc.reason, "pair") from None
+    # The record as input: its design checked as gears build checks its
+    # options and held to pitch_curves.csv, its module and pitch to the design.
+    pair_record = read_pair_record(folder, "pair")
+    check = pair_record.check
     fields = Fields(path, "pair")
     if not check.meshes:
         fields.fail(f"the pair does not mesh ({'; '.join(check.reasons)}); its stroke is not "
                     f"simulated")
-    record = read_record(path, MESH_CHECK_SCHEMA, "pair")
+    record = pair_record.record
     mesh = fields.mapping(fields.entry(record, "mesh"), "mesh")
     if "samples" not in mesh:
         fields.fail("has no 'mesh.samples' (the per-sample mesh check); build the pair again "
@@ -240,9 +235,7 @@ def read_cut_pair(folder) -> CutPair:
             i = int(np.argmax(steps <= 0.0)) + 1
             fields.fail(f"'mesh.samples.{name}' must rise strictly: sample {i} ({column[i]:.9g} "
                         f"rad) follows {column[i - 1]:.9g} rad")
-    design = fields.mapping(fields.entry(record, "design"), "design")
-    centre = fields.number(fields.entry(design, "centre_distance_m", "design"),
-                           "design.centre_distance_m", positive=True)
+    centre = pair_record.design.centre_distance_m
     pitch = fields.number(fields.entry(record, "circular_pitch_m"), "circular_pitch_m", positive=True)
     if np.any(r2 <= 0.0) or np.any(r2 >= centre):
         i = int(np.argmax((r2 <= 0.0) | (r2 >= centre)))
@@ -257,8 +250,7 @@ def read_cut_pair(folder) -> CutPair:
         fields.fail(f"'mesh.samples.drive_play_rad' is null at theta = "
                     f"{theta[np.argmax(lost)]:.6g} rad, inside the working range")
 
-    table = read_pitch_csv(folder / PITCH_FILE)
-    p_theta, r1, p_r2, p_phi = table.T
+    p_theta, r1, p_r2, p_phi = pair_record.pitch_table.T
     # A closed pair's samples run on past the first turn: compare them modulo the turn.
     turn = float(p_theta[-1] - p_theta[0])
     driven_turn = float(p_phi[-1] - p_phi[0])
@@ -270,6 +262,12 @@ def read_cut_pair(folder) -> CutPair:
         fields.fail(f"the designed driven angle at theta = {theta[i]:.6g} rad is {phi[i]:.9g} rad "
                     f"here but {expected[i]:.9g} rad in {PITCH_FILE}: the files are of different "
                     f"pairs")
+    expected_r2 = np.interp(theta - laps * turn, p_theta, p_r2)
+    stray = np.abs(expected_r2 - r2) / centre
+    if float(np.max(stray)) > AS_CUT_TOL.r2_agreement_rel:
+        i = int(np.argmax(stray))
+        fields.fail(f"the driven pitch radius at theta = {theta[i]:.6g} rad is {r2[i]:.9g} m here but "
+                    f"{expected_r2[i]:.9g} m in {PITCH_FILE}: the files are of different pairs")
     return CutPair(folder=folder, check=check, theta_rad=p_theta, phi_rad=p_phi, ratio=r1 / p_r2,
                    sample_theta_rad=theta, sample_phi_rad=phi, sample_r1_m=centre - r2,
                    drive_play_rad=play, circular_pitch_m=pitch, centre_distance_m=centre)

@@ -40,6 +40,7 @@ __all__ = [
     "MIN_TEETH",
     "MIN_THICKNESS_M",
     "MODULE_RANGE_M",
+    "PAIR_RESOLUTION_RANGES",
     "RATIO_RANGE",
     "STROKE_RANGE_M",
 ]
@@ -97,6 +98,21 @@ MAX_SPUR_DIAMETER_M = 1.0
 #: Most teeth of a mating rack, and its longest length (teeth times pitch), m.
 MAX_RACK_TEETH = 300
 MAX_RACK_LENGTH_M = 1.0
+
+#: How finely a pair is sampled and cut, each a whole number in its range:
+#: pitch-curve samples over the turn, rack placements per pitch when the
+#: teeth are cut, poses of the mesh check per pitch.  ``gears build`` has no
+#: option for them and cuts at the top of each range (the defaults of
+#: :class:`gears.pair.GearPairDesign`); the bottom is the coarsest that still
+#: cuts and checks a tooth, for quick runs.  The work of cutting and checking
+#: grows with each (the mesh check with the poses, the union of the cuts with
+#: the placements), so a pair's record read back (``mesh_check.json``'s
+#: ``design``) is held to the same ranges before anything is rebuilt from it.
+PAIR_RESOLUTION_RANGES = {
+    "samples": (8, 2000),
+    "placements_per_pitch": (8, 32),
+    "mesh_samples_per_pitch": (8, 16),
+}
 
 # -- bodies -------------------------------------------------------------------
 

@@ -34,7 +34,7 @@ from manifold3d import CrossSection, OpType
 
 from gears.body import BodySpec, gear_body
 from gears.expression import expression_ratio
-from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M
+from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M, PAIR_RESOLUTION_RANGES
 from gears.mesh_check import MESH_CHECK_SCHEMA
 from gears.meshing import MeshReport, check_mesh
 from gears.pitch import PitchPair, elliptical_pair, pitch_pair
@@ -133,10 +133,11 @@ class GearPairDesign:
             raise InvalidDesign("body", f"body must be a BodySpec, got {type(self.body).__name__}")
         if self.body.bore is None:
             raise InvalidDesign("bore", "a gear pair needs a bore for each shaft (hex or round)")
-        for name in ("samples", "placements_per_pitch", "mesh_samples_per_pitch"):
+        for name, (low, high) in PAIR_RESOLUTION_RANGES.items():
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 8:
-                raise InvalidDesign(name, f"{name} must be a whole number >= 8, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
+                raise InvalidDesign(name, f"{name} must be a whole number from {low} to {high} (gears build "
+                                          f"cuts at {high}), got {value!r}")
         pair = self.pitch_pair()  # the transmission function and the centre distance
         self.rack_at(self.module_m(pair))  # the rack's own ranges, at the pair's module
         if pair.closed:

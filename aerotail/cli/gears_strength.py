@@ -4,11 +4,12 @@ The rating itself is :func:`gears.strength.pair_strength`.  It needs the
 teeth as cut, located on their pitch curves (each tooth's centre, its
 flanks, the rack that cut it), which the profiles written as CSV no longer
 carry; so the pair is rebuilt from the design record in ``mesh_check.json``
-(:class:`gears.pair.GearPairDesign` fields) with :func:`gears.pair.build_pair`,
-which is deterministic: the same design cuts the same teeth.  A pair made
-from a ratio table records only the table's length, so its table is taken
-from ``pitch_curves.csv`` (the ratio ``r1 / r2`` at each sampled angle).
-The rebuilt pair must agree with the record (module, teeth on each gear,
+with :func:`gears.pair.build_pair`, which is deterministic: the same design
+cuts the same teeth.  The record is read as input by
+:func:`gears.pair_record.read_pair_record`: checked as ``gears build``
+checks its options (its sampling and cutting resolution within
+:data:`gears.limits.PAIR_RESOLUTION_RANGES`) and held to
+``pitch_curves.csv``.  The rebuilt pair must agree with the record (module, teeth on each gear,
 verdict), or the folder is refused.  A pair that does not mesh is refused
 too: its teeth do not carry the load the way the rating assumes (and its
 folder holds no STLs to print).
@@ -28,17 +29,14 @@ from rich.table import Table
 
 from aerotail.cli._common import design_errors, emit, fail, json_option, progress, quantity_option
 from aerotail.cli.gears_common import _mass, _span, plot_target
-from aerotail.units import UnitError, parse_quantity
 from gears import limits
-from gears.body import BodySpec, Bore
-from gears.mesh_check import MESH_CHECK_SCHEMA, MeshCheck
-from gears.pair import GearPairDesign, build_pair
+from gears.mesh_check import MeshCheck
+from gears.pair import build_pair
+from gears.pair_record import read_pair_record
 from gears.requirements import JumpRequirements
 from gears.strength import PrintLayers, pair_strength, spring_torque, strength_plot
-from gears.tables import read_pitch_csv
-from geomtools.errors import InvalidDesign
 from geomtools.materials import MATERIALS, get_material
-from geomtools.records import Fields, read_record
+from geomtools.records import RecordFileError
 
 __all__ = ["strength_command"]
 
@@ -51,60 +49,6 @@ STRENGTH_FIELDS = {
     "jump_height_m": "--jump-height",
     "stroke_m": "--stroke",
 }
-
-
-def _design_from_record(folder: Path, record: dict) -> GearPairDesign:
-    """The :class:`GearPairDesign` a pair folder's ``mesh_check.json`` was built from."""
-    path = folder / "mesh_check.json"
-    fields = Fields(path)
-    design = fields.mapping(fields.entry(record, "design"), "design")
-
-    def number(key, positive=False):
-        return fields.number(fields.entry(design, key, "design"), f"design.{key}", positive=positive)
-
-    def length(text):
-        try:
-            return parse_quantity(text, "length", "mm")
-        except UnitError as exc:
-            fields.fail(f"'design.bore': {exc}")
-
-    bore = Bore.parse(fields.text(fields.entry(design, "bore", "design"), "design.bore"), length,
-                      number("bore_clearance_m"))
-    body = BodySpec(number("thickness_m", True), bore, hub_wall_m=number("hub_wall_m", True),
-                    hub_length_m=number("hub_length_m"), chamfer_m=number("chamfer_m"))
-    kind = fields.choice(fields.entry(design, "kind", "design"), "design.kind",
-                         ["linear", "ellipse", "expression", "table"])
-    ratio = {}
-    if kind == "linear":
-        ratio = dict(g0=number("g0", True), slope_per_rad=number("slope_per_rad"),
-                     turn_rad=number("turn_rad", True))
-    elif kind == "ellipse":
-        ratio = dict(eccentricity=number("eccentricity"))
-    elif kind == "expression":
-        ratio = dict(expression=fields.text(fields.entry(design, "expression", "design"),
-                                            "design.expression"),
-                     turn_rad=number("turn_rad", True))
-    else:
-        ratio = dict(ratio_table=_table_from_pitch_csv(folder / "pitch_curves.csv"))
-    teeth = fields.whole(fields.entry(design, "teeth", "design"), "design.teeth", limits.MIN_TEETH,
-                         limits.MAX_TEETH)
-    # How finely the pair was sampled and cut (records written before these
-    # were kept hold the defaults).
-    resolution = {key: fields.whole(design[key], f"design.{key}", 8, 1_000_000)
-                  for key in ("samples", "placements_per_pitch", "mesh_samples_per_pitch")
-                  if key in design}
-    return GearPairDesign(
-        centre_distance_m=number("centre_distance_m", True), teeth=teeth,
-        pressure_angle_rad=number("pressure_angle_rad", True), body=body,
-        addendum_coef=number("addendum_coef", True), clearance_coef=number("clearance_coef"),
-        backlash_m=number("backlash_m"), tip_radius_coef=number("tip_radius_coef"), **ratio,
-        **resolution)
-
-
-def _table_from_pitch_csv(path: Path) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """``(theta_rad, r1 / r2)`` rows of a pair folder's ``pitch_curves.csv``."""
-    theta, r1, r2, _ = read_pitch_csv(path).T
-    return tuple(theta.tolist()), tuple((r1 / r2).tolist())
 
 
 def _check_rebuilt(folder: Path, built, check: MeshCheck) -> None:
@@ -217,8 +161,11 @@ def strength_command(pair_dir, torque_N_m, spring, body_mass_kg, jump_height_m, 
     except ValueError:
         fail("--layers", layers, f"must be one of {', '.join(PrintLayers)}")
     folder = Path(pair_dir)
-    if not (folder / "mesh_check.json").is_file():
-        fail(None, pair_dir, "is not a pair folder of aerotail gears build (no mesh_check.json)")
+    try:
+        if not (folder / "mesh_check.json").exists():
+            fail(None, pair_dir, "is not a pair folder of aerotail gears build (no mesh_check.json)")
+    except OSError as exc:  # a name too long
+        fail(None, pair_dir, f"cannot be used ({(exc.strerror or str(exc)).lower()})")
     plot_path = plot_target(plot_text) if plot_text is not None else None
     with design_errors(STRENGTH_FIELDS):
         chosen = get_material(material)
@@ -226,15 +173,16 @@ def strength_command(pair_dir, torque_N_m, spring, body_mass_kg, jump_height_m, 
             fail("--material", material, "has no bending strength on record (no data-sheet value "
                                          "was found); rate it in one that has")
         requirements = (JumpRequirements(body_mass_kg, jump_height_m, stroke_m) if spring else None)
-        check = MeshCheck.from_record(folder / "mesh_check.json")
+        try:
+            # The record is input: its design is checked as gears build checks
+            # its options (the resolution included) and held to the folder's files.
+            pair_record = read_pair_record(folder)
+        except RecordFileError as exc:
+            fail(None, pair_dir, f"is not a pair to rebuild: {exc}")
+        check, design = pair_record.check, pair_record.design
         if not check.meshes:
             fail(None, pair_dir, f"the pair does not mesh ({'; '.join(check.reasons)}); rate a pair "
                                  f"that meshes")
-        try:
-            design = _design_from_record(folder, read_record(folder / "mesh_check.json",
-                                                             MESH_CHECK_SCHEMA))
-        except InvalidDesign as exc:
-            fail(None, pair_dir, f"its design record cannot be rebuilt: {exc}")
         with progress(json_out) as bar:
             bar.add_task("rebuilding the pair from its design record", total=None)
             built = build_pair(design)

@@ -127,3 +127,61 @@ def test_a_pair_that_does_not_mesh_is_refused(small, capsys, tmp_path):
     line = run_error(capsys, [*JUMP, "--pair", str(folder), "--json"])
     assert line.startswith("aerotail: error: --pair: ")
     assert "does not mesh (the teeth interfere)" in line
+
+
+def tampered(folder, tmp_path, edit):
+    copy = tmp_path / "pair"
+    shutil.copytree(folder, copy)
+    path = copy / "mesh_check.json"
+    record = json.loads(path.read_text())
+    edit(record)
+    path.write_text(json.dumps(record))
+    return copy
+
+
+def _drop(record, *keys):
+    *head, last = keys
+    for key in head:
+        record = record[key]
+    record.pop(last)
+
+
+@pytest.mark.parametrize("edit, words", [
+    # Fields the stroke itself never used: each once let an edited folder print the intact pair's numbers.
+    (lambda r: _drop(r, "design", "kind"), ["has no 'design.kind'"]),
+    (lambda r: r["design"].update(g0=1.8), ["its design makes", "pitch_curves.csv holds", "different pairs"]),
+    (lambda r: r["design"].update(teeth="x"), ["'design.teeth' must be a whole number from 6 to 100, got \"x\""]),
+    (lambda r: r.update(module_m=1.0), ["'module_m' is 1 m, but the recorded design makes 0.00225 m"]),
+    (lambda r: r.update(circular_pitch_m=0.0070686), ["'circular_pitch_m' is 0.0070686 m"]),
+    (lambda r: r.update(files={}), ["'files.mesh_check' must be 'mesh_check.json'"]),
+    (lambda r: r["design"].update(samples=10 ** 6), ["'design.samples' must be a whole number from 8 to 2000"]),
+    (lambda r: r["mesh"]["samples"]["r2_m"].__setitem__(3, r["mesh"]["samples"]["r2_m"][3] * 1.01),
+     ["the driven pitch radius at theta", "different pairs"]),
+    (lambda r: r.update(meshes="yes"), ["'meshes' must be true or false"]),
+])
+def test_a_corrupted_pair_folder_is_refused_not_simulated(small, capsys, tmp_path, edit, words):
+    folder = tampered(small, tmp_path, edit)
+    line = run_error(capsys, [*JUMP, "--pair", str(folder), "--json"])
+    assert line.startswith(f"aerotail: error: --pair: {folder}/mesh_check.json: "), line
+    for word in words:
+        assert word in line, line
+
+
+@pytest.mark.parametrize("text, words", [
+    ("", ["is empty"]), ('{"schema": "aerotail-gear-mesh-check/1", "verdict": ', ["is not valid JSON"]),
+    ("[1, 2]", ["holds a list where an object is expected"]),
+])
+def test_a_mesh_check_that_is_no_record_is_refused(small, capsys, tmp_path, text, words):
+    folder = tmp_path / "pair"
+    shutil.copytree(small, folder)
+    (folder / "mesh_check.json").write_text(text)
+    line = run_error(capsys, [*JUMP, "--pair", str(folder)])
+    assert line.startswith("aerotail: error: --pair: ") and all(word in line for word in words), line
+
+
+def test_pitch_curves_of_another_pair_are_refused(small, published, capsys, tmp_path):
+    folder = tmp_path / "pair"
+    shutil.copytree(small, folder)
+    shutil.copy(published / "pitch_curves.csv", folder / "pitch_curves.csv")
+    line = run_error(capsys, [*JUMP, "--pair", str(folder)])
+    assert "mesh_check.json: its design makes" in line and "different pairs" in line, line

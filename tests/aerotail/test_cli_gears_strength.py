@@ -20,8 +20,11 @@ from gears.body import BodySpec, Bore, BoreKind
 from gears.pair import GearPairDesign, build_pair, write_pair
 from gears.requirements import JumpRequirements
 from gears.strength import pair_strength, spring_torque
+from geomtools.errors import InvalidDesign
 from geomtools.records import read_record
+from gears.limits import PAIR_RESOLUTION_RANGES
 from gears.mesh_check import MESH_CHECK_SCHEMA
+from gears.pair_record import read_pair_record
 
 BODY = BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3))
 SPRING = ["--spring-from-design", "--body-mass", "100g", "--jump-height", "1m", "--stroke", "0.2m"]
@@ -119,20 +122,77 @@ def test_a_record_the_rebuild_does_not_reproduce_is_refused(small, no_rebuild, c
     folder = tmp_path / "pair"
     shutil.copytree(small[0], folder)
     record = json.loads((folder / "mesh_check.json").read_text())
-    record["module_m"] *= 1.01
+    record["teeth"]["driving"]["teeth"] += 1
     (folder / "mesh_check.json").write_text(json.dumps(record))
     line = run_error(capsys, strength(str(folder), "--torque", "0.3"))
-    assert "differs from the record in module" in line
+    assert "differs from the record in driving teeth" in line
 
 
-def test_design_is_read_back_from_the_record(small):
+def test_design_is_read_back_from_the_record(small, tmp_path):
     folder, built = small
-    record = read_record(folder / "mesh_check.json", MESH_CHECK_SCHEMA)
-    assert strength_cli._design_from_record(folder, record) == built.design
+    assert read_pair_record(folder).design == built.design
     # A ratio-table pair records only the table's length: its table comes
     # from pitch_curves.csv, the ratio r1 / r2 at each sampled angle.
-    record["design"] = {**record["design"], "kind": "table"}
-    table = strength_cli._design_from_record(folder, record)
+    copy = tmp_path / "pair"
+    shutil.copytree(folder, copy)
+    record = read_record(copy / "mesh_check.json", MESH_CHECK_SCHEMA)
+    design = {k: v for k, v in record["design"].items() if k not in ("g0", "slope_per_rad", "turn_rad")}
+    record["design"] = {**design, "kind": "table", "ratio_table_rows": 2}
+    (copy / "mesh_check.json").write_text(json.dumps(record))
+    table = read_pair_record(copy).design
     theta, ratio = table.ratio_table
     assert len(theta) == len(built.pitch.theta)
     assert ratio == pytest.approx((built.pitch.r1 / built.pitch.r2).tolist(), rel=1e-9)
+
+
+def _tampered(folder, tmp_path, edit, name="pair"):
+    copy = tmp_path / name
+    shutil.copytree(folder, copy)
+    path = copy / "mesh_check.json"
+    record = json.loads(path.read_text())
+    edit(record)
+    path.write_text(json.dumps(record))
+    return copy
+
+
+@pytest.mark.parametrize("key, value, low, high", [
+    ("samples", 1_000_000, 8, 2000), ("placements_per_pitch", 1_000_000, 8, 32),
+    ("mesh_samples_per_pitch", 1_000_000, 8, 16), ("samples", 4, 8, 2000),
+    ("placements_per_pitch", 2.5, 8, 32), ("mesh_samples_per_pitch", "16", 8, 16),
+])
+def test_a_resolution_read_back_is_held_to_what_gears_build_cuts(small, capsys, tmp_path, monkeypatch,
+                                                                  key, value, low, high):
+    # The refusal comes before any rebuild: a rebuild here would fail the test.
+    monkeypatch.setattr(strength_cli, "build_pair", lambda design: pytest.fail("rebuilt from a bad record"))
+    folder = _tampered(small[0], tmp_path, lambda record: record["design"].update({key: value}))
+    line = run_error(capsys, strength(str(folder), "--torque", "0.3N*m"))
+    assert f"'design.{key}' must be a whole number from {low} to {high}" in line, line
+    assert json.dumps(value) in line
+
+
+def test_the_resolution_ranges_end_at_what_gears_build_cuts():
+    defaults = GearPairDesign.__dataclass_fields__
+    for key, (low, high) in PAIR_RESOLUTION_RANGES.items():
+        assert defaults[key].default == high and low == 8
+    with pytest.raises(InvalidDesign, match="samples must be a whole number from 8 to 2000"):
+        GearPairDesign(centre_distance_m=0.03, body=BODY, g0=1.5, slope_per_rad=0.0, turn_rad=math.pi,
+                       teeth=8, pressure_angle_rad=math.radians(20.0), samples=2001)
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda r: r["design"].update(g0=1.8), ["its design makes", "pitch_curves.csv holds", "different pairs"]),
+    (lambda r: r["design"].update(centre_distance_m=0.031), ["its design makes r1_m", "different pairs"]),
+    (lambda r: r.update(module_m=r["module_m"] * 1.01), ["'module_m' is", "the recorded design makes"]),
+    (lambda r: r.update(circular_pitch_m=1.0), ["'circular_pitch_m' is 1 m"]),
+    (lambda r: r["design"].update(teeth=300), ["'design.teeth' must be a whole number from 6 to 100"]),
+    (lambda r: r["design"].update(bore="hex:nanmm"), ["'design.bore'", "not a number of millimetres"]),
+    (lambda r: r["design"].update(pressure_angle_rad=1.5), ["'design' is no pair gears build makes"]),
+    (lambda r: r["files"].pop("pitch_curves"), ["'files.pitch_curves' must be 'pitch_curves.csv'"]),
+])
+def test_a_record_that_does_not_match_its_files_is_refused(small, capsys, tmp_path, monkeypatch, edit, words):
+    monkeypatch.setattr(strength_cli, "build_pair", lambda design: pytest.fail("rebuilt from a bad record"))
+    folder = _tampered(small[0], tmp_path, edit)
+    line = run_error(capsys, strength(str(folder), "--torque", "0.3N*m"))
+    assert line.startswith(f"aerotail: error: '{folder}': is not a pair to rebuild: {folder}/mesh_check.json: ")
+    for word in words:
+        assert word in line, line
