@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from cfd_cases.runner import openfoam_available
+from process_table import alive, processes_in
 from plate_cases import EARLY, plate_case
 
 _available, _note = openfoam_available(2)
@@ -24,24 +25,6 @@ needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"),
 AEROTAIL = [sys.executable, "-m", "aerotail.cli"]
 #: The rule is never judged before the runs here are interrupted.
 LONG = {**EARLY, "cd_rule_start": 280}
-
-
-def processes_in(folder: Path) -> list[tuple[int, str]]:
-    """(pid, name) of every live process whose working folder is in ``folder``."""
-    found = []
-    root = str(folder.resolve())
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            cwd = os.readlink(f"/proc/{entry.name}/cwd")
-            with open(f"/proc/{entry.name}/stat") as handle:
-                stat = handle.read()
-        except OSError:
-            continue
-        if (cwd == root or cwd.startswith(root + "/")) and stat.rsplit(")", 1)[1].split()[0] not in ("Z", "X"):
-            found.append((int(entry.name), stat[stat.index("(") + 1:stat.rindex(")")]))
-    return found
 
 
 def _start(case: Path, *args: str) -> subprocess.Popen:
@@ -104,7 +87,7 @@ def test_sigterm_during_a_parallel_solve_ends_mpirun_and_its_ranks(tmp_path):
     assert status["state"] == "failed"
     assert re.fullmatch(r"interrupted by SIGTERM during simpleFoam at iteration \d+", status["reason"])
     assert not processes_in(case)
-    assert not [pid for pid in ranks if os.path.exists(f"/proc/{pid}/cwd")]
+    assert not [pid for pid in ranks if alive(pid)]
 
 
 @needs_openfoam

@@ -10,11 +10,11 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
 from cfd_cases.runner import openfoam_available
+from process_table import processes_in
 
 _available, _note = openfoam_available(2)
 needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
@@ -36,24 +36,6 @@ set = { max_iterations = 60, cd_rule_start = 5, cd_window = 5, cd_tolerance = 1e
 [prints]
 run = false
 """
-
-
-def processes_in(folder: Path) -> list[tuple[int, str]]:
-    """(pid, name) of every live process whose working folder is in ``folder``."""
-    found = []
-    root = str(folder.resolve())
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            cwd = os.readlink(f"/proc/{entry.name}/cwd")
-            with open(f"/proc/{entry.name}/stat") as handle:
-                stat = handle.read()
-        except OSError:
-            continue
-        if (cwd == root or cwd.startswith(root + "/")) and stat.rsplit(")", 1)[1].split()[0] not in ("Z", "X"):
-            found.append((int(entry.name), stat[stat.index("(") + 1:stat.rindex(")")]))
-    return found
 
 
 @needs_openfoam

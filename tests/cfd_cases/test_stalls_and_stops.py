@@ -25,6 +25,7 @@ from cfd_cases.runner import (mpi_command, openfoam_available, openfoam_environm
                               steps_of)
 from geomtools import processes
 from geomtools.processes import StallBound, Supervised
+from process_table import alive, processes_in
 from plate_cases import EARLY, plate_case as _plate
 
 _available, _note = openfoam_available(2)
@@ -34,25 +35,6 @@ needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"),
 STOPS = 20
 #: A case whose rule is never judged before the runs here end.
 NEVER = {**EARLY, "cd_rule_start": 280}
-
-
-def processes_in(folder: Path) -> list[tuple[int, str]]:
-    """(pid, name) of every live process whose working folder is in ``folder``."""
-    found = []
-    root = str(folder.resolve())
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            cwd = os.readlink(f"/proc/{entry.name}/cwd")
-            with open(f"/proc/{entry.name}/stat") as handle:
-                stat = handle.read()
-        except OSError:
-            continue
-        state = stat.rsplit(")", 1)[1].split()[0]
-        if (cwd == root or cwd.startswith(root + "/")) and state not in ("Z", "X"):
-            found.append((int(entry.name), stat[stat.index("(") + 1:stat.rindex(")")]))
-    return found
 
 
 class Load:
@@ -158,5 +140,4 @@ def test_a_rank_that_stops_responding_is_ended_and_recorded_hung(tmp_path):
     assert status["state"] == "failed" and status["reason"] == outcome.reason
     assert status["step"] == "simpleFoam" and status["iterations"] == iteration
     assert not processes_in(case)
-    assert not [pid for pid in stopped["pids"] if os.path.exists(f"/proc/{pid}")
-                and open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] != "Z"]
+    assert not [pid for pid in stopped["pids"] if alive(pid)]

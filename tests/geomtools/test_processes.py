@@ -13,6 +13,7 @@ import pytest
 
 from geomtools import processes
 from geomtools.processes import Interrupted, StallBound, Supervised, end_tree, session_processes
+from process_table import alive
 
 #: A child that writes one line, then a grandchild that leaves the session
 #: (setsid) and never writes, then sleeps itself.
@@ -25,15 +26,6 @@ if os.fork() == 0:
     os._exit(0)
 time.sleep(600)
 """
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as handle:
-            state = handle.read().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
 
 
 def test_stall_bound_is_the_larger_of_its_floor_and_its_pace():
@@ -63,7 +55,7 @@ def test_a_silent_child_is_ended_within_its_bound_with_what_it_started(tmp_path)
     assert proc.hung_after_s is not None and proc.hung_after_s >= 1.0
     assert code < 0  # ended by a signal
     assert waited < 1.0 + 2.0 + processes.TERM_GRACE_S  # the bound, a look and the grace at most
-    assert not [pid for pid in tree if _alive(pid)]
+    assert not [pid for pid in tree if alive(pid)]
     assert proc not in processes.live_processes()
     assert (tmp_path / "log").read_text().startswith("started")
 
@@ -120,7 +112,7 @@ def test_an_interrupt_ends_the_child_of_a_polling_thread(tmp_path):
         processes.restore_interrupt_handlers()
     assert main_exc.value.signum == signal.SIGTERM and main_exc.value.exit_status == 143
     assert raised and raised[0].signum == signal.SIGTERM
-    assert not _alive(proc.pid)
+    assert not alive(proc.pid)
     processes.install_interrupt_handlers()  # forget the interrupt for the tests after this one
     processes.restore_interrupt_handlers()
 
@@ -137,6 +129,6 @@ def test_a_child_does_not_outlive_a_killed_parent(tmp_path):
     assert done.returncode == -signal.SIGKILL
     child = int(pid_file.read_text())
     deadline = time.monotonic() + 5
-    while _alive(child) and time.monotonic() < deadline:
+    while alive(child) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not _alive(child)
+    assert not alive(child)
