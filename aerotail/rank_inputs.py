@@ -555,7 +555,8 @@ def read_tail_case(case_dir) -> TailCase:
                           uncertainty_Nm=result.get("torque_uncertainty_Nm"),
                           uncertainty_source=result.get("torque_uncertainty_source"), parts_Nm=parts,
                           omega_rad_per_s=record.omega_rad_per_s, di_radius_m=radius, di_count=count,
-                          origin=str(case), reason=result.get("reason"), preset=record.preset)
+                          origin=str(case), reason=result.get("reason"), preset=record.preset,
+                          rho_kg_per_m3=record.rho_kg_per_m3)
     except InvalidDesign as exc:
         raise _error(RESULTS_FIELD, case, f"tail case {name}: {exc.args[0] if exc.args else exc}") from exc
     return TailCase(name=name, frame=frame, style=style, tail=tail)

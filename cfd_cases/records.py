@@ -25,7 +25,7 @@ from dataclasses import dataclass, fields
 from enum import StrEnum
 from pathlib import Path
 
-from cfd_cases.spec import N_PROCS_RANGE, CfdCaseSpec, MeshPreset, is_case_name
+from cfd_cases.spec import N_PROCS_RANGE, PRESETS, CfdCaseSpec, MeshPreset, is_case_name
 from geomtools.errors import InvalidDesign
 from geomtools.records import Fields, Schema, read_json, read_record, shown, write_record
 
@@ -185,7 +185,7 @@ class CaseRecord:
             check.fail(f"'inputs.name' {shown(name)} may hold only letters, digits and ._-")
         sizes = {key: check.number(check.entry(inputs, key, "inputs"), f"inputs.{key}", positive=True)
                  for key in ("frontal_area_m2", "ref_length_m", "speed_m_per_s")}
-        preset = check.text(check.entry(inputs, "preset", "inputs"), "inputs.preset")
+        preset = _preset(check, inputs, PRESETS)
         n_procs = check.whole(check.entry(inputs, "n_procs", "inputs"), "inputs.n_procs", *N_PROCS_RANGE)
         mesh = _mesh(check.mapping(check.entry(inputs, "mesh", "inputs"), "inputs.mesh"), check)
         direction = check.entry(record, "flow_direction")
@@ -227,6 +227,9 @@ class RotorRecord:
     origin_m : tuple of 3 float
     omega_rad_per_s : float
         Non-zero; right-handed about ``axis``.
+    rho_kg_per_m3 : float
+        Density of the air the case ran in (``inputs.rho_kg_per_m3``): the
+        solver is kinematic and its forces are this times its own.
     tip_radius_m : float
     parts : dict
         Part name: its ``forces`` object name.
@@ -246,6 +249,7 @@ class RotorRecord:
     axis: tuple[float, float, float]
     origin_m: tuple[float, float, float]
     omega_rad_per_s: float
+    rho_kg_per_m3: float
     tip_radius_m: float
     parts: dict
     steps: list
@@ -268,9 +272,11 @@ class RotorRecord:
         name = check.text(check.entry(inputs, "name", "inputs"), "inputs.name")
         if not is_case_name(name):
             check.fail(f"'inputs.name' {shown(name)} may hold only letters, digits and ._-")
-        preset = check.text(check.entry(inputs, "preset", "inputs"), "inputs.preset")
+        # A Taylor-Couette check case (cfd_cases.couette) names its own mesh.
+        preset = _preset(check, inputs, (*PRESETS, COUETTE_PRESET) if "couette" in inputs else PRESETS)
         n_procs = check.whole(check.entry(inputs, "n_procs", "inputs"), "inputs.n_procs", *N_PROCS_RANGE)
         mesh = _mesh(check.mapping(check.entry(inputs, "mesh", "inputs"), "inputs.mesh"), check)
+        rho = check.number(check.entry(inputs, "rho_kg_per_m3", "inputs"), "inputs.rho_kg_per_m3", positive=True)
         rotor = check.mapping(check.entry(record, "rotor"), "rotor")
         vectors = {}
         for key in ("axis", "origin_m"):
@@ -302,7 +308,7 @@ class RotorRecord:
             check.mapping(design, "design")
         return cls(folder=folder, name=name, preset=preset, n_procs=n_procs, mesh=mesh, inputs=inputs,
                    design=design, axis=vectors["axis"], origin_m=vectors["origin_m"], omega_rad_per_s=omega,
-                   tip_radius_m=tip, parts=names, steps=[(s[0], list(s[1])) for s in steps], rotor=rotor)
+                   rho_kg_per_m3=rho, tip_radius_m=tip, parts=names, steps=[(s[0], list(s[1])) for s in steps], rotor=rotor)
 
 
 def read_case_record(case_dir) -> CaseRecord | RotorRecord:
@@ -321,6 +327,21 @@ def read_case_record(case_dir) -> CaseRecord | RotorRecord:
     if kind == ROTOR_KIND:
         return RotorRecord.from_record(folder)
     return CaseRecord.from_record(folder)
+
+
+#: The ``preset`` a Taylor-Couette case records (:mod:`cfd_cases.couette`).
+COUETTE_PRESET = "couette"
+
+
+def _preset(check: Fields, inputs: dict, known) -> str:
+    """``inputs.preset`` if it is one of ``known``: a case of another preset has
+    no measured uncertainty band (``PRESET_CD_UNCERTAINTY``,
+    ``PRESET_TORQUE_UNCERTAINTY``), and aerotail writes no such case."""
+    preset = check.text(check.entry(inputs, "preset", "inputs"), "inputs.preset")
+    if preset not in known:
+        check.fail(f"'inputs.preset' is {shown(preset)}, no preset aerotail writes ({', '.join(known)}): "
+                   "its mesh and its uncertainty band are unknown")
+    return preset
 
 
 def _mesh(mesh: dict, check: Fields) -> MeshPreset:

@@ -192,6 +192,8 @@ class TailTorque:
         Why a failed case gave no torque.
     preset : str, optional
         The case's mesh preset.
+    rho_kg_per_m3 : float, optional
+        Density of the air the case ran in, kg/m^3.
 
     Raises
     ------
@@ -216,6 +218,7 @@ class TailTorque:
     origin: str | None = None
     reason: str | None = None
     preset: str | None = None
+    rho_kg_per_m3: float | None = None
 
     def __post_init__(self):
         where = f"tail case {self.origin}" if self.origin else "tail case"
@@ -273,6 +276,12 @@ class TailTorque:
                 object.__setattr__(self, "di_count", require_di_count(self.di_count))
             except InvalidDesign as exc:
                 refuse(str(exc))
+        if self.rho_kg_per_m3 is not None:
+            try:
+                object.__setattr__(self, "rho_kg_per_m3",
+                                   require_positive("rho_kg_per_m3", self.rho_kg_per_m3, "air density", "kg/m^3"))
+            except InvalidDesign as exc:
+                refuse(str(exc))
 
     @property
     def finished(self) -> bool:
@@ -283,7 +292,8 @@ class TailTorque:
         return {"status": self.status, "torque_Nm": self.torque_Nm, "uncertainty_Nm": self.uncertainty_Nm,
                 "uncertainty_source": self.uncertainty_source, "parts_Nm": dict(self.parts_Nm),
                 "omega_rad_per_s": self.omega_rad_per_s, "di_radius_m": self.di_radius_m,
-                "di_count": self.di_count, "origin": self.origin, "reason": self.reason, "preset": self.preset}
+                "di_count": self.di_count, "origin": self.origin, "reason": self.reason, "preset": self.preset,
+                "rho_kg_per_m3": self.rho_kg_per_m3}
 
 
 @dataclass(frozen=True)

@@ -33,9 +33,11 @@ Choices, stated once (the inputs' own are in ``drag_inducers.rank_rows``):
   its CFD torque, ``tau_cfd``, with the case's own uncertainty, beside the
   models' torques; ranked by ``tau_cfd`` the designs with a finished tail
   case are ranked, by a model those with a C_d.  A tail case must have run
-  at the operating point: its ``|omega|``, DI radius and DI count must be
-  the point's (within :data:`TAIL_POINT_REL_TOL`), else the ranking is
-  refused.  Every torque with a measurement gets its error; the comparison
+  at the operating point: its ``|omega|``, DI radius, DI count and air
+  density must be the point's (within :data:`TAIL_POINT_REL_TOL`), else the
+  ranking is refused (a CFD torque is not rescaled to another density: see
+  ``_check_tail_point``), and its torque must imply an effective C_d within
+  :data:`TAIL_CD_RANGE`.  Every torque with a measurement gets its error; the comparison
   with the measurement, the mean error and the style pairs
   (``drag_inducers.style_pairs``) are made for every metric that has
   torques, each over the designs that have that torque.
@@ -62,9 +64,10 @@ from drag_inducers.separation import (overlap_counts, overlap_listing, overlappi
 from drag_inducers.style_pairs import style_comparison, style_pairs
 from drag_inducers.torque import MEASURED_KEY, TorqueModel, max_balance_angle_deg, point_factor_Nm
 from geomtools.errors import InvalidDesign
-from geomtools.validate import require_positive
+from geomtools.validate import MAX_CD, require_positive
 
 __all__ = [
+    "TAIL_CD_RANGE",
     "TAIL_POINT_REL_TOL",
     "RankedDesign",
     "Ranking",
@@ -76,6 +79,16 @@ __all__ = [
 #: from the ranking's operating point: a parse of "150rad/s" or "5cm" rounds,
 #: another operating point does not.
 TAIL_POINT_REL_TOL = 1e-6
+
+
+#: The effective C_d (the point model inverted at the operating point,
+#: ``tau / (N 0.5 rho (omega L)^2 A L)``) a finished tail case's CFD torque
+#: may imply.  Above, as for a measured torque, no drag coefficient
+#: (:data:`~geomtools.validate.MAX_CD`).  Below a hundredth, a torque a
+#: hundred times under a flat plate's drag (C_d 1.17) at the DIs' size and
+#: speed, and under the convex side of a cup met head-on (about 0.4): the
+#: spinning tail's measured effective C_d is 2.8 to 4.9, its CFD's about 2.
+TAIL_CD_RANGE = (0.01, MAX_CD)
 
 
 def error_key(metric) -> str:
@@ -510,7 +523,8 @@ def rank_designs(rows: Iterable[RankRow], point: OperatingPoint, *, metric: str 
 
 
 def _check_tail_point(row: RankRow, point: OperatingPoint) -> None:
-    """Refuse a finished tail case run at another speed, DI radius or DI count than ``point``."""
+    """Refuse a finished tail case run at another speed, DI radius, DI count or air density than
+    ``point``, or whose torque implies an effective C_d outside :data:`TAIL_CD_RANGE`."""
     tail = row.tail
     if tail is None or tail.torque_Nm is None:
         return
@@ -529,6 +543,25 @@ def _check_tail_point(row: RankRow, point: OperatingPoint) -> None:
     if tail.di_count is not None and tail.di_count != point.count:
         raise InvalidDesign("count", f"{where} carries {tail.di_count} DIs, but the ranking is of "
                                      f"{point.count} DIs on the tail")
+    if tail.rho_kg_per_m3 is not None and off(tail.rho_kg_per_m3, point.rho_kg_per_m3):
+        # Not rescaled: the solver's torque is rho times its kinematic one only at
+        # the same kinematic viscosity, and air of another density has another
+        # (another Reynolds number), which the case did not solve.
+        raise InvalidDesign("rho_kg_per_m3", f"{where} ran in air of {tail.rho_kg_per_m3:g} kg/m^3, but the "
+                                             f"ranking is at rho = {point.rho_kg_per_m3:g} kg/m^3; a CFD torque "
+                                             f"is that of its own air (at another density the Reynolds number "
+                                             f"differs too), so it is not rescaled: rank at "
+                                             f"{tail.rho_kg_per_m3:g} kg/m^3")
+    area = row.frame.frontal_area_m2
+    cd_e = tail.torque_Nm / point_factor_Nm(area, point.omega_rad_per_s, point.tail_radius_m, point.count,
+                                            point.rho_kg_per_m3)
+    low, high = TAIL_CD_RANGE
+    if not low <= cd_e <= high:
+        raise InvalidDesign("tail_case", f"{where}: its torque of {tail.torque_Nm:g} N m, read from its moment "
+                                         f"files, implies an effective C_d of {cd_e:.4g} for {point.count} DIs of "
+                                         f"{area * 1e4:.4g} cm^2 at omega = {point.omega_rad_per_s:g} rad/s, "
+                                         f"L = {point.tail_radius_m * 100:g} cm: outside [{low:g}, {high:g}], no "
+                                         f"drag torque of this tail (edited or broken moment files?)")
 
 
 def _separated(ranked: list[RankedDesign], metric: str) -> list[RankedDesign]:

@@ -182,3 +182,66 @@ def test_bad_tail_inputs_are_one_line(records, tails, rig_csv, tmp_path, capsys)
                               str(tmp_path / "o")])
     assert "RESULTS" in line and "nowhere" in line and "no such file or folder" in line
     assert not (tmp_path / "o").exists()
+
+
+def per_unit_cd(record):
+    """The point model's torque per unit C_d of a rig design at 150 rad/s, 5 cm, two DIs, sea-level air."""
+    return 2 * 0.5 * 1.225 * (150.0 * 0.05) ** 2 * record["frontal_area_m2"] * 0.05
+
+
+@pytest.mark.parametrize("torque_Nm", [1e-300, 1e-6, 5.0])
+def test_a_tail_torque_no_drag_of_the_tail_can_give_is_refused(records, tmp_path, capsys, torque_Nm):
+    folder = tmp_path / "odd"
+    case = write_tail_case(folder / "a.1", records["a.1"], torque_Nm)
+    line = run_error(capsys, ["rank", str(folder), "--omega", "150rad/s", "--metric", "tau_cfd",
+                              "--out", str(tmp_path / "o")])
+    assert line.startswith("aerotail: error: RESULTS: "), line
+    assert f"tail case {case}" in line and f"its torque of {torque_Nm:g} N m" in line, line
+    implied = torque_Nm / per_unit_cd(records["a.1"])
+    assert f"implies an effective C_d of {implied:.4g} " in line and "outside [0.01, 10]" in line, line
+    assert not (tmp_path / "o").exists()
+
+
+def test_tail_torques_at_the_ends_of_the_effective_cd_range_are_ranked(records, tmp_path, capsys):
+    folder = tmp_path / "ends"
+    write_tail_case(folder / "a.1", records["a.1"], 0.0101 * per_unit_cd(records["a.1"]))
+    write_tail_case(folder / "a.2", records["a.2"], 9.9 * per_unit_cd(records["a.2"]))
+    ranking = run_json(capsys, ["rank", folder, "--omega", "150rad/s", "--metric", "tau_cfd", "--out", tmp_path / "o"])
+    assert [row["rank"] for row in ranking["rows"]] == [1, 2]
+
+
+def test_a_tail_case_of_an_unknown_preset_is_refused_not_given_a_zero_band(records, tmp_path, capsys):
+    folder = tmp_path / "custom"
+    case = write_tail_case(folder / "a.1", records["a.1"], 13e-3)
+    record = json.loads((case / "case.json").read_text())
+    record["inputs"]["preset"] = "custom"
+    (case / "case.json").write_text(json.dumps(record))
+    line = run_error(capsys, ["rank", str(folder), "--omega", "150rad/s", "--metric", "tau_cfd",
+                              "--out", str(tmp_path / "o")])
+    assert line.startswith("aerotail: error: RESULTS: ") and str(case / "case.json") in line, line
+    assert "'inputs.preset' is \"custom\", no preset aerotail writes (ci, standard, accurate)" in line, line
+
+
+@pytest.mark.parametrize("metric", ["tau_cfd", "tau_amv"])
+def test_a_ranking_in_other_air_than_the_tail_cases_is_refused_naming_both(tails, rig_csv, tmp_path, capsys,
+                                                                          metric):
+    line = run_error(capsys, ["rank", str(rig_csv), str(tails), "--omega", "150rad/s", "--rho", "2.45kg/m3",
+                              "--metric", metric, "--out", str(tmp_path / "o")])
+    assert line.startswith("aerotail: error: --rho: "), line
+    assert "ran in air of 1.225 kg/m^3" in line and "the ranking is at rho = 2.45 kg/m^3" in line, line
+    assert "not rescaled" in line
+    # The same ranking in the cases' own air goes through, and the models alone take any air.
+    assert run_json(capsys, ["rank", rig_csv, tails, "--omega", "150rad/s", "--rho", "1.225kg/m3", "--metric",
+                             metric, "--out", tmp_path / "same", "--no-plot"])["rows"]
+    assert run_json(capsys, ["rank", rig_csv, "--omega", "150rad/s", "--rho", "2.45kg/m3", "--out",
+                             tmp_path / "models", "--no-plot"])["rows"]
+
+
+def test_a_tail_case_record_without_its_air_is_refused(records, tmp_path, capsys):
+    folder = tmp_path / "no-rho"
+    case = write_tail_case(folder / "a.1", records["a.1"], 13e-3)
+    record = json.loads((case / "case.json").read_text())
+    del record["inputs"]["rho_kg_per_m3"]
+    (case / "case.json").write_text(json.dumps(record))
+    line = run_error(capsys, ["rank", str(folder), "--omega", "150rad/s", "--out", str(tmp_path / "o")])
+    assert "RESULTS:" in line and "inputs.rho_kg_per_m3" in line, line

@@ -21,7 +21,7 @@ from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, CfdCaseSpec, preset, 
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.errors import InvalidDesign
-from geomtools.records import write_record
+from geomtools.records import RecordFileError, write_record
 
 REAL = Path(__file__).resolve().parent / "data" / "openfoam" / "v1912_real"
 #: The ci preset's band, as the table states it.
@@ -153,14 +153,23 @@ def test_a_coarser_level_of_a_study_carries_the_band_with_its_changed_cells(plat
     assert source == "preset ci (the case overrides base_cells_per_length)"
 
 
-def test_a_preset_without_a_band_gives_no_uncertainty_and_says_so(plate, tmp_path):
+def test_a_case_naming_a_preset_aerotail_has_not_is_refused(plate, tmp_path):
     case = finished_case(plate, tmp_path / "case")
     record = json.loads((case / "case.json").read_text())
     record["inputs"]["preset"] = "custom"
     (case / "case.json").write_text(json.dumps(record))
+    with pytest.raises(RecordFileError) as info:
+        case_result(case)
+    assert info.value.reason == ("'inputs.preset' is \"custom\", no preset aerotail writes (ci, standard, "
+                                 "accurate): its mesh and its uncertainty band are unknown")
+
+
+def test_a_preset_without_a_band_gives_no_uncertainty_and_says_so(plate, tmp_path, monkeypatch):
+    case = finished_case(plate, tmp_path / "case")
+    monkeypatch.delitem(PRESET_CD_UNCERTAINTY, "ci")
     result = case_result(case)
     assert result["cd"] is not None and result["cd_uncertainty"] is None
-    assert result["cd_uncertainty_source"] == "unknown: preset 'custom' (no such preset)"
+    assert result["cd_uncertainty_source"] == "unknown: preset 'ci' (the preset has no measured band)"
 
 
 def test_an_unfinished_case_has_no_uncertainty(plate, tmp_path):
