@@ -58,7 +58,7 @@ from geomtools.errors import MissingComponent
 from geomtools.processes import Interrupted, StallBound, Supervised
 from geomtools.records import RecordFileError
 
-__all__ = ["CD_LIMIT", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available",
+__all__ = ["CD_LIMIT", "POLL_S", "STALL_FLOOR_MAX_S", "STALL_FLOOR_MIN_S", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available",
            "mpi_command", "openfoam_environment", "openfoam_version", "request_stop", "run_case", "steps_of"]
 
 #: |C_d| beyond this is divergence, not drag.
@@ -71,6 +71,10 @@ OPENFOAM_HINT = "on Debian, `apt-get install openfoam` (scripts/setup.sh install
 POLL_S = 0.5
 #: Iterations a solver may run after a stop request before it is ended as deaf to it.
 STOP_GRACE_ITERATIONS = 20
+#: The range of a stall bound's floor a user may set, seconds: above two
+#: looks at a step, and at most a day.
+STALL_FLOOR_MIN_S = 1.0
+STALL_FLOOR_MAX_S = 86400.0
 #: Steps around the solver that are not it (besides the meshing steps).
 PARALLEL_STEPS = ("decomposePar", "reconstructPar")
 #: What the steady solver prints when its residual targets are met.

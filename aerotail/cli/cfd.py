@@ -51,7 +51,9 @@ from cfd_cases.pictures import rotor_pictures
 from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.rotor_results import any_case_result
 from cfd_cases.results import summary_line
-from cfd_cases.runner import inputs_hash, openfoam_environment, run_case
+from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment,
+                              run_case)
+from geomtools.processes import StallBound
 from cfd_cases.spec import CfdCaseSpec, is_case_name, parse_setting
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
@@ -207,9 +209,17 @@ def _render_results(console: Console, record: dict) -> None:
               help=count_help("--jobs", "Cases run at the same time; cases times cores may not exceed "
                                          "this machine's cores."))
 @click.option("--force", is_flag=True, help="Run cases again even if they finished with the same inputs.")
+@quantity_option("--stall-floor", "stall_floor_s", kind="time", unit="s", positive=True, default="120s",
+                 maximum=STALL_FLOOR_MAX_S,
+                 help="A step whose log does not grow for this long, or for 10 times its longest silence "
+                      "so far if that is longer, is ended as hung and its case failed.")
 @json_option
-def run_command(cases, n_procs, jobs, force, json_out):
+def run_command(cases, n_procs, jobs, force, stall_floor_s, json_out):
     """Mesh, check and solve cases, with a progress bar; failures are reported, not fatal."""
+    if stall_floor_s < STALL_FLOOR_MIN_S:
+        fail("--stall-floor", f"{stall_floor_s:g}s", f"must be at least {STALL_FLOOR_MIN_S:g} s: the runner "
+                                                      f"looks at a step every {POLL_S:g} s")
+    stall = StallBound(floor_s=stall_floor_s)
     seen = {}
     for case in cases:
         case_folder("CASES", case)
@@ -239,7 +249,7 @@ def run_command(cases, n_procs, jobs, force, json_out):
                 text = f"{case.name}: {step}" + (f" iteration {iteration}/{cap}" if iteration else "")
                 bar.update(tasks[case], description=text, total=cap if iteration else None,
                            completed=iteration or 0)
-            outcome = run_case(case, n_procs=n_procs, force=force, on_progress=report)
+            outcome = run_case(case, n_procs=n_procs, force=force, on_progress=report, stall=stall)
             bar.update(tasks[case], description=f"{case.name}: {outcome.status}")
             bar.update(overall, advance=1)
             log(summary_line(any_case_result(case), f"case {case.name}")
