@@ -16,6 +16,7 @@ import numpy as np
 import trimesh
 
 from geomtools.errors import MissingComponent
+from geomtools.signals import held_signals
 
 #: Colours cycled through the parts of a picture.
 PALETTE = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3")
@@ -47,7 +48,11 @@ def render_parts(parts: Sequence[Shown], path, title: str = "", size_px=(1200, 8
     """
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     try:
-        import pyvista as pv
+        # VTK's modules do not survive an interrupt while they load (a
+        # segmentation fault, or an ImportError): it is delivered after.
+        with held_signals():
+            import pyvista as pv
+            import pyvista.plotting  # noqa: F401  (loaded by pv.Plotter otherwise)
     except ImportError as exc:
         raise MissingComponent(f"rendering needs pyvista ({exc}); install aerotail's dependencies") from exc
     plotter = pv.Plotter(off_screen=True, window_size=list(size_px))
