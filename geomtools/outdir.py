@@ -1,8 +1,9 @@
 """The one rule for the folders aerotail writes into.
 
 Every command that writes a folder of results (``--out``) goes through
-:func:`claim_folder` before it writes anything, and through
-:func:`remove_stale` after it has written:
+:func:`claim_folder` before it writes anything, and then writes the run
+through :func:`staged_folder` (or, for the kinds that are not staged, into
+the folder itself and through :func:`remove_stale` after it has written):
 
 - the path must name a folder: not empty, not an existing file;
 - an absent folder is created (with its parents);
@@ -15,6 +16,20 @@ Every command that writes a folder of results (``--out``) goes through
 - after a run, files of the kind that the run did not produce are removed,
   so that no result stands beside a failure it does not belong to.
 
+A staged kind (``OutputKind(staged=True)``) never writes into the folder: a
+run is built whole in a hidden folder beside it,
+``.<name>.aerotail-<pid>-<token>.new``, and swapped in at the end (the
+earlier folder renamed aside to ``...old``, the new one renamed in, the
+earlier one removed), so that the folder holds, at every instant, the whole
+earlier run or the whole new one, never a mix or a part.  Names the kind
+does not own (a user's notes beside a record) are carried over.  An
+interrupted run removes its hidden folder; a killed one may leave one,
+which the next run's :func:`claim_folder` or :func:`staged_folder` clears
+(and a swap cut short between its two renames, it completes).  Because the
+folder itself is replaced, a staged kind refuses the current directory, its
+parents, the home directory and the root as output folders, and needs to
+write in the folder's parent.
+
 A refusal is an :class:`~geomtools.errors.InvalidDesign` on field ``out``
 whose message names the folder and the reason, so that a command can report
 it as one line against its ``--out`` option.
@@ -22,18 +37,39 @@ it as one line against its ``--out`` option.
 
 from __future__ import annotations
 
+import hashlib
 import os
+import re
+import secrets
 import shutil
-from collections.abc import Iterable
+import stat
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from geomtools.errors import InvalidDesign
+from geomtools.processes import check_interrupt
+from geomtools.signals import held_signals
 
-__all__ = ["OutputKind", "claim_folder", "remove_stale"]
+__all__ = ["OutputKind", "claim_folder", "remove_stale", "staged_folder"]
 
 #: How many unrelated names a refusal lists before it says "and N more".
 _SHOWN = 3
+
+#: The hidden folders :func:`staged_folder` makes beside an output folder:
+#: ``.<stem>.aerotail-<pid>-<token>.new`` holds the run being written,
+#: ``.<stem>.aerotail-<pid>-<token>.old`` the earlier run during the swap.
+_STAGED = re.compile(r"\.(?P<stem>.+)\.aerotail-(?P<pid>[0-9]+)-(?P<token>[0-9a-f]{8})\.(?P<role>new|old)")
+
+#: Longest folder name (bytes) kept whole in a hidden folder's name; a longer
+#: one is cut and given a digest, so that the hidden name stays within the
+#: 255 bytes a file-system name may have.
+_STEM_BYTES = 160
+
+#: The staged folders of this process now being written (never cleared as
+#: left-overs, although their process is alive by definition).
+_building: set[str] = set()
 
 
 @dataclass(frozen=True)
@@ -49,20 +85,29 @@ class OutputKind:
     owned : tuple of str
         Every top-level name this kind writes (files or sub-folders), records
         included.  Only these are ever removed as stale.
+    staged : bool
+        A run of this kind is written through :func:`staged_folder`, which
+        replaces the folder whole (module notes).
     """
 
     what: str
     records: tuple[str, ...]
     owned: tuple[str, ...]
+    #: Runs are built beside the folder and swapped in whole (:func:`staged_folder`).
+    staged: bool = False
 
     def __post_init__(self) -> None:
         if not self.records or not set(self.records) <= set(self.owned):
             raise ValueError(f"{self.what}: every record file must be among the owned names")
 
     def is_own(self, name: str) -> bool:
-        """``name`` is one this kind writes, or a temporary of an atomic write of one."""
+        """``name`` is one this kind writes, a temporary of an atomic write of
+        one, or a hidden folder of a staged write of one (``best/``'s beside it)."""
         if name in self.owned:
             return True
+        staged = _STAGED.fullmatch(name)
+        if staged is not None:
+            return staged["stem"] in {_stem(own) for own in self.owned}
         # geomtools.export.atomic_write_* leave ".NAME.<random>" only when
         # killed mid-write.
         return name.startswith(".") and any(name[1:].startswith(own + ".") for own in self.owned)
@@ -100,9 +145,17 @@ def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
     ------
     InvalidDesign
         On field ``out``, for an empty path, a file, a folder with other
-        content, a protected folder to overwrite, or one that cannot be made
-        or written (permissions, a name too long).
+        content, a protected folder to overwrite (of a staged kind: to write
+        at all), or one that cannot be made or written (permissions, a name
+        too long; of a staged kind, also its parent).
+    Interrupted
+        (:mod:`geomtools.processes`) For an interrupt that has arrived but
+        was swallowed on its way (see :func:`staged_folder`).
     """
+    # An interrupt a library swallowed while the command's modules loaded
+    # (trimesh imports its optional parts under ``except BaseException``)
+    # ends the run here, before any work.
+    check_interrupt()
     text = os.fspath(path) if not isinstance(path, str) else path
     if not text.strip():
         raise InvalidDesign("out", "the output folder is empty; name a folder")
@@ -110,6 +163,9 @@ def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
     try:
         if folder.exists() and not folder.is_dir():
             raise InvalidDesign("out", f"{folder} exists and is not a folder")
+        if kind.staged:
+            _refuse_to_replace(folder)
+            _recover(_real(folder), kind)
         if folder.is_dir():
             entries = sorted(os.listdir(folder))
             foreign = [name for name in entries if not kind.is_own(name)]
@@ -127,6 +183,9 @@ def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
         folder.mkdir(parents=True, exist_ok=True)
         if not os.access(folder, os.W_OK | os.X_OK):
             raise InvalidDesign("out", f"{folder} is not writable")
+        if kind.staged and not os.access(_real(folder).parent, os.W_OK | os.X_OK):
+            raise InvalidDesign("out", f"cannot write beside {folder}: {_real(folder).parent} is not "
+                                       f"writable, and a run is built there before it replaces the folder")
     except OSError as exc:
         raise InvalidDesign("out", f"cannot use {folder} as the output folder: "
                                    f"{exc.strerror or exc}") from None
@@ -152,3 +211,179 @@ def remove_stale(folder, kind: OutputKind, produced: Iterable[str]) -> list[str]
             target.unlink()
         removed.append(name)
     return removed
+
+
+# ---------------------------------------------------------------------------
+# Staged runs: built beside the folder, swapped in whole
+
+
+def _stem(name: str) -> str:
+    """The folder name as it appears in its hidden folders' names."""
+    raw = name.encode("utf-8", "surrogateescape")
+    if len(raw) <= _STEM_BYTES:
+        return name
+    digest = hashlib.sha256(raw).hexdigest()[:16]
+    return raw[:100].decode("utf-8", "ignore") + "~" + digest
+
+
+def _real(folder: Path) -> Path:
+    """The folder a staged run replaces: a symbolic link's target (the link is kept)."""
+    return Path(os.path.realpath(folder))
+
+
+def _refuse_to_replace(folder: Path) -> None:
+    why = _protected(folder)
+    if why is not None:
+        raise InvalidDesign("out", f"will not replace {folder}: {why}; name a folder inside it")
+
+
+def _alive(pid: int) -> bool:
+    """A process of this number runs (on this machine)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError):
+        return False
+    except PermissionError:  # another user's
+        return True
+    return True
+
+
+def _retire(aside: Path, folder: Path, kind: OutputKind) -> None:
+    """Remove the earlier run's folder ``aside``, carrying into ``folder``
+    first the names ``kind`` does not own (a user's notes beside a record)."""
+    for name in sorted(os.listdir(aside)):
+        if not kind.is_own(name) and not os.path.lexists(folder / name):
+            os.rename(aside / name, folder / name)
+    shutil.rmtree(aside)
+
+
+def _leftovers(folder: Path) -> list[tuple[re.Match, Path]]:
+    """The hidden folders beside ``folder`` that killed staged runs left."""
+    stem = _stem(folder.name)
+    found = []
+    for entry in os.scandir(folder.parent):
+        match = _STAGED.fullmatch(entry.name)
+        if match is None or match["stem"] != stem or not entry.is_dir(follow_symlinks=False):
+            continue
+        if entry.path in _building:
+            continue
+        pid = int(match["pid"])
+        if pid != os.getpid() and _alive(pid):
+            continue  # another run's, still at work
+        found.append((match, Path(entry.path)))
+    return found
+
+
+def _recover(folder: Path, kind: OutputKind) -> None:
+    """Put right what killed staged runs left beside ``folder``.
+
+    A swap cut short between its two renames left the folder absent, the
+    earlier run aside (``...old``) and the new run whole (``...new``): the
+    swap is completed.  Then the earlier runs aside are retired (the names
+    the kind does not own carried into the folder) and the unfinished new
+    runs removed.
+    """
+    if not folder.parent.is_dir():
+        return
+    found = _leftovers(folder)
+    for match, path in found:
+        if match["role"] == "old" and not os.path.lexists(folder):
+            whole = path.with_name(path.name[: -len("old")] + "new")
+            os.rename(whole if whole.is_dir() else path, folder)
+    for match, path in found:
+        if not path.is_dir():
+            continue  # renamed into place above
+        if match["role"] == "old" and folder.is_dir():
+            _retire(path, folder, kind)
+        else:
+            shutil.rmtree(path)
+
+
+def _empty(folder: Path) -> bool:
+    with os.scandir(folder) as entries:
+        return next(entries, None) is None
+
+
+def _swap(build: Path, made: os.stat_result, folder: Path, kind: OutputKind) -> None:
+    """Put the run written in ``build`` in the place of ``folder`` (module notes)."""
+    now = os.stat(build)
+    if (now.st_dev, now.st_ino) != (made.st_dev, made.st_ino):
+        raise InvalidDesign("out", f"the run's folder {build} was removed while it was written (is another "
+                                   f"run writing {folder} at the same time?); nothing was replaced")
+    aside = build.with_name(build.name[: -len("new")] + "old")
+    if folder.is_dir():
+        os.chmod(build, stat.S_IMODE(os.stat(folder).st_mode))
+    # Between the two renames the folder is absent: no interrupt may land there.
+    with held_signals():
+        if folder.is_dir() and not _empty(folder):
+            os.rename(folder, aside)
+            try:
+                os.rename(build, folder)
+            except OSError:
+                os.rename(aside, folder)
+                raise
+        else:  # absent or empty: one rename replaces it
+            os.rename(build, folder)
+    if aside.is_dir():
+        _retire(aside, folder, kind)
+
+
+@contextmanager
+def staged_folder(path, kind: OutputKind) -> Iterator[Path]:
+    """Write a whole run of ``kind`` for the folder ``path``; swap it in when the block ends.
+
+    The block writes into the folder this yields, a hidden one beside
+    ``path`` (module notes), and only there.  When the block ends normally,
+    the new folder takes the place of ``path`` (the earlier folder's
+    permissions kept, the names ``kind`` does not own carried over, every
+    other name of the earlier run gone); when it raises (an error, an
+    interrupt), the new folder is removed and ``path`` is left as it was.
+    Hidden folders that killed runs left beside ``path`` are cleared first.
+
+    ``path`` itself is not checked against the rule: that is
+    :func:`claim_folder`'s, called before the work.
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``out``, for a folder that may not be replaced (the current
+        directory, one of its parents, the home directory, the root), or one
+        beside which nothing can be written.
+    Interrupted
+        (:mod:`geomtools.processes`) When an interrupt has arrived during the
+        block but was swallowed on its way (trimesh catches ``BaseException``
+        in places): the run is then not swapped in.
+    """
+    given = Path(path)
+    folder = _real(given)
+    _refuse_to_replace(folder)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        _recover(folder, kind)
+        while True:
+            build = folder.parent / f".{_stem(folder.name)}.aerotail-{os.getpid()}-{secrets.token_hex(4)}.new"
+            try:
+                build.mkdir()  # 0o777 under the umask, as any folder
+                break
+            except FileExistsError:
+                continue
+    except OSError as exc:
+        raise InvalidDesign("out", f"cannot write beside {given} (in {folder.parent}), where a run is "
+                                   f"built before it replaces the folder: {exc.strerror or exc}") from None
+    made = os.stat(build)
+    _building.add(str(build))
+    try:
+        yield build
+        check_interrupt()
+        _swap(build, made, folder, kind)
+    except BaseException:
+        try:
+            if build.is_dir() and os.path.samestat(os.stat(build), made):
+                shutil.rmtree(build)
+        except OSError:
+            pass  # what is left is a hidden folder, which the next run clears
+        raise
+    finally:
+        _building.discard(str(build))
