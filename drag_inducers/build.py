@@ -26,7 +26,7 @@ from geomtools.errors import InvalidDesign
 from geomtools.export import UNIT_SCALE, write_stl
 from geomtools.materials import Material, get_material
 from geomtools.meshcheck import MeshReport, check_mesh, to_trimesh
-from geomtools.outdir import OutputKind, remove_stale
+from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import write_record
 from geomtools.render import Shown, render_parts
 from geomtools.solids import swept_polyline, union
@@ -51,7 +51,7 @@ PART_FILES = {
 #: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
 #: is the study's note on a design that could not be built.
 DESIGN_OUTPUT = OutputKind("design folder", (DESIGN_FILE,),
-                           (*PART_FILES.values(), DESIGN_FILE, "preview.png", "error.txt"))
+                           (*PART_FILES.values(), DESIGN_FILE, "preview.png", "error.txt"), staged=True)
 
 
 @dataclass(frozen=True)
@@ -218,24 +218,20 @@ def write_di_set(di_set: PartSet, out_dir, preview: bool = True) -> Path:
 def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
     """Write every part's STL (mm), then the preview, then ``design.json``.
 
-    The record is written last and atomically, under :data:`DESIGN_SCHEMA`,
-    so a ``design.json`` on disk always describes a complete set.
+    The set is written whole into a hidden folder beside ``out_dir`` and then
+    replaces it (:func:`geomtools.outdir.staged_folder`), so that the folder
+    holds the earlier set or this one, never a mix; an earlier run's preview
+    (or note of failure) does not survive beside this set.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    produced = {DESIGN_FILE}
-    for name, mesh in parts.items():
-        write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT)
-        produced.add(PART_FILES[name])
-    record = dict(record)
-    if shown is not None:
-        render_parts(shown(), out / "preview.png", title=title)
-        record["preview"] = "preview.png"
-        produced.add("preview.png")
-    write_record(out / DESIGN_FILE, DESIGN_SCHEMA, record)
-    # An earlier run's preview (or note of failure) does not describe this set.
-    remove_stale(out, DESIGN_OUTPUT, produced)
-    return out
+    with staged_folder(out_dir, DESIGN_OUTPUT) as out:
+        for name, mesh in parts.items():
+            write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT)
+        record = dict(record)
+        if shown is not None:
+            render_parts(shown(), out / "preview.png", title=title)
+            record["preview"] = "preview.png"
+        write_record(out / DESIGN_FILE, DESIGN_SCHEMA, record)
+    return Path(out_dir)
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ from gears.strength import PrintLayers, StrengthReport, pair_strength, spring_to
 from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
 from geomtools.export import atomic_write_text
 from geomtools.materials import Material, get_material
-from geomtools.outdir import OutputKind, remove_stale
+from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record
 
 __all__ = ["CANDIDATE_COLUMNS", "CHOICE_OUTPUT", "CHOICE_SCHEMA", "DEFAULT_ADDENDA",
@@ -73,7 +73,7 @@ CHOICE_SCHEMA = Schema("aerotail-gear-choice", 1)
 
 #: What :func:`write_choice` writes into its folder (``choice.json`` marks it).
 CHOICE_OUTPUT = OutputKind(what="gear choice folder", records=("choice.json",),
-                           owned=("candidates.csv", "choice.json", "best"))
+                           owned=("candidates.csv", "choice.json", "best"), staged=True)
 
 #: Tooth counts, pressure angles and addendum coefficients tried by default.
 DEFAULT_TEETH = (14, 16, 18, 20, 24)
@@ -693,16 +693,19 @@ def choose_pair(base, grid: CandidateGrid, torque, material="pla", min_safety: f
 def write_choice(result: ChoiceResult, out_dir, pictures: bool = False, progress=None) -> dict:
     """Write ``candidates.csv``, the best pair in ``best/`` and ``choice.json``; return the record.
 
-    ``choice.json`` of an earlier run is removed first and the new one is
-    written last, so a folder with a ``choice.json`` always holds one whole
-    result; then every name of :data:`CHOICE_OUTPUT` this call did not
-    write is removed (the ``best/`` of an earlier run when no candidate
-    meshes now).  ``pictures`` and ``progress`` are passed to
-    :func:`gears.pair.write_pair`.
+    The files are written into a hidden folder beside ``out_dir``, which
+    then replaces it whole (:func:`geomtools.outdir.staged_folder`), so the
+    folder holds the earlier result or this one, never a mix, and no name of
+    :data:`CHOICE_OUTPUT` this call did not write (the ``best/`` of an
+    earlier run when no candidate meshes now) survives.  ``pictures`` and
+    ``progress`` are passed to :func:`gears.pair.write_pair`.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "choice.json").unlink(missing_ok=True)
+    with staged_folder(out_dir, CHOICE_OUTPUT) as out:
+        return _write_choice_files(result, out, pictures, progress)
+
+
+def _write_choice_files(result: ChoiceResult, out: Path, pictures: bool, progress) -> dict:
+    """:func:`write_choice`'s files, into the (new, empty) folder ``out``."""
     files = {}
     record = result.to_record()
     if result.best_pair is not None:
@@ -726,6 +729,4 @@ def write_choice(result: ChoiceResult, out_dir, pictures: bool = False, progress
     files["candidates"] = "candidates.csv"
     files["choice"] = "choice.json"
     record["files"] = files
-    written = write_record(out / "choice.json", CHOICE_SCHEMA, record)
-    remove_stale(out, CHOICE_OUTPUT, produced=[name.split("/")[0] for name in files.values()])
-    return written
+    return write_record(out / "choice.json", CHOICE_SCHEMA, record)

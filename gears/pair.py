@@ -46,7 +46,7 @@ from gears.transmission import TWO_PI, RatioProfile, linear_ratio, table_ratio
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.export import write_stl
 from geomtools.meshcheck import to_trimesh
-from geomtools.outdir import OutputKind, remove_stale
+from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import write_record
 
 __all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MIN_TEETH", "PAIR_OUTPUT", "GearPair", "GearPairDesign",
@@ -59,6 +59,7 @@ PAIR_OUTPUT = OutputKind(
     owned=("driving.stl", "driven.stl", "pitch_curves.csv", "driving_profile.csv",
            "driven_profile.csv", "mesh_check.json", "pair.png", "ratio.png", "torque.png",
            "animation.gif"),
+    staged=True,
 )
 
 FRAME_CONVENTION = (
@@ -492,16 +493,21 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
 
     ``mesh_check.json`` (schema :data:`~gears.mesh_check.MESH_CHECK_SCHEMA`,
     read back by :meth:`gears.mesh_check.MeshCheck.from_record`) is written
-    last.  Then every file of :data:`PAIR_OUTPUT` that this call did not
-    write is removed from
-    ``out_dir`` (the STLs of an earlier pair that meshed, the pictures of a
-    run with pictures), so that the folder holds one result only; other
-    files are left alone.
+    last.  The files are written into a hidden folder beside ``out_dir``,
+    which then replaces it whole (:func:`geomtools.outdir.staged_folder`):
+    the folder holds the earlier pair or this one, never a mix, and no file
+    of :data:`PAIR_OUTPUT` that this call did not write (the STLs of an
+    earlier pair that meshed, the pictures of a run with pictures) survives;
+    other files are carried over.
     """
-    out = Path(out_dir)
     # The bodies first: one the chamfer consumes is refused before a file is written.
     bodies = built.bodies() if built.mesh.meshes else ()
-    out.mkdir(parents=True, exist_ok=True)
+    with staged_folder(out_dir, PAIR_OUTPUT) as out:
+        return _write_pair_files(built, bodies, out, pictures, progress)
+
+
+def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progress) -> dict:
+    """:func:`write_pair`'s files, into the (new, empty) folder ``out``."""
     files = {}
     write_pitch_csv(built.pitch, out / "pitch_curves.csv")
     files["pitch_curves"] = "pitch_curves.csv"
@@ -524,6 +530,4 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
         files.update(write_pictures(built, out, progress=progress))
     files["mesh_check"] = "mesh_check.json"
     record["files"] = files
-    written = write_record(out / "mesh_check.json", MESH_CHECK_SCHEMA, record)
-    remove_stale(out, PAIR_OUTPUT, produced=files.values())
-    return written
+    return write_record(out / "mesh_check.json", MESH_CHECK_SCHEMA, record)

@@ -33,7 +33,7 @@ from gears.toothcheck import TOOTH_TOL, ToothReport, check_teeth
 from geomtools.errors import InvalidDesign
 from geomtools.export import write_stl
 from geomtools.meshcheck import to_trimesh
-from geomtools.outdir import OutputKind, remove_stale
+from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record
 from geomtools.solids import extrude
 
@@ -48,6 +48,7 @@ SPUR_OUTPUT = OutputKind(
     what="spur gear folder",
     records=("gear.json",),
     owned=("profile.csv", "gear.stl", "rack_profile.csv", "rack.stl", "gear.json"),
+    staged=True,
 )
 
 
@@ -200,8 +201,10 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     (millimetres), with a rack ``rack_profile.csv`` and ``rack.stl`` (in the
     rack's own frame: pitch line on ``y = 0``, teeth pointing to ``+y``, the
     first tooth centred on ``x = 0``), and last ``gear.json``, the record (schema :data:`SPUR_SCHEMA`).
-    Then every file of :data:`SPUR_OUTPUT` this call did not write (the rack
-    of an earlier run) is removed from ``out_dir``.
+    The files are written into a hidden folder beside ``out_dir``, which
+    then replaces it whole (:func:`geomtools.outdir.staged_folder`): no file
+    of :data:`SPUR_OUTPUT` this call did not write (the rack of an earlier
+    run) survives, and the folder never holds a mix of two runs.
     """
     out = Path(out_dir)
     # All the geometry first: a body the chamfer consumes is refused before
@@ -211,15 +214,16 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     rack = gear.cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
     rack_body = None if rack is None else to_trimesh(extrude(rack, 0.0, gear.body_spec.thickness_m))
     record = gear.to_record()
-    write_outline_csv(outline, out / "profile.csv")
-    report = write_stl(body, out / "gear.stl", unit="mm")
-    files = {"profile": "profile.csv", "gear": "gear.stl"}
-    record.update(volume_m3=report.volume, watertight=report.watertight)
-    if rack is not None:
-        write_outline_csv(rack, out / "rack_profile.csv")
-        write_stl(rack_body, out / "rack.stl", unit="mm")
-        files.update(rack_profile="rack_profile.csv", rack="rack.stl")
-    record["files"] = {key: str(out / name) for key, name in files.items()}
-    written = write_record(out / "gear.json", SPUR_SCHEMA, record)
-    remove_stale(out, SPUR_OUTPUT, produced=[*files.values(), "gear.json"])
+    with staged_folder(out, SPUR_OUTPUT) as build:
+        write_outline_csv(outline, build / "profile.csv")
+        report = write_stl(body, build / "gear.stl", unit="mm")
+        files = {"profile": "profile.csv", "gear": "gear.stl"}
+        record.update(volume_m3=report.volume, watertight=report.watertight)
+        if rack is not None:
+            write_outline_csv(rack, build / "rack_profile.csv")
+            write_stl(rack_body, build / "rack.stl", unit="mm")
+            files.update(rack_profile="rack_profile.csv", rack="rack.stl")
+        # The paths the files will have once the folder is in place.
+        record["files"] = {key: str(out / name) for key, name in files.items()}
+        written = write_record(build / "gear.json", SPUR_SCHEMA, record)
     return written

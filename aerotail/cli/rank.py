@@ -18,7 +18,7 @@ from drag_inducers.ranking_io import PLOT_MAX_DESIGNS, chart_record, plot_rankin
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM
 from drag_inducers.torque import MEASURED_KEY, RHO_AIR_KG_PER_M3, TorqueModel
 from geomtools.export import atomic_write_text
-from geomtools.outdir import OutputKind, remove_stale
+from geomtools.outdir import OutputKind, staged_folder
 from geomtools.validate import MAX_CD
 
 __all__ = ["RANK_OUTPUT", "rank_command"]
@@ -27,7 +27,8 @@ __all__ = ["RANK_OUTPUT", "rank_command"]
 OUTPUTS = {"csv": "ranking.csv", "json": "ranking.json", "plot": "ranking.png"}
 
 #: The --out folder of a ranking: recognised by its ranking.json.
-RANK_OUTPUT = OutputKind("ranking folder", records=(OUTPUTS["json"],), owned=tuple(OUTPUTS.values()))
+RANK_OUTPUT = OutputKind("ranking folder", records=(OUTPUTS["json"],), owned=tuple(OUTPUTS.values()),
+                         staged=True)
 
 #: Most designs the chart may be asked to show (--plot-top).
 PLOT_TOP_MAX = 200
@@ -347,13 +348,14 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
 
     out_dir = claim_out(out_dir, RANK_OUTPUT)
     produced = {"csv": OUTPUTS["csv"]}
-    atomic_write_text(out_dir / OUTPUTS["csv"], csv_text)
-    if not no_plot:
-        plot_ranking(ranking, out_dir / OUTPUTS["plot"], max_designs=plot_top)
-        produced["plot"] = OUTPUTS["plot"]
-    atomic_write_text(out_dir / OUTPUTS["json"], json_text)
-    produced["json"] = OUTPUTS["json"]
-    remove_stale(out_dir, RANK_OUTPUT, produced=produced.values())
+    # Written beside the folder and swapped in whole (geomtools.outdir): never a mix of two rankings.
+    with staged_folder(out_dir, RANK_OUTPUT) as build:
+        atomic_write_text(build / OUTPUTS["csv"], csv_text)
+        if not no_plot:
+            plot_ranking(ranking, build / OUTPUTS["plot"], max_designs=plot_top)
+            produced["plot"] = OUTPUTS["plot"]
+        atomic_write_text(build / OUTPUTS["json"], json_text)
+        produced["json"] = OUTPUTS["json"]
     files = {key: str(out_dir / name) for key, name in OUTPUTS.items() if key in produced}
     result = {"out_dir": str(out_dir), "files": files, "ranking": record}
     if json_out:

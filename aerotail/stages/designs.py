@@ -14,7 +14,7 @@ from drag_inducers.optimise import FrameOptimisation
 from drag_inducers.rig import rig_entries
 from geomtools.errors import AerotailError, InfeasibleDesign
 from geomtools.export import atomic_write_text
-from geomtools.outdir import remove_stale
+from geomtools.outdir import staged_folder
 from geomtools.materials import get_material
 from geomtools.records import RecordFileError, json_digest
 
@@ -94,10 +94,10 @@ def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyPr
                 reason = str(exc)
                 row["status"] = Outcome.FAILED
         if row["status"] == Outcome.FAILED:
-            folder.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(folder / "error.txt", f"design {name} could not be built:\n{reason}\n")
-            # An earlier build's parts do not belong beside this failure.
-            remove_stale(folder, DESIGN_OUTPUT, {"error.txt"})
+            # The note replaces the folder whole: an earlier build's parts do
+            # not belong beside this failure.
+            with staged_folder(folder, DESIGN_OUTPUT) as build:
+                atomic_write_text(build / "error.txt", f"design {name} could not be built:\n{reason}\n")
             row.update(error=reason, log=f"designs/{name}/error.txt")
         else:
             frame = design.frame
