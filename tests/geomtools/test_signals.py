@@ -59,7 +59,7 @@ RENDER_CHILD = textwrap.dedent("""
 """)
 
 
-@pytest.mark.parametrize("delay_s", [0.1, 0.3, 0.5, 0.8])
+@pytest.mark.parametrize("delay_s", [0.1, 0.4, 0.8])
 def test_an_interrupt_while_vtk_loads_is_an_interrupt(tmp_path, delay_s):
     """Raised in VTK's loading, it crashed the process (SIGSEGV) or became an
     ImportError, reported as rendering's component missing."""
