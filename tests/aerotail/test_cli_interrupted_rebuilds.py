@@ -189,7 +189,7 @@ def gear_runs(tmp_path_factory) -> dict[str, Path]:
             "new (14 teeth)": build_reference(GEARS_NEW, root / "new")[0]}
     old, new = refs.values()
     assert sorted(os.listdir(old)) == sorted(os.listdir(new))
-    for name in ("mesh_check.json", "driving.stl", "driven.stl"):
+    for name in ("driving_profile.csv", "driven_profile.csv", "driving.stl", "driven.stl", "mesh_check.json"):
         assert not filecmp.cmp(old / name, new / name, shallow=False), name
     return refs
 
@@ -274,5 +274,7 @@ def test_di_build_honours_ctrl_c_at_every_moment(di_runs, tmp_path):
 def test_gears_build_over_an_earlier_pair_is_never_a_mix(gear_runs, tmp_path):
     out = tmp_path / "runs" / "F"
     out.parent.mkdir()
-    interrupted_rebuilds(GEARS_NEW, gear_runs, out, [(signal.SIGKILL, 1), (signal.SIGINT, 1),
-                                                     (signal.SIGTERM, 3)])
+    # The first file, pitch_curves.csv, is the same for both runs (the teeth do not change the
+    # ratio): signalled after the second (a tooth profile) and the fourth (driving.stl).
+    interrupted_rebuilds(GEARS_NEW, gear_runs, out, [(signal.SIGKILL, 2), (signal.SIGINT, 2),
+                                                     (signal.SIGTERM, 4)])
