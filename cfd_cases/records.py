@@ -192,8 +192,10 @@ class CaseRecord:
         if not (isinstance(direction, list) and len(direction) == 3
                 and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
                         for x in direction)
-                and any(x != 0 for x in direction)):
-            check.fail(f"'flow_direction' must be a non-zero list of three numbers, got {shown(direction)}")
+                and abs(math.hypot(*direction) - 1.0) <= 1e-9):
+            # The writer records the unit vector along the tunnel's axis; a
+            # vector of another length (1e-300 underflows) is an edited record.
+            check.fail(f"'flow_direction' must be a unit vector of three numbers, got {shown(direction)}")
         design, tunnel = record.get("design"), record.get("tunnel")
         for key, value in (("design", design), ("tunnel", tunnel)):
             if value is not None:
@@ -292,6 +294,13 @@ class RotorRecord:
         if omega == 0:
             check.fail("'rotor.omega_rad_per_s' must not be 0")
         tip = check.number(check.entry(rotor, "tip_radius_m", "rotor"), "rotor.tip_radius_m", positive=True)
+        centres = rotor.get("di_centres_m", [])
+        if not (isinstance(centres, list) and all(
+                isinstance(c, list) and len(c) == 3
+                and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x) for x in c)
+                for c in centres)):
+            check.fail(f"'rotor.di_centres_m' must be a list of points [x, y, z] of finite numbers, got "
+                       f"{shown(centres)}")
         parts = check.mapping(check.entry(rotor, "parts", "rotor"), "rotor.parts")
         names = {}
         for part, entry in parts.items():

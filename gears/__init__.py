@@ -7,7 +7,8 @@ pitch curves (``pitch``) and their CSV tables (``tables``), teeth cut by a
 rack rolled along each curve (``rack``, ``teeth``), tooth and mesh checks
 (``toothcheck``, ``meshing``), gear bodies (``body``), standard spur gears
 (``spur``), and the whole pair from its design record to files, its record
-``mesh_check.json`` and pictures (``pair``, ``mesh_check``, ``pictures``);
+``mesh_check.json`` and pictures (``pair``, ``mesh_check``, ``pictures``),
+a built pair's folder read back and held to its files (``pair_record``);
 then the teeth's strength (``strength``), the stroke through a built pair
 (``as_cut``) and the design search (``choose``).
 
@@ -52,6 +53,8 @@ _PUBLIC = {
     "MeshReport": "meshing",
     "MeshVerdict": "meshing",
     "MeshCheck": "mesh_check",
+    "PairRecord": "pair_record",
+    "read_pair_record": "pair_record",
     "check_mesh": "meshing",
     "Bore": "body",
     "BoreKind": "body",

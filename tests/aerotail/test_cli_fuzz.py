@@ -4,7 +4,8 @@ Each command's options are read from the command itself, so a new option is
 fuzzed without a change here.  Every value is drawn from a pool of good and
 bad values of the option's type (quantities with and without units, wrong
 units, nan, inf, zero, negative, huge, empty; counts; names; corrupt record
-files; hostile output paths).  Each invocation runs through ``main`` in a
+files; a device that never ends, ``/dev/zero``, where a file is read; hostile
+output paths).  Each invocation runs through ``main`` in a
 fresh copy of a sandbox folder, and must:
 
 - end with status 0, 2 or 3 (3 only for ``gears build``), never a traceback;
@@ -12,6 +13,11 @@ fresh copy of a sandbox folder, and must:
   success print on stderr nothing but ``aerotail:`` lines (progress);
 - write and remove nothing in the sandbox outside the paths it was given to
   write (``--out``, ``--plot``, ``--batch-dir``, a study's default folder).
+
+The records the commands read back (design.json, case.json, status.json,
+mesh_check.json, pitch_curves.csv, ranking.json) are fuzzed on their own at
+the end of this file: corrupted copies of good ones, each command reading
+them within a time budget.
 
 Commands whose good inputs start minutes of work (OpenFOAM runs, a whole
 study, a non-circular gear pair) always get one input that must be refused,
@@ -22,10 +28,14 @@ counts the invocations it made; the counts add up to more than a thousand.
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import io
+import json
+import math
 import os
 import shutil
 import sys
+import time
 from pathlib import Path
 
 import click
@@ -40,15 +50,15 @@ from aerotail.units import KINDS
 # --------------------------------------------------------------------------- pools
 
 HOSTILE_PATHS = ["", ".", "..", "user", "user/keep.txt", "afile.txt", "afile.txt/sub", "missing",
-                 "x" * 300, "/proc/aerotail-fuzz", "bin.dat", "empty.json", "list.json"]
+                 "x" * 300, "/proc/aerotail-fuzz", "bin.dat", "empty.json", "list.json", "/dev/zero"]
 OUT_PATHS = ["out", "out/deeper", "", ".", "..", "user", "afile.txt", "afile.txt/sub", "x" * 300,
              "/proc/aerotail-fuzz", "old-out"]
 RECORD_FILES = ["empty.json", "list.json", "string.json", "object.json", "truncated.json", "bin.dat",
-                "text.stl", "empty.stl", "afile.txt", "user", "missing.json"]
+                "text.stl", "empty.stl", "afile.txt", "user", "missing.json", "/dev/zero"]
 CASE_FOLDERS = ["case-corrupt", "case-list", "case-empty-status", "case-nothing", "user", "afile.txt",
                 "missing", ""]
 BAD_STUDIES = ["bad.toml", "unknown-key.toml", "empty.json", "bin.dat", "missing.toml", "user",
-               "afile.txt", "wrong-types.toml"]
+               "afile.txt", "wrong-types.toml", "/dev/zero"]
 COUNTS = ["-1", "0", "1", "2", "3", "5", "8", "24", "100000", "1e3", "x", "", "2.5"]
 FLOATS = ["1.5", "1.3", "1.0", "0", "-2", "nan", "inf", "1e9", "x", ""]
 WORDS = ["", "x", "bogus", "x" * 300, "ü", "1", "-"]
@@ -85,7 +95,7 @@ ARGUMENT_POOLS = {
     ("cfd", "status"): {"batch_dir": CASE_FOLDERS + ["batch-corrupt"]},
     ("cfd", "collect"): {"batch_dir": CASE_FOLDERS + ["batch-corrupt"]},
     ("rank",): {"results": ["cds.csv", "cds-bad.csv", "cds-huge-cd.csv", "case-corrupt", "user",
-                            "empty.json", "bin.dat", "missing.csv"]},
+                            "empty.json", "bin.dat", "missing.csv", "/dev/zero"]},
 }
 
 #: One input each invocation of these commands gets, that must be refused.
@@ -329,3 +339,250 @@ def test_fuzzed_invocations_fail_cleanly_and_write_only_their_output(sandbox, tm
 def test_the_budgets_add_up_to_over_a_thousand_invocations():
     assert {p for p, _ in COMMANDS} == set(EXAMPLES)
     assert sum(EXAMPLES.values()) >= 1000
+
+
+# --------------------------------------------------------------------------- records read back
+#
+# Every record a command reads back is input: a design.json, a case's case.json
+# and status.json, a pair's mesh_check.json and pitch_curves.csv, a ranking's
+# ranking.json.  Each is corrupted here as a hostile user (or a crash, or a
+# stray editor) leaves it: cut short, emptied, binary, a key gone, a value of
+# the wrong type, NaN, infinities, huge numbers, huge resolutions.  The command
+# that reads it back must refuse in one line with status 2, or do its job
+# (status 0) when the corruption touched nothing it relies on; never a
+# traceback, never status 1, and never past a time budget (a record holding a
+# huge sampling resolution once ran without end).  The good folders are made
+# once; each invocation runs on a fresh copy of the one it corrupts.
+
+#: Seconds one invocation may take: the slowest good one (gears strength's
+#: rebuild of a small pair) takes about 2 s on the 2-core CI machine.
+RECORD_BUDGET_S = 30.0
+
+#: Replacement values of a key: wrong types, non-finite and huge numbers.
+HOSTILE_VALUES = [None, "x", "", [], {}, True, math.nan, math.inf, -math.inf, 1e308, -1e308, 10 ** 9,
+                  -1, 0, 1e-300, "1e9", [[[[1]]]]]
+#: Whole-file corruptions.
+HOSTILE_FILES = ["truncate", "empty", "binary", "list", "deep", "bom"]
+
+
+def _key_paths(value, prefix=(), depth=6):
+    """Every key path of a JSON value: each key of an object, the first and last item of a list."""
+    if prefix:
+        yield prefix
+    if len(prefix) >= depth:
+        return
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _key_paths(item, (*prefix, key), depth)
+    elif isinstance(value, list) and value:
+        for index in sorted({0, len(value) - 1}):
+            yield from _key_paths(value[index], (*prefix, index), depth)
+
+
+def _set_path(record, path, value):
+    *head, last = path
+    for key in head:
+        record = record[key]
+    if value is _DELETE:
+        del record[last]
+    else:
+        record[last] = value
+
+
+_DELETE = object()
+
+
+def _corrupt_file(path: Path, how: str, fraction: float) -> None:
+    data = path.read_bytes()
+    if how == "truncate":
+        path.write_bytes(data[:int(len(data) * fraction)])
+    elif how == "empty":
+        path.write_bytes(b"")
+    elif how == "binary":
+        path.write_bytes(bytes(range(256)) * 4)
+    elif how == "list":
+        path.write_text("[1, 2, 3]")
+    elif how == "deep":
+        path.write_text("[" * 100_000 + "]" * 100_000)
+    elif how == "bom":
+        path.write_bytes(b"\xef\xbb\xbf" + data)
+
+
+def _corrupt_csv(path: Path, data) -> str:
+    """Corrupt a CSV table (pitch_curves.csv): a cell, a row, the header or the file."""
+    lines = path.read_text().splitlines()
+    how = data.draw(st.sampled_from(["cell", "row", "header", "file"]))
+    if how == "file":
+        kind = data.draw(st.sampled_from(HOSTILE_FILES))
+        _corrupt_file(path, kind, data.draw(st.floats(0.0, 1.0)))
+        return f"file:{kind}"
+    if how == "header":
+        lines[0] = data.draw(st.sampled_from(["", "theta_rad,r1_m,r2_m", "x,y,z,w", "theta_rad,r1_m,r2_m,phi_rad,extra"]))
+    else:
+        row = data.draw(st.integers(1, len(lines) - 1))
+        if how == "row":
+            lines[row] = data.draw(st.sampled_from(["", "1,2,3", "a,b,c,d", "1,2,3,4,5"]))
+        else:
+            cells = lines[row].split(",")
+            cells[data.draw(st.integers(0, 3))] = data.draw(st.sampled_from(["nan", "inf", "-1", "0", "1e308", "x", ""]))
+            lines[row] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    return f"{how}"
+
+
+def _corrupt_json(path: Path, data) -> str:
+    """Corrupt a JSON record: the whole file, or one key (deleted or given a hostile value)."""
+    record = json.loads(path.read_text())
+    paths = list(_key_paths(record))
+    if not paths or data.draw(st.integers(0, 5)) == 0:
+        how = data.draw(st.sampled_from(HOSTILE_FILES))
+        _corrupt_file(path, how, data.draw(st.floats(0.0, 1.0)))
+        return f"file:{how}"
+    key = data.draw(st.sampled_from(paths))
+    value = data.draw(st.sampled_from([_DELETE] + HOSTILE_VALUES))
+    _set_path(record, key, value)
+    path.write_text(json.dumps(record, allow_nan=True))
+    return f"{'.'.join(map(str, key))} = {'(deleted)' if value is _DELETE else repr(value)}"
+
+
+@pytest.fixture(scope="module")
+def record_sandbox(tmp_path_factory):
+    """Good folders whose records are corrupted: a T-frame design and a catalogue shape,
+    a tunnel case, a finished tail case, a meshing gear pair, a ranking folder."""
+    from cfd_cases.records import CaseState, CaseStatus
+    from drag_inducers.design_record import DesignRecord
+    from gears.body import BodySpec, Bore, BoreKind
+    from gears.pair import GearPairDesign, build_pair, write_pair
+    from tail_cases import write_tail_case
+
+    root = tmp_path_factory.mktemp("records")
+    for args in (["di", "build", "--ribs", "2", "--rim", "3.5cm", "--no-preview", "--out", str(root / "t2")],
+                 ["di", "shape", "plate", "--perimeter", "8cm", "--no-preview", "--out", str(root / "plate")],
+                 ["cfd", "case", "--design", str(root / "plate" / "design.json"), "--out", str(root / "tunnel")]):
+        assert main([*args, "--json"]) == 0
+    # A tunnel case the runner has finished, as far as its status says (no solver output).
+    CaseStatus(CaseState.CONVERGED, iterations=40).write(root / "tunnel")
+    write_tail_case(root / "tails" / "t2", DesignRecord.from_record(root / "t2").record, 13e-3)
+    pair = build_pair(GearPairDesign(centre_distance_m=0.03, body=BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3)),
+                                     g0=1.5, slope_per_rad=0.0, turn_rad=math.pi, teeth=8,
+                                     pressure_angle_rad=math.radians(20.0), mesh_samples_per_pitch=8))
+    write_pair(pair, root / "built", pictures=False)
+    (root / "pair").mkdir()
+    for name in ("mesh_check.json", "pitch_curves.csv"):
+        shutil.copy(root / "built" / name, root / "pair" / name)
+    (root / "cds.csv").write_text("design,cd\na.1,1.4\na.2,1.45\n")
+    assert main(["rank", str(root / "cds.csv"), "--omega", "150rad/s", "--out", str(root / "ranked"),
+                 "--no-plot", "--json"]) == 0
+    return root
+
+
+JUMP_ARGS = ["--body-mass", "100g", "--jump-height", "1m", "--stroke", "0.2m"]
+
+#: The record files corrupted, each with the commands that read it back
+#: (paths relative to the copy of the sandbox an invocation runs in).
+RECORD_TARGETS = {
+    "design.json (T frame)": ("t2/design.json", [["cfd", "tail-case", "--design", "t2/design.json", "--out", "out"]]),
+    "design.json (shape)": ("plate/design.json", [["cfd", "case", "--design", "plate/design.json", "--out", "out"]]),
+    "case.json (tunnel)": ("tunnel/case.json", [["cfd", "forces", "tunnel", "--json"]]),
+    "status.json (tunnel)": ("tunnel/status.json", [["cfd", "forces", "tunnel", "--json"]]),
+    "case.json (tail)": ("tails/t2/case.json", [["cfd", "forces", "tails/t2", "--json"],
+                                                ["rank", "tails", "--omega", "150rad/s", "--metric", "tau_cfd",
+                                                 "--out", "out", "--no-plot"]]),
+    "status.json (tail)": ("tails/t2/status.json", [["rank", "tails", "--omega", "150rad/s", "--metric",
+                                                     "tau_cfd", "--out", "out", "--no-plot"]]),
+    "mesh_check.json": ("pair/mesh_check.json", [["gears", "strength", "pair", "--torque", "0.3N*m", "--json"],
+                                                 ["gears", "simulate", *JUMP_ARGS, "--pair", "pair", "--json"]]),
+    "pitch_curves.csv": ("pair/pitch_curves.csv", [["gears", "strength", "pair", "--torque", "0.3N*m", "--json"],
+                                                   ["gears", "simulate", *JUMP_ARGS, "--pair", "pair", "--json"]]),
+    "ranking.json": ("ranked/ranking.json", [["rank", "cds.csv", "--omega", "150rad/s", "--out", "ranked",
+                                              "--no-plot"]]),
+}
+#: Corrupted copies tried per record file (each runs every command that reads it).
+RECORD_EXAMPLES = {"mesh_check.json": 14, "pitch_curves.csv": 8}
+
+
+def _run_within_budget(args, where):
+    # A watchdog that ends the run with every thread's traceback, should a
+    # command hang: the test then fails with where it hung.
+    faulthandler.dump_traceback_later(3 * RECORD_BUDGET_S, exit=True)
+    started = time.monotonic()
+    try:
+        status, out, err = invoke(args, where)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+    return status, out, err, time.monotonic() - started
+
+
+@pytest.mark.parametrize("target", list(RECORD_TARGETS))
+def test_corrupt_records_read_back_are_refused_in_one_line(record_sandbox, tmp_path, target):
+    relative, commands = RECORD_TARGETS[target]
+    count = {"n": 0}
+    work = tmp_path / "w"
+
+    @settings(max_examples=RECORD_EXAMPLES.get(target, 10), deadline=None, database=None, derandomize=True,
+              suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
+                                     HealthCheck.data_too_large])
+    @given(data=st.data())
+    def fuzz(data):
+        if work.exists():
+            shutil.rmtree(work)
+        shutil.copytree(record_sandbox, work, symlinks=True, ignore=shutil.ignore_patterns("built"))
+        path = work / relative
+        what = _corrupt_csv(path, data) if path.suffix == ".csv" else _corrupt_json(path, data)
+        for args in commands:
+            shutil.rmtree(work / "out", ignore_errors=True)
+            status, out, err, seconds = _run_within_budget(args, work)
+            count["n"] += 1
+            shown = f"{' '.join(args)} with {relative}: {what}"
+            assert status in (0, 2), (shown, status, err)
+            assert "Traceback" not in err, (shown, err)
+            if status == 2:
+                lines = err.splitlines()
+                assert len(lines) == 1 and lines[0].startswith("aerotail: error: "), (shown, err)
+            assert seconds < RECORD_BUDGET_S, (shown, seconds)
+
+    fuzz()
+    sys.stdout.write(f"\n{target}: {count['n']} invocations on corrupted records\n")
+    assert count["n"] >= RECORD_EXAMPLES.get(target, 10) * len(commands) * 0.9
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("samples", 10 ** 6, "'design.samples' must be a whole number from 8 to 2000"),
+    ("placements_per_pitch", 10 ** 6, "'design.placements_per_pitch' must be a whole number from 8 to 32"),
+    ("mesh_samples_per_pitch", 10 ** 6, "'design.mesh_samples_per_pitch' must be a whole number from 8 to 16"),
+    ("samples", 2001, "'design.samples' must be a whole number from 8 to 2000, got 2001"),
+    ("teeth", 10 ** 6, "'design.teeth' must be a whole number from 6 to 100"),
+    ("centre_distance_m", 1e308, "centre distance 1e+308 m is outside the range 1 mm to 1 m"),
+])
+def test_a_huge_resolution_or_size_in_a_pair_record_is_refused_within_the_budget(record_sandbox, tmp_path, key,
+                                                                                   value, words):
+    work = tmp_path / "w"
+    shutil.copytree(record_sandbox / "pair", work / "pair")
+    path = work / "pair" / "mesh_check.json"
+    record = json.loads(path.read_text())
+    record["design"][key] = value
+    path.write_text(json.dumps(record))
+    for args in (["gears", "strength", "pair", "--torque", "0.3N*m"], ["gears", "simulate", *JUMP_ARGS, "--pair", "pair"]):
+        status, out, err, seconds = _run_within_budget(args, work)
+        assert status == 2 and len(err.splitlines()) == 1, (args, err)
+        assert words in err, err
+        assert seconds < 5.0, (args, seconds)
+
+
+@pytest.mark.parametrize("relative, key, value, args, words", [
+    ("tunnel/case.json", ("flow_direction", 2), 1e-300, ["cfd", "forces", "tunnel"],
+     "'flow_direction' must be a unit vector of three numbers"),
+    ("tails/t2/case.json", ("rotor", "di_centres_m", 0), None,
+     ["rank", "tails", "--omega", "150rad/s", "--out", "out", "--no-plot"],
+     "rotor.di_centres_m is [null, [-0.05, 0.0, -0.0]], expected a list of points"),
+])
+def test_regressions_the_record_fuzz_found(record_sandbox, tmp_path, relative, key, value, args, words):
+    # Each of these once ended in a traceback and exit status 1.
+    work = tmp_path / "w"
+    shutil.copytree(record_sandbox, work, symlinks=True, ignore=shutil.ignore_patterns("built"))
+    path = work / relative
+    record = json.loads(path.read_text())
+    _set_path(record, key, value)
+    path.write_text(json.dumps(record))
+    status, out, err, seconds = _run_within_budget(args, work)
+    assert status == 2 and len(err.splitlines()) == 1 and words in err, err

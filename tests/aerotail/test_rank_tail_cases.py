@@ -245,3 +245,15 @@ def test_a_tail_case_record_without_its_air_is_refused(records, tmp_path, capsys
     (case / "case.json").write_text(json.dumps(record))
     line = run_error(capsys, ["rank", str(folder), "--omega", "150rad/s", "--out", str(tmp_path / "o")])
     assert "RESULTS:" in line and "inputs.rho_kg_per_m3" in line, line
+
+
+@pytest.mark.parametrize("centres", [[None, [-0.05, 0.0, 0.0]], [[0.05, "x", 0.0]], "here", [[0.05, 0.0]]])
+def test_a_tail_case_with_broken_di_centres_is_refused_in_one_line(records, tmp_path, capsys, centres):
+    # Found by the record fuzz: a null centre once reached numpy and ended in a traceback (exit 1).
+    folder = tmp_path / "centres"
+    case = write_tail_case(folder / "a.1", records["a.1"], 13e-3)
+    record = json.loads((case / "case.json").read_text())
+    record["rotor"]["di_centres_m"] = centres
+    (case / "case.json").write_text(json.dumps(record))
+    line = run_error(capsys, ["rank", str(folder), "--omega", "150rad/s", "--out", str(tmp_path / "o")])
+    assert "RESULTS:" in line and "rotor.di_centres_m" in line and "list of points" in line, line
