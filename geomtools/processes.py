@@ -137,13 +137,24 @@ def _on_signal(signum, frame) -> None:
         raise Interrupted(signum)
 
 
-def install_interrupt_handlers(signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> None:
+def install_interrupt_handlers(signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> bool:
     """Turn SIGINT and SIGTERM into :class:`Interrupted` (main thread only),
-    forgetting any earlier interrupt; :func:`restore_interrupt_handlers` undoes it."""
+    forgetting any earlier interrupt; :func:`restore_interrupt_handlers` undoes it.
+
+    Returns
+    -------
+    bool
+        False when they were installed already (by an outer caller, such as
+        the console script before its imports): nothing is changed then, an
+        interrupt already received is kept, and the outer caller restores.
+    """
+    if _previous_handlers:
+        return False
     _cancel.clear()
     _received.clear()
     for signum in signals:
         _previous_handlers[signum] = signal.signal(signum, _on_signal)
+    return True
 
 
 def restore_interrupt_handlers() -> None:

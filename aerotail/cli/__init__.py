@@ -142,11 +142,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     warnings.simplefilter("ignore")
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)
-    handlers = threading.current_thread() is threading.main_thread()
-    if handlers:
-        processes.install_interrupt_handlers()
+    handlers = threading.current_thread() is threading.main_thread() and processes.install_interrupt_handlers()
     try:
-        return _run(argv)
+        status = _run(argv)
+        signum = processes.interrupt_signal()
+        if signum is not None and status != 128 + signum:  # an interrupt a library swallowed (trimesh's imports)
+            return _interrupted(None)
+        return status
     except KeyboardInterrupt as exc:  # arrived outside the command (while an error was reported)
         return _interrupted(exc)
     finally:
