@@ -429,8 +429,7 @@ RATIO_KEYS = ("g0", "slope", "ellipse", "ratio_table", "expression")
 
 
 def _gears(reader: _Reader) -> GearSettings:
-    # An explicit [gears] table says where the ratio comes from: a table of
-    # teeth and bores alone would otherwise build the published ratio unseen.
+    # An explicit [gears] table names its ratio (no published ratio unseen).
     given = [key for key in RATIO_KEYS if key in reader.table]
     sources = sorted({"slope" if key == "g0" else key for key in given}, key=RATIO_KEYS.index)
     if not sources:
@@ -598,10 +597,7 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
     raw_time = cfd_reader.table.get("time", "1h")
     time_limit = cfd_reader.quantity("time", "time", "1h")
     low, high = TIME_LIMIT_RANGE_S
-    if not low <= time_limit <= high:
-        # The Slurm wall-time limit of each case's task, held to the range of
-        # `aerotail cfd submit --time`: Slurm counts limits in whole minutes,
-        # and a limit past a year is no limit a cluster grants.
+    if not low <= time_limit <= high:  # cfd submit --time's range: whole minutes, at most a year
         raise cfd_reader.error(f"must be from {format_time_limit(low)} (a minute) to "
                                f"{format_time_limit(high)} (365 days), the range of cfd submit --time; "
                                f"got {_shown(raw_time)} ({time_limit:g} s)", "time")
@@ -671,8 +667,8 @@ def load_study(path) -> StudySpec:
     Raises
     ------
     StudyFileError
-        For a missing or unreadable file, one that is not a regular file (a
-        folder, a device, a pipe) or longer than :data:`MAX_STUDY_BYTES`, TOML syntax errors (with line and
+        For a missing or unreadable file, one that is no regular file or is
+        over :data:`MAX_STUDY_BYTES`, TOML syntax errors (with line and
         column) and everything :func:`parse_study` refuses.
     """
     target = Path(path)
