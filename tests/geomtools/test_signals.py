@@ -11,6 +11,16 @@ import pytest
 from geomtools.signals import held_signals
 
 
+@pytest.fixture(autouse=True)
+def python_sigint_handler():
+    """Python's own SIGINT handler for each test: a run started in the
+    background (CI, ``nohup``, ``&``) inherits SIGINT ignored, and Python then
+    leaves it so."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 def test_a_signal_arriving_in_the_block_is_delivered_after_it():
     reached = False
     with pytest.raises(KeyboardInterrupt):
@@ -44,6 +54,7 @@ def test_outside_the_main_thread_the_handlers_are_left_alone():
 #: pyvista (VTK) loads; it reports how the interrupt came out.
 RENDER_CHILD = textwrap.dedent("""
     import os, signal, sys, threading
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # not inherited ignored from a background run
     import trimesh
     from geomtools.errors import MissingComponent
     from geomtools.render import Shown, render_parts
