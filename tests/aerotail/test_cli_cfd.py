@@ -125,12 +125,18 @@ def test_mesh_study_logs_each_level_and_reports_the_grid_convergence(plate_desig
     assert [lv["cd"] for lv in json.loads(again.stdout)["levels"]] == [lv["cd"] for lv in study["levels"]]
 
 
-@pytest.mark.parametrize("floor, rule", [("0.5s", "at least 1 s"), ("25h", "at most 86400s"), ("-3s", "must be positive"),
-                                         ("3kg", "")])
-def test_a_stall_floor_out_of_range_is_refused_before_anything_runs(plate_design, tmp_path, floor, rule):
-    case = tmp_path / "c"
+@pytest.fixture(scope="module")
+def quick_case(plate_design, tmp_path_factory):
+    case = tmp_path_factory.mktemp("quick") / "c"
     written = aerotail("cfd", "case", "--design", plate_design / "design.json", *QUICK, "--out", case)
     assert written.returncode == 0, written.stderr
+    return case
+
+
+@pytest.mark.parametrize("floor, rule", [("0.5s", "at least 1 s"), ("25h", "at most 86400s"), ("-3s", "must be positive"),
+                                         ("3kg", "")])
+def test_a_stall_floor_out_of_range_is_refused_before_anything_runs(quick_case, floor, rule):
+    case = quick_case
     done = aerotail("cfd", "run", case, "--stall-floor", floor)
     assert done.returncode == 2, done.stderr
     assert done.stderr.count("\n") == 1 and "--stall-floor" in done.stderr and rule in done.stderr

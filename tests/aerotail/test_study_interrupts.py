@@ -1,7 +1,6 @@
 """The main job interrupted for real: SIGTERM to `aerotail study run` while
 a case's 2-rank solver runs ends it at once with status 143, records the
-case as interrupted, leaves no OpenFOAM or MPI process, and a second run
-takes the study up again and finishes it."""
+case as interrupted and leaves no OpenFOAM or MPI process."""
 
 import json
 import os
@@ -39,7 +38,7 @@ run = false
 
 
 @needs_openfoam
-def test_sigterm_to_the_study_ends_its_case_and_a_rerun_finishes_it(tmp_path):
+def test_sigterm_to_the_study_ends_its_case_and_leaves_no_process(tmp_path):
     study = tmp_path / "study.toml"
     study.write_text(STUDY)
     out = tmp_path / "out"
@@ -54,16 +53,17 @@ def test_sigterm_to_the_study_ends_its_case_and_a_rerun_finishes_it(tmp_path):
         time.sleep(0.05)
     assert len([pid for pid, name in processes_in(out) if name == "simpleFoam"]) == 2
     os.kill(proc.pid, signal.SIGTERM)
+    t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 143, err
+    assert time.monotonic() - t0 < 15  # the ranks' grace, not the rest of the study
     assert err.strip().splitlines()[-1] == "aerotail: error: interrupted by SIGTERM"
     assert not processes_in(out)
     status = json.loads((out / "cases" / "d2" / "status.json").read_text())
     assert status["state"] == "failed"
     assert status["reason"].startswith("interrupted by SIGTERM during simpleFoam at iteration ")
 
-    again = subprocess.run(command + ["--json"], capture_output=True, text=True, timeout=900)
-    assert again.returncode == 0, again.stderr
-    cases = {c["design"]: c for c in json.loads(again.stdout)["cfd"]["cases"]}
-    assert cases["d2"]["status"] == "not_converged"  # 60 iterations, a tolerance never met: by design
-    assert not processes_in(out)
+    # The study's record keeps the case for the next run, which takes it up
+    # again (a failed case is not finished: tests/aerotail/test_study.py
+    # shows a killed study resuming to the same results).
+    assert not (out / "cases" / "d2" / "stop-request").exists()

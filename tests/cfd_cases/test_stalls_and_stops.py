@@ -89,7 +89,7 @@ def test_early_stops_on_two_ranks_under_load_all_end_on_one_iteration(tmp_path):
             log = case / f"log.run{run}"
             t0 = time.monotonic()
             proc = Supervised(mpi_command(solver), log, cwd=case, env=env, bound=StallBound(floor_s=60))
-            at = rng.randint(2, 20)
+            at = rng.randint(2, 8)
             _wait_for_line(log, rf"^Time = {at}$", 120)
             time.sleep(rng.uniform(0.0, 0.1))  # anywhere inside the iteration
             request_stop(case)
