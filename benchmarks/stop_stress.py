@@ -39,11 +39,7 @@ from cfd_cases.records import read_case_record  # noqa: E402
 from cfd_cases.runner import mpi_command, openfoam_environment, request_stop, steps_of  # noqa: E402
 from cfd_cases.writer import STOP_REQUEST  # noqa: E402
 from geomtools.processes import StallBound, Supervised  # noqa: E402
-from plate_cases import EARLY, plate_case  # noqa: E402
-
-
-def _time_folders(folder: Path) -> set[str]:
-    return {p.name for p in folder.iterdir() if p.is_dir() and re.fullmatch(r"\d+(\.\d+)?", p.name)} - {"0"}
+from plate_cases import EARLY, plate_case, time_folders  # noqa: E402
 
 
 def _wait_for(log: Path, pattern: str, proc: Supervised, timeout_s: float) -> bool:
@@ -74,7 +70,7 @@ def run(mechanism: str, stops: int, bound_s: float, out: Path, seed: int) -> dic
     try:
         for index in range(stops):
             for rank in ("processor0", "processor1"):
-                for folder in _time_folders(case / rank):
+                for folder in time_folders(case / rank):
                     shutil.rmtree(case / rank / folder)
             log = case / f"log.run{index}"
             proc = Supervised(mpi_command(solver), log, cwd=case, env=env, bound=StallBound(floor_s=bound_s,
@@ -96,7 +92,7 @@ def run(mechanism: str, stops: int, bound_s: float, out: Path, seed: int) -> dic
                 print(f"{mechanism} run {index}: hung after the stop at iteration {at} (log {log})", flush=True)
                 continue
             figures["seconds"].append(time.monotonic() - t0)
-            last = [_time_folders(case / rank) for rank in ("processor0", "processor1")]
+            last = [time_folders(case / rank) for rank in ("processor0", "processor1")]
             if last[0] != last[1] or len(last[0]) != 1:
                 figures["disagree"] += 1
                 print(f"{mechanism} run {index}: ranks wrote {last}", flush=True)

@@ -62,7 +62,7 @@ from pathlib import Path
 import numpy as np
 
 from gears.mesh_check import MeshCheck
-from gears.pair_record import read_pair_record
+from gears.pair_record import MESH_CHECK_FILE, PITCH_FILE, read_pair_record
 from gears.requirements import JumpRequirements
 from gears.simulate import Method, simulate_stroke
 from gears.stroke import Actuator, StrokeModel, StrokeResult, TableGearbox, Variant
@@ -84,9 +84,6 @@ __all__ = [
     "working_range_gearbox",
 ]
 
-#: The files of a pair folder this module reads.
-MESH_CHECK_FILE = "mesh_check.json"
-PITCH_FILE = "pitch_curves.csv"
 #: Keys of ``mesh.samples`` in :data:`MESH_CHECK_FILE`, each an (n,) list.
 SAMPLE_KEYS = ("theta_rad", "phi_rad", "r2_m", "drive_play_rad")
 

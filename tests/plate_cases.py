@@ -1,5 +1,8 @@
 """A small plate case for tests that run the real OpenFOAM: a few seconds a run."""
 
+import re
+from pathlib import Path
+
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
@@ -17,3 +20,8 @@ def plate_case(out, n_procs: int, **settings):
     spec = CfdCaseSpec("plate", record["frontal_area_m2"], record["reference_length_m"],
                        mesh=preset("ci", **settings), n_procs=n_procs, design=record)
     return write_case(spec, built.parts["di"], out)
+
+
+def time_folders(folder: Path) -> set[str]:
+    """The written times of a case or processor folder, the initial 0 left out."""
+    return {p.name for p in folder.iterdir() if p.is_dir() and re.fullmatch(r"\d+(\.\d+)?", p.name)} - {"0"}

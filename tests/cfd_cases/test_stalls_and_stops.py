@@ -26,7 +26,8 @@ from cfd_cases.runner import (mpi_command, openfoam_available, openfoam_environm
 from geomtools import processes
 from geomtools.processes import StallBound, Supervised
 from process_table import alive, processes_in
-from plate_cases import EARLY, plate_case as _plate
+from plate_cases import EARLY, time_folders
+from plate_cases import plate_case as _plate
 
 _available, _note = openfoam_available(2)
 needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
@@ -65,10 +66,6 @@ def _wait_for_line(log: Path, pattern: str, timeout_s: float) -> re.Match:
     raise AssertionError(f"{log.name}: no {pattern!r} within {timeout_s} s")
 
 
-def _time_folders(folder: Path) -> set[str]:
-    return {p.name for p in folder.iterdir() if p.is_dir() and re.fullmatch(r"\d+(\.\d+)?", p.name)} - {"0"}
-
-
 @needs_openfoam
 def test_early_stops_on_two_ranks_under_load_all_end_on_one_iteration(tmp_path):
     case = _plate(tmp_path / "plate", 2, **NEVER)
@@ -84,7 +81,7 @@ def test_early_stops_on_two_ranks_under_load_all_end_on_one_iteration(tmp_path):
     with Load(tmp_path / "load"):
         for run in range(STOPS):
             for rank in ("processor0", "processor1"):
-                for folder in _time_folders(case / rank):
+                for folder in time_folders(case / rank):
                     shutil.rmtree(case / rank / folder)
             log = case / f"log.run{run}"
             t0 = time.monotonic()
@@ -96,7 +93,7 @@ def test_early_stops_on_two_ranks_under_load_all_end_on_one_iteration(tmp_path):
             code = proc.wait(0.05)
             text = log.read_text(errors="replace")
             taken = re.search(r"USER REQUESTED ABORT \(timeIndex=(\d+)\)", text)
-            last = {rank: _time_folders(case / rank) for rank in ("processor0", "processor1")}
+            last = {rank: time_folders(case / rank) for rank in ("processor0", "processor1")}
             outcomes.append((run, at, code, proc.hung_after_s, taken and int(taken.group(1)), last,
                              time.monotonic() - t0))
             assert code == 0 and proc.hung_after_s is None, (run, text[-2000:])
