@@ -77,10 +77,11 @@ import itertools
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from aerotail.study_spec import (CfdMode, CfdSettings, DesignEntry, Executor, GearSettings, Operating,
+                                 PrintSettings, StudySpec)
 from aerotail.units import KINDS, UnitError, parse_quantity
 from cfd_cases.slurm import TIME_LIMIT_RANGE_S, format_time_limit
 from cfd_cases.spec import preset as make_preset
@@ -89,28 +90,13 @@ from drag_inducers.optimise import FrameLimits
 from drag_inducers.parts import TailDesign
 from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, RANK_METRICS
 from drag_inducers.rig import RIG_TORQUE_NM
-from gears.body import BodySpec, Bore
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
-from gears.pair import GearPairDesign
-from gears.requirements import JumpRequirements
-from gears.tables import read_ratio_table
 from geomtools.errors import AerotailError, InvalidDesign
 from geomtools.files import FileRefused, read_regular_file
 from geomtools.validate import MAX_CD
 from geomtools.materials import get_material
 
-__all__ = [
-    "CfdSettings",
-    "DesignEntry",
-    "GearSettings",
-    "Operating",
-    "PrintSettings",
-    "StudyFileError",
-    "StudySpec",
-    "default_study",
-    "load_study",
-    "parse_study",
-]
+__all__ = ["StudyFileError", "default_study", "load_study", "parse_study"]
 
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 FILMS = tuple(sorted(kind.value for kind in FilmKind))
@@ -121,132 +107,11 @@ MAX_DESIGNS = 200
 MAX_STUDY_BYTES = 1_000_000
 #: What ``[cfd] mode`` may say: the uniform-flow (tunnel) cases, the tail
 #: cases (each design's tail spinning in still air), or both.
-CFD_MODES = ("uniform", "tail", "both")
+CFD_MODES = tuple(mode.value for mode in CfdMode)
 
 
 class StudyFileError(AerotailError, ValueError):
     """A study file that cannot be used; the message names the file and key."""
-
-
-# --------------------------------------------------------------------------
-# The checked study
-
-
-@dataclass(frozen=True)
-class DesignEntry:
-    """One drag-inducer design of a study (SI units)."""
-
-    name: str
-    ribs: int
-    film: str
-    arch: str = "short"
-    style: int = 1
-    rim_m: float | None = None
-
-    def to_record(self) -> dict:
-        return {"name": self.name, "ribs": self.ribs, "film": self.film, "arch": self.arch,
-                "style": self.style, "rim_m": self.rim_m}
-
-
-@dataclass(frozen=True)
-class Operating:
-    speed_m_per_s: float = 16.0
-    omega_rad_per_s: float = 150.0
-    tail_radius_m: float = 0.05
-    pendulum_moment_Nm: float | None = None
-    metric: str = DEFAULT_METRIC
-
-
-@dataclass(frozen=True)
-class CfdSettings:
-    run: bool = True
-    preset: str = "ci"
-    n_procs: int = 2
-    settings: tuple[tuple[str, Any], ...] = ()
-    supplied_cd: tuple[tuple[str, float], ...] = ()
-    #: "local" runs the cases here; "slurm" submits them as one job array and
-    #: reads them back on a later run of the study.
-    executor: str = "local"
-    #: Which cases: "uniform" (the tunnel's C_d), "tail" (the spinning tail's
-    #: torque) or "both" (:data:`CFD_MODES`).
-    mode: str = "uniform"
-    partition: str | None = None
-    max_parallel: int | None = None
-    time_limit_s: float = 3600.0
-
-
-@dataclass(frozen=True)
-class GearSettings:
-    """``gears build`` parameters, SI; exactly one ratio source is set."""
-
-    centre_distance_m: float = 0.03
-    teeth: int = 20
-    pressure_angle_rad: float = math.radians(14.5)
-    thickness_m: float = 0.006
-    bore: str = "hex:5.5mm"
-    g0: float | None = 1.96
-    slope_per_rad: float | None = 0.306
-    eccentricity: float | None = None
-    ratio_table: str | None = None
-    expression: str | None = None
-    backlash_m: float = 0.1e-3
-    #: The leg's jump (``gears design``'s requirements): its spring loads the
-    #: teeth (the strength check) and drives the simulated stroke.
-    body_mass_kg: float = 0.1
-    jump_height_m: float = 1.0
-    stroke_m: float = 0.2
-    #: Search tooth counts, pressure angles, addenda and face widths (up to
-    #: ``thickness``) and build the pair the search recommends instead.
-    choose: bool = False
-
-    def to_record(self) -> dict:
-        return {k: v for k, v in vars(self).items()}
-
-
-@dataclass(frozen=True)
-class PrintSettings:
-    material: str = "pla"
-    slice: bool = True
-    run: bool = True
-    #: The leg's spur pinion and rack, printed beside the gear pair when set.
-    pinion_teeth: int | None = None
-    pinion_module_m: float | None = None
-    rack_teeth: int | None = None
-
-
-@dataclass(frozen=True)
-class StudySpec:
-    """A whole study, checked (see the module notes for the file format)."""
-
-    name: str
-    source: str
-    limits: dict
-    rig_designs: bool
-    designs: tuple[DesignEntry, ...]
-    operating: Operating
-    cfd: CfdSettings
-    measured_Nm: tuple[tuple[str, float], ...]
-    gears: GearSettings | None
-    prints: PrintSettings
-    raw: dict = field(repr=False, default_factory=dict)
-
-    def to_record(self) -> dict:
-        """Plain data for ``study.json`` and the content hashes."""
-        return {
-            "name": self.name,
-            "source": self.source,
-            "limits": dict(self.limits),
-            "rig_designs": self.rig_designs,
-            "designs": [d.to_record() for d in self.designs],
-            "operating": vars(self.operating).copy(),
-            "cfd": {"run": self.cfd.run, "preset": self.cfd.preset, "np": self.cfd.n_procs,
-                    "set": dict(self.cfd.settings), "cd": dict(self.cfd.supplied_cd),
-                    "executor": self.cfd.executor, "mode": self.cfd.mode, "partition": self.cfd.partition,
-                    "max_parallel": self.cfd.max_parallel, "time_limit_s": self.cfd.time_limit_s},
-            "measured_torques_Nm": dict(self.measured_Nm),
-            "gears": None if self.gears is None else self.gears.to_record(),
-            "prints": vars(self.prints).copy(),
-        }
 
 
 # --------------------------------------------------------------------------
@@ -363,17 +228,16 @@ _LIMIT_KEYS = {
 }
 
 
-def _limits(reader: _Reader) -> dict:
+def _limits(reader: _Reader) -> FrameLimits:
     out = {}
     for key, (field_name, kind, default) in _LIMIT_KEYS.items():
         out[field_name] = reader.quantity(key, kind, default)
     out["max_ribs"] = reader.integer("max_ribs", 8, low=2, high=12)
     reader.done()
     try:
-        FrameLimits(**out)
+        return FrameLimits(**out)
     except InvalidDesign as exc:
         raise reader.error(str(exc)) from None
-    return out
 
 
 def _design(reader: _Reader) -> DesignEntry:
@@ -464,36 +328,10 @@ def _gears(reader: _Reader) -> GearSettings:
     return settings
 
 
-def gear_design(settings: GearSettings):
-    """The :class:`gears.pair.GearPairDesign` of a study's gear settings."""
-
-    def length(text):
-        try:
-            return parse_quantity(text, "length", "mm")
-        except UnitError as exc:
-            raise InvalidDesign("bore", str(exc)) from None
-
-    table = None
-    if settings.ratio_table is not None:
-        theta, ratio = read_ratio_table(settings.ratio_table)
-        table = (tuple(theta), tuple(ratio))
-    return GearPairDesign(
-        centre_distance_m=settings.centre_distance_m, teeth=settings.teeth,
-        pressure_angle_rad=settings.pressure_angle_rad,
-        body=BodySpec(settings.thickness_m, Bore.parse(settings.bore, length)),
-        g0=settings.g0, slope_per_rad=settings.slope_per_rad, eccentricity=settings.eccentricity,
-        ratio_table=table, expression=settings.expression, backlash_m=settings.backlash_m)
-
-
-def gear_requirements(settings: GearSettings) -> JumpRequirements:
-    """The leg's jump of a study's gear settings."""
-    return JumpRequirements(settings.body_mass_kg, settings.jump_height_m, settings.stroke_m)
-
-
 def _check_gears(reader: _Reader, settings: GearSettings) -> None:
     try:
-        gear_design(settings)
-        gear_requirements(settings)
+        settings.pair_design()
+        settings.jump()
     except InvalidDesign as exc:
         raise reader.error(str(exc)) from None
 
@@ -574,16 +412,16 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
             raise cfd_reader.error(f"C_d of {key!r} must be a number in (0, {MAX_CD:g}], got "
                                    f"{_shown(value)}", "cd")
         supplied.append((key, float(value)))
-    executor = cfd_reader.text("executor", "local", ("local", "slurm"))
-    mode = cfd_reader.text("mode", "uniform", CFD_MODES)
-    tails = mode in ("tail", "both")
+    executor = Executor(cfd_reader.text("executor", "local", tuple(e.value for e in Executor)))
+    mode = CfdMode(cfd_reader.text("mode", "uniform", CFD_MODES))
+    tails = mode.tails
     if operating.metric == CFD_METRIC and not (tails and run):
         raise cfd_reader.error(f"[operating] metric = {CFD_METRIC!r} ranks by the tail cases' CFD torque, but "
-                               + ("[cfd] run = false" if tails else f"mode = {mode!r} runs no tail case")
+                               + ("[cfd] run = false" if tails else f"mode = {mode.value!r} runs no tail case")
                                + "; set mode = 'tail' or 'both' and run = true", "mode")
     tail_radius = TailDesign().tail_radius_m
     if tails and abs(operating.tail_radius_m - tail_radius) > 1e-6 * tail_radius:
-        raise cfd_reader.error(f"mode = {mode!r} spins each design's tail, whose DIs sit {tail_radius * 100:g} cm "
+        raise cfd_reader.error(f"mode = {mode.value!r} spins each design's tail, whose DIs sit {tail_radius * 100:g} cm "
                                f"from the axis, but [operating] tail_radius is {operating.tail_radius_m * 100:g} cm; "
                                "the tail case and the models would be at different radii", "mode")
     partition = cfd_reader.text("partition", None, allow_none=True)
@@ -644,9 +482,8 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         if gears is None:
             raise prints_reader.error("a pinion and rack need the [gears] table (pressure angle, "
                                       "thickness and bore)", "pinion")
-    material = prints_reader.text("material", "pla")
     try:
-        get_material(material)
+        material = get_material(prints_reader.text("material", "pla"))
     except InvalidDesign as exc:
         raise prints_reader.error(str(exc), "material") from None
     prints = PrintSettings(material=material, slice=prints_reader.flag("slice", True),

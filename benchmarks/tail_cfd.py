@@ -50,7 +50,7 @@ from cfd_cases.runner import run_case
 from cfd_cases.spec import preset
 from drag_inducers.agreement import spearman_rho
 from drag_inducers.build import build_di_set
-from drag_inducers.optimise import FrameLimits, optimise_frames
+from drag_inducers.optimise import optimise_frames
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
 
 #: The rig's stationary parts beside the tail, as assumed here (no drawing of
@@ -64,7 +64,7 @@ STATIONARY = {"housing_diameter_m": 0.012, "housing_length_m": 0.020, "arm_width
 
 def _designs() -> dict:
     spec = default_study()
-    return {d.name: build_di_set(d.design) for d in rig_designs(optimise_frames(FrameLimits(**spec.limits)))}
+    return {d.name: build_di_set(d.design) for d in rig_designs(optimise_frames(spec.limits))}
 
 
 def _write(built, out: Path, cores: int, mesh=None, mirror: bool = False, stationary=None, **options) -> Path:

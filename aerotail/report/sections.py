@@ -30,7 +30,10 @@ from aerotail.report.blocks import (
     _row,
     _spans,
 )
-from aerotail.stages.common import Outcome
+from aerotail.stages.cfd import CaseEntryStatus
+from aerotail.stages.designs import DesignStatus
+from aerotail.stages.gears import GearStageStatus, StrengthStatus, StrokeStatus
+from aerotail.stages.ranking import CdStatus
 from aerotail.units import to_unit
 from cfd_cases.records import CaseState
 from drag_inducers.torque import TorqueModel
@@ -233,17 +236,17 @@ def _items(value) -> list:
 
 
 def _status_flag(status) -> Span:
-    tones = {Outcome.BUILT: "ok", Outcome.CURRENT: "ok", CaseState.CONVERGED: "ok", Outcome.OK: "ok",
-             CaseState.NOT_CONVERGED: "warn", "skipped": "muted", Outcome.FAILED: "bad"}
+    tones = {DesignStatus.BUILT: "ok", DesignStatus.CURRENT: "ok", CaseState.CONVERGED: "ok", CdStatus.OK: "ok",
+             CaseState.NOT_CONVERGED: "warn", "skipped": "muted", DesignStatus.FAILED: "bad"}
     if status is None:
         return "–"
     text = str(status).replace("_", " ")
     tone = tones.get(str(status), "warn")
-    return Flag("FAILED" if status == Outcome.FAILED else text, tone)
+    return Flag("FAILED" if status == DesignStatus.FAILED else text, tone)
 
 
 def _row_tone(status) -> Tone | None:
-    return {Outcome.FAILED: "bad", CaseState.NOT_CONVERGED: "warn", "skipped": "muted"}.get(status)
+    return {DesignStatus.FAILED: "bad", CaseState.NOT_CONVERGED: "warn", "skipped": "muted"}.get(status)
 
 
 def _inputs_section(summary: dict) -> list[Block]:
@@ -313,7 +316,7 @@ def _designs_section(summary: dict, files: _Files) -> list[Block]:
         folder = d.get("folder")
         record = files.link_if_present(f"{folder}/design.json", "design.json", str(folder)) if folder else ("–",)
         note: Spans = ()
-        if d.get("status") == Outcome.FAILED:
+        if d.get("status") == DesignStatus.FAILED:
             note = _spans(str(d.get("error") or "no reason recorded"), " — log: ", files.link(d.get("log")))
         film = d.get("film")
         rows.append(_row(str(d.get("name", "?")), _status_flag(d.get("status")), _count(d.get("n_ribs")),
@@ -391,7 +394,7 @@ def _cfd_section(summary: dict, files: _Files) -> list[Block]:
     for c in cases:
         status = c.get("status")
         detail: list[Span | Spans] = []
-        if status in (Outcome.FAILED, "skipped", CaseState.NOT_CONVERGED) or c.get("reason"):
+        if status in (CaseEntryStatus.FAILED, "skipped", CaseState.NOT_CONVERGED) or c.get("reason"):
             detail.append(str(c.get("reason") or "no reason recorded"))
         if c.get("log"):
             detail += [" — log: " if detail else "log: ", files.link(c.get("log"))]
@@ -561,9 +564,9 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
         blocks.append(Gallery((files.picture(ranking["plot"], "ranking"),)))
 
     failed = [f"design {d.get('name', '?')}: {d.get('error') or 'no reason recorded'}"
-              for d in designs if d.get("status") == Outcome.FAILED]
+              for d in designs if d.get("status") == DesignStatus.FAILED]
     failed += [f"CFD case {c.get('design', '?')}: {c.get('reason') or 'no reason recorded'}"
-               for c in _items(_section(summary, "cfd").get("cases")) if c.get("status") == Outcome.FAILED]
+               for c in _items(_section(summary, "cfd").get("cases")) if c.get("status") == CaseEntryStatus.FAILED]
     warnings = [str(w) for w in summary.get("warnings") or []]
     blocks.append(Heading(3, "Failures and warnings"))
     if failed:
@@ -577,10 +580,10 @@ def _summary_section(summary: dict, files: _Files) -> list[Block]:
     if gears.get("enabled"):
         status = gears.get("status")
         verdict = gears.get("verdict")
-        if status == Outcome.FAILED or not verdict:
+        if status == GearStageStatus.FAILED or not verdict:
             text: list[Span] = [_status_flag(status)]
         else:
-            text = [Flag(str(verdict), "ok" if verdict == "meshes" else "warn")]
+            text = [Flag(str(verdict), "ok" if verdict == GearStageStatus.MESHES else "warn")]
         if gears.get("working_range_rad"):
             text.append(f" over {_degrees_range(gears['working_range_rad'])}")
         if isinstance(gears.get("teeth"), dict) and gears["teeth"]:
@@ -679,7 +682,7 @@ def _gear_strength_blocks(gears: dict, files: _Files) -> list[Block]:
     strength = gears.get("strength")
     if not isinstance(strength, dict):
         return []
-    if strength.get("status") != "rated":
+    if strength.get("status") != StrengthStatus.RATED:
         return [Heading(3, "Tooth strength"),
                 Para((f"Not rated: {strength.get('reason') or 'no reason recorded'}.",), "warn")]
     weakest = strength.get("weakest_tooth") if isinstance(strength.get("weakest_tooth"), dict) else {}
@@ -709,7 +712,7 @@ def _gear_stroke_blocks(gears: dict, files: _Files) -> list[Block]:
     stroke = gears.get("stroke")
     if not isinstance(stroke, dict):
         return []
-    if stroke.get("status") != "simulated":
+    if stroke.get("status") != StrokeStatus.SIMULATED:
         return [Heading(3, "The stroke"),
                 Para((f"Not simulated: {stroke.get('reason') or 'no reason recorded'}.",), "warn")]
     rows = []
@@ -780,7 +783,7 @@ def _prints_section(summary: dict, files: _Files) -> list[Block]:
 def _warnings_section(summary: dict, files: _Files) -> list[Block]:
     items: list[Spans] = [(Flag("warning", "warn"), ": " + str(w)) for w in summary.get("warnings") or []]
     for d in _items(summary.get("designs")):
-        if d.get("status") == Outcome.FAILED:
+        if d.get("status") == DesignStatus.FAILED:
             items.append(_spans(Flag("FAILED", "bad"), f" design {d.get('name', '?')}: "
                                 f"{d.get('error') or 'no reason recorded'} — log: ", files.link(d.get("log"))))
     for c in _items(_section(summary, "cfd").get("cases")):
@@ -789,10 +792,10 @@ def _warnings_section(summary: dict, files: _Files) -> list[Block]:
             items.append(_spans(flag, f" CFD case of {c.get('design', '?')}: "
                                 f"{c.get('reason') or 'no reason recorded'} — log: ", files.link(c.get("log"))))
     for r in _items(_section(summary, "ranking").get("rows")):
-        if r.get("status") == Outcome.FAILED:
+        if r.get("status") == CdStatus.FAILED:
             items.append((Flag("FAILED", "bad"), f" ranking of {r.get('design', '?')}"))
     gears = _section(summary, "gears")
-    if gears.get("enabled") and gears.get("status") == Outcome.FAILED:
+    if gears.get("enabled") and gears.get("status") == GearStageStatus.FAILED:
         reasons = "; ".join(str(v) for v in gears.get("reasons") or []) or "no reason recorded"
         items.append((Flag("FAILED", "bad"), f" gear pair: {reasons}"))
     for p in _items(_section(summary, "prints").get("parts")):

@@ -16,11 +16,15 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import asdict
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from enum import StrEnum
 from pathlib import Path
 
 from aerotail.rank_inputs import di_placement
-from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
+from aerotail.stages.common import StageInputs, StudyProgress, frozen, plain, stage_current, write_stamp
+from aerotail.stages.designs import DesignRow, DesignsResult
+from aerotail.study_spec import CfdMode, Executor, StudySpec
 from cfd_cases.pictures import ACROSS_DI_PNG, ROTATION_PLANE_PNG, rotor_pictures
 from cfd_cases.records import CaseState, RotorRecord
 from cfd_cases.rotor import write_tail_case
@@ -34,31 +38,151 @@ from cfd_cases.writer import write_case
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.records import file_digest, json_digest
 
-__all__ = ["TAIL_CASES", "cfd_stage"]
+__all__ = ["TAIL_CASES", "CaseEntry", "CaseEntryStatus", "CfdStageResult", "cfd_stage"]
 
 #: The folder of the tail cases, beside ``cases/``.
 TAIL_CASES = "tail-cases"
 
-#: ``[cfd] mode`` -> (uniform cases, tail cases).
-_KINDS = {"uniform": (True, False), "tail": (False, True), "both": (True, True)}
+
+class CaseEntryStatus(StrEnum):
+    """Where a study's case is: the case's own state, or handed to Slurm."""
+
+    CONVERGED = CaseState.CONVERGED.value
+    NOT_CONVERGED = CaseState.NOT_CONVERGED.value
+    FAILED = CaseState.FAILED.value
+    RUNNING = CaseState.RUNNING.value
+    PENDING = CaseState.PENDING.value
+    #: Queued on Slurm, not started yet.
+    SUBMITTED = "submitted"
+
+    @property
+    def finished(self) -> bool:
+        return self in (CaseEntryStatus.CONVERGED, CaseEntryStatus.NOT_CONVERGED)
+
+    @property
+    def on_slurm(self) -> bool:
+        return self in (CaseEntryStatus.SUBMITTED, CaseEntryStatus.RUNNING)
 
 
-def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> dict:
+@dataclass(frozen=True)
+class CaseEntry:
+    """One case of the study (``cases/NAME`` or ``tail-cases/NAME``): its
+    status and the figures read from its own files."""
+
+    design: str
+    case: str
+    status: CaseEntryStatus
+    values: Mapping
+
+    def get(self, key: str, default=None):
+        return self.values.get(key, default)
+
+    @property
+    def reason(self) -> str | None:
+        return self.values.get("reason")
+
+    def to_record(self) -> dict:
+        return {"design": self.design, "case": self.case, "status": self.status, **plain(self.values)}
+
+    @classmethod
+    def from_record(cls, record: Mapping) -> "CaseEntry":
+        values = {k: v for k, v in record.items() if k not in ("design", "case", "status")}
+        return cls(record["design"], record["case"], CaseEntryStatus(str(record["status"])), frozen(values))
+
+    def warning(self, tail: bool) -> str | None:
+        """What the study says of this case, if anything."""
+        kind = "tail case" if tail else "CFD case"
+        if self.status == CaseEntryStatus.FAILED:
+            gives = "gives no CFD torque" if tail else "is not ranked"
+            return f"{kind} {self.design} failed and {gives}: {self.reason}"
+        if self.status.on_slurm:
+            gives = "gives no CFD torque" if tail else "not ranked"
+            return (f"{kind} {self.design} is {self.status} on Slurm and {gives} yet: run the study again "
+                    f"when the batch has finished")
+        if self.status == CaseEntryStatus.NOT_CONVERGED:
+            return (f"{kind} {self.design} stopped at the iteration cap without meeting the "
+                    + ("torque rule; its torque is the mean of the last window" if tail else
+                       "C_d rule; its C_d is used, labelled as such"))
+        return None
+
+
+@dataclass(frozen=True)
+class CfdStageResult:
+    """The study's ``cfd`` section: its settings, whether OpenFOAM (or Slurm)
+    was there, and every case."""
+
+    enabled: bool
+    preset: str
+    mode: CfdMode
+    cases: tuple[CaseEntry, ...] = ()
+    #: The tail cases; None when the mode asks for none.
+    tail_cases: tuple[CaseEntry, ...] | None = None
+    available: bool | None = None
+    note: str | None = None
+    #: Where the cases ran; None when the CFD is switched off.
+    executor: Executor | None = None
+    slurm: Mapping | None = None
+    tail_slurm: Mapping | None = None
+
+    def to_record(self) -> dict:
+        record = {"enabled": self.enabled, "preset": self.preset, "mode": self.mode,
+                  "cases": [c.to_record() for c in self.cases]}
+        if self.tail_cases is not None:
+            record["tail_cases"] = [c.to_record() for c in self.tail_cases]
+        if self.executor is not None:
+            record["executor"] = self.executor
+        record.update(available=self.available, note=self.note)
+        for key in ("slurm", "tail_slurm"):
+            if getattr(self, key) is not None:
+                record[key] = plain(getattr(self, key))
+        return record
+
+    @classmethod
+    def from_record(cls, record: Mapping) -> "CfdStageResult":
+        tails = record.get("tail_cases")
+        executor = record.get("executor")
+        return cls(enabled=bool(record.get("enabled")), preset=record.get("preset"),
+                   mode=CfdMode(record.get("mode", CfdMode.UNIFORM)),
+                   cases=tuple(CaseEntry.from_record(c) for c in record.get("cases", [])),
+                   tail_cases=None if tails is None else tuple(CaseEntry.from_record(c) for c in tails),
+                   available=record.get("available"), note=record.get("note"),
+                   executor=None if executor is None else Executor(executor),
+                   slurm=None if record.get("slurm") is None else frozen(record["slurm"]),
+                   tail_slurm=None if record.get("tail_slurm") is None else frozen(record["tail_slurm"]))
+
+    def warnings(self) -> list[str]:
+        out = []
+        if self.enabled and not self.available:
+            out.append(f"{self.note}: the ranking uses supplied or catalogue C_d values, labelled as such")
+        out += [w for w in (c.warning(tail=False) for c in self.cases) if w]
+        for case in self.tail_cases or ():
+            if case.warning(tail=True):
+                out.append(case.warning(tail=True))
+            if case.get("pictures_note"):
+                out.append(f"tail case {case.design}: {case.get('pictures_note')}")
+        return out
+
+
+def cfd_stage(inputs: StageInputs, designs: DesignsResult) -> CfdStageResult:
     """Write and run the cases of every built design; the study's ``cfd`` section.
 
     ``cases`` lists the uniform-flow cases, ``tail_cases`` (with ``mode``
     ``"tail"`` or ``"both"``) the tail cases.
     """
-    uniform, tails = _KINDS[spec.cfd.mode]
+    return CfdStageResult.from_record(_cfd_section(inputs.spec, designs.built, inputs.out, inputs.progress))
+
+
+def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progress: StudyProgress) -> dict:
+    """The ``cfd`` section as plain data, the cases written and run on the way."""
+    uniform, tails = spec.cfd.mode.uniform, spec.cfd.mode.tails
     section = {"enabled": spec.cfd.run, "preset": spec.cfd.preset, "mode": spec.cfd.mode, "cases": []}
     if tails:
         section["tail_cases"] = []
     if not spec.cfd.run:
         section.update(available=None, note="CFD switched off in the study ([cfd] run = false)")
         return section
-    built = [row for row in designs if row["status"] != Outcome.FAILED]
     section["executor"] = spec.cfd.executor
-    if spec.cfd.executor == "slurm":
+    if spec.cfd.executor == Executor.SLURM:
         return _slurm_cfd_stage(spec, built, out, section, progress, uniform, tails)
     available, note = openfoam_available()
     section.update(available=available, note=note)
@@ -67,22 +191,22 @@ def cfd_stage(spec, designs: list[dict], out: Path, progress: StudyProgress) -> 
     if uniform:
         progress.stage("running CFD cases", len(built))
         for row in built:
-            name = row["name"]
+            name = row.name
             case = out / "cases" / name
-            entry = {"design": name, "case": f"cases/{name}", "status": Outcome.FAILED, "cd": None,
+            entry = {"design": name, "case": f"cases/{name}", "status": CaseEntryStatus.FAILED, "cd": None,
                      "convergence_plot": None}
             try:
                 _write_study_case(spec, row, case)
                 run_case(case, on_progress=_told(progress, name))
                 entry = _case_entry(name, case, out)
             except (AerotailError, OSError) as exc:
-                entry.update(status=Outcome.FAILED, reason=f"{type(exc).__name__}: {exc}")
+                entry.update(status=CaseEntryStatus.FAILED, reason=f"{type(exc).__name__}: {exc}")
             section["cases"].append(entry)
             progress.step(summary_line(entry, f"case {entry['design']}"))
     if tails:
         progress.stage("running tail cases", len(built))
         for row in built:
-            name = row["name"]
+            name = row.name
             case = out / TAIL_CASES / name
             entry = _failed_tail_entry(name)
             try:
@@ -103,10 +227,10 @@ def _told(progress: StudyProgress, label: str):
     return told
 
 
-def _write_study_case(spec, row: dict, case: Path) -> None:
+def _write_study_case(spec: StudySpec, row: DesignRow, case: Path) -> None:
     """Write (or keep, when its inputs are unchanged) the CFD case of a built design."""
-    name = row["name"]
-    design = row["_record"]
+    name = row.name
+    design = row.record
     mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
     case_spec = CfdCaseSpec(name=name, frontal_area_m2=design.reference_area_m2,
                             ref_length_m=design.reference_length_m,
@@ -138,11 +262,11 @@ def _case_entry(name: str, case: Path, out: Path) -> dict:
     return entry
 
 
-def _write_study_tail(spec, row: dict, case: Path) -> None:
+def _write_study_tail(spec: StudySpec, row: DesignRow, case: Path) -> None:
     """Write (or keep, when its inputs are unchanged) the tail case of a built design."""
-    design = row["_record"]
+    design = row.record
     mesh = make_preset(spec.cfd.preset, **dict(spec.cfd.settings))
-    options = {"name": row["name"], "omega_rad_per_s": spec.operating.omega_rad_per_s, "mesh": mesh,
+    options = {"name": row.name, "omega_rad_per_s": spec.operating.omega_rad_per_s, "mesh": mesh,
                "preset_name": spec.cfd.preset, "n_procs": spec.cfd.n_procs}
     files = design.record.get("files") if isinstance(design.record.get("files"), dict) else {}
     rotor = files.get("rotor") if isinstance(files.get("rotor"), dict) else {}
@@ -157,7 +281,7 @@ def _write_study_tail(spec, row: dict, case: Path) -> None:
 
 
 def _failed_tail_entry(name: str) -> dict:
-    return {"design": name, "case": f"{TAIL_CASES}/{name}", "status": Outcome.FAILED, "torque_Nm": None,
+    return {"design": name, "case": f"{TAIL_CASES}/{name}", "status": CaseEntryStatus.FAILED, "torque_Nm": None,
             "convergence_plot": None, "pictures": []}
 
 
@@ -206,7 +330,7 @@ def _tail_entry(name: str, case: Path, out: Path, progress: StudyProgress | None
     return entry
 
 
-def _submit(folder: Path, cases: list[Path], spec, section: dict, key: str, what: str) -> None:
+def _submit(folder: Path, cases: list[Path], spec: StudySpec, section: dict, key: str, what: str) -> None:
     """Hand ``cases`` to Slurm as one job array in the batch folder ``folder``."""
     options = BatchOptions(ntasks_per_case=spec.cfd.n_procs, max_parallel=spec.cfd.max_parallel,
                            time_limit_s=spec.cfd.time_limit_s, partition=spec.cfd.partition)
@@ -228,12 +352,13 @@ def _submit(folder: Path, cases: list[Path], spec, section: dict, key: str, what
 def _on_slurm(entry: dict) -> dict:
     """An entry of a case not finished yet: queued (``submitted``) or running."""
     if entry["status"] in (CaseState.PENDING, CaseState.RUNNING):
-        entry["status"] = Outcome.SUBMITTED if entry["status"] == CaseState.PENDING else CaseState.RUNNING
+        entry["status"] = (CaseEntryStatus.SUBMITTED if entry["status"] == CaseState.PENDING
+                           else CaseEntryStatus.RUNNING)
         entry["reason"] = "on Slurm; run the study again when the batch has finished"
     return entry
 
 
-def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict, progress: StudyProgress,
+def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, section: dict, progress: StudyProgress,
                      uniform: bool = True, tails: bool = False) -> dict:
     """Write every case and hand the unfinished ones to Slurm, one job array
     per kind (``cases/`` and ``tail-cases/`` are the batch folders).
@@ -245,21 +370,21 @@ def _slurm_cfd_stage(spec, built: list[dict], out: Path, section: dict, progress
     section.update(available=None, note="CFD cases submitted to Slurm")
     cases, tail_cases = [], []
     for row in built if uniform else []:
-        case = out / "cases" / row["name"]
+        case = out / "cases" / row.name
         try:
             _write_study_case(spec, row, case)
-            cases.append((row["name"], case))
+            cases.append((row.name, case))
         except (AerotailError, OSError) as exc:
-            section["cases"].append({"design": row["name"], "case": f"cases/{row['name']}",
-                                     "status": Outcome.FAILED, "cd": None, "convergence_plot": None,
+            section["cases"].append({"design": row.name, "case": f"cases/{row.name}",
+                                     "status": CaseEntryStatus.FAILED, "cd": None, "convergence_plot": None,
                                      "reason": f"{type(exc).__name__}: {exc}"})
     for row in built if tails else []:
-        case = out / TAIL_CASES / row["name"]
+        case = out / TAIL_CASES / row.name
         try:
             _write_study_tail(spec, row, case)
-            tail_cases.append((row["name"], case))
+            tail_cases.append((row.name, case))
         except (AerotailError, OSError) as exc:
-            section["tail_cases"].append({**_failed_tail_entry(row["name"]),
+            section["tail_cases"].append({**_failed_tail_entry(row.name),
                                           "reason": f"{type(exc).__name__}: {exc}"})
     if cases:
         _submit(out / "cases", [case for _, case in cases], spec, section, "slurm", "CFD cases")

@@ -1,35 +1,24 @@
-"""What every stage of a study shares: its progress and its stamps."""
+"""What every stage of a study shares: its inputs, its result's form, its
+progress and its stamps."""
 
 from __future__ import annotations
 
-from enum import StrEnum
+import copy
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Protocol
 
+from aerotail.study_spec import StudySpec
 from geomtools.records import RecordFileError, Schema, read_record, write_record
 
-__all__ = ["STAGE_SCHEMA", "Outcome", "StudyProgress", "stage_current", "write_stamp"]
+__all__ = ["STAGE_SCHEMA", "Stage", "StageInputs", "StageResult", "StudyProgress", "frozen", "plain",
+           "stage_current", "write_stamp"]
 
 #: Schema of a stage's stamp (``gears/stage.json``, ``prints/stage.json``,
 #: ``cases/NAME/study_inputs.json``): the hash of the inputs it was made from.
 STAGE_SCHEMA = Schema("aerotail-study-stage", 1)
-
-
-class Outcome(StrEnum):
-    """How a design, a study's case entry or a stage ended, beside the case
-    states of :class:`cfd_cases.records.CaseState` that a case entry also takes."""
-
-    #: Made by this run.
-    BUILT = "built"
-    #: Kept: an earlier run made it from the same inputs.
-    CURRENT = "current"
-    #: Could not be made; the entry holds the reason.
-    FAILED = "failed"
-    #: A case handed to Slurm and not finished yet.
-    SUBMITTED = "submitted"
-    #: A ranking row with a C_d that is not from this study's CFD.
-    OK = "ok"
-    #: The print stage wrote and checked its parts.
-    DONE = "done"
 
 
 class StudyProgress:
@@ -43,6 +32,55 @@ class StudyProgress:
 
     def detail(self, description: str) -> None:
         """What the current step is doing (CFD iterations)."""
+
+
+@dataclass(frozen=True)
+class StageInputs:
+    """What every stage is given: the checked study, its folder, whether
+    designs get preview pictures, and where progress goes."""
+
+    spec: StudySpec
+    out: Path
+    preview: bool = True
+    progress: StudyProgress = StudyProgress()
+
+
+class StageResult(Protocol):
+    """What a stage returns: frozen, its section of ``study.json`` and back,
+    and the warnings the study lists for it."""
+
+    def to_record(self) -> Any: ...
+
+    def warnings(self) -> list[str]: ...
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One entry of the study's list of stages.
+
+    ``run(inputs, *needed)`` is called with the :class:`StageInputs` and the
+    results of the stages named in ``needs``, in that order; its result is
+    the study's section ``key`` and its time is reported as ``label``.
+    """
+
+    key: str
+    label: str
+    run: Callable[..., StageResult]
+    needs: tuple[str, ...] = ()
+
+
+def frozen(record: Mapping | None) -> Mapping:
+    """A read-only copy of a section's plain data."""
+    return MappingProxyType(copy.deepcopy(dict(record or {})))
+
+
+def plain(value: Any) -> Any:
+    """``value`` with every read-only mapping made a dict again (for records)."""
+    if isinstance(value, Mapping):
+        return {key: plain(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(item) for item in value]
+    return value
 
 
 def write_stamp(path: Path, record: dict) -> dict:

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
-from aerotail.stages.common import Outcome, StudyProgress
+from aerotail.stages.common import StageInputs, frozen, plain
+from aerotail.stages.frames import FrameStageResult
+from aerotail.study_spec import StudySpec
 from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
 from drag_inducers.films import FilmDesign
@@ -15,16 +20,85 @@ from drag_inducers.rig import rig_entries
 from geomtools.errors import AerotailError, InfeasibleDesign
 from geomtools.export import atomic_write_text
 from geomtools.outdir import staged_folder
-from geomtools.materials import get_material
 from geomtools.records import RecordFileError, json_digest
 
-__all__ = ["design_stage", "resolve_designs"]
+__all__ = ["DesignRow", "DesignStatus", "DesignsResult", "design_stage", "resolve_designs"]
 
 
-def resolve_designs(spec, optimisation: FrameOptimisation) -> list[tuple[str, DIDesign | None, str | None]]:
+class DesignStatus(StrEnum):
+    """How a design of the study ended (its row's ``status``)."""
+
+    #: Built by this run.
+    BUILT = "built"
+    #: Kept: an earlier run built it from the same inputs.
+    CURRENT = "current"
+    #: Could not be built; the row holds the reason.
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class DesignRow:
+    """One design of the study: its status, its figures, and, when it was
+    built in this run or kept, the design and its read-back record."""
+
+    name: str
+    status: DesignStatus
+    preview: str | None = None
+    error: str | None = None
+    #: The built design's figures (``n_ribs``, ``rim_m``, ``film`` ... ``reference_length_m``).
+    figures: Mapping = field(default_factory=dict)
+    design: DIDesign | None = field(default=None, compare=False, repr=False)
+    record: DesignRecord | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def folder(self) -> str:
+        return f"designs/{self.name}"
+
+    @property
+    def built(self) -> bool:
+        return self.status != DesignStatus.FAILED
+
+    def to_record(self) -> dict:
+        row = {"name": self.name, "folder": self.folder, "status": self.status, "preview": self.preview}
+        if self.built:
+            row.update(plain(self.figures))
+        else:
+            row.update(error=self.error, log=f"{self.folder}/error.txt")
+        return row
+
+    @classmethod
+    def from_record(cls, record: Mapping) -> "DesignRow":
+        figures = {k: v for k, v in record.items()
+                   if k not in ("name", "folder", "status", "preview", "error", "log")}
+        return cls(name=record["name"], status=DesignStatus(record["status"]), preview=record.get("preview"),
+                   error=record.get("error"), figures=frozen(figures))
+
+
+@dataclass(frozen=True)
+class DesignsResult:
+    """Every design of the study, in the study's order."""
+
+    rows: tuple[DesignRow, ...]
+
+    @property
+    def built(self) -> tuple[DesignRow, ...]:
+        return tuple(row for row in self.rows if row.built)
+
+    def to_record(self) -> list[dict]:
+        return [row.to_record() for row in self.rows]
+
+    @classmethod
+    def from_record(cls, record: list) -> "DesignsResult":
+        return cls(tuple(DesignRow.from_record(row) for row in record))
+
+    def warnings(self) -> list[str]:
+        return [f"design {row.name} failed and is not ranked: {row.error}" for row in self.rows if not row.built]
+
+
+def resolve_designs(spec: StudySpec, optimisation: FrameOptimisation) -> list[tuple[str, DIDesign | None, str | None]]:
     """Every design of the study as ``(name, DIDesign, None)`` or, when it
     cannot be made, ``(name, None, reason)``."""
-    material = get_material(spec.prints.material)
+    material = spec.prints.material
     out = []
     frames = {c.n_ribs: c for c in optimisation.candidates if c.feasible}
     if spec.rig_designs:
@@ -67,48 +141,42 @@ def _current_record(folder: Path, digest: str) -> DesignRecord | None:
     return record if record.inputs_sha256 == digest else None
 
 
-def design_stage(spec, optimisation, out: Path, preview: bool, progress: StudyProgress) -> list[dict]:
-    """Build (or keep) every design; one row per design, failures with their reason.
-
-    A built row keeps its :class:`DIDesign` under ``_design`` and its read-back
-    record under ``_record`` for the later stages (the study drops both).
-    """
-    resolved = resolve_designs(spec, optimisation)
-    progress.stage("building designs", len(resolved))
+def design_stage(inputs: StageInputs, frames: FrameStageResult) -> DesignsResult:
+    """Build (or keep) every design; one row per design, failures with their reason."""
+    resolved = resolve_designs(inputs.spec, frames.optimisation)
+    inputs.progress.stage("building designs", len(resolved))
     rows = []
     for name, design, reason in resolved:
-        folder = out / "designs" / name
-        row = {"name": name, "folder": f"designs/{name}", "status": Outcome.FAILED, "preview": None}
+        folder = inputs.out / "designs" / name
+        record = None
         if design is not None:
-            digest = json_digest({"inputs": design.to_record(), "preview": preview})
+            digest = json_digest({"inputs": design.to_record(), "preview": inputs.preview})
             try:
-                row["status"] = Outcome.CURRENT
+                status = DesignStatus.CURRENT
                 record = _current_record(folder, digest)
                 if record is None:
                     di_set = build_di_set(design)
                     di_set.record["inputs_sha256"] = digest
-                    write_di_set(di_set, folder, preview=preview)
+                    write_di_set(di_set, folder, preview=inputs.preview)
                     record = DesignRecord.from_record(folder)
-                    row["status"] = Outcome.BUILT
+                    status = DesignStatus.BUILT
             except AerotailError as exc:
                 reason = str(exc)
-                row["status"] = Outcome.FAILED
-        if row["status"] == Outcome.FAILED:
+                record = None
+        if record is None:
             # The note replaces the folder whole: an earlier build's parts do
             # not belong beside this failure.
             with staged_folder(folder, DESIGN_OUTPUT) as build:
                 atomic_write_text(build / "error.txt", f"design {name} could not be built:\n{reason}\n")
-            row.update(error=reason, log=f"designs/{name}/error.txt")
+            row = DesignRow(name, DesignStatus.FAILED, error=reason)
         else:
             frame = design.frame
-            row.update(n_ribs=frame.n_ribs, rim_m=frame.rim_m, film=design.film.kind.value,
-                       arch=design.film.arch.value, style=int(design.style),
-                       frontal_area_m2=frame.frontal_area_m2,
-                       frame_mass_kg=record.frame_mass_kg, reference_length_m=record.reference_length_m,
-                       preview=f"designs/{name}/{record.preview}" if record.preview else None)
-            row["_design"] = design
-            row["_record"] = record
+            figures = dict(n_ribs=frame.n_ribs, rim_m=frame.rim_m, film=design.film.kind.value,
+                           arch=design.film.arch.value, style=int(design.style),
+                           frontal_area_m2=frame.frontal_area_m2, frame_mass_kg=record.frame_mass_kg,
+                           reference_length_m=record.reference_length_m)
+            row = DesignRow(name, status, preview=f"designs/{name}/{record.preview}" if record.preview else None,
+                            figures=frozen(figures), design=design, record=record)
         rows.append(row)
-        progress.step(f"design {name} {row['status']}"
-                      + (f": {row['error']}" if row["status"] == Outcome.FAILED else ""))
-    return rows
+        inputs.progress.step(f"design {name} {row.status}" + ("" if row.built else f": {row.error}"))
+    return DesignsResult(tuple(rows))

@@ -13,23 +13,90 @@ does not lift off) is recorded with its reason; it does not fail the pair.
 
 from __future__ import annotations
 
-import json
 import math
 import shutil
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
-from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
-from aerotail.studyfile import gear_design, gear_requirements
+from aerotail.stages.common import StageInputs, frozen, plain, stage_current, write_stamp
+from aerotail.study_spec import StudySpec
 from gears.as_cut import read_cut_pair, simulate_pair
 from gears.choose import CandidateGrid, choose_pair, write_choice
-from gears.pair import build_pair, write_pair
+from gears.meshing import MeshVerdict
+from gears.pair import GearPair, build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
 from geomtools.errors import AerotailError, InfeasibleDesign
 from geomtools.export import atomic_write_text
-from geomtools.records import file_digest, json_digest
+from geomtools.records import Schema, file_digest, json_digest, write_record
 from prints.partset import gear_design_for
 
-__all__ = ["gear_stage"]
+__all__ = ["STROKE_SCHEMA", "STRENGTH_SCHEMA", "GearStageResult", "GearStageStatus", "StrengthStatus",
+           "StrokeStatus", "gear_stage"]
+
+#: Schema of the stage's ``strength.json``.
+STRENGTH_SCHEMA = Schema("aerotail-gear-strength", 1)
+#: Schema of the stage's ``stroke.json``.
+STROKE_SCHEMA = Schema("aerotail-gear-stroke", 1)
+
+
+class GearStageStatus(StrEnum):
+    """How the gear stage ended: the pair's mesh verdict, or why there is none."""
+
+    MESHES = MeshVerdict.MESHES.value
+    DOES_NOT_MESH = MeshVerdict.DOES_NOT_MESH.value
+    #: The pair could not be built; the section holds the reason.
+    FAILED = "failed"
+    #: The study has no ``[gears]`` table (or ``run = false``).
+    NOT_IN_THE_STUDY = "not in the study"
+
+
+class StrengthStatus(StrEnum):
+    """Whether the teeth's strength under the leg's spring was rated."""
+
+    RATED = "rated"
+    NOT_RATED = "not rated"
+
+
+class StrokeStatus(StrEnum):
+    """Whether the stroke with the pair was simulated."""
+
+    SIMULATED = "simulated"
+    NOT_SIMULATED = "not simulated"
+
+
+@dataclass(frozen=True)
+class GearStageResult:
+    """The study's ``gears`` section; with the pair itself when this run built it."""
+
+    record: Mapping
+    built: GearPair | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def enabled(self) -> bool:
+        return bool(self.record.get("enabled"))
+
+    @property
+    def status(self) -> GearStageStatus:
+        return GearStageStatus(self.record["status"])
+
+    @property
+    def meshes(self) -> bool:
+        return self.enabled and self.status == GearStageStatus.MESHES
+
+    def to_record(self) -> dict:
+        return plain(self.record)
+
+    @classmethod
+    def from_record(cls, record: Mapping) -> "GearStageResult":
+        return cls(frozen(record))
+
+    def warnings(self) -> list[str]:
+        if not self.enabled or self.status == GearStageStatus.MESHES:
+            return []
+        reasons = self.record.get("reasons") or [self.record.get("reason", "")]
+        return [f"gear pair: {self.status}: {'; '.join(reasons)}"]
 
 #: Pictures of the pair the report shows: section key -> key of the pair's files.
 _PICTURES = (("pair", "pair_picture"), ("ratio", "ratio_picture"), ("torque", "torque_picture"),
@@ -44,50 +111,51 @@ ACTUATOR_MASS_KG = 0.010
 MIN_SAFETY = 2.0
 
 
-def _strength(built, spec, folder: Path) -> dict:
+def _strength(built: GearPair, spec: StudySpec, folder: Path) -> dict:
     """The teeth's strength under the leg's spring, written to ``strength.json`` and ``.png``."""
-    g = spec.gears
     if not built.mesh.meshes:
-        return {"status": "not rated", "reason": "the pair does not mesh"}
+        return {"status": StrengthStatus.NOT_RATED, "reason": "the pair does not mesh"}
     try:
-        torque = spring_torque(gear_requirements(g), built.design.turn_rad,
-                               float(built.pitch.theta[0]))
+        torque = spring_torque(spec.gears.jump(), built.design.turn_rad, float(built.pitch.theta[0]))
         report = pair_strength(built, torque, spec.prints.material)
     except AerotailError as exc:
-        return {"status": "not rated", "reason": str(exc)}
-    record = report.to_record()
-    atomic_write_text(folder / "strength.json", json.dumps(record, indent=1) + "\n")
+        return {"status": StrengthStatus.NOT_RATED, "reason": str(exc)}
+    try:
+        record = write_record(folder / "strength.json", STRENGTH_SCHEMA, report.to_record())
+    except ValueError as exc:  # a NaN or infinity: the rating is not a number to keep
+        return {"status": StrengthStatus.NOT_RATED, "reason": str(exc)}
     strength_plot(report, folder / "strength.png")
     summary = {key: record[key] for key in ("min_safety_factor", "weakest_tooth", "weakest_theta_rad",
                                              "max_stress_Pa", "allowable_stress_Pa", "material",
                                              "layers", "face_width_m", "torque")}
-    return {"status": "rated", **summary, "file": "gears/strength.json",
+    return {"status": StrengthStatus.RATED, **summary, "file": "gears/strength.json",
             "picture": "gears/strength.png"}
 
 
-def _stroke(spec, folder: Path, meshes: bool) -> dict:
+def _stroke(spec: StudySpec, folder: Path, meshes: bool) -> dict:
     """The stroke with the pair's designed and as-cut transmission, in ``stroke.json``."""
     if not meshes:
-        return {"status": "not simulated", "reason": "the pair does not mesh"}
+        return {"status": StrokeStatus.NOT_SIMULATED, "reason": "the pair does not mesh"}
     try:
-        result = simulate_pair(read_cut_pair(folder), gear_requirements(spec.gears), ACTUATOR_MASS_KG)
+        result = simulate_pair(read_cut_pair(folder), spec.gears.jump(), ACTUATOR_MASS_KG)
     except AerotailError as exc:
-        return {"status": "not simulated", "reason": str(exc)}
-    record = result.to_record()
-    record["pair"] = "gears"
-    atomic_write_text(folder / "stroke.json", json.dumps(record, indent=1) + "\n")
+        return {"status": StrokeStatus.NOT_SIMULATED, "reason": str(exc)}
+    try:
+        record = write_record(folder / "stroke.json", STROKE_SCHEMA, {**result.to_record(), "pair": "gears"})
+    except ValueError as exc:  # a NaN or infinity: the stroke is not a number to keep
+        return {"status": StrokeStatus.NOT_SIMULATED, "reason": str(exc)}
     keep = ("takeoff_speed_m_per_s", "jump_height_m", "liftoff_time_s", "liftoff")
-    return {"status": "simulated", "actuator_mass_kg": ACTUATOR_MASS_KG,
+    return {"status": StrokeStatus.SIMULATED, "actuator_mass_kg": ACTUATOR_MASS_KG,
             **{name: {key: record[name][key] for key in keep}
                for name in ("ideal", "as_cut", "ideal_over_working_range")},
             "difference": record["difference"], "file": "gears/stroke.json"}
 
 
-def _chosen(spec, design, folder: Path):
+def _chosen(spec: StudySpec, design, folder: Path):
     """The design search of ``[gears] choose``: its best pair, and its summary."""
     g = spec.gears
     grid = CandidateGrid.default(g.thickness_m)
-    result = choose_pair(design, grid, gear_requirements(g), spec.prints.material,
+    result = choose_pair(design, grid, g.jump(), spec.prints.material,
                          min_safety=MIN_SAFETY)
     record = write_choice(result, folder / "choose")
     best = record.get("best")
@@ -97,28 +165,30 @@ def _chosen(spec, design, folder: Path):
     return result.best_pair, summary
 
 
-def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
-    """Build (or keep) the gear pair of ``spec``; the study's ``gears`` section.
+def gear_stage(inputs: StageInputs) -> GearStageResult:
+    """Build (or keep) the gear pair of the study; the study's ``gears`` section.
 
-    A pair built in this run is kept under ``_built`` for the print stage.
+    A pair built in this run is kept in the result for the print stage.
     """
+    spec, out, progress = inputs.spec, inputs.out, inputs.progress
     if spec.gears is None:
-        return {"enabled": False, "status": "not in the study"}
+        return GearStageResult(frozen({"enabled": False, "status": GearStageStatus.NOT_IN_THE_STUDY}))
     g = spec.gears
     folder = out / "gears"
-    section = {"enabled": True, "folder": "gears", "status": Outcome.FAILED}
+    built = None
+    section = {"enabled": True, "folder": "gears", "status": GearStageStatus.FAILED}
     progress.stage("gear pair", None)
     try:
         table_digest = None
         if g.ratio_table is not None:
             table_digest = file_digest(Path(g.ratio_table))
         digest = json_digest({"gears": g.to_record(), "table": table_digest,
-                              "material": spec.prints.material})
+                              "material": spec.prints.material.name})
         section["inputs_sha256"] = digest
         stamp = folder / "stage.json"
         current = stage_current(stamp, digest)
         if current is None:
-            design = gear_design_for(gear_design(g), spec.prints.material)
+            design = gear_design_for(g.pair_design(), spec.prints.material)
             choice = None
             # What an earlier run wrote beside the pair goes first: a file
             # left from it would stand beside a pair it was not made for.
@@ -133,7 +203,6 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
                                            f"{choice['why']}")
             else:
                 built = build_pair(design)
-            section["_built"] = built
             record = write_pair(built, folder, pictures=True)
             current = write_stamp(stamp, {"inputs_sha256": digest, "record": record,
                                           "strength": _strength(built, spec, folder),
@@ -142,7 +211,7 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
         record = current["record"]
         files = record["files"]
         section.update(
-            status=record["verdict"], verdict=record["verdict"],
+            status=GearStageStatus(record["verdict"]), verdict=record["verdict"],
             working_range_rad=record["working_range_rad"],
             pitch_working_range_rad=record["pitch_working_range_rad"],
             module_m=record["module_m"], teeth={k: v["teeth"] for k, v in record["teeth"].items()},
@@ -153,17 +222,18 @@ def gear_stage(spec, out: Path, progress: StudyProgress) -> dict:
             strength=current.get("strength"), stroke=current.get("stroke"),
             choice=current.get("choice"))
     except AerotailError as exc:
-        section.update(status=Outcome.FAILED, reason=str(exc))
+        built = None
+        section.update(status=GearStageStatus.FAILED, reason=str(exc))
         folder.mkdir(parents=True, exist_ok=True)
         atomic_write_text(folder / "error.txt", f"the gear pair could not be built:\n{exc}\n")
         section["log"] = "gears/error.txt"
     progress.step(gear_line(section))
-    return section
+    return GearStageResult(frozen(section), built)
 
 
 def gear_line(section: dict) -> str:
     """One line on the finished gear stage."""
-    if section.get("status") == Outcome.FAILED:
+    if section.get("status") == GearStageStatus.FAILED:
         return f"gear pair failed: {section.get('reason')}"
     line = f"gear pair {section.get('status')}"
     wr = section.get("working_range_rad")
@@ -173,10 +243,10 @@ def gear_line(section: dict) -> str:
     if teeth:
         line += ", teeth " + " + ".join(str(v) for v in teeth.values())
     strength = section.get("strength") or {}
-    if strength.get("status") == "rated":
+    if strength.get("status") == StrengthStatus.RATED:
         line += f", minimum safety factor {strength['min_safety_factor']:.2f} ({strength['material']})"
     stroke = section.get("stroke") or {}
-    if stroke.get("status") == "simulated":
+    if stroke.get("status") == StrokeStatus.SIMULATED:
         line += (f", jump {stroke['as_cut']['jump_height_m']:.3f} m as cut "
                  f"({stroke['difference']['jump_height_rel'] * 100:+.1f} % from the design)")
     if section.get("reasons"):

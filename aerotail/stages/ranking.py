@@ -4,10 +4,14 @@ tail (``tau_cfd``) beside them."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import StrEnum
 
-from aerotail.stages.common import Outcome
-from cfd_cases.records import CaseState
+from aerotail.stages.cfd import CaseEntry, CaseEntryStatus, CfdStageResult
+from aerotail.stages.common import StageInputs, frozen, plain
+from aerotail.stages.designs import DesignRow, DesignsResult
+from aerotail.study_spec import StudySpec
 from drag_inducers.rank_rows import CFD_METRIC, FINISHED_TAIL_STATUSES, OperatingPoint, RankRow, TailTorque
 from drag_inducers.ranking import rank_designs
 from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
@@ -17,44 +21,82 @@ from geomtools.errors import InvalidDesign
 from geomtools.export import atomic_write_text
 from geomtools.records import Schema, write_record
 
-__all__ = ["RANKING_SCHEMA", "rank_stage"]
+__all__ = ["RANKING_SCHEMA", "CdStatus", "RankingStageResult", "rank_stage"]
 
 #: Schema of ``ranking.json``.
 RANKING_SCHEMA = Schema("aerotail-ranking", 1)
 
 
-def _cd_for(spec, row: dict, cases: dict) -> dict:
+class CdStatus(StrEnum):
+    """Where a ranking row's C_d stands (its ``status``)."""
+
+    #: From the study's CFD, which met the C_d rule.
+    CONVERGED = CaseEntryStatus.CONVERGED.value
+    #: From the study's CFD, stopped at its iteration cap.
+    NOT_CONVERGED = CaseEntryStatus.NOT_CONVERGED.value
+    #: Its case is on Slurm: not ranked yet.
+    SUBMITTED = CaseEntryStatus.SUBMITTED.value
+    RUNNING = CaseEntryStatus.RUNNING.value
+    #: Supplied in the study file or from the catalogue.
+    OK = "ok"
+    #: No C_d: the design or its case failed.
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class RankingStageResult:
+    """The study's ``ranking`` section (``ranking.csv``, ``.json``, ``.png`` beside it)."""
+
+    record: Mapping
+
+    @property
+    def rows(self) -> tuple[Mapping, ...]:
+        return tuple(self.record.get("rows") or ())
+
+    def to_record(self) -> dict:
+        return plain(self.record)
+
+    @classmethod
+    def from_record(cls, record: Mapping) -> "RankingStageResult":
+        return cls(frozen(record))
+
+    def warnings(self) -> list[str]:
+        return []
+
+
+def _cd_for(spec: StudySpec, row: DesignRow, cases: dict[str, CaseEntry]) -> dict:
     """What the ranking uses for a built design: ``status``, ``cd``, ``cd_source``,
     ``reason`` and, for a finished CFD case, ``cd_uncertainty`` and its source
     (:func:`cfd_cases.results.case_result`); a C_d supplied in the study file or
     taken from the catalogue has no stated uncertainty (None)."""
-    name = row["name"]
+    name = row.name
     case = cases.get(name)
     if case is not None:
-        if case["status"] in (CaseState.CONVERGED, CaseState.NOT_CONVERGED) and case.get("cd") is not None:
-            label = "converged" if case["status"] == CaseState.CONVERGED else "not converged: iteration cap"
-            return {"status": case["status"], "cd": case["cd"], "cd_source": f"cfd ({spec.cfd.preset} preset, {label})",
+        if case.status.finished and case.get("cd") is not None:
+            label = "converged" if case.status == CaseEntryStatus.CONVERGED else "not converged: iteration cap"
+            return {"status": CdStatus(case.status), "cd": case.get("cd"),
+                    "cd_source": f"cfd ({spec.cfd.preset} preset, {label})",
                     "cd_uncertainty": case.get("cd_uncertainty"),
                     "cd_uncertainty_source": case.get("cd_uncertainty_source")}
-        if case["status"] in (Outcome.SUBMITTED, CaseState.RUNNING):
-            return {"status": case["status"], "cd": None, "cd_source": "cfd", "reason": case.get("reason")}
-        return {"status": Outcome.FAILED, "cd": None, "cd_source": "cfd",
-                "reason": case.get("reason") or f"CFD case {case['status']}"}
+        if case.status.on_slurm:
+            return {"status": CdStatus(case.status), "cd": None, "cd_source": "cfd", "reason": case.reason}
+        return {"status": CdStatus.FAILED, "cd": None, "cd_source": "cfd",
+                "reason": case.reason or f"CFD case {case.status}"}
     supplied = dict(spec.cfd.supplied_cd)
     if name in supplied:
-        return {"status": Outcome.OK, "cd": supplied[name], "cd_source": "supplied in the study file"}
-    film = row["film"]
-    return {"status": Outcome.OK, "cd": CATALOGUE_CD[film],
+        return {"status": CdStatus.OK, "cd": supplied[name], "cd_source": "supplied in the study file"}
+    film = row.figures["film"]
+    return {"status": CdStatus.OK, "cd": CATALOGUE_CD[film],
             "cd_source": f"catalogue: published CFD of the {CATALOGUE_SHAPE[film]} ({CATALOGUE_CD[film]:g})"}
 
 
-def _tail_for(entry: dict | None) -> TailTorque | None:
+def _tail_for(entry: CaseEntry | None) -> TailTorque | None:
     """The CFD torque a tail case entry of the CFD stage gives (None without
     one); an entry whose figures a ranking cannot take is a failed one, its
     reason the refusal."""
     if entry is None:
         return None
-    status = str(entry.get("status"))
+    status = str(entry.status)
     finished = status in FINISHED_TAIL_STATUSES
     try:
         return TailTorque(status=status, torque_Nm=entry.get("torque_Nm") if finished else None,
@@ -62,9 +104,9 @@ def _tail_for(entry: dict | None) -> TailTorque | None:
                           uncertainty_source=entry.get("torque_uncertainty_source"),
                           parts_Nm=entry.get("parts") or {}, omega_rad_per_s=entry.get("omega_rad_per_s"),
                           di_radius_m=entry.get("di_radius_m"), di_count=entry.get("di_count"),
-                          origin=entry.get("case"), reason=entry.get("reason"), preset=entry.get("preset"))
+                          origin=entry.case, reason=entry.reason, preset=entry.get("preset"))
     except InvalidDesign as exc:
-        return TailTorque(status=Outcome.FAILED, origin=entry.get("case"), reason=str(exc))
+        return TailTorque(status=CdStatus.FAILED, origin=entry.case, reason=str(exc))
 
 
 def _agreement(a: dict, head: str) -> dict:
@@ -80,21 +122,20 @@ def _agreement(a: dict, head: str) -> dict:
             "model_rank": a["model_rank"], "measured_rank": a["measured_rank"]}
 
 
-def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
+def rank_stage(inputs: StageInputs, designs: DesignsResult, cfd: CfdStageResult) -> RankingStageResult:
     """Rank the built designs on their C_d; write ``ranking.csv``, ``.json`` and ``.png``."""
+    spec, out = inputs.spec, inputs.out
     op = spec.operating
     point = OperatingPoint(omega_rad_per_s=op.omega_rad_per_s, tail_radius_m=op.tail_radius_m,
                            pendulum_moment_Nm=op.pendulum_moment_Nm)
-    cases = {c["design"]: c for c in cfd.get("cases", [])}
-    tails = {c["design"]: c for c in cfd.get("tail_cases", [])}
+    cases = {c.design: c for c in cfd.cases}
+    tails = {c.design: c for c in cfd.tail_cases or ()}
     rows = []
-    for row in designs:
-        if row["status"] == Outcome.FAILED:
-            continue
-        design = row["_design"]
-        rows.append(RankRow(design=row["name"], frame=design.frame, style=design.style,
-                            origin=cases[row["name"]]["case"] if row["name"] in cases else None,
-                            tail=_tail_for(tails.get(row["name"])), **_cd_for(spec, row, cases)))
+    for row in designs.built:
+        design = row.design
+        rows.append(RankRow(design=row.name, frame=design.frame, style=design.style,
+                            origin=cases[row.name].case if row.name in cases else None,
+                            tail=_tail_for(tails.get(row.name)), **_cd_for(spec, row, cases)))
     measured = {k: v for k, v in spec.measured_Nm if any(r.design == k for r in rows)}
     if rows:
         ranking = rank_designs(rows, point, metric=op.metric, measured_torques_Nm=measured or None)
@@ -105,12 +146,12 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
         record = {"rows": [], "agreement": None}
         csv_text = ",".join(CSV_COLUMNS) + "\n"
     # Designs that could not be built have no frame: they are listed, unranked.
-    for row in designs:
-        if row["status"] == Outcome.FAILED:
-            cells = {"design": row["name"], "status": Outcome.FAILED}
+    for row in designs.rows:
+        if not row.built:
+            cells = {"design": row.name, "status": CdStatus.FAILED}
             csv_text += ",".join(cells.get(column, "") for column in CSV_COLUMNS) + "\n"
-            record["rows"].append({"design": row["name"], "status": Outcome.FAILED, "rank": None,
-                                   "cd": None, "cd_source": None, "reason": row.get("error")})
+            record["rows"].append({"design": row.name, "status": CdStatus.FAILED, "rank": None,
+                                   "cd": None, "cd_source": None, "reason": row.error})
     atomic_write_text(out / "ranking.csv", csv_text)
     write_record(out / "ranking.json", RANKING_SCHEMA, record)
     plot = None
@@ -130,11 +171,11 @@ def rank_stage(spec, designs: list[dict], cfd: dict, out: Path) -> dict:
         agreement = _agreement(record["agreement"], "Against the measured torques: ")
     by_metric = record.get("agreement_by_metric") or {}
     tail_agreement = _agreement(by_metric[CFD_METRIC], "") if CFD_METRIC in by_metric else None
-    return {"metric": op.metric, "omega_rad_per_s": op.omega_rad_per_s,
+    return RankingStageResult(frozen({"metric": op.metric, "omega_rad_per_s": op.omega_rad_per_s,
             "tail_radius_m": op.tail_radius_m, "speed_m_per_s": op.speed_m_per_s,
             "csv": "ranking.csv", "json": "ranking.json", "plot": plot, "rows": record["rows"],
             "agreement": agreement, "agreement_by_metric": record.get("agreement_by_metric"),
             "separation": record.get("separation"),
             "mean_abs_rel_error": record.get("mean_abs_rel_error"),
             "tail_cfd": record.get("tail_cfd"), "tail_agreement": tail_agreement,
-            "style_pairs": record.get("style_pairs")}
+            "style_pairs": record.get("style_pairs")}))

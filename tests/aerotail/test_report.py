@@ -509,6 +509,9 @@ def test_the_report_gains_the_tail_cases_and_the_rig_table(tmp_path):
     the pairs the CFD cannot separate and style 2 against style 1 per frame."""
     from dataclasses import replace
 
+    from aerotail.stages.cfd import CfdStageResult
+    from aerotail.stages.common import StageInputs
+    from aerotail.stages.designs import DesignRow, DesignsResult, DesignStatus
     from aerotail.stages.ranking import rank_stage
     from aerotail.studyfile import default_study
     from drag_inducers.optimise import optimise_frames
@@ -516,8 +519,9 @@ def test_the_report_gains_the_tail_cases_and_the_rig_table(tmp_path):
 
     spec = default_study()
     spec = replace(spec, operating=replace(spec.operating, metric="tau_cfd"), cfd=replace(spec.cfd, mode="tail"))
-    designs = [{"name": item.name, "status": "built", "film": item.design.film.kind.value, "_design": item.design}
-               for item in rig_designs(optimise_frames(PUBLISHED_LIMITS))]
+    designs = DesignsResult(tuple(
+        DesignRow(item.name, DesignStatus.BUILT, figures={"film": item.design.film.kind.value}, design=item.design)
+        for item in rig_designs(optimise_frames(PUBLISHED_LIMITS))))
     entries = []
     for name, torque in TAIL_TORQUES_mNm.items():
         folder = f"tail-cases/{name}"
@@ -536,7 +540,7 @@ def test_the_report_gains_the_tail_cases_and_the_rig_table(tmp_path):
     entries.append({"design": "x.1", "case": "tail-cases/x.1", "status": "failed", "torque_Nm": None,
                     "reason": "snappyHexMesh finished with mesh errors", "pictures": []})
     cfd = {"enabled": True, "available": True, "preset": "ci", "mode": "tail", "cases": [], "tail_cases": entries}
-    ranking = rank_stage(spec, designs, cfd, tmp_path)
+    ranking = rank_stage(StageInputs(spec, tmp_path), designs, CfdStageResult.from_record(cfd)).to_record()
     summary = {"study": {"name": "tail report"}, "cfd": cfd, "ranking": ranking}
     paths = write_report(summary, tmp_path)
     html = paths["html"].read_text()

@@ -69,7 +69,7 @@ def test_a_full_study_file_reads_in_si(tmp_path):
     path.write_text(GOOD)
     spec = load_study(path)
     assert spec.name == "two sweeps"
-    assert spec.limits == pytest.approx({"frame_length_m": 0.12, "max_width_m": 0.05,
+    assert spec.to_record()["limits"] == pytest.approx({"frame_length_m": 0.12, "max_width_m": 0.05,
                                          "max_reach_m": 0.05, "min_rim_m": 0.002, "max_ribs": 6})
     assert spec.operating.pendulum_moment_Nm == pytest.approx(0.048)
     assert spec.operating.omega_rad_per_s == pytest.approx(150.0)

@@ -18,7 +18,7 @@ from cfd_cases.rotor_results import any_case_result, rotor_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import preset
 from drag_inducers.build import build_di_set
-from drag_inducers.optimise import FrameLimits, optimise_frames
+from drag_inducers.optimise import optimise_frames
 from drag_inducers.rig import rig_designs
 from geomtools.errors import InvalidDesign, MeshDefect
 
@@ -195,7 +195,7 @@ def test_written_rotor_case(tmp_path):
 @pytest.fixture(scope="module")
 def tail_design():
     spec = default_study()
-    designs = {d.name: d.design for d in rig_designs(optimise_frames(FrameLimits(**spec.limits)))}
+    designs = {d.name: d.design for d in rig_designs(optimise_frames(spec.limits))}
     built = build_di_set(designs["a.2"])
     return built
 
