@@ -1,4 +1,4 @@
-"""The blocks a report is made of, and the constants both renderers share."""
+"""The blocks a report is made of, and the list of its sections."""
 
 from __future__ import annotations
 
@@ -21,30 +21,6 @@ SECTIONS = (
     ("timing", "Timing"),
     ("inputs", "Study inputs"),
 )
-
-#: How a unit the conversions spell (``aerotail.units``) is written for a reader.
-_UNIT_TEXT = {"mNm": "mN m", "cm2": "cm²", "cm3": "cm³", "deg": "°", "m2": "m²", "m3": "m³"}
-
-#: Key suffix of an SI record field -> the unit to show it in (compound suffixes first).
-_SI_SUFFIXES = (
-    ("_rad_per_s", "rad/s"),
-    ("_per_rad", "1/rad"),
-    ("_m_per_s", "m/s"),
-    ("_kg_per_m3", "kg/m3"),
-    ("_m2", "cm2"),
-    ("_m3", "cm3"),
-    ("_Nm", "mNm"),
-    ("_rad", "deg"),
-    ("_kg", "g"),
-    ("_m", "mm"),
-    ("_s", "s"),
-)
-
-#: Key suffix of a field already in a non-SI unit -> that unit, shown unconverted.
-_NAMED_SUFFIXES = (("_deg", "deg"), ("_mm", "mm"), ("_g", "g"), ("_pct", "%"))
-
-#: File signatures of the pictures the page can embed.
-_PICTURE_TYPES = ((b"\x89PNG\r\n\x1a\n", "image/png"), (b"GIF87a", "image/gif"), (b"GIF89a", "image/gif"))
 
 Tone = Literal["ok", "warn", "bad", "muted"]
 
@@ -134,7 +110,8 @@ class Gallery:
 Block = Heading | Para | Bullets | Table | Gallery
 
 
-def _spans(*parts: Span | Spans) -> Spans:
+def spans(*parts: Span | Spans) -> Spans:
+    """The spans of ``parts``, each a span or a tuple of them, in one flat tuple."""
     out: list[Span] = []
     for part in parts:
         out.extend(part if isinstance(part, tuple) else (part,))
@@ -161,7 +138,6 @@ def write_spans(spans: Spans, link: Callable[[str, str], str], flag: Callable[["
     return "".join(out)
 
 
-def _row(*cells: Span | Spans, tone: Tone | None = None) -> Row:
-    return Row(tuple(_spans(cell) for cell in cells), tone)
-
-
+def row(*cells: Span | Spans, tone: Tone | None = None) -> Row:
+    """A table row, each cell a span or a tuple of them."""
+    return Row(tuple(spans(cell) for cell in cells), tone)

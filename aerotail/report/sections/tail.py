@@ -10,9 +10,9 @@ cases gets none of these blocks.
 
 from __future__ import annotations
 
-from aerotail.report.blocks import Block, Gallery, Heading, Para, Table, _row, _spans
-from aerotail.report.sections import (_count, _duration, _Files, _is_number, _items, _num, _percent, _row_tone,
-                                      _section, _status_flag)
+from aerotail.report.blocks import Block, Gallery, Heading, Para, Table, row
+from aerotail.report.formatting import (StudyFiles, case_cell, count, duration, is_number, items, num, percent,
+                                        reason_and_log, row_tone, section, status_flag)
 from cfd_cases.records import CaseState
 
 __all__ = ["rig_blocks", "tail_case_blocks"]
@@ -26,24 +26,24 @@ _PAIRS_SHOWN = 20
 
 def _torque(value, spread) -> str:
     """``12.34 ± 0.20`` in mN m, or the torque alone, or a dash."""
-    text = _num(value, "mNm")
-    if _is_number(value) and _is_number(spread):
-        text += f" ± {_num(spread, 'mNm')}"
+    text = num(value, "mNm")
+    if is_number(value) and is_number(spread):
+        text += f" ± {num(spread, 'mNm')}"
     return text
 
 
-def tail_case_blocks(summary: dict, files: _Files) -> list[Block]:
+def tail_case_blocks(summary: dict, files: StudyFiles) -> list[Block]:
     """The tail cases: a table of their torques by part, their velocity slices and convergence."""
-    cfd = _section(summary, "cfd")
+    cfd = section(summary, "cfd")
     if "tail_cases" not in cfd:
         return []
-    cases = _items(cfd.get("tail_cases"))
+    cases = items(cfd.get("tail_cases"))
     blocks: list[Block] = [Heading(3, "Spinning tail")]
     if not cases:
         return blocks + [Para(("No tail case was set up.",), "muted")]
     ran = [c for c in cases if c.get("status") in (CaseState.CONVERGED, CaseState.NOT_CONVERGED)]
-    omega = next((c["omega_rad_per_s"] for c in cases if _is_number(c.get("omega_rad_per_s"))), None)
-    speed = f" at ω = {_num(abs(omega), decimals=1)} rad/s" if omega is not None else ""
+    omega = next((c["omega_rad_per_s"] for c in cases if is_number(c.get("omega_rad_per_s"))), None)
+    speed = f" at ω = {num(abs(omega), decimals=1)} rad/s" if omega is not None else ""
     sources = sorted({str(c["torque_uncertainty_source"]) for c in ran if c.get("torque_uncertainty_source")})
     blocks.append(Para((f"{len(ran)} of {len(cases)} tail cases ran: each design's tail as printed (both DIs with "
                         f"their frames and films, the rod and the hub) spinning{speed} in still air, in a zone that "
@@ -55,18 +55,12 @@ def tail_case_blocks(summary: dict, files: _Files) -> list[Block]:
     for c in cases:
         status = c.get("status")
         parts = c.get("parts") if isinstance(c.get("parts"), dict) else {}
-        detail = []
-        if status not in (CaseState.CONVERGED,) and c.get("reason"):
-            detail.append(str(c["reason"]))
-        if c.get("log"):
-            detail += [" — log: " if detail else "log: ", files.link(c.get("log"))]
-        case = c.get("case")
-        case_cell = files.link_if_present(f"{case}/case.json", str(case), str(case)) if case else ("–",)
-        rows.append(_row(str(c.get("design", "?")), case_cell, _status_flag(status),
-                         _torque(c.get("torque_Nm"), c.get("torque_uncertainty_Nm")), _num(parts.get("di"), "mNm"),
-                         _num(parts.get("rod_hub"), "mNm"), _num(c.get("power_W"), decimals=3),
-                         _count(c.get("iterations")), _count(c.get("cells")), _duration(c.get("wall_time_s")),
-                         _spans(*detail) or ("–",), tone=_row_tone(status)))
+        reason = str(c["reason"]) if status not in (CaseState.CONVERGED,) and c.get("reason") else None
+        rows.append(row(str(c.get("design", "?")), case_cell(files, c.get("case")), status_flag(status),
+                        _torque(c.get("torque_Nm"), c.get("torque_uncertainty_Nm")), num(parts.get("di"), "mNm"),
+                        num(parts.get("rod_hub"), "mNm"), num(c.get("power_W"), decimals=3),
+                        count(c.get("iterations")), count(c.get("cells")), duration(c.get("wall_time_s")),
+                        reason_and_log(files, reason, c.get("log")), tone=row_tone(status)))
     blocks.append(Table(("design", "case", "status", "torque (mN m)", "DIs (mN m)", "rod and hub (mN m)",
                          "power (W)", "iterations", "cells", "wall time", "reason / log"), tuple(rows)))
     captions = {"velocity_rotation_plane.png": "velocity in the plane of rotation",
@@ -91,10 +85,10 @@ def tail_case_blocks(summary: dict, files: _Files) -> list[Block]:
 
 def _pairs_text(tail: dict) -> str:
     pairs = ["/".join(map(str, pair)) for pair in tail.get("not_separated") or []][:_PAIRS_SHOWN]
-    count = tail.get("not_separated_pairs")
+    total = tail.get("not_separated_pairs")
     text = ", ".join(pairs) or "none"
-    if _is_number(count) and count > len(pairs):
-        text += f" and {count - len(pairs):,} more"
+    if is_number(total) and total > len(pairs):
+        text += f" and {total - len(pairs):,} more"
     return text
 
 
@@ -102,9 +96,9 @@ def rig_blocks(summary: dict) -> list[Block]:
     """The CFD torque of the spinning tail against the measured torque: per
     design (with the split by part), Spearman, the pairs it cannot separate,
     and style 2 against style 1 per frame."""
-    ranking = _section(summary, "ranking")
-    rows = [r for r in _items(ranking.get("rows"))
-            if _is_number(r.get("tau_cfd_Nm")) and _is_number(r.get("measured_torque_Nm"))]
+    ranking = section(summary, "ranking")
+    rows = [r for r in items(ranking.get("rows"))
+            if is_number(r.get("tau_cfd_Nm")) and is_number(r.get("measured_torque_Nm"))]
     if not rows:
         return []
     agreement = ranking.get("tail_agreement") if isinstance(ranking.get("tail_agreement"), dict) else {}
@@ -114,30 +108,30 @@ def rig_blocks(summary: dict) -> list[Block]:
     table = []
     for r in sorted(rows, key=lambda r: (rig_rank.get(r["design"], len(rows) + 1), str(r["design"]))):
         di, rod = r.get("tau_cfd_di_Nm"), r.get("tau_cfd_rod_hub_Nm")
-        share = di / r["tau_cfd_Nm"] if _is_number(di) else None
-        table.append(_row(str(r["design"]), _status_flag(r.get("cfd_status")),
-                          _torque(r["tau_cfd_Nm"], r.get("tau_cfd_uncertainty_Nm")), _num(di, "mNm"),
-                          _num(rod, "mNm"), "–" if share is None else f"{share * 100:.1f} %",
-                          _num(r["measured_torque_Nm"], "mNm"), _percent(r.get("error_cfd", r.get("rel_error_cfd"))),
-                          _count(cfd_rank.get(r["design"])), _count(rig_rank.get(r["design"])),
-                          tone=_row_tone(r.get("cfd_status"))))
+        share = di / r["tau_cfd_Nm"] if is_number(di) else None
+        table.append(row(str(r["design"]), status_flag(r.get("cfd_status")),
+                         _torque(r["tau_cfd_Nm"], r.get("tau_cfd_uncertainty_Nm")), num(di, "mNm"),
+                         num(rod, "mNm"), "–" if share is None else f"{share * 100:.1f} %",
+                         num(r["measured_torque_Nm"], "mNm"), percent(r.get("error_cfd", r.get("rel_error_cfd"))),
+                         count(cfd_rank.get(r["design"])), count(rig_rank.get(r["design"])),
+                         tone=row_tone(r.get("cfd_status"))))
     blocks.append(Table(("design", "tail case", "CFD torque (mN m)", "DIs (mN m)", "rod and hub (mN m)",
                          "DIs' share", "measured τ_e (mN m)", "CFD error", "CFD rank", "measured rank"),
                         tuple(table)))
     errors = ranking.get("mean_abs_rel_error") if isinstance(ranking.get("mean_abs_rel_error"), dict) else {}
     text = []
-    if _is_number(errors.get(_CFD)):
+    if is_number(errors.get(_CFD)):
         text.append(f"Mean |error| of the CFD torque against the measurement: {errors[_CFD] * 100:.1f} % over "
                     f"{len(rows)} designs.")
     if agreement:
         rho = agreement.get("spearman")
-        text.append(f"Spearman ρ = {_num(rho, decimals=3) if rho is not None else 'undefined'} "
-                    f"({_count(agreement.get('discordant'))} of {_count(agreement.get('pairs'))} pairs ordered "
+        text.append(f"Spearman ρ = {num(rho, decimals=3) if rho is not None else 'undefined'} "
+                    f"({count(agreement.get('discordant'))} of {count(agreement.get('pairs'))} pairs ordered "
                     "differently).")
     tail = ranking.get("tail_cfd") if isinstance(ranking.get("tail_cfd"), dict) else {}
-    if _is_number(tail.get("not_separated_pairs")) and tail.get("pairs"):
-        text.append(f"Within its uncertainty the CFD cannot separate {_count(tail['not_separated_pairs'])} of "
-                    f"{_count(tail.get('pairs'))} pairs of the designs with a tail torque: {_pairs_text(tail)}.")
+    if is_number(tail.get("not_separated_pairs")) and tail.get("pairs"):
+        text.append(f"Within its uncertainty the CFD cannot separate {count(tail['not_separated_pairs'])} of "
+                    f"{count(tail.get('pairs'))} pairs of the designs with a tail torque: {_pairs_text(tail)}.")
     if text:
         blocks.append(Para((" ".join(text),)))
     blocks += _style_blocks(ranking.get("style_pairs"))
@@ -154,18 +148,18 @@ def _style_blocks(styles) -> list[Block]:
     if not isinstance(styles, dict) or _CFD not in (styles.get("summary") or {}):
         return []
     rows = []
-    for item in _items(styles.get("frames")):
+    for item in items(styles.get("frames")):
         by = item.get("by_source") if isinstance(item.get("by_source"), dict) else {}
         cfd, measured = by.get(_CFD), by.get(_MEASURED)
         if cfd is None:
             continue
         separated = cfd.get("separated")
-        rows.append(_row(str(item.get("frame", "?")), f"{item.get('style_1')} / {item.get('style_2')}",
-                         _num(cfd.get("style_1_Nm"), "mNm"), _num(cfd.get("style_2_Nm"), "mNm"),
-                         _percent(cfd.get("gain")), _beats(cfd),
-                         "–" if separated is None else ("yes" if separated else "no"),
-                         _percent(None if measured is None else measured.get("gain")), _beats(measured),
-                         tone=None if cfd.get("style_2_beats") else "warn"))
+        rows.append(row(str(item.get("frame", "?")), f"{item.get('style_1')} / {item.get('style_2')}",
+                        num(cfd.get("style_1_Nm"), "mNm"), num(cfd.get("style_2_Nm"), "mNm"),
+                        percent(cfd.get("gain")), _beats(cfd),
+                        "–" if separated is None else ("yes" if separated else "no"),
+                        percent(None if measured is None else measured.get("gain")), _beats(measured),
+                        tone=None if cfd.get("style_2_beats") else "warn"))
     summary = styles["summary"]
     text = (f"By the CFD, style 2 beats style 1 for {summary[_CFD]['style_2_beats']} of {summary[_CFD]['frames']} "
             f"frames ({summary[_CFD]['separated_and_beats']} beyond the uncertainty)")

@@ -1,0 +1,48 @@
+"""The comparison section: the study's ranking against the published one
+(Spearman's rho, the designs that agree and disagree), then the spinning
+tail's CFD torque against the measured torque."""
+
+from __future__ import annotations
+
+from aerotail.report.blocks import Block, Bullets, Flag, Para
+from aerotail.report.formatting import count, is_number, num, section
+from aerotail.report.sections.tail import rig_blocks
+
+__all__ = ["agreement_line", "comparison_section"]
+
+
+def agreement_line(agreement: dict) -> str:
+    """Spearman's rho against the measurement with the pairs the uncertainty cannot separate."""
+    rho = agreement.get("spearman")
+    text = "Spearman rank correlation ρ = " + (num(rho, decimals=3) if rho is not None else "not computed")
+    if is_number(agreement.get("designs")):
+        text += f" over {count(agreement['designs'])} measured designs ({count(agreement.get('pairs'))} pairs"
+        if is_number(agreement.get("discordant")):
+            text += f", {count(agreement['discordant'])} ordered differently"
+        text += ")"
+    pairs = agreement.get("not_separated_pairs")
+    if is_number(pairs):
+        text += (f"; the CFD cannot separate {count(pairs)} of the {count(agreement.get('pairs_with_uncertainty'))} "
+                 "pairs with a C_d uncertainty (their torque intervals overlap)")
+        discordant = agreement.get("discordant_not_separated_pairs")
+        if is_number(discordant) and is_number(agreement.get("discordant")) and agreement["discordant"]:
+            text += f", {count(discordant)} of the {count(agreement['discordant'])} discordant ones among them"
+    elif "not_separated_pairs" in agreement:
+        text += "; no C_d has a stated uncertainty, so no pair is marked separated or not"
+    return text + "."
+
+
+def comparison_section(summary: dict) -> list[Block]:
+    """The agreement with the published ranking, then the rig table of the spinning tail."""
+    agreement = section(summary, "ranking").get("agreement")
+    if not isinstance(agreement, dict) or not agreement:
+        return [Para(("No published ranking to compare against.",), "muted")] + rig_blocks(summary)
+    blocks: list[Block] = []
+    if agreement.get("text"):
+        blocks.append(Para((str(agreement["text"]),)))
+    blocks.append(Para((agreement_line(agreement),)))
+    agrees = [str(v) for v in agreement.get("agrees") or []]
+    disagrees = [str(v) for v in agreement.get("disagrees") or []]
+    blocks.append(Bullets(((Flag("agrees", "ok"), ": " + (", ".join(agrees) or "none")),
+                           (Flag("disagrees", "warn" if disagrees else "ok"), ": " + (", ".join(disagrees) or "none")))))
+    return blocks + rig_blocks(summary)
