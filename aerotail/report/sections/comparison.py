@@ -44,5 +44,6 @@ def comparison_section(summary: dict) -> list[Block]:
     agrees = [str(v) for v in agreement.get("agrees") or []]
     disagrees = [str(v) for v in agreement.get("disagrees") or []]
     blocks.append(Bullets(((Flag("agrees", "ok"), ": " + (", ".join(agrees) or "none")),
-                           (Flag("disagrees", "warn" if disagrees else "ok"), ": " + (", ".join(disagrees) or "none")))))
+                           (Flag("disagrees", "warn" if disagrees else "ok"),
+                            ": " + (", ".join(disagrees) or "none")))))
     return blocks + rig_blocks(summary)

@@ -106,7 +106,8 @@ def _gear_stroke_blocks(gears: dict, files: StudyFiles) -> list[Block]:
                         quantity(run.get("jump_height_m"), "m", 3),
                         quantity(run.get("liftoff_time_s"), "s", 4), str(run.get("liftoff", "–"))))
     diff = stroke.get("difference") if isinstance(stroke.get("difference"), dict) else {}
-    parts = {k: diff.get(k) if isinstance(diff.get(k), dict) else {} for k in ("from_working_range", "from_as_cut_ratio")}
+    parts = {k: diff.get(k) if isinstance(diff.get(k), dict) else {}
+             for k in ("from_working_range", "from_as_cut_ratio")}
     return [Heading(3, "The stroke"),
             Table(("transmission", "take-off speed", "jump height", "lift-off", "the leg leaves"), tuple(rows)),
             Para((f"As cut against designed: jump height {percent(diff.get('jump_height_rel'))} "

@@ -1,10 +1,15 @@
 """The report's shared formatting: the record's files as links, numbers in their units."""
 
+import math
 import re
 from pathlib import Path
 from urllib.parse import unquote
 
 from aerotail.report import SECTIONS
+from aerotail.report.blocks import Code, Flag, Link
+from aerotail.report.formatting import (SKIPPED, StudyFiles, case_cell, count, degrees_range, duration, field_value,
+                                        hours_minutes, items, key_value_table, num, percent, quantity,
+                                        reason_and_log, row_tone, scalar, section, status_flag, yes_no)
 from report_cases import parse_page as _parse
 
 
@@ -45,3 +50,60 @@ def test_numbers_carry_their_units(report):
     for text in ("<td>1.23</td>", "<td>1.53</td>", "120.0 × 50.0 × 2.0", "<td>1:02</td>", "1.6", "not watertight"):
         assert text in prints, text
     assert "1 h 07 min" in html.split('id="timing"')[1]  # 4012.9 s in all
+
+
+def test_numbers_words_and_durations():
+    assert num(None) == "–" and num("n/a") == "n/a" and num(float("nan")) == "nan"
+    assert num(-0.0004, "mm", 0) == "0"  # no "-0"
+    assert num(1234.5678) == "1,234.57" and num(0.0123, "mNm") == "12.30"
+    assert quantity(0.002, "mm", 1) == "2.0 mm" and quantity(0.5236, "deg", 0) == "30°"
+    assert quantity(None, "mm") == "–"
+    assert percent(-0.12) == "-12.0 %" and percent(0.05) == "+5.0 %" and percent(None) == "–"
+    assert count(123456) == "123,456" and count(True) == "True" and count(None) == "–"
+    assert duration(59.94) == "59.9 s" and duration(95.2) == "1 min 35 s" and duration(4012.9) == "1 h 07 min"
+    assert hours_minutes(3720) == "1:02" and hours_minutes(None) == "–"
+    assert degrees_range([0.0, math.pi / 2]) == "0.0° to 90.0° (span 90.0°)"
+    assert degrees_range(None) == "–" and degrees_range([1]) == "[1]"
+    assert scalar(True) == "true" and scalar(None) == "none" and scalar([0.1, "a"]) == "[0.1, a]"
+    assert yes_no(None) == "–" and yes_no(False, "warn") == Flag("no", "warn") and yes_no(1) == Flag("yes", "ok")
+
+
+def test_a_field_is_shown_in_the_unit_its_key_names():
+    assert field_value("min_rim_m", 0.002) == "2 mm"
+    assert field_value("pressure_angle_deg", 20) == "20°"
+    assert field_value("omega_rad_per_s", 150.0) == "150 rad/s"
+    assert field_value("area_m2", 17.5e-4) == "17.5 cm²"
+    assert field_value("range_rad", [0.0, math.pi]) == "0.0° to 180.0° (span 180.0°)"
+    assert field_value("max_reach_m", None, "no limit") == "no limit"
+    assert field_value("name", "rig") == "rig"
+    table = key_value_table({"limits": {"frame_length_m": 0.12}, "tags": ["a", "b"], "empty": {}})
+    assert [tuple(cell for cell in r.cells) for r in table.rows] == [
+        ((Code("limits.frame_length_m"),), ("120 mm",)), ((Code("tags"),), ("[a, b]",)), ((Code("empty"),), ("{}",))]
+
+
+def test_status_words_and_row_tones():
+    assert status_flag(None) == "–"
+    assert status_flag("failed") == Flag("FAILED", "bad")
+    assert status_flag("not_converged") == Flag("not converged", "warn")
+    assert status_flag("built") == Flag("built", "ok") and status_flag(SKIPPED) == Flag("skipped", "muted")
+    assert status_flag("something new") == Flag("something new", "warn")
+    assert [row_tone(s) for s in ("failed", "not_converged", SKIPPED, "converged")] == ["bad", "warn", "muted", None]
+
+
+def test_the_record_files_are_linked_or_marked_missing(tmp_path):
+    (tmp_path / "cfd/a.1").mkdir(parents=True)
+    (tmp_path / "cfd/a.1/case.json").write_text("{}\n")
+    (tmp_path / "cfd/a.1/log").write_text("")
+    files = StudyFiles(tmp_path)
+    assert files.link("cfd/a.1/log") == (Link("cfd/a.1/log", "cfd/a.1/log"),)
+    assert files.link("gone.txt", "gone") == (Code("gone"), " ", Flag("missing", "bad"))
+    assert files.link(None) == ("–",) and files.missing == ["gone.txt"]
+    assert case_cell(files, "cfd/a.1") == (Link("cfd/a.1", "cfd/a.1/case.json"),)
+    assert case_cell(files, "cfd/b.1") == (Code("cfd/b.1"),) and case_cell(files, None) == ("–",)
+    assert reason_and_log(files, "diverged", "cfd/a.1/log") == ("diverged", " — log: ",
+                                                                 Link("cfd/a.1/log", "cfd/a.1/log"))
+    assert reason_and_log(files, None, "cfd/a.1/log") == ("log: ", Link("cfd/a.1/log", "cfd/a.1/log"))
+    assert reason_and_log(files, None, None) == ("–",)
+    assert files.picture("cfd/a.1/log", "log").why == "not a PNG or GIF file"
+    assert files.picture(None, "none").why == "no picture in the record"
+    assert section({"cfd": [1]}, "cfd") == {} and items([{"a": 1}, 2, None]) == [{"a": 1}]
