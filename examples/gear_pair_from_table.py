@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from gears.body import BodySpec, Bore, BoreKind
-from gears.mesh_check import MeshCheck
 from gears.pair import GearPairDesign, build_pair, write_pair
+from gears.pair_record import MeshingRecord as MeshCheck
 from gears.tables import read_ratio_table
 
 

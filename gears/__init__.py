@@ -4,11 +4,12 @@ From jump requirements to a ratio profile (``requirements``), the stroke it
 gives (``stroke`` for the model, ``simulate`` for its integration), the
 transmission function of a pair (``transmission``, ``expression``), its
 pitch curves (``pitch``) and their CSV tables (``tables``), teeth cut by a
-rack rolled along each curve (``rack``, ``teeth``), tooth and mesh checks
-(``toothcheck``, ``meshing``), gear bodies (``body``), standard spur gears
-(``spur``), and the whole pair from its design record to files, its record
-``mesh_check.json`` and pictures (``pair``, ``mesh_check``, ``pictures``),
-a built pair's folder read back and held to its files (``pair_record``);
+rack rolled along each curve (``rack``, ``teeth``), tooth and meshing checks
+(``toothcheck``, ``meshing``, with the outline geometry under it in
+``contact``), gear bodies (``body``), standard spur gears (``spur``), and the
+whole pair from its design record to files, its record ``mesh_check.json``
+and pictures (``pair``, ``pictures``), a built pair's folder and its record
+read back and held to its files (``pair_record``);
 then the teeth's strength (``strength``), the stroke through a built pair
 (``as_cut``) and the design search (``choose``).
 
@@ -50,12 +51,12 @@ _PUBLIC = {
     "cut_teeth": "teeth",
     "ToothReport": "toothcheck",
     "check_teeth": "toothcheck",
-    "MeshReport": "meshing",
-    "MeshVerdict": "meshing",
-    "MeshCheck": "mesh_check",
+    "MeshingReport": "meshing",
+    "MeshingVerdict": "meshing",
+    "MeshingRecord": "pair_record",
     "PairRecord": "pair_record",
     "read_pair_record": "pair_record",
-    "check_mesh": "meshing",
+    "check_meshing": "meshing",
     "Bore": "body",
     "BoreKind": "body",
     "BodySpec": "body",

@@ -2,7 +2,7 @@
 
 A pair folder written by :func:`gears.pair.write_pair` holds the designed
 pitch curves (``pitch_curves.csv``: ``theta_rad, r1_m, r2_m, phi_rad``) and
-the mesh check of the cut teeth (``mesh_check.json``), whose samples give,
+the meshing check of the cut teeth (``mesh_check.json``), whose samples give,
 at each checked driving angle ``theta``, the designed driven angle
 ``phi(theta)`` and the *drive play*: how far the driven gear must turn back
 from ``phi`` before its flanks touch the driving gear's.  When the driving
@@ -13,7 +13,7 @@ gear pushes, the driven gear therefore stands at
 the transmission the teeth really cut.  :func:`simulate_pair` runs the
 stroke of :mod:`gears.simulate` twice: with the designed transmission over
 the design's whole turn ("ideal"), and with the as-cut one over the
-working range of the mesh check ("as_cut").
+working range of the meshing check ("as_cut").
 
 From rotation to the leg
 ------------------------
@@ -40,7 +40,7 @@ the leg leaves where they stop driving if that comes before ``x_max``
 The as-cut ratio
 ----------------
 The drive play is bracketed to a ten-thousandth of a module of arc
-(:attr:`gears.meshing.MeshTolerances.angle_resolution_rel`) and repeats
+(:attr:`gears.contact.MeshingTolerances.angle_resolution_rel`) and repeats
 once per tooth as the contact runs along each flank.  Differentiating it
 sample by sample would give mostly that noise.  The as-cut ratio at each
 sample is instead the secant of the measured driven angle across one
@@ -61,8 +61,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gears.mesh_check import MeshCheck
-from gears.pair_record import MESH_CHECK_FILE, PITCH_FILE, read_pair_record
+from gears.pair import MESH_CHECK_FILE, PITCH_FILE
+from gears.pair_record import MeshingRecord, read_pair_record
 from gears.requirements import JumpRequirements
 from gears.simulate import Method, simulate_stroke
 from gears.stroke import Actuator, StrokeModel, StrokeResult, TableGearbox, Variant
@@ -92,7 +92,7 @@ SAMPLE_KEYS = ("theta_rad", "phi_rad", "r2_m", "drive_play_rad")
 class AsCutTolerances:
     """How closely the files of one pair must agree, and what counts as the full stroke."""
 
-    #: The mesh check's designed driven angles may stray from the pitch
+    #: The meshing check's designed driven angles may stray from the pitch
     #: curves' by this much, rad: both come from the same samples, so only
     #: rounding separates them; more means the files are of different pairs.
     phi_agreement_rad: float = 1e-6
@@ -139,13 +139,13 @@ class CutPair:
     Attributes
     ----------
     folder : Path
-    check : MeshCheck
+    check : MeshingRecord
         The checked keys of ``mesh_check.json``.
     theta_rad, phi_rad, ratio : (n,) float
         The designed pitch curves: driving angle, driven angle and
         ``Gr = r1 / r2`` (``pitch_curves.csv``).
     sample_theta_rad, sample_phi_rad, sample_r1_m : (k,) float
-        The mesh check's samples: driving angle, designed driven angle and
+        The meshing check's samples: driving angle, designed driven angle and
         driving pitch radius ``A - r2``.
     drive_play_rad : (k,) float
         Drive play at each sample, rad (NaN where no flank touched).
@@ -154,7 +154,7 @@ class CutPair:
     """
 
     folder: Path
-    check: MeshCheck
+    check: MeshingRecord
     theta_rad: np.ndarray
     phi_rad: np.ndarray
     ratio: np.ndarray
@@ -194,8 +194,8 @@ def read_cut_pair(folder) -> CutPair:
         On ``pair`` (a :class:`~geomtools.records.RecordFileError`, naming
         the file) for a folder that does not exist or lacks
         ``mesh_check.json`` or ``pitch_curves.csv``; a record that
-        :meth:`MeshCheck.from_record` refuses or that lacks the per-sample
-        lists (``mesh.samples``: written since the mesh check records every
+        :meth:`MeshingRecord.from_record` refuses or that lacks the per-sample
+        lists (``mesh.samples``: written since the meshing check records every
         sample); lists of unequal length, values that are not finite
         numbers, driving or driven angles that do not rise strictly; a pair
         that does not mesh; a sample inside the working range without

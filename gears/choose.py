@@ -7,7 +7,7 @@ distance, the bore, the backlash).  :func:`choose_pair` builds every
 distinct tooth geometry (count, angle, addendum) once with
 :func:`gears.pair.build_pair` and rates every face width on that build: the
 face width is the body's extrusion and leaves the 2D teeth, the hub and the
-mesh check unchanged.  The pair is rated once
+meshing check unchanged.  The pair is rated once
 (:func:`gears.strength.pair_strength`, at the widest face); its root stress
 ``K_f F_t / (b m Y)`` goes as one over the face width ``b``, so at another
 width the safety factor is scaled by the ratio of the widths and the
@@ -23,7 +23,7 @@ mesh, best first:
    strongest teeth: the nearest to a usable pair);
 2. the longest working range (the turn the pair drives through is the
    stroke it delivers); ranges within :data:`RANGE_TIE_REL` of the longest
-   count as equally long: that is a few of the mesh check's samples (16 a
+   count as equally long: that is a few of the meshing check's samples (16 a
    pitch), and the stretch lost lies at an end of the turn;
 3. the thinnest face width: among pairs strong enough and turning as far,
    the lightest and the one with the least inertia for the leg;
@@ -85,11 +85,11 @@ DEFAULT_WIDTH_SHARES = (0.5, 0.75, 1.0)
 
 #: Working ranges shorter than the longest by at most this share of it count
 #: as equally long: 2 % of a 300-degree working range is 6 degrees, a few of
-#: the mesh check's samples (16 a pitch).
+#: the meshing check's samples (16 a pitch).
 RANGE_TIE_REL = 0.02
 
 #: Most tooth geometries (count x angle x addendum) a search may build; each
-#: is a full cut and mesh check.
+#: is a full cut and meshing check.
 MAX_GEOMETRIES = 60
 #: Most face widths a search may rate.
 MAX_WIDTHS = 12

@@ -84,7 +84,7 @@ CENTRE_DISTANCE_RANGE_M = (1e-3, 1.0)
 MODULE_RANGE_M = (0.1e-3, 50e-3)
 #: Pitches along the driving curve of a pair.  Either gear may carry at most
 #: :data:`MAX_TEETH`: a closed pair's driven gear carries the pitches times
-#: the driving turns it takes to close.  The mesh check's work grows with
+#: the driving turns it takes to close.  The meshing check's work grows with
 #: about the square of the count (a 63-tooth elliptical pair took 6.6 times
 #: as long as a 21-tooth one).
 MIN_TEETH = 6
@@ -101,11 +101,11 @@ MAX_RACK_LENGTH_M = 1.0
 
 #: How finely a pair is sampled and cut, each a whole number in its range:
 #: pitch-curve samples over the turn, rack placements per pitch when the
-#: teeth are cut, poses of the mesh check per pitch.  ``gears build`` has no
+#: teeth are cut, poses of the meshing check per pitch.  ``gears build`` has no
 #: option for them and cuts at the top of each range (the defaults of
 #: :class:`gears.pair.GearPairDesign`); the bottom is the coarsest that still
 #: cuts and checks a tooth, for quick runs.  The work of cutting and checking
-#: grows with each (the mesh check with the poses, the union of the cuts with
+#: grows with each (the meshing check with the poses, the union of the cuts with
 #: the placements), so a pair's record read back (``mesh_check.json``'s
 #: ``design``) is held to the same ranges before anything is rebuilt from it.
 PAIR_RESOLUTION_RANGES = {

@@ -35,8 +35,7 @@ from manifold3d import CrossSection, OpType
 from gears.body import BodySpec, gear_body
 from gears.expression import expression_ratio
 from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M, PAIR_RESOLUTION_RANGES
-from gears.mesh_check import MESH_CHECK_SCHEMA
-from gears.meshing import MeshReport, check_mesh
+from gears.meshing import MeshingReport, check_meshing
 from gears.pitch import PitchPair, elliptical_pair, pitch_pair
 from gears.rack import RackCutter
 from gears.tables import write_outline_csv, write_pitch_csv
@@ -47,17 +46,24 @@ from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.export import write_stl
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
-from geomtools.records import write_record
+from geomtools.records import Schema, write_record
 
-__all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MIN_TEETH", "PAIR_OUTPUT", "GearPair", "GearPairDesign",
-           "build_pair", "write_pair"]
+__all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MESH_CHECK_FILE", "MESH_CHECK_SCHEMA", "MIN_TEETH",
+           "PAIR_OUTPUT", "PITCH_FILE", "GearPair", "GearPairDesign", "build_pair", "write_pair"]
+
+#: The record of a pair folder (the meshing verdict, the teeth, the design)
+#: and the designed pitch curves; :mod:`gears.pair_record` reads them back.
+MESH_CHECK_FILE = "mesh_check.json"
+PITCH_FILE = "pitch_curves.csv"
+#: Schema of ``mesh_check.json``.
+MESH_CHECK_SCHEMA = Schema("aerotail-gear-mesh-check", 1)
 
 #: What :func:`write_pair` writes into its folder (``mesh_check.json`` marks it).
 PAIR_OUTPUT = OutputKind(
     what="gear pair folder",
-    records=("mesh_check.json",),
-    owned=("driving.stl", "driven.stl", "pitch_curves.csv", "driving_profile.csv",
-           "driven_profile.csv", "mesh_check.json", "pair.png", "ratio.png", "torque.png",
+    records=(MESH_CHECK_FILE,),
+    owned=("driving.stl", "driven.stl", PITCH_FILE, "driving_profile.csv",
+           "driven_profile.csv", MESH_CHECK_FILE, "pair.png", "ratio.png", "torque.png",
            "animation.gif"),
     staged=True,
 )
@@ -250,7 +256,7 @@ class GearPair:
     driven_outline: CrossSection
     driving_teeth: list[ToothReport]
     driven_teeth: list[ToothReport]
-    mesh: MeshReport
+    mesh: MeshingReport
     phi_of: object = field(repr=False)
     r2_of: object = field(repr=False)
 
@@ -364,8 +370,8 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
     ----------
     design : GearPairDesign
     progress : callable or None
-        ``progress(stage, total)`` is called once per stage name ("cutting",
-        "mesh check") with the count of steps, then with ``(None, 1)`` per step.
+        ``progress(stage, total)`` is called once per stage name ("cutting
+        teeth", "checking the mesh") with the count of steps, then with ``(None, 1)`` per step.
 
     Raises
     ------
@@ -469,7 +475,7 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
     phi = phi_of(theta)
     if progress:
         progress("checking the mesh", len(theta))
-    mesh = check_mesh(driving_outline, driven_outline, theta, phi, r2_of(theta),
+    mesh = check_meshing(driving_outline, driven_outline, theta, phi, r2_of(theta),
                       pair.centre_distance_m, cutter.module_m, expected,
                       backlash_m=cutter.backlash_m, pressure_angle_rad=cutter.pressure_angle_rad,
                       addendum_m=cutter.addendum_m,
@@ -491,8 +497,8 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     :mod:`gears.pictures`.  ``driving.stl`` and ``driven.stl`` (millimetres)
     only when the pair meshes: a pair that does not is never written as parts.
 
-    ``mesh_check.json`` (schema :data:`~gears.mesh_check.MESH_CHECK_SCHEMA`,
-    read back by :meth:`gears.mesh_check.MeshCheck.from_record`) is written
+    ``mesh_check.json`` (schema :data:`MESH_CHECK_SCHEMA`, read back by
+    :meth:`gears.pair_record.MeshingRecord.from_record`) is written
     last.  The files are written into a hidden folder beside ``out_dir``,
     which then replaces it whole (:func:`geomtools.outdir.staged_folder`):
     the folder holds the earlier pair or this one, never a mix, and no file
@@ -509,8 +515,8 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
 def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progress) -> dict:
     """:func:`write_pair`'s files, into the (new, empty) folder ``out``."""
     files = {}
-    write_pitch_csv(built.pitch, out / "pitch_curves.csv")
-    files["pitch_curves"] = "pitch_curves.csv"
+    write_pitch_csv(built.pitch, out / PITCH_FILE)
+    files["pitch_curves"] = PITCH_FILE
     for name, outline in (("driving", built.driving_outline), ("driven", built.driven_outline)):
         write_outline_csv(single_contour(outline, f"{name} gear outline"), out / f"{name}_profile.csv")
         files[f"{name}_profile"] = f"{name}_profile.csv"
@@ -528,6 +534,6 @@ def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progre
         from gears.pictures import write_pictures
 
         files.update(write_pictures(built, out, progress=progress))
-    files["mesh_check"] = "mesh_check.json"
+    files["mesh_check"] = MESH_CHECK_FILE
     record["files"] = files
-    return write_record(out / "mesh_check.json", MESH_CHECK_SCHEMA, record)
+    return write_record(out / MESH_CHECK_FILE, MESH_CHECK_SCHEMA, record)

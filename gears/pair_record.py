@@ -22,6 +22,12 @@ simulate --pair``, a study's gear stage) reads it through
 A pair made from a ratio table records only the table's length; its table
 is taken from ``pitch_curves.csv`` (the ratio ``r1 / r2`` at each sampled
 angle), and the rebuilt curves are then held to the same file.
+
+:meth:`MeshingRecord.from_record` reads ``mesh_check.json`` alone (schema
+:data:`gears.pair.MESH_CHECK_SCHEMA`), checking the keys a reader acts on:
+the verdict and its flag, the working ranges, the teeth cut on each gear,
+the module, the reasons and warnings, and the files the folder holds.  The
+rest (per-tooth and per-sample detail) is for people and is not checked.
 """
 
 from __future__ import annotations
@@ -34,18 +40,15 @@ import numpy as np
 
 from gears import limits
 from gears.body import BodySpec, Bore
-from gears.mesh_check import MESH_CHECK_SCHEMA, MeshCheck
-from gears.pair import GearPairDesign
+from gears.meshing import MeshingVerdict
+from gears.pair import MESH_CHECK_FILE, MESH_CHECK_SCHEMA, PITCH_FILE, GearPairDesign
 from gears.tables import read_pitch_csv
 from gears.teeth import PitchCurve
 from geomtools.errors import InvalidDesign
 from geomtools.records import Fields, RecordFileError, read_record
 
-__all__ = ["PAIR_RECORD_TOL", "PairRecord", "PairRecordTolerances", "read_pair_record"]
+__all__ = ["PAIR_RECORD_TOL", "MeshingRecord", "PairRecord", "PairRecordTolerances", "read_pair_record"]
 
-#: The files of a pair folder read here.
-MESH_CHECK_FILE = "mesh_check.json"
-PITCH_FILE = "pitch_curves.csv"
 #: Transmission kinds a record may name.
 KINDS = ("linear", "ellipse", "expression", "table")
 
@@ -67,6 +70,110 @@ class PairRecordTolerances:
 PAIR_RECORD_TOL = PairRecordTolerances()
 
 
+def _angle_range(fields: Fields, value, key: str, optional: bool = False):
+    """``(start, end)`` rad from a list of two finite numbers, start <= end (None if optional and null)."""
+    if value is None and optional:
+        return None
+    if not isinstance(value, list) or len(value) != 2:
+        fields.fail(f"'{key}' must be a list [start, end] of two angles in rad, got "
+                    f"{'null' if value is None else type(value).__name__}")
+    start = fields.number(value[0], f"{key}[0]")
+    end = fields.number(value[1], f"{key}[1]")
+    if end < start:
+        fields.fail(f"'{key}' must run forwards, got [{start:g}, {end:g}] rad")
+    return start, end
+
+
+def _texts(fields: Fields, value, key: str) -> tuple[str, ...]:
+    """A list of strings as a tuple."""
+    if not isinstance(value, list):
+        fields.fail(f"'{key}' must be a list of strings")
+    return tuple(fields.text(item, f"{key}[{i}]") for i, item in enumerate(value))
+
+
+@dataclass(frozen=True)
+class MeshingRecord:
+    """The keys of a pair's ``mesh_check.json`` a reader acts on (SI units).
+
+    Attributes
+    ----------
+    verdict : MeshingVerdict
+    meshes : bool
+        True exactly when the verdict is "meshes".
+    working_range_rad : (float, float) or None, rad
+        Driving angles over which the pair drives (None: nowhere).
+    pitch_working_range_rad : (float, float), rad
+        Driving angles over which the pitch curves can carry teeth.
+    driving_teeth, driven_teeth : int
+        Teeth cut on each gear.
+    module_m : float, m
+    closed : bool
+        True for a periodic pair.
+    reasons, warnings : tuple of str
+        Why the pair does not mesh (empty when it does); what to look at.
+    files : dict of str to str
+        Key to the name of each file written, relative to the record's folder.
+    """
+
+    verdict: MeshingVerdict
+    meshes: bool
+    working_range_rad: tuple[float, float] | None
+    pitch_working_range_rad: tuple[float, float]
+    driving_teeth: int
+    driven_teeth: int
+    module_m: float
+    closed: bool
+    reasons: tuple[str, ...]
+    warnings: tuple[str, ...]
+    files: dict
+
+    @classmethod
+    def from_record(cls, path) -> MeshingRecord:
+        """Read and check the ``mesh_check.json`` at ``path``.
+
+        Raises
+        ------
+        geomtools.records.RecordFileError
+            For a file that is not a record of :data:`MESH_CHECK_SCHEMA`, a
+            missing key, a value of the wrong type or range (NaN included), a
+            flag ``meshes`` that contradicts the verdict, or a pair said to
+            mesh without a working range.
+        """
+        record = read_record(path, MESH_CHECK_SCHEMA)
+        fields = Fields(path)
+        verdict = MeshingVerdict(fields.choice(fields.entry(record, "verdict"), "verdict",
+                                            list(MeshingVerdict)))
+        meshes = fields.flag(fields.entry(record, "meshes"), "meshes")
+        if meshes != (verdict is MeshingVerdict.MESHES):
+            fields.fail(f"'meshes' is {str(meshes).lower()} but the verdict is {verdict.value!r}")
+        working = _angle_range(fields, fields.entry(record, "working_range_rad"),
+                               "working_range_rad", optional=True)
+        if meshes and working is None:
+            fields.fail("'working_range_rad' is null, but the pair is said to mesh")
+        teeth = fields.mapping(fields.entry(record, "teeth"), "teeth")
+        counts = {}
+        for gear in ("driving", "driven"):
+            entry = fields.mapping(fields.entry(teeth, gear, "teeth"), f"teeth.{gear}")
+            counts[gear] = fields.whole(fields.entry(entry, "teeth", f"teeth.{gear}"),
+                                        f"teeth.{gear}.teeth", 1, limits.MAX_TEETH)
+        files = fields.mapping(fields.entry(record, "files"), "files")
+        return cls(
+            verdict=verdict,
+            meshes=meshes,
+            working_range_rad=working,
+            pitch_working_range_rad=_angle_range(fields, fields.entry(record, "pitch_working_range_rad"),
+                                                 "pitch_working_range_rad"),
+            driving_teeth=counts["driving"],
+            driven_teeth=counts["driven"],
+            module_m=fields.number(fields.entry(record, "module_m"), "module_m", positive=True),
+            closed=fields.flag(fields.entry(record, "closed"), "closed"),
+            reasons=_texts(fields, fields.entry(record, "reasons"), "reasons"),
+            warnings=_texts(fields, fields.entry(record, "warnings"), "warnings"),
+            files={key: fields.file_name(name, f"files.{key}", optional=False)
+                   for key, name in files.items()},
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class PairRecord:
     """A pair folder's record, checked against its files.
@@ -74,8 +181,8 @@ class PairRecord:
     Attributes
     ----------
     folder : Path
-    check : MeshCheck
-        The verdict and the keys :meth:`MeshCheck.from_record` checks.
+    check : MeshingRecord
+        The verdict and the keys :meth:`MeshingRecord.from_record` checks.
     design : GearPairDesign
         The design the pair was built from (checked as ``gears build``
         checks its options).
@@ -86,7 +193,7 @@ class PairRecord:
     """
 
     folder: Path
-    check: MeshCheck
+    check: MeshingRecord
     design: GearPairDesign
     record: dict
     pitch_table: np.ndarray
@@ -194,7 +301,7 @@ def read_pair_record(folder, field: str = "pair") -> PairRecord:
     ------
     RecordFileError
         Naming the file and the fault: a folder that is none or lacks either
-        file; a record :meth:`MeshCheck.from_record` refuses; a ``design``
+        file; a record :meth:`MeshingRecord.from_record` refuses; a ``design``
         with a missing key, a value of the wrong type, a value ``gears
         build`` refuses or a resolution outside
         :data:`~gears.limits.PAIR_RESOLUTION_RANGES`; pitch curves, module,
@@ -213,7 +320,7 @@ def read_pair_record(folder, field: str = "pair") -> PairRecord:
     except OSError as exc:  # a name too long, a folder that may not be read
         raise RecordFileError(folder, f"cannot be read ({(exc.strerror or str(exc)).lower()})", field) from None
     try:
-        check = MeshCheck.from_record(path)
+        check = MeshingRecord.from_record(path)
         record = read_record(path, MESH_CHECK_SCHEMA, field)
         pitch_table = read_pitch_csv(folder / PITCH_FILE)
     except RecordFileError as exc:

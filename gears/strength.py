@@ -90,7 +90,7 @@ line on the pitch circle ``R``: the point traces ``y = (R - e) +
 
 Along the turn
 --------------
-At every driving angle ``theta`` of the mesh check's working range the
+At every driving angle ``theta`` of the meshing check's working range the
 tangential load at the pitch point is ``F_t = T(theta) / r1(theta)``; the
 driven gear, whose torque is ``F_t r2``, sees the same ``F_t``.  On each
 gear the one tooth whose centre lies within half a pitch (along its pitch
@@ -164,7 +164,7 @@ class StrengthTolerances:
     #: fillet (the tangent point falls between vertices).
     fillet_margin_rel: float = 0.05
     #: A pitch point this share of a pitch beyond half a pitch from a tooth
-    #: centre still falls to that tooth: the mesh check samples land on the
+    #: centre still falls to that tooth: the meshing check samples land on the
     #: boundaries between teeth, give or take the rounding of arc lengths.
     pitch_edge_rel: float = 1e-6
 
@@ -583,11 +583,11 @@ class StrengthReport:
     torque : dict
         How the driving torque was given (``kind`` and its values).
     meshes : bool
-        The mesh check's verdict on the pair.
+        The meshing check's verdict on the pair.
     teeth : tuple of ToothStrength
         Every tooth of both gears, driving first.
     theta_rad, torque_N_m, tangential_load_N : (k,) float
-        Driving angles rated (the mesh check's samples in its working range),
+        Driving angles rated (the meshing check's samples in its working range),
         the driving torque and the tangential load at the pitch point there.
     driving_stress_Pa, driven_stress_Pa : (k,) float, Pa
         Root stress of the loaded tooth of each gear (0 where none is).

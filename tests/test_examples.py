@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from drag_inducers.design_record import DesignRecord
-from gears.mesh_check import MeshCheck
+from gears.pair_record import MeshingRecord as MeshCheck
 from geomtools.export import read_stl
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -30,8 +30,8 @@ from rich.table import Table
 from aerotail.cli._common import design_errors, emit, fail, json_option, progress, quantity_option
 from aerotail.cli.gears_common import _mass, _span, plot_target
 from gears import limits
-from gears.mesh_check import MeshCheck
 from gears.pair import build_pair
+from gears.pair_record import MeshingRecord as MeshCheck
 from gears.pair_record import read_pair_record
 from gears.requirements import JumpRequirements
 from gears.strength import PrintLayers, pair_strength, spring_torque, strength_plot

@@ -17,13 +17,12 @@ from aerotail.cli.gears import gears_group  # noqa: F401  (the group holds the c
 import aerotail.cli.gears_strength as strength_cli  # noqa: E402,I001
 from cli_helpers import run_error
 from gears.body import BodySpec, Bore, BoreKind
-from gears.pair import GearPairDesign, build_pair, write_pair
+from gears.pair import MESH_CHECK_SCHEMA, GearPairDesign, build_pair, write_pair
 from gears.requirements import JumpRequirements
 from gears.strength import pair_strength, spring_torque
 from geomtools.errors import InvalidDesign
 from geomtools.records import read_record
 from gears.limits import PAIR_RESOLUTION_RANGES
-from gears.mesh_check import MESH_CHECK_SCHEMA
 from gears.pair_record import read_pair_record
 
 BODY = BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3))

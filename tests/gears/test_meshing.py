@@ -1,4 +1,4 @@
-"""The mesh check against a slow reference made of booleans (gears.meshing).
+"""The meshing check against a slow reference made of booleans (gears.meshing).
 
 The reference follows the check's definition literally with manifold3d
 booleans: the overlap of the whole posed outlines; the driven gear turned
@@ -17,7 +17,8 @@ import pytest
 from manifold3d import CrossSection
 
 from gears.body import BodySpec, Bore, BoreKind
-from gears.meshing import MESH_TOL, MeshReport, MeshSample, _Pair, check_mesh
+from gears.contact import MESHING_TOL, OutlinePair
+from gears.meshing import MeshingReport, MeshingSample, check_meshing
 from gears.pair import GearPairDesign, build_pair
 from gears.rack import RackCutter
 from gears.teeth import PitchCurve, circle_curve, cut_teeth
@@ -62,13 +63,13 @@ def fitted_normal(point, outlines, radius):
 
 def reference_sample(driving, driven, theta, phi, r, a, m, alpha, addendum, steps=8):
     """One sample of the mesh check, by booleans (module notes)."""
-    tol = MESH_TOL.area_rel * m * m
-    resolution = MESH_TOL.angle_resolution_rel * m / r
+    tol = MESHING_TOL.area_rel * m * m
+    resolution = MESHING_TOL.angle_resolution_rel * m / r
     d1 = driving.rotate(math.degrees(theta))
     d2 = turned(driven.translate((a, 0.0)), -phi, a)
     overlap = (d1 ^ d2).area()
     if overlap > tol:
-        return MeshSample(theta, overlap, None, None, None, 0, None, None, phi)
+        return MeshingSample(theta, overlap, None, None, None, 0, None, None, phi)
     reach = 1.25 * addendum / math.sin(alpha) + math.pi * m / 2.0 + m
     half = math.pi * m / (2.0 * r)
     far = max(float(np.max(np.hypot(*np.asarray(c).T))) for c in driven.to_polygons())
@@ -103,12 +104,12 @@ def reference_sample(driving, driven, theta, phi, r, a, m, alpha, addendum, step
                     for s in (d1, turned(d2, drive, a))]
         for point in points:
             contacts += 1
-            normal = fitted_normal(point, outlines, MESH_TOL.normal_fit_rel * m)
+            normal = fitted_normal(point, outlines, MESHING_TOL.normal_fit_rel * m)
             if normal is None:
                 continue
             angles.append(math.acos(min(1.0, abs(normal[1]))))
             misses.append(abs(point[0] - point[1] * normal[0] / normal[1] - (a - r)))
-    return MeshSample(theta, overlap, drive, None if coast is None else -coast,
+    return MeshingSample(theta, overlap, drive, None if coast is None else -coast,
                       None if drive is None or coast is None else (drive - coast) * r, contacts,
                       max(angles) if angles else None, max(misses) if misses else None, phi)
 
@@ -117,13 +118,13 @@ def compare(fast, theta, phi, r2, driving, driven, a, m, alpha, addendum, expect
     """The fast report against the reference on the same samples; returns the reference."""
     samples = [reference_sample(driving, driven, t, f, r, a, m, alpha, addendum)
                for t, f, r in zip(theta, phi, r2)]
-    slow = MeshReport(samples=samples, module_m=m, expected_range_rad=expected_range,
+    slow = MeshingReport(samples=samples, module_m=m, expected_range_rad=expected_range,
                       area_tol_m2=fast.area_tol_m2, play_limit_m=fast.play_limit_m,
                       r2_m=tuple(float(v) for v in r2))
     assert fast.verdict == slow.verdict
     assert fast.working_range_rad == slow.working_range_rad
     tol = fast.area_tol_m2
-    resolution = MESH_TOL.angle_resolution_rel * m
+    resolution = MESHING_TOL.angle_resolution_rel * m
     for quick, ref, r in zip(fast.samples, slow.samples, r2):
         assert (quick.interference_m2 <= tol) == (ref.interference_m2 <= tol)
         if ref.interference_m2 > tol:
@@ -166,7 +167,7 @@ def short_pair():
 
 def spur_check(spur_pair, centre_distance, theta):
     cutter, r, driving, driven = spur_pair
-    return check_mesh(driving, driven, theta, theta, np.full(theta.size, r), centre_distance,
+    return check_meshing(driving, driven, theta, theta, np.full(theta.size, r), centre_distance,
                       cutter.module_m, (theta[0], theta[-1]), backlash_m=cutter.backlash_m,
                       pressure_angle_rad=cutter.pressure_angle_rad, addendum_m=cutter.addendum_m)
 
@@ -193,7 +194,7 @@ def test_short_non_circular_pair_agrees_with_the_reference(short_pair):
     theta = np.array([samples[i].theta_rad for i in picks])
     phi, r2 = built.phi_of(theta), built.r2_of(theta)
     a = built.pitch.centre_distance_m
-    fast = check_mesh(built.driving_outline, built.driven_outline, theta, phi, r2, a,
+    fast = check_meshing(built.driving_outline, built.driven_outline, theta, phi, r2, a,
                       cutter.module_m, built.mesh.expected_range_rad, backlash_m=cutter.backlash_m,
                       pressure_angle_rad=cutter.pressure_angle_rad, addendum_m=cutter.addendum_m)
     # The same samples as in the whole check.
@@ -219,7 +220,7 @@ def test_pairs_too_close_interfere_as_in_the_reference(spur_pair, short_pair):
     theta = np.array([built.mesh.samples[i].theta_rad for i in picks])
     a = built.pitch.centre_distance_m - 0.2 * MM
     c = built.cutter
-    fast = check_mesh(built.driving_outline, built.driven_outline, theta, built.phi_of(theta),
+    fast = check_meshing(built.driving_outline, built.driven_outline, theta, built.phi_of(theta),
                       built.r2_of(theta), a, c.module_m, built.mesh.expected_range_rad,
                       backlash_m=c.backlash_m, pressure_angle_rad=c.pressure_angle_rad,
                       addendum_m=c.addendum_m)
@@ -233,7 +234,7 @@ def test_overlap_is_zero_exactly_when_the_booleans_find_none(short_pair):
     """Around first contact the outlines' overlap is the boolean's, and 0
     (not a sliver of rounding) before it."""
     built = short_pair
-    pair = _Pair(built.driving_outline, built.driven_outline, built.pitch.centre_distance_m,
+    pair = OutlinePair(built.driving_outline, built.driven_outline, built.pitch.centre_distance_m,
                  built.cutter.module_m)
     a = built.pitch.centre_distance_m
     for sample in built.mesh.in_range()[::20]:
@@ -258,7 +259,7 @@ def test_overlap_near_a_contact_is_the_booleans(short_pair):
     built = short_pair
     m = built.cutter.module_m
     a = built.pitch.centre_distance_m
-    pair = _Pair(built.driving_outline, built.driven_outline, a, m)
+    pair = OutlinePair(built.driving_outline, built.driven_outline, a, m)
     checked = 0
     for sample in built.mesh.in_range()[::15]:
         theta, phi, r = sample.theta_rad, sample.phi_rad, float(built.r2_of(sample.theta_rad))
@@ -269,7 +270,7 @@ def test_overlap_near_a_contact_is_the_booleans(short_pair):
             continue
         point = touching[0][1] - np.array([a, 0.0])
         for extra in (1.0, 3.0, 10.0, 30.0):
-            delta = drive + extra * MESH_TOL.angle_resolution_rel * m / r
+            delta = drive + extra * MESHING_TOL.angle_resolution_rel * m / r
             (near, centre), = pose.area(delta, [point])
             d1 = built.driving_outline.rotate(math.degrees(theta))
             d2 = turned(built.driven_outline.translate((a, 0.0)), delta - phi, a)
@@ -286,9 +287,9 @@ def test_an_outline_held_inside_the_other_overlaps_by_its_whole_area():
     """No edges cross, yet one outline lies inside the other: the boolean's area."""
     big = CrossSection.square((40 * MM, 40 * MM), True)
     small = CrossSection.circle(3 * MM, 64)
-    pair = _Pair(big, small, 5 * MM, 1 * MM)
+    pair = OutlinePair(big, small, 5 * MM, 1 * MM)
     assert pair.overlap(0.3, -0.2) == pytest.approx(small.area(), rel=1e-12)
-    apart = _Pair(big, small, 40 * MM, 1 * MM)
+    apart = OutlinePair(big, small, 40 * MM, 1 * MM)
     assert apart.overlap(0.0, 0.0) == 0.0
 
 
@@ -311,7 +312,7 @@ def test_record_holds_every_sample_with_its_meaning(short_pair):
         play = record["drive_play_rad"][i]
         if play is None:
             continue
-        resolution = MESH_TOL.angle_resolution_rel * m / record["r2_m"][i]
+        resolution = MESHING_TOL.angle_resolution_rel * m / record["r2_m"][i]
         d1 = built.driving_outline.rotate(math.degrees(theta[i]))
 
         def overlap(delta):
@@ -326,20 +327,20 @@ def test_record_holds_every_sample_with_its_meaning(short_pair):
 def test_overlap_from_nearby_pieces_matches_the_boolean_across_a_contour_seam(where):
     """Two disks overlapping by a sliver at vertex ``where`` of the larger
     one's contour (0: the pieces used run over the contour's seam)."""
-    from gears.meshing import _Outline, _overlap_near
+    from gears.contact import Outline, overlap_near
 
     big = CrossSection.circle(20 * MM, 400)
-    one = _Outline(big, 0.05 * MM)
+    one = Outline(big, 0.05 * MM)
     corner = np.array([one.x[where], one.y[where]])
     outward = corner / np.hypot(*corner)
     small = CrossSection.circle(2 * MM, 200).translate(tuple(corner + outward * (2 * MM - 20e-6)))
-    two = _Outline(small, 0.05 * MM)
+    two = Outline(small, 0.05 * MM)
     pick = lambda o: np.flatnonzero(np.hypot(o.px + o.pdx / 2 - corner[0], o.py + o.pdy / 2 - corner[1])
                                     <= 0.6 * MM)
     i1, i2 = pick(one), pick(two)
     if where == 0:
         assert i1[0] == 0 and i1[-1] == len(one.px) - 1  # the seam is inside the stretch
-    area, centre = _overlap_near(one, i1, one.px[i1], one.py[i1], one.pdx[i1], one.pdy[i1],
+    area, centre = overlap_near(one, i1, one.px[i1], one.py[i1], one.pdx[i1], one.pdy[i1],
                                  two, i2, two.px[i2], two.py[i2], two.pdx[i2], two.pdy[i2])
     whole = big ^ small
     assert whole.area() > 0.0

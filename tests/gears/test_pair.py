@@ -20,9 +20,9 @@ from scipy.optimize import brentq
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.records import RecordFileError
 from gears.body import BodySpec, Bore, BoreKind
-from gears.mesh_check import MESH_CHECK_SCHEMA, MeshCheck
-from gears.meshing import MeshVerdict, check_mesh
-from gears.pair import FRAME_CONVENTION, GearPairDesign, build_pair, write_pair
+from gears.meshing import MeshingVerdict, check_meshing
+from gears.pair import MESH_CHECK_SCHEMA, FRAME_CONVENTION, GearPairDesign, build_pair, write_pair
+from gears.pair_record import MeshingRecord
 from gears.pictures import ANIMATION_FRAMES
 from gears.tables import read_ratio_table
 
@@ -328,7 +328,7 @@ def test_pair_moved_closer_interferes_and_is_not_written(published, tmp_path):
     cutter = published.cutter
 
     def check(centre_distance_m):
-        return check_mesh(published.driving_outline, published.driven_outline, theta,
+        return check_meshing(published.driving_outline, published.driven_outline, theta,
                           published.phi_of(theta), published.r2_of(theta), centre_distance_m,
                           cutter.module_m, published.mesh.expected_range_rad,
                           backlash_m=cutter.backlash_m, pressure_angle_rad=cutter.pressure_angle_rad,
@@ -532,14 +532,14 @@ def test_mesh_check_record_round_trip(published, published_files):
     on_disk = json.loads((out / "mesh_check.json").read_text())
     assert next(iter(on_disk)) == "schema" and on_disk["schema"] == MESH_CHECK_SCHEMA.tag
     assert record == on_disk  # write_pair returns the record as written
-    expected = MeshCheck(
-        verdict=MeshVerdict.MESHES, meshes=True,
+    expected = MeshingRecord(
+        verdict=MeshingVerdict.MESHES, meshes=True,
         working_range_rad=tuple(published.mesh.working_range_rad),
         pitch_working_range_rad=tuple(published.pitch_working_range_rad),
         driving_teeth=len(published.driving_teeth), driven_teeth=len(published.driven_teeth),
         module_m=published.cutter.module_m, closed=False, reasons=(), warnings=tuple(record["warnings"]),
         files=record["files"])
-    assert MeshCheck.from_record(out / "mesh_check.json") == expected
+    assert MeshingRecord.from_record(out / "mesh_check.json") == expected
 
 
 def _edited(published_files, tmp_path, edit):
@@ -569,6 +569,6 @@ def _edited(published_files, tmp_path, edit):
 def test_mesh_check_record_refusals(published_files, tmp_path, edit, words):
     path = _edited(published_files, tmp_path, edit)
     with pytest.raises(RecordFileError) as info:
-        MeshCheck.from_record(path)
+        MeshingRecord.from_record(path)
     assert words in str(info.value)
     assert str(path) in str(info.value)

@@ -27,7 +27,8 @@ import pytest
 from scipy.optimize import brentq, least_squares
 
 from gears.body import BODY_SIMPLIFY_M, BodySpec, Bore, BoreKind, gear_body
-from gears.meshing import MESH_TOL, check_mesh
+from gears.contact import MESHING_TOL
+from gears.meshing import check_meshing
 from gears.rack import RackCutter
 from gears.spur import involute_thickness, spur_gear
 from gears.teeth import PitchCurve, circle_curve, cut_teeth
@@ -663,7 +664,7 @@ def pair():
 def mesh(pair, centre_distance):
     cutter, r, driving, driven = pair
     theta = np.linspace(0.0, TWO_PI / PAIR_Z, 17)
-    return theta, check_mesh(driving.section, driven.section, theta, theta, np.full(theta.size, r),
+    return theta, check_meshing(driving.section, driven.section, theta, theta, np.full(theta.size, r),
                              centre_distance_m=centre_distance, module_m=PAIR_M,
                              expected_range_rad=(theta[0], theta[-1]), backlash_m=PAIR_J,
                              pressure_angle_rad=PAIR_ALPHA, addendum_m=cutter.addendum_m)
@@ -686,7 +687,7 @@ def test_pair_meshes(pair):
     assert report.reasons == []
     assert report.working_range_rad == (theta[0], theta[-1])
     assert all(s.interference_m2 <= report.area_tol_m2 for s in report.samples)
-    assert report.play_limit_m == pytest.approx(PAIR_J + MESH_TOL.play_margin_rel * PAIR_M, rel=1e-12)
+    assert report.play_limit_m == pytest.approx(PAIR_J + MESHING_TOL.play_margin_rel * PAIR_M, rel=1e-12)
     record = report.to_record()
     # Backlash j along the pitch circle: bisection to 1e-4 m = 0.2 um per
     # side plus two scallops; measured +0.09 .. +0.28 um.
