@@ -26,7 +26,7 @@ from manifold3d import CrossSection, OpType
 from gears.body import BodySpec, gear_body
 from gears.limits import MAX_SPUR_DIAMETER_M, MAX_SPUR_TEETH, MIN_SPUR_TEETH, MODULE_RANGE_M
 from gears.rack import RackCutter
-from gears.strength import lewis_form_factor
+from gears.toothform import lewis_form_factor
 from gears.tables import write_outline_csv
 from gears.teeth import ToothedProfile, circle_curve, cut_teeth, single_contour
 from gears.toothcheck import TOOTH_TOL, ToothReport, check_teeth

@@ -29,7 +29,8 @@ from scipy.spatial import cKDTree
 
 from gears.teeth import ToothedProfile
 
-__all__ = ["TOOTH_TOL", "ToothCheckTolerances", "ToothReport", "arc_offset", "check_teeth", "locate"]
+__all__ = ["TOOTH_TOL", "ToothCheckTolerances", "ToothReport", "arc_offset", "check_teeth", "locate",
+           "measured_outline"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,34 @@ def arc_offset(s, centre, length: float, closed: bool) -> np.ndarray:
     return offset
 
 
+def measured_outline(profile: ToothedProfile, outline=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The outline a tooth is measured on, with its vertices located on the pitch curve.
+
+    Parameters
+    ----------
+    profile : ToothedProfile
+    outline : (n, 2) float or None, m
+        Outline to measure (by default the profile's own); a body outline
+        that adds a hub inside the roots measures the same.
+
+    Returns
+    -------
+    points : (n, 2) float, m
+    s, d : (n,) float, m
+        Each vertex's arc length and signed outward distance (:func:`locate`).
+
+    Raises
+    ------
+    ValueError
+        For an outline that is not ``(n >= 8, 2)``.
+    """
+    points = profile.outline() if outline is None else np.asarray(outline, float)
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) < 8:
+        raise ValueError(f"outline must be (n >= 8, 2), got shape {points.shape}")
+    s, d = locate(profile, points)
+    return points, s, d
+
+
 def check_teeth(profile: ToothedProfile, outline=None) -> list[ToothReport]:
     """One :class:`ToothReport` per tooth of ``profile``.
 
@@ -120,15 +149,13 @@ def check_teeth(profile: ToothedProfile, outline=None) -> list[ToothReport]:
     ----------
     profile : ToothedProfile
     outline : (n, 2) float or None, m
-        Outline to measure (by default the profile's own); a body outline
-        that adds a hub inside the root measures the same.
+        As for :func:`measured_outline`.
     """
     cutter = profile.cutter
     curve = profile.curve
     m = cutter.module_m
     p = profile.pitch_m
-    poly = profile.outline() if outline is None else np.asarray(outline, float)
-    s, d = locate(profile, poly)
+    poly, s, d = measured_outline(profile, outline)
     s_next, d_next = np.roll(s, -1), np.roll(d, -1)
     seg_len = np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1)
     near = np.abs(d) <= cutter.dedendum_m * 1.5

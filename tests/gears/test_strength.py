@@ -19,16 +19,8 @@ from gears.pair import GearPairDesign, build_pair
 from gears.rack import RackCutter
 from gears.requirements import JumpRequirements
 from gears.spur import spur_gear
-from gears.strength import (
-    PrintLayers,
-    SpringTorque,
-    dolan_broghamer,
-    lewis_form_factor,
-    pair_strength,
-    spring_torque,
-    strength_plot,
-    tooth_forms,
-)
+from gears.strength import PrintLayers, SpringTorque, pair_strength, spring_torque, strength_plot
+from gears.toothform import dolan_broghamer, lewis_form_factor, tooth_forms
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.materials import MATERIALS
 
@@ -76,7 +68,7 @@ def published():
     pytest.param(12, marks=pytest.mark.xfail(
         strict=True, reason="measured 0.254, 3.8 % above the table: the 12-tooth gear is undercut "
                             "and its critical section lies in the fillet, which the table's "
-                            "unstated cutter shapes differently (see gears.strength)")),
+                            "unstated cutter shapes differently (see docs/gear_strength.md)")),
     20, 50])
 def test_form_factor_matches_lewis_table_within_3_percent(forms, teeth):
     assert forms[teeth][0].form_factor == pytest.approx(LEWIS_TABLE[teeth], rel=0.03)
