@@ -10,8 +10,10 @@ rack rolled along each curve (``rack``, ``teeth``), tooth and meshing checks
 whole pair from its design record to files, its record ``mesh_check.json``
 and pictures (``pair``, ``pictures``), a built pair's folder and its record
 read back and held to its files (``pair_record``);
-then the teeth's strength (``strength``), the stroke through a built pair
-(``as_cut``) and the design search (``choose``).
+then the teeth's strength (``toothform`` for Lewis' construction on one
+tooth, ``strength`` for the pair along its turn), the stroke through a built pair
+(``as_cut``) and the design search (``candidates`` for its grid, rows
+and ranking rule, ``choose`` for the search).
 
 The public surface is listed in ``__all__``; names are loaded on first use.
 """
@@ -28,7 +30,7 @@ _PUBLIC = {
     "TableGearbox": "stroke",
     "read_cut_pair": "as_cut",
     "simulate_pair": "as_cut",
-    "CandidateGrid": "choose",
+    "CandidateGrid": "candidates",
     "ChoiceResult": "choose",
     "choose_pair": "choose",
     "write_choice": "choose",

@@ -29,8 +29,7 @@ from aerotail.cli.gears_common import _RATIOS, _given, _length, _mass, _span, cl
 from aerotail.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import BodySpec, Bore
-from gears.choose import (
-    CHOICE_OUTPUT,
+from gears.candidates import (
     DEFAULT_ADDENDA,
     DEFAULT_PRESSURE_ANGLES_DEG,
     DEFAULT_TEETH,
@@ -38,9 +37,8 @@ from gears.choose import (
     MAX_GEOMETRIES,
     RANKING_RULE,
     CandidateGrid,
-    choose_pair,
-    write_choice,
 )
+from gears.choose import CHOICE_OUTPUT, choose_pair, write_choice
 from gears.pair import PAIR_OUTPUT
 from gears.pitch import pitch_pair
 from gears.rack import PRESSURE_ANGLE_RANGE_DEG

@@ -21,7 +21,8 @@ from pathlib import Path
 from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from aerotail.studyfile import gear_design, gear_requirements
 from gears.as_cut import read_cut_pair, simulate_pair
-from gears.choose import CandidateGrid, choose_pair, write_choice
+from gears.candidates import CandidateGrid
+from gears.choose import choose_pair, write_choice
 from gears.pair import build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
 from geomtools.errors import AerotailError, InfeasibleDesign

@@ -14,15 +14,8 @@ import pytest
 
 from gears import choose
 from gears.body import BodySpec, Bore, BoreKind
-from gears.choose import (
-    CHOICE_SCHEMA,
-    RANGE_TIE_REL,
-    Candidate,
-    CandidateGrid,
-    choose_pair,
-    rank_candidates,
-    write_choice,
-)
+from gears.candidates import RANGE_TIE_REL, Candidate, CandidateGrid, rank_candidates
+from gears.choose import CHOICE_SCHEMA, choose_pair, write_choice
 from gears.strength import pair_strength
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 
