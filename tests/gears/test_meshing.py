@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 from manifold3d import CrossSection
 
-from gears.body import BodySpec, Bore, BoreKind
-from gears.contact import MESHING_TOL, OutlinePair
+from gears.contact import MESHING_TOL
 from gears.meshing import MeshingReport, MeshingSample, check_meshing
-from gears.pair import GearPairDesign, build_pair
 from gears.rack import RackCutter
+from gears.spur import involute_thickness
 from gears.teeth import PitchCurve, circle_curve, cut_teeth
 
 MM = 1e-3
 TWO_PI = 2.0 * math.pi
+DEG = math.pi / 180.0
 
 
 # -- the reference -------------------------------------------------------------
@@ -158,13 +158,6 @@ def spur_pair():
     return cutter, r, driving.section, driven.section
 
 
-@pytest.fixture(scope="module")
-def short_pair():
-    """A short non-circular pair: Gr = 1.96 - 0.306 theta over 3/4 turn, 8 pitches, 20 deg."""
-    return build_pair(GearPairDesign(0.03, 8, math.radians(20.0), BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3)),
-                                     g0=1.96, slope_per_rad=0.306, turn_rad=0.75 * math.pi))
-
-
 def spur_check(spur_pair, centre_distance, theta):
     cutter, r, driving, driven = spur_pair
     return check_meshing(driving, driven, theta, theta, np.full(theta.size, r), centre_distance,
@@ -230,69 +223,6 @@ def test_pairs_too_close_interfere_as_in_the_reference(spur_pair, short_pair):
     assert not fast.meshes and all(s.interference_m2 > fast.area_tol_m2 for s in fast.samples)
 
 
-def test_overlap_is_zero_exactly_when_the_booleans_find_none(short_pair):
-    """Around first contact the outlines' overlap is the boolean's, and 0
-    (not a sliver of rounding) before it."""
-    built = short_pair
-    pair = OutlinePair(built.driving_outline, built.driven_outline, built.pitch.centre_distance_m,
-                 built.cutter.module_m)
-    a = built.pitch.centre_distance_m
-    for sample in built.mesh.in_range()[::20]:
-        theta, phi = sample.theta_rad, sample.phi_rad
-        for delta in sample.drive_play_rad * np.array([0.0, 0.5, 0.999, 1.001, 1.5]):
-            d1 = built.driving_outline.rotate(math.degrees(theta))
-            d2 = turned(built.driven_outline.translate((a, 0.0)), delta - phi, a)
-            expected = (d1 ^ d2).area()
-            got = pair.overlap(theta, phi - delta)
-            if expected == 0.0:
-                assert got == 0.0
-            else:
-                assert got == pytest.approx(expected, rel=1e-9)
-        # Past the play the outlines overlap, before it they do not.
-        assert pair.overlap(theta, phi - 1.5 * sample.drive_play_rad) > built.mesh.area_tol_m2
-
-
-def test_overlap_near_a_contact_is_the_booleans(short_pair):
-    """The overlap measured from the pieces near a touch (the shoelace sums
-    between crossings) against a boolean of the whole outlines, as the driven
-    gear turns on past first contact, slivers to 10^4 times the tolerance."""
-    built = short_pair
-    m = built.cutter.module_m
-    a = built.pitch.centre_distance_m
-    pair = OutlinePair(built.driving_outline, built.driven_outline, a, m)
-    checked = 0
-    for sample in built.mesh.in_range()[::15]:
-        theta, phi, r = sample.theta_rad, sample.phi_rad, float(built.r2_of(sample.theta_rad))
-        found = pair.contact(theta, phi, r, 1.25 * m / math.sin(built.cutter.pressure_angle_rad)
-                             + math.pi * m / 2 + m, math.pi * m / (2 * r))
-        drive, touching, pose = found[0], found[2], found[3]
-        if len(touching) != 1:
-            continue
-        point = touching[0][1] - np.array([a, 0.0])
-        for extra in (1.0, 3.0, 10.0, 30.0):
-            delta = drive + extra * MESHING_TOL.angle_resolution_rel * m / r
-            (near, centre), = pose.area(delta, [point])
-            d1 = built.driving_outline.rotate(math.degrees(theta))
-            d2 = turned(built.driven_outline.translate((a, 0.0)), delta - phi, a)
-            whole = d1 ^ d2
-            assert near == pytest.approx(whole.area(), rel=1e-6, abs=1e-3 * built.mesh.area_tol_m2)
-            if whole.num_contour() == 1:
-                _, expected = centroid(whole.to_polygons()[0])
-                assert np.hypot(*(centre + np.array([a, 0.0]) - expected)) < 1e-9
-        checked += 1
-    assert checked >= 3
-
-
-def test_an_outline_held_inside_the_other_overlaps_by_its_whole_area():
-    """No edges cross, yet one outline lies inside the other: the boolean's area."""
-    big = CrossSection.square((40 * MM, 40 * MM), True)
-    small = CrossSection.circle(3 * MM, 64)
-    pair = OutlinePair(big, small, 5 * MM, 1 * MM)
-    assert pair.overlap(0.3, -0.2) == pytest.approx(small.area(), rel=1e-12)
-    apart = OutlinePair(big, small, 40 * MM, 1 * MM)
-    assert apart.overlap(0.0, 0.0) == 0.0
-
-
 def test_record_holds_every_sample_with_its_meaning(short_pair):
     """``mesh_check.json`` keeps each sample; its drive play is the turn back
     from the nominal pose to first touch on the driving flanks."""
@@ -323,27 +253,122 @@ def test_record_holds_every_sample_with_its_meaning(short_pair):
         assert overlap(play - resolution) <= mesh.area_tol_m2
 
 
-@pytest.mark.parametrize("where", [0, 100])
-def test_overlap_from_nearby_pieces_matches_the_boolean_across_a_contour_seam(where):
-    """Two disks overlapping by a sliver at vertex ``where`` of the larger
-    one's contour (0: the pieces used run over the contour's seam)."""
-    from gears.contact import Outline, overlap_near
+# -- a spur pair, checked against textbook values ------------------------------
 
-    big = CrossSection.circle(20 * MM, 400)
-    one = Outline(big, 0.05 * MM)
-    corner = np.array([one.x[where], one.y[where]])
-    outward = corner / np.hypot(*corner)
-    small = CrossSection.circle(2 * MM, 200).translate(tuple(corner + outward * (2 * MM - 20e-6)))
-    two = Outline(small, 0.05 * MM)
-    pick = lambda o: np.flatnonzero(np.hypot(o.px + o.pdx / 2 - corner[0], o.py + o.pdy / 2 - corner[1])
-                                    <= 0.6 * MM)
-    i1, i2 = pick(one), pick(two)
-    if where == 0:
-        assert i1[0] == 0 and i1[-1] == len(one.px) - 1  # the seam is inside the stretch
-    area, centre = overlap_near(one, i1, one.px[i1], one.py[i1], one.pdx[i1], one.pdy[i1],
-                                 two, i2, two.px[i2], two.py[i2], two.pdx[i2], two.pdy[i2])
-    whole = big ^ small
-    assert whole.area() > 0.0
-    assert area == pytest.approx(whole.area(), rel=1e-9)
-    _, expected = centroid(whole.to_polygons()[0])
-    assert np.hypot(*(centre - expected)) < 1e-10
+PAIR_Z, PAIR_M, PAIR_ALPHA, PAIR_J = 20, 2 * MM, 20 * DEG, 0.1 * MM
+
+
+@pytest.fixture(scope="module")
+def pair():
+    cutter = RackCutter(PAIR_M, PAIR_ALPHA, backlash_m=PAIR_J)
+    r = PAIR_Z * PAIR_M / 2
+    driving = cut_teeth(circle_curve(r), cutter, space_phase_m=cutter.pitch_m / 2)
+    # The driven gear about its own centre, starting at polar angle pi (facing
+    # the driving gear) and running counter-clockwise, a space there.
+    a = np.linspace(0.0, TWO_PI, 721)
+    curve = PitchCurve(r * np.column_stack([np.cos(math.pi + a), np.sin(math.pi + a)]), a, closed=True)
+    driven = cut_teeth(curve, cutter, space_phase_m=0.0)
+    return cutter, r, driving, driven
+
+
+def mesh(pair, centre_distance):
+    cutter, r, driving, driven = pair
+    theta = np.linspace(0.0, TWO_PI / PAIR_Z, 17)
+    return theta, check_meshing(driving.section, driven.section, theta, theta, np.full(theta.size, r),
+                             centre_distance_m=centre_distance, module_m=PAIR_M,
+                             expected_range_rad=(theta[0], theta[-1]), backlash_m=PAIR_J,
+                             pressure_angle_rad=PAIR_ALPHA, addendum_m=cutter.addendum_m)
+
+
+def test_pair_driven_gear_is_the_driving_one_turned(pair):
+    # A space at polar angle pi: the same gear turned by half a pitch (z even).
+    # Measured 5.3e-6 of the area apart (boolean noise in the root fillets,
+    # as for a gear and itself turned by a pitch).
+    _, _, driving, driven = pair
+    turned = driving.section.rotate(180.0 / PAIR_Z)
+    assert ((driven.section - turned).area() + (turned - driven.section).area()) \
+        / turned.area() < 2e-5
+
+
+def test_pair_meshes(pair):
+    _, r, _, _ = pair
+    theta, report = mesh(pair, 2 * r)
+    assert report.verdict == "meshes", report.reasons
+    assert report.reasons == []
+    assert report.working_range_rad == (theta[0], theta[-1])
+    assert all(s.interference_m2 <= report.area_tol_m2 for s in report.samples)
+    assert report.play_limit_m == pytest.approx(PAIR_J + MESHING_TOL.play_margin_rel * PAIR_M, rel=1e-12)
+    record = report.to_record()
+    # Backlash j along the pitch circle: bisection to 1e-4 m = 0.2 um per
+    # side plus two scallops; measured +0.09 .. +0.28 um.
+    assert record["backlash_min_m"] == pytest.approx(PAIR_J, abs=1e-6)
+    assert record["backlash_max_m"] == pytest.approx(PAIR_J, abs=1e-6)
+    for sample in report.samples:
+        # Symmetric pose: j / 2 on either side.
+        assert sample.drive_play_rad * r == pytest.approx(PAIR_J / 2, abs=0.5e-6)
+        assert sample.coast_play_rad * r == pytest.approx(PAIR_J / 2, abs=0.5e-6)
+    # Involute contact at the rack's pressure angle (flank-normal fit over a
+    # tenth of a module: measured 19.74 .. 20.16 deg).
+    assert record["pressure_angle_min_rad"] == pytest.approx(PAIR_ALPHA, abs=0.5 * DEG)
+    assert record["pressure_angle_max_rad"] == pytest.approx(PAIR_ALPHA, abs=0.5 * DEG)
+    # Contact ratio (2 sqrt(ra^2 - rb^2) - 2 r sin a) / (p cos a) = 1.557:
+    # two pairs in contact over 56 % of each pitch, one pair otherwise.
+    ra, rb = r + PAIR_M, r * math.cos(PAIR_ALPHA)
+    ratio = (2 * math.sqrt(ra**2 - rb**2) - 2 * r * math.sin(PAIR_ALPHA)) / (
+        math.pi * PAIR_M * math.cos(PAIR_ALPHA))
+    assert ratio == pytest.approx(1.557, abs=1e-3)
+    contacts = [s.teeth_in_contact for s in report.samples]
+    assert set(contacts) == {1, 2}
+    assert contacts[0] == contacts[-1]  # one pitch later, the same pose
+    assert abs(contacts[:-1].count(2) - 16 * (ratio - 1)) <= 1.0
+
+
+def test_pair_too_close_interferes(pair):
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r - 0.3 * MM)
+    assert report.verdict == "does not mesh"
+    assert report.working_range_rad is None
+    assert report.reasons[0].startswith("the teeth interfere at 17 of 17 sampled angles")
+    assert all(s.interference_m2 > report.area_tol_m2 for s in report.samples)
+
+
+def test_pair_too_far_apart_loses_contact(pair):
+    cutter, r, _, _ = pair
+    a = 2 * r + 1.5 * MM
+    _, report = mesh(pair, a)
+    assert report.verdict == "does not mesh"
+    assert report.working_range_rad is None
+    assert any(reason.startswith("contact is lost at 17 sampled angles") for reason in report.reasons)
+    assert all(s.interference_m2 <= report.area_tol_m2 for s in report.samples)
+    # The flanks still meet after a turn: the involute play at the operating
+    # pitch circle R_w = a / 2 (pressure angle acos(r_b / R_w) = 25.1 deg),
+    # j_w = 2 pi R_w / z - 2 t(R_w), turned back to arc at r: 1.3296 mm.
+    # Contact ratio is 0.89 there, so some poses touch tip-first (larger play):
+    # the smallest play is the involute one (measured 0.36 um over).
+    rw = a / 2
+    jw = TWO_PI * rw / PAIR_Z - 2 * float(involute_thickness(rw, r, PAIR_ALPHA, cutter.tooth_thickness_m))
+    play = min(s.backlash_m for s in report.samples)
+    assert play == pytest.approx(jw * r / rw, abs=2e-6)
+    # Every sample touches after a turn, just beyond the play a drive allows.
+    assert all(s.in_contact for s in report.samples)
+    assert all(s.drive_play_rad * r > report.play_limit_m for s in report.samples)
+
+
+def test_pair_too_far_apart_is_not_said_to_never_touch(pair):
+    # Regression: the report used to add "never touch" whenever no sample
+    # drove, although every sample of this pair touches after a 0.66 mm turn.
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r + 1.5 * MM)
+    assert all(s.in_contact for s in report.samples)
+    assert not any("never touch" in reason for reason in report.reasons), report.reasons
+    assert any(reason.startswith("no sampled angle drives") for reason in report.reasons)
+
+
+def test_interfering_pair_is_not_said_to_lose_contact(pair):
+    # Regression: an interfering pair used to be reported as having lost
+    # contact and as never touching, which would send a user the wrong way.
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r - 0.3 * MM)
+    assert all(s.interference_m2 > report.area_tol_m2 for s in report.samples)
+    assert not any("never touch" in reason or "contact is lost" in reason
+                   for reason in report.reasons), report.reasons

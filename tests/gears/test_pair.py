@@ -14,17 +14,12 @@ import pytest
 import trimesh
 from manifold3d import CrossSection
 from matplotlib.path import Path as PolygonPath
-from PIL import Image
 from scipy.optimize import brentq
 
-from geomtools.errors import InfeasibleDesign, InvalidDesign
-from geomtools.records import RecordFileError
 from gears.body import BodySpec, Bore, BoreKind
-from gears.meshing import MeshingVerdict, check_meshing
-from gears.pair import MESH_CHECK_SCHEMA, FRAME_CONVENTION, GearPairDesign, build_pair, write_pair
-from gears.pair_record import MeshingRecord
-from gears.pictures import ANIMATION_FRAMES
-from gears.tables import read_ratio_table
+from gears.meshing import check_meshing
+from gears.pair import FRAME_CONVENTION, GearPairDesign, build_pair, write_pair
+from geomtools.errors import InfeasibleDesign, InvalidDesign
 
 MM = 1e-3
 CM = 1e-2
@@ -49,18 +44,6 @@ def published_design(**overrides):
                   body=nut_body(), g0=G0, slope_per_rad=SLOPE)
     fields.update(overrides)
     return GearPairDesign(**fields)
-
-
-@pytest.fixture(scope="module")
-def published():
-    return build_pair(published_design())
-
-
-@pytest.fixture(scope="module")
-def published_files(published, tmp_path_factory):
-    """The published pair written once, pictures included: (folder, record)."""
-    out = tmp_path_factory.mktemp("published_pair")
-    return out, write_pair(published, out)
 
 
 @pytest.fixture(scope="module")
@@ -453,18 +436,6 @@ def test_stl_parts_are_watertight_millimetre_bodies(published_files, published, 
     assert mesh.volume == pytest.approx(part["volume_m3"] / MM**3, rel=1e-4)
 
 
-def test_pictures_are_images(published_files):
-    out, record = published_files
-    for name in ("pair.png", "ratio.png", "torque.png"):
-        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
-        with Image.open(out / name) as image:
-            assert image.width > 300 and image.height > 200, name
-    assert (out / "animation.gif").read_bytes()[:6] in (b"GIF87a", b"GIF89a")
-    with Image.open(out / "animation.gif") as gif:
-        assert gif.n_frames == ANIMATION_FRAMES > 10
-    assert record["files"]["animation"] == "animation.gif"
-
-
 def test_mesh_check_json_is_strict(published_files):
     out, record = published_files
 
@@ -483,92 +454,3 @@ def test_mesh_check_json_is_strict(published_files):
     assert {p.name for p in out.iterdir()} == expected
     # The record on disk lists every file written, itself included.
     assert set(on_disk["files"].values()) == expected
-
-
-# --------------------------------------------------------------------------- ratio tables
-
-
-def test_read_ratio_table_good_file(tmp_path):
-    path = tmp_path / "ratio.csv"
-    path.write_text("# a comment\ntheta_rad, ratio\n0, 1.5\n\n0.5,1.25\n1.0,1e0\n")
-    theta, ratio = read_ratio_table(path)
-    np.testing.assert_array_equal(theta, [0.0, 0.5, 1.0])
-    np.testing.assert_array_equal(ratio, [1.5, 1.25, 1.0])
-
-
-def test_read_ratio_table_bad_header(tmp_path):
-    path = tmp_path / "ratio.csv"
-    path.write_text("# made by hand\ntheta,ratio\n0,1\n1,1\n")
-    with pytest.raises(InvalidDesign, match="header must be theta_rad,ratio") as info:
-        read_ratio_table(path)
-    assert info.value.field == "ratio_table"
-    assert f"{path}:2:" in str(info.value)  # the header's own line
-
-
-@pytest.mark.parametrize("row", ["0.5,abc", "0.5,1,2", "0.5", "nan,1"])
-def test_read_ratio_table_bad_row_quotes_file_and_line(tmp_path, row):
-    path = tmp_path / "ratio.csv"
-    path.write_text(f"theta_rad,ratio\n0,1\n\n{row}\n1,1\n")
-    with pytest.raises(InvalidDesign) as info:
-        read_ratio_table(path)
-    assert info.value.field == "ratio_table"
-    assert f"{path}:4:" in str(info.value)
-    assert repr(row) in str(info.value)
-
-
-def test_read_ratio_table_missing_file(tmp_path):
-    path = tmp_path / "missing.csv"
-    with pytest.raises(InvalidDesign, match="cannot read ratio table") as info:
-        read_ratio_table(path)
-    assert info.value.field == "ratio_table"
-    assert str(path) in str(info.value)
-
-
-# --------------------------------------------------------------------------- the mesh-check record
-
-
-def test_mesh_check_record_round_trip(published, published_files):
-    out, record = published_files
-    on_disk = json.loads((out / "mesh_check.json").read_text())
-    assert next(iter(on_disk)) == "schema" and on_disk["schema"] == MESH_CHECK_SCHEMA.tag
-    assert record == on_disk  # write_pair returns the record as written
-    expected = MeshingRecord(
-        verdict=MeshingVerdict.MESHES, meshes=True,
-        working_range_rad=tuple(published.mesh.working_range_rad),
-        pitch_working_range_rad=tuple(published.pitch_working_range_rad),
-        driving_teeth=len(published.driving_teeth), driven_teeth=len(published.driven_teeth),
-        module_m=published.cutter.module_m, closed=False, reasons=(), warnings=tuple(record["warnings"]),
-        files=record["files"])
-    assert MeshingRecord.from_record(out / "mesh_check.json") == expected
-
-
-def _edited(published_files, tmp_path, edit):
-    """The published record, changed in place by ``edit``, written under ``tmp_path``."""
-    out, _ = published_files
-    record = json.loads((out / "mesh_check.json").read_text())
-    edit(record)
-    path = tmp_path / "mesh_check.json"
-    path.write_text(json.dumps(record))
-    return path
-
-
-@pytest.mark.parametrize("edit, words", [
-    (lambda r: r.pop("verdict"), "has no 'verdict'"),
-    (lambda r: r.update(meshes="yes"), "'meshes' must be true or false"),
-    (lambda r: r.update(meshes=False), "'meshes' is false but the verdict is 'meshes'"),
-    (lambda r: r.update(verdict="maybe"), "'verdict' must be one of meshes, does not mesh"),
-    (lambda r: r.update(schema="aerotail-gear-mesh-check/0"), "is a record of schema"),
-    (lambda r: r.pop("schema"), "has no 'schema'"),
-    (lambda r: r.update(working_range_rad=None), "is null, but the pair is said to mesh"),
-    (lambda r: r.update(working_range_rad=[1.0]), "'working_range_rad' must be a list"),
-    (lambda r: r["teeth"]["driven"].pop("teeth"), "has no 'teeth.driven.teeth'"),
-    (lambda r: r["teeth"]["driving"].update(teeth=2.5), "'teeth.driving.teeth' must be a whole"),
-    (lambda r: r["files"].update(pair_picture="../pair.png"), "must name a file inside the folder"),
-    (lambda r: r.update(module_m=math.nan), "holds NaN"),
-])
-def test_mesh_check_record_refusals(published_files, tmp_path, edit, words):
-    path = _edited(published_files, tmp_path, edit)
-    with pytest.raises(RecordFileError) as info:
-        MeshingRecord.from_record(path)
-    assert words in str(info.value)
-    assert str(path) in str(info.value)

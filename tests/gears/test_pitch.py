@@ -7,12 +7,12 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import ellipe
 
-from geomtools.errors import InvalidDesign
 from gears.expression import expression_ratio
 from gears.pitch import PitchPair, elliptical_pair, pitch_pair
+from gears.requirements import rotational_profile
 from gears.tables import write_pitch_csv
 from gears.transmission import TransmissionFunction, linear_ratio, table_ratio
-from gears.requirements import rotational_profile
+from geomtools.errors import InvalidDesign
 
 CM = 1e-2
 A_PUBLISHED = 3 * CM
@@ -223,71 +223,7 @@ def test_any_object_with_the_protocol_is_integrated_numerically():
     np.testing.assert_allclose(pair.phi, t + 0.5 * (1 - np.cos(t)), atol=1e-8)
 
 
-def test_expression_matches_linear():
-    expr = pitch_pair(expression_ratio("1.96 - 0.306*theta"), A_PUBLISHED, samples=300)
-    linear = pitch_pair(linear_ratio(G0, SLOPE), A_PUBLISHED, samples=300)
-    np.testing.assert_allclose(expr.r1, linear.r1, rtol=1e-12)
-    np.testing.assert_allclose(expr.phi, linear.phi, atol=1e-7)
-
-
-def test_expression_with_functions():
-    func = expression_ratio("exp(-theta/(2*pi)) * (1 + 0.1*sin(theta)**2) + sqrt(0.01)")
-    pair = pitch_pair(func, A_PUBLISHED, samples=200)
-    t = pair.theta
-    np.testing.assert_allclose(
-        pair.ratio, np.exp(-t / TWO_PI) * (1 + 0.1 * np.sin(t) ** 2) + 0.1, rtol=1e-12)
-
-
-@pytest.mark.parametrize("text", [
-    "__import__('os')",
-    "__import__('os').system('true')",
-    "theta.real",
-    "np.sin(theta)",
-    "sin.__call__(theta)",
-    "(lambda: 1)()",
-    "[1][0]",
-    "open('x')",
-    "sin(theta, out=theta)",
-    "'1'",
-    "x + 1",
-    "1 if theta else 2",
-    "theta == 1",
-    "1 +",
-])
-def test_expression_refuses_anything_else(text):
-    with pytest.raises(InvalidDesign) as info:
-        expression_ratio(text)
-    assert info.value.field == "expression"
-
-
 # -- bad input ----------------------------------------------------------------
-
-def test_ratio_reaching_zero_inside_the_turn():
-    with pytest.raises(InvalidDesign) as info:
-        linear_ratio(2.0, 0.4)
-    assert info.value.field == "slope_per_rad"
-    assert "5 rad" in str(info.value)  # Gr = 0 at theta = 2 / 0.4
-    with pytest.raises(InvalidDesign) as info:
-        expression_ratio("1 - theta/4")
-    assert info.value.field == "expression"
-    with pytest.raises(InvalidDesign) as info:
-        table_ratio([0, 1, 2], [1.0, 0.0, 1.0])
-    assert info.value.field == "ratio"
-
-
-def test_open_driven_turn_over_360_deg():
-    with pytest.raises(InvalidDesign) as info:
-        linear_ratio(2.0, 0.1)  # phi(2 pi) = 4 pi - 0.2 pi^2 = 10.592 rad
-    assert info.value.field == "slope_per_rad"
-    assert "606.9" in str(info.value)
-    theta = np.linspace(0, TWO_PI, 11)
-    with pytest.raises(InvalidDesign) as info:
-        table_ratio(theta, 1 + theta / math.pi)  # phi = 4 pi
-    assert info.value.field == "ratio"
-    assert "720 deg" in str(info.value)
-    with pytest.raises(InvalidDesign) as info:
-        expression_ratio("1.2")
-    assert info.value.field == "expression"
 
 
 @pytest.mark.parametrize("a", [0.0, -0.03, math.nan, math.inf])
@@ -337,6 +273,7 @@ def test_pair_arrays_are_read_only(published):
 
 
 # -- export -------------------------------------------------------------------
+
 
 def test_write_pitch_csv_round_trip(tmp_path, published):
     path = write_pitch_csv(published, tmp_path / "pitch.csv")

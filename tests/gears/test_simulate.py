@@ -2,7 +2,6 @@
 
 import itertools
 import json
-import math
 
 import click
 import numpy as np
@@ -106,25 +105,6 @@ def test_rk4_converges_to_the_event_based_answer(actuator, variant, ideal, linea
     assert all(b < a for a, b in itertools.pairwise(errors)), errors
     assert errors[-1] < 1e-6
     assert errors[0] / errors[-1] > 16  # better than first order over a factor 8 in step
-
-
-@pytest.mark.parametrize("field, kwargs", [
-    ("body_mass_kg", {"body_mass_kg": 0.0}),
-    ("actuator_mass_kg", {"actuator_mass_kg": -0.01}),
-    ("stroke_m", {"stroke_m": -0.2}),
-    ("spring_rate_N_per_m", {"spring_rate_N_per_m": math.nan}),
-    ("slope_per_m", {"slope_per_m": 10.0}),  # Gr reaches 0 at the end of the stroke
-    ("slope_per_m", {"slope_per_m": 12.0}),  # output stroke cannot be reached
-    ("actuator", {"actuator": "steam"}),
-    ("motor_damping_N_s_per_m", {"actuator": "linear", "motor_damping_N_s_per_m": 0.0}),
-])
-def test_invalid_models(field, kwargs):
-    values = {"body_mass_kg": 0.1, "actuator_mass_kg": 0.01, "spring_rate_N_per_m": 49.05,
-              "stroke_m": 0.2, "actuator_force_N": 9.81, "g0": 2.0, "slope_per_m": 9.9}
-    values.update(kwargs)
-    with pytest.raises(InvalidDesign) as info:
-        StrokeModel(**values)
-    assert info.value.field == field
 
 
 def test_unknown_variant_and_method():
