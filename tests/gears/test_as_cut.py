@@ -1,4 +1,4 @@
-"""The stroke with a gear pair's transmission, as designed and as cut (gears.as_cut, TableGearbox).
+"""The stroke with a gear pair's transmission, as designed and as cut (gears.as_cut).
 
 Two small pairs are built once for the module (8 mesh samples a pitch): a
 closed elliptical pair, whose teeth drive over the whole turn, and an open

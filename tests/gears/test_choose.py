@@ -1,8 +1,7 @@
-"""The design search of :mod:`gears.choose`: its grid, its ranking rule, one small search.
+"""The design search of :mod:`gears.choose`: refusals, one small search.
 
-The rule is checked on hand-made candidates (no geometry); one small
-search (two tooth counts by two pressure angles, two face widths, a short
-gentle pair cut coarsely) is built once for the module.
+One small search (two tooth counts by two pressure angles, two face
+widths, a short gentle pair cut coarsely) is built once for the module.
 """
 
 import csv

@@ -1,4 +1,4 @@
-"""Jump requirements to ratio profiles (spec sections 1 and 2), and ``aerotail gears design``."""
+"""``aerotail gears design``: jump requirements to a ratio profile on the command line."""
 
 import json
 import math

@@ -7,7 +7,8 @@ tolerance, then bisected; contacts from the overlap's pieces at that turn.
 The check itself finds the same turns from where vertices of one outline
 meet the other, measuring the overlap only near those points.  Both must
 give the same verdict and working range, the same overlaps, and plays within
-the angle resolution on every sample.
+the angle resolution on every sample.  A spur pair is held to textbook
+values.
 """
 
 import math

@@ -1,8 +1,8 @@
-"""Non-circular gear pairs from design to files (gears.pair, gears.meshing, gears.pictures).
+"""Non-circular gear pairs from design to files (gears.pair).
 
-The expensive objects (the published pair built and written, an elliptical
-pair, a constant-ratio pair) are built once per module; every test below
-reads them.
+The expensive objects are built once: the published pair, built and
+written, per session (``conftest.py``), an elliptical pair and a
+constant-ratio pair per module; every test below reads them.
 """
 
 import dataclasses

@@ -1,10 +1,8 @@
-"""Tooth root strength (gears.strength): Lewis' form factor on cut teeth, the spring, the pair's rating.
+"""Tooth root strength along the turn (gears.strength): the spring, the pair's rating.
 
-The spur gears (12, 20 and 50 teeth, cut once) check the construction
-against Lewis' table and the rack-cut fillet; a constant-ratio pair checks
-the rating along the turn against the spur formula; the published pair pins
-the numbers the README quotes.  Each expensive object is made once per
-module.
+A constant-ratio pair checks the rating along the turn against the spur
+formula; the published pair pins the numbers the README quotes.  Each
+expensive object is made once per module.
 """
 
 import dataclasses
@@ -19,7 +17,14 @@ from gears.pair import GearPairDesign, build_pair
 from gears.rack import RackCutter
 from gears.requirements import JumpRequirements
 from gears.spur import spur_gear
-from gears.strength import PrintLayers, SpringTorque, pair_strength, spring_torque, strength_plot
+from gears.strength import (
+    PrintLayers,
+    SpringTorque,
+    pair_strength,
+    print_layers,
+    spring_torque,
+    strength_plot,
+)
 from gears.toothform import lewis_form_factor
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.materials import MATERIALS
@@ -178,3 +183,12 @@ def test_material_strength_fields_are_checked():
             dataclasses.replace(pla, **change)
         assert info.value.field == field
     assert isinstance(spring_torque(PUBLISHED_JUMP, 1.0), SpringTorque)
+
+
+def test_print_layers_reads_both_orientations_and_refuses_others():
+    assert print_layers("flat") is PrintLayers.FLAT
+    assert print_layers(PrintLayers.EDGE) is PrintLayers.EDGE
+    with pytest.raises(InvalidDesign) as info:
+        print_layers("sideways")
+    assert info.value.field == "layers"
+    assert "layers must be one of flat, edge, got 'sideways'" in str(info.value)

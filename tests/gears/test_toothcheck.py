@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 
 from gears.rack import RackCutter
 from gears.spur import involute_thickness, spur_gear
-from gears.toothcheck import TOOTH_TOL, locate
+from gears.toothcheck import TOOTH_TOL, locate, measured_outline
 
 MM = 1e-3
 DEG = math.pi / 180.0
@@ -84,3 +84,12 @@ def test_pointed_teeth():
     for report in stubby.tooth_reports:
         assert not report.pointed
         assert expected - 0.5e-6 <= report.tip_land_m <= expected + slack + 2e-6
+
+
+def test_measured_outline_is_the_profiles_own_unless_given():
+    gear = cut(20, 2 * MM, 20.0)
+    points, s, d = measured_outline(gear.profile)
+    np.testing.assert_array_equal(points, gear.profile.outline())
+    assert s.shape == d.shape == (len(points),)
+    with pytest.raises(ValueError, match=r"outline must be \(n >= 8, 2\), got shape \(5, 2\)"):
+        measured_outline(gear.profile, np.zeros((5, 2)))

@@ -1,4 +1,4 @@
-"""Transmission functions (gears.transmission): the ratios and driven turns they refuse."""
+"""Transmission functions (gears.transmission): the linear profile and a table of it, and what they refuse."""
 
 import math
 
@@ -38,3 +38,20 @@ def test_open_driven_turn_over_360_deg():
     with pytest.raises(InvalidDesign) as info:
         expression_ratio("1.2")
     assert info.value.field == "expression"
+
+
+def test_linear_ratio_and_its_exact_driven_angle():
+    """``Gr = g0 - R theta`` and ``phi = g0 theta - R theta^2 / 2`` (the published 1.96, 0.306)."""
+    profile = linear_ratio(1.96, 0.306)
+    theta = np.linspace(0.0, TWO_PI, 9)
+    np.testing.assert_allclose(profile.ratio(theta), 1.96 - 0.306 * theta, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(profile.driven_angle(theta), 1.96 * theta - 0.306 * theta**2 / 2,
+                               rtol=1e-14, atol=1e-15)
+    assert profile.domain == (0.0, TWO_PI) and not profile.closed
+
+
+def test_a_table_integrates_to_the_linear_driven_angle():
+    """A ratio table of the linear profile is integrated numerically to the exact ``phi``."""
+    theta = np.linspace(0.0, math.pi, 2001)
+    table = table_ratio(theta, 1.96 - 0.306 * theta)
+    np.testing.assert_allclose(table.driven_angle(theta), 1.96 * theta - 0.306 * theta**2 / 2, atol=1e-6)
