@@ -7,21 +7,22 @@ frames as posed at ``theta = 0``.
 
 At every sampled driving angle the two outlines are posed and
 
-- their overlap area is the *interference* (above :attr:`~gears.contact.MeshingTolerances.area_rel`
-  times the squared module it is reported);
+- their overlap area is the *interference* (above
+  :attr:`~gears.contact.MeshingTolerances.area_rel` times the squared
+  module it is reported);
 - the driven gear is turned back (counter-clockwise) from its nominal pose
   until its overlap with the driving gear, inside a contact window about
   the pitch point, first exceeds that area: that angle ``delta_drive`` is
   the play on the driving flanks; turned forward until it touches again
   gives ``delta_coast``.  Their sum, times the driven pitch radius, is the
   *backlash* along the pitch curve.  Each play is the upper end of a bracket
-  no wider than :attr:`~gears.contact.MeshingTolerances.angle_resolution_rel` (as arc at the
-  pitch point) holding that angle; nothing touching within a half pitch is
+  no wider than :attr:`~gears.contact.MeshingTolerances.angle_resolution_rel`
+  (as arc at the pitch point) holding that angle; nothing touching within a half pitch is
   *loss of contact*;
 - a sample *drives* when it is free of interference, its driving play is
   within the design backlash plus a small margin, and every contact obeys
-  the law of gearing (below) to :attr:`~gears.contact.MeshingTolerances.conjugacy_rel` of the
-  module; the *working range* is the longest run of driving samples;
+  the law of gearing (below) to
+  :attr:`~gears.contact.MeshingTolerances.conjugacy_rel` of the module; the *working range* is the longest run of driving samples;
 - at the first driving contact every touching tooth pair is a separate
   overlap region (touches within a module are one); its centroid is the
   contact point, the driving flank's
@@ -241,8 +242,8 @@ def check_meshing(driving: CrossSection, driven: CrossSection, theta_rad, phi_ra
         Driving angles over which the teeth must stay in contact.
     backlash_m : float, m
         Design backlash; a sample drives when its driving play, as arc at the
-        pitch point, is within it plus :attr:`~gears.contact.MeshingTolerances.play_margin_rel`
-        of the module.
+        pitch point, is within it plus
+        :attr:`~gears.contact.MeshingTolerances.play_margin_rel` of the module.
     pressure_angle_rad, addendum_m : float
         Size the contact window: the path of contact reaches about
         ``addendum / sin(alpha)`` either side of the pitch point.

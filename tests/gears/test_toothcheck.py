@@ -17,7 +17,7 @@ DEG = math.pi / 180.0
 
 @functools.cache
 def cut(teeth, module_m, alpha_deg, backlash_m=0.0, placements=32, **cutter_kw):
-    """Spur gears are cut once per session (about 0.2-0.5 s each)."""
+    """Spur gears are cut once per module (about 0.2-0.5 s each)."""
     cutter = RackCutter(module_m, alpha_deg * DEG, backlash_m=backlash_m, **cutter_kw)
     return spur_gear(teeth, cutter, placements_per_pitch=placements)
 
