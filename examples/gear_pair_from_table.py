@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from gears.body import BodySpec, Bore, BoreKind
-from gears.mesh_check import MeshCheck
 from gears.pair import GearPairDesign, build_pair, write_pair
+from gears.pair_record import MeshingRecord
 from gears.tables import read_ratio_table
 
 
@@ -45,7 +45,7 @@ def main(out: Path) -> None:
     pair = build_pair(design)
     write_pair(pair, out, pictures=False)
 
-    check = MeshCheck.from_record(out / "mesh_check.json")
+    check = MeshingRecord.from_record(out / "mesh_check.json")
     print(f"verdict: {check.verdict}; teeth {check.driving_teeth} + {check.driven_teeth}, "
           f"module {check.module_m * 1e3:.3f} mm")
     if check.working_range_rad is not None:

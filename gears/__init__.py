@@ -4,13 +4,16 @@ From jump requirements to a ratio profile (``requirements``), the stroke it
 gives (``stroke`` for the model, ``simulate`` for its integration), the
 transmission function of a pair (``transmission``, ``expression``), its
 pitch curves (``pitch``) and their CSV tables (``tables``), teeth cut by a
-rack rolled along each curve (``rack``, ``teeth``), tooth and mesh checks
-(``toothcheck``, ``meshing``), gear bodies (``body``), standard spur gears
-(``spur``), and the whole pair from its design record to files, its record
-``mesh_check.json`` and pictures (``pair``, ``mesh_check``, ``pictures``),
-a built pair's folder read back and held to its files (``pair_record``);
-then the teeth's strength (``strength``), the stroke through a built pair
-(``as_cut``) and the design search (``choose``).
+rack rolled along each curve (``rack``, ``teeth``), tooth and meshing checks
+(``toothcheck``, ``meshing``, with the outline geometry under it in
+``contact``), gear bodies (``body``), standard spur gears (``spur``), and the
+whole pair from its design record to files, its record ``mesh_check.json``
+and pictures (``pair``, ``pictures``), a built pair's folder and its record
+read back and held to its files (``pair_record``);
+then the teeth's strength (``toothform`` for Lewis' construction on one
+tooth, ``strength`` for the pair along its turn), the stroke through a built pair
+(``as_cut``) and the design search (``candidates`` for its grid, rows
+and ranking rule, ``choose`` for the search).
 
 The public surface is listed in ``__all__``; names are loaded on first use.
 """
@@ -27,7 +30,7 @@ _PUBLIC = {
     "TableGearbox": "stroke",
     "read_cut_pair": "as_cut",
     "simulate_pair": "as_cut",
-    "CandidateGrid": "choose",
+    "CandidateGrid": "candidates",
     "ChoiceResult": "choose",
     "choose_pair": "choose",
     "write_choice": "choose",
@@ -50,12 +53,12 @@ _PUBLIC = {
     "cut_teeth": "teeth",
     "ToothReport": "toothcheck",
     "check_teeth": "toothcheck",
-    "MeshReport": "meshing",
-    "MeshVerdict": "meshing",
-    "MeshCheck": "mesh_check",
+    "MeshingReport": "meshing",
+    "MeshingVerdict": "meshing",
+    "MeshingRecord": "pair_record",
     "PairRecord": "pair_record",
     "read_pair_record": "pair_record",
-    "check_mesh": "meshing",
+    "check_meshing": "meshing",
     "Bore": "body",
     "BoreKind": "body",
     "BodySpec": "body",

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from drag_inducers.design_record import DesignRecord
-from gears.mesh_check import MeshCheck
+from gears.pair_record import MeshingRecord
 from geomtools.export import read_stl
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -40,7 +40,7 @@ def test_di_design_writes_its_parts_and_prints_three_torques(tmp_path):
 @pytest.mark.slow
 def test_gear_pair_from_table_meshes_and_writes_both_gears(tmp_path):
     out = run_example("gear_pair_from_table.py", "pair", cwd=tmp_path)
-    check = MeshCheck.from_record(tmp_path / "pair" / "mesh_check.json")
+    check = MeshingRecord.from_record(tmp_path / "pair" / "mesh_check.json")
     assert check.meshes and "verdict: meshes" in out
     for part in ("driving.stl", "driven.stl"):
         assert read_stl(tmp_path / "pair" / part, "mm").is_watertight

@@ -23,8 +23,9 @@ from pathlib import Path
 from aerotail.stages.common import StageInputs, frozen, plain, stage_current, write_stamp
 from aerotail.study_spec import StudySpec
 from gears.as_cut import read_cut_pair, simulate_pair
-from gears.choose import CandidateGrid, choose_pair, write_choice
-from gears.meshing import MeshVerdict
+from gears.candidates import CandidateGrid
+from gears.choose import choose_pair, write_choice
+from gears.meshing import MeshingVerdict
 from gears.pair import GearPair, build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
 from geomtools.errors import AerotailError, InfeasibleDesign
@@ -44,8 +45,8 @@ STROKE_SCHEMA = Schema("aerotail-gear-stroke", 1)
 class GearStageStatus(StrEnum):
     """How the gear stage ended: the pair's mesh verdict, or why there is none."""
 
-    MESHES = MeshVerdict.MESHES.value
-    DOES_NOT_MESH = MeshVerdict.DOES_NOT_MESH.value
+    MESHES = MeshingVerdict.MESHES.value
+    DOES_NOT_MESH = MeshingVerdict.DOES_NOT_MESH.value
     #: The pair could not be built; the section holds the reason.
     FAILED = "failed"
     #: The study has no ``[gears]`` table (or ``run = false``).

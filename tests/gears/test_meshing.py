@@ -1,4 +1,4 @@
-"""The mesh check against a slow reference made of booleans (gears.meshing).
+"""The meshing check against a slow reference made of booleans (gears.meshing).
 
 The reference follows the check's definition literally with manifold3d
 booleans: the overlap of the whole posed outlines; the driven gear turned
@@ -7,7 +7,8 @@ tolerance, then bisected; contacts from the overlap's pieces at that turn.
 The check itself finds the same turns from where vertices of one outline
 meet the other, measuring the overlap only near those points.  Both must
 give the same verdict and working range, the same overlaps, and plays within
-the angle resolution on every sample.
+the angle resolution on every sample.  A spur pair is held to textbook
+values.
 """
 
 import math
@@ -16,14 +17,15 @@ import numpy as np
 import pytest
 from manifold3d import CrossSection
 
-from gears.body import BodySpec, Bore, BoreKind
-from gears.meshing import MESH_TOL, MeshReport, MeshSample, _Pair, check_mesh
-from gears.pair import GearPairDesign, build_pair
+from gears.contact import MESHING_TOL
+from gears.meshing import MeshingReport, MeshingSample, check_meshing
 from gears.rack import RackCutter
+from gears.spur import involute_thickness
 from gears.teeth import PitchCurve, circle_curve, cut_teeth
 
 MM = 1e-3
 TWO_PI = 2.0 * math.pi
+DEG = math.pi / 180.0
 
 
 # -- the reference -------------------------------------------------------------
@@ -62,13 +64,13 @@ def fitted_normal(point, outlines, radius):
 
 def reference_sample(driving, driven, theta, phi, r, a, m, alpha, addendum, steps=8):
     """One sample of the mesh check, by booleans (module notes)."""
-    tol = MESH_TOL.area_rel * m * m
-    resolution = MESH_TOL.angle_resolution_rel * m / r
+    tol = MESHING_TOL.area_rel * m * m
+    resolution = MESHING_TOL.angle_resolution_rel * m / r
     d1 = driving.rotate(math.degrees(theta))
     d2 = turned(driven.translate((a, 0.0)), -phi, a)
     overlap = (d1 ^ d2).area()
     if overlap > tol:
-        return MeshSample(theta, overlap, None, None, None, 0, None, None, phi)
+        return MeshingSample(theta, overlap, None, None, None, 0, None, None, phi)
     reach = 1.25 * addendum / math.sin(alpha) + math.pi * m / 2.0 + m
     half = math.pi * m / (2.0 * r)
     far = max(float(np.max(np.hypot(*np.asarray(c).T))) for c in driven.to_polygons())
@@ -103,12 +105,12 @@ def reference_sample(driving, driven, theta, phi, r, a, m, alpha, addendum, step
                     for s in (d1, turned(d2, drive, a))]
         for point in points:
             contacts += 1
-            normal = fitted_normal(point, outlines, MESH_TOL.normal_fit_rel * m)
+            normal = fitted_normal(point, outlines, MESHING_TOL.normal_fit_rel * m)
             if normal is None:
                 continue
             angles.append(math.acos(min(1.0, abs(normal[1]))))
             misses.append(abs(point[0] - point[1] * normal[0] / normal[1] - (a - r)))
-    return MeshSample(theta, overlap, drive, None if coast is None else -coast,
+    return MeshingSample(theta, overlap, drive, None if coast is None else -coast,
                       None if drive is None or coast is None else (drive - coast) * r, contacts,
                       max(angles) if angles else None, max(misses) if misses else None, phi)
 
@@ -117,13 +119,13 @@ def compare(fast, theta, phi, r2, driving, driven, a, m, alpha, addendum, expect
     """The fast report against the reference on the same samples; returns the reference."""
     samples = [reference_sample(driving, driven, t, f, r, a, m, alpha, addendum)
                for t, f, r in zip(theta, phi, r2)]
-    slow = MeshReport(samples=samples, module_m=m, expected_range_rad=expected_range,
+    slow = MeshingReport(samples=samples, module_m=m, expected_range_rad=expected_range,
                       area_tol_m2=fast.area_tol_m2, play_limit_m=fast.play_limit_m,
                       r2_m=tuple(float(v) for v in r2))
     assert fast.verdict == slow.verdict
     assert fast.working_range_rad == slow.working_range_rad
     tol = fast.area_tol_m2
-    resolution = MESH_TOL.angle_resolution_rel * m
+    resolution = MESHING_TOL.angle_resolution_rel * m
     for quick, ref, r in zip(fast.samples, slow.samples, r2):
         assert (quick.interference_m2 <= tol) == (ref.interference_m2 <= tol)
         if ref.interference_m2 > tol:
@@ -157,16 +159,9 @@ def spur_pair():
     return cutter, r, driving.section, driven.section
 
 
-@pytest.fixture(scope="module")
-def short_pair():
-    """A short non-circular pair: Gr = 1.96 - 0.306 theta over 3/4 turn, 8 pitches, 20 deg."""
-    return build_pair(GearPairDesign(0.03, 8, math.radians(20.0), BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3)),
-                                     g0=1.96, slope_per_rad=0.306, turn_rad=0.75 * math.pi))
-
-
 def spur_check(spur_pair, centre_distance, theta):
     cutter, r, driving, driven = spur_pair
-    return check_mesh(driving, driven, theta, theta, np.full(theta.size, r), centre_distance,
+    return check_meshing(driving, driven, theta, theta, np.full(theta.size, r), centre_distance,
                       cutter.module_m, (theta[0], theta[-1]), backlash_m=cutter.backlash_m,
                       pressure_angle_rad=cutter.pressure_angle_rad, addendum_m=cutter.addendum_m)
 
@@ -193,7 +188,7 @@ def test_short_non_circular_pair_agrees_with_the_reference(short_pair):
     theta = np.array([samples[i].theta_rad for i in picks])
     phi, r2 = built.phi_of(theta), built.r2_of(theta)
     a = built.pitch.centre_distance_m
-    fast = check_mesh(built.driving_outline, built.driven_outline, theta, phi, r2, a,
+    fast = check_meshing(built.driving_outline, built.driven_outline, theta, phi, r2, a,
                       cutter.module_m, built.mesh.expected_range_rad, backlash_m=cutter.backlash_m,
                       pressure_angle_rad=cutter.pressure_angle_rad, addendum_m=cutter.addendum_m)
     # The same samples as in the whole check.
@@ -219,7 +214,7 @@ def test_pairs_too_close_interfere_as_in_the_reference(spur_pair, short_pair):
     theta = np.array([built.mesh.samples[i].theta_rad for i in picks])
     a = built.pitch.centre_distance_m - 0.2 * MM
     c = built.cutter
-    fast = check_mesh(built.driving_outline, built.driven_outline, theta, built.phi_of(theta),
+    fast = check_meshing(built.driving_outline, built.driven_outline, theta, built.phi_of(theta),
                       built.r2_of(theta), a, c.module_m, built.mesh.expected_range_rad,
                       backlash_m=c.backlash_m, pressure_angle_rad=c.pressure_angle_rad,
                       addendum_m=c.addendum_m)
@@ -227,69 +222,6 @@ def test_pairs_too_close_interfere_as_in_the_reference(spur_pair, short_pair):
             built.driven_outline, a, c.module_m, c.pressure_angle_rad, c.addendum_m,
             built.mesh.expected_range_rad)
     assert not fast.meshes and all(s.interference_m2 > fast.area_tol_m2 for s in fast.samples)
-
-
-def test_overlap_is_zero_exactly_when_the_booleans_find_none(short_pair):
-    """Around first contact the outlines' overlap is the boolean's, and 0
-    (not a sliver of rounding) before it."""
-    built = short_pair
-    pair = _Pair(built.driving_outline, built.driven_outline, built.pitch.centre_distance_m,
-                 built.cutter.module_m)
-    a = built.pitch.centre_distance_m
-    for sample in built.mesh.in_range()[::20]:
-        theta, phi = sample.theta_rad, sample.phi_rad
-        for delta in sample.drive_play_rad * np.array([0.0, 0.5, 0.999, 1.001, 1.5]):
-            d1 = built.driving_outline.rotate(math.degrees(theta))
-            d2 = turned(built.driven_outline.translate((a, 0.0)), delta - phi, a)
-            expected = (d1 ^ d2).area()
-            got = pair.overlap(theta, phi - delta)
-            if expected == 0.0:
-                assert got == 0.0
-            else:
-                assert got == pytest.approx(expected, rel=1e-9)
-        # Past the play the outlines overlap, before it they do not.
-        assert pair.overlap(theta, phi - 1.5 * sample.drive_play_rad) > built.mesh.area_tol_m2
-
-
-def test_overlap_near_a_contact_is_the_booleans(short_pair):
-    """The overlap measured from the pieces near a touch (the shoelace sums
-    between crossings) against a boolean of the whole outlines, as the driven
-    gear turns on past first contact, slivers to 10^4 times the tolerance."""
-    built = short_pair
-    m = built.cutter.module_m
-    a = built.pitch.centre_distance_m
-    pair = _Pair(built.driving_outline, built.driven_outline, a, m)
-    checked = 0
-    for sample in built.mesh.in_range()[::15]:
-        theta, phi, r = sample.theta_rad, sample.phi_rad, float(built.r2_of(sample.theta_rad))
-        found = pair.contact(theta, phi, r, 1.25 * m / math.sin(built.cutter.pressure_angle_rad)
-                             + math.pi * m / 2 + m, math.pi * m / (2 * r))
-        drive, touching, pose = found[0], found[2], found[3]
-        if len(touching) != 1:
-            continue
-        point = touching[0][1] - np.array([a, 0.0])
-        for extra in (1.0, 3.0, 10.0, 30.0):
-            delta = drive + extra * MESH_TOL.angle_resolution_rel * m / r
-            (near, centre), = pose.area(delta, [point])
-            d1 = built.driving_outline.rotate(math.degrees(theta))
-            d2 = turned(built.driven_outline.translate((a, 0.0)), delta - phi, a)
-            whole = d1 ^ d2
-            assert near == pytest.approx(whole.area(), rel=1e-6, abs=1e-3 * built.mesh.area_tol_m2)
-            if whole.num_contour() == 1:
-                _, expected = centroid(whole.to_polygons()[0])
-                assert np.hypot(*(centre + np.array([a, 0.0]) - expected)) < 1e-9
-        checked += 1
-    assert checked >= 3
-
-
-def test_an_outline_held_inside_the_other_overlaps_by_its_whole_area():
-    """No edges cross, yet one outline lies inside the other: the boolean's area."""
-    big = CrossSection.square((40 * MM, 40 * MM), True)
-    small = CrossSection.circle(3 * MM, 64)
-    pair = _Pair(big, small, 5 * MM, 1 * MM)
-    assert pair.overlap(0.3, -0.2) == pytest.approx(small.area(), rel=1e-12)
-    apart = _Pair(big, small, 40 * MM, 1 * MM)
-    assert apart.overlap(0.0, 0.0) == 0.0
 
 
 def test_record_holds_every_sample_with_its_meaning(short_pair):
@@ -311,7 +243,7 @@ def test_record_holds_every_sample_with_its_meaning(short_pair):
         play = record["drive_play_rad"][i]
         if play is None:
             continue
-        resolution = MESH_TOL.angle_resolution_rel * m / record["r2_m"][i]
+        resolution = MESHING_TOL.angle_resolution_rel * m / record["r2_m"][i]
         d1 = built.driving_outline.rotate(math.degrees(theta[i]))
 
         def overlap(delta):
@@ -322,27 +254,122 @@ def test_record_holds_every_sample_with_its_meaning(short_pair):
         assert overlap(play - resolution) <= mesh.area_tol_m2
 
 
-@pytest.mark.parametrize("where", [0, 100])
-def test_overlap_from_nearby_pieces_matches_the_boolean_across_a_contour_seam(where):
-    """Two disks overlapping by a sliver at vertex ``where`` of the larger
-    one's contour (0: the pieces used run over the contour's seam)."""
-    from gears.meshing import _Outline, _overlap_near
+# -- a spur pair, checked against textbook values ------------------------------
 
-    big = CrossSection.circle(20 * MM, 400)
-    one = _Outline(big, 0.05 * MM)
-    corner = np.array([one.x[where], one.y[where]])
-    outward = corner / np.hypot(*corner)
-    small = CrossSection.circle(2 * MM, 200).translate(tuple(corner + outward * (2 * MM - 20e-6)))
-    two = _Outline(small, 0.05 * MM)
-    pick = lambda o: np.flatnonzero(np.hypot(o.px + o.pdx / 2 - corner[0], o.py + o.pdy / 2 - corner[1])
-                                    <= 0.6 * MM)
-    i1, i2 = pick(one), pick(two)
-    if where == 0:
-        assert i1[0] == 0 and i1[-1] == len(one.px) - 1  # the seam is inside the stretch
-    area, centre = _overlap_near(one, i1, one.px[i1], one.py[i1], one.pdx[i1], one.pdy[i1],
-                                 two, i2, two.px[i2], two.py[i2], two.pdx[i2], two.pdy[i2])
-    whole = big ^ small
-    assert whole.area() > 0.0
-    assert area == pytest.approx(whole.area(), rel=1e-9)
-    _, expected = centroid(whole.to_polygons()[0])
-    assert np.hypot(*(centre - expected)) < 1e-10
+PAIR_Z, PAIR_M, PAIR_ALPHA, PAIR_J = 20, 2 * MM, 20 * DEG, 0.1 * MM
+
+
+@pytest.fixture(scope="module")
+def pair():
+    cutter = RackCutter(PAIR_M, PAIR_ALPHA, backlash_m=PAIR_J)
+    r = PAIR_Z * PAIR_M / 2
+    driving = cut_teeth(circle_curve(r), cutter, space_phase_m=cutter.pitch_m / 2)
+    # The driven gear about its own centre, starting at polar angle pi (facing
+    # the driving gear) and running counter-clockwise, a space there.
+    a = np.linspace(0.0, TWO_PI, 721)
+    curve = PitchCurve(r * np.column_stack([np.cos(math.pi + a), np.sin(math.pi + a)]), a, closed=True)
+    driven = cut_teeth(curve, cutter, space_phase_m=0.0)
+    return cutter, r, driving, driven
+
+
+def mesh(pair, centre_distance):
+    cutter, r, driving, driven = pair
+    theta = np.linspace(0.0, TWO_PI / PAIR_Z, 17)
+    return theta, check_meshing(driving.section, driven.section, theta, theta, np.full(theta.size, r),
+                             centre_distance_m=centre_distance, module_m=PAIR_M,
+                             expected_range_rad=(theta[0], theta[-1]), backlash_m=PAIR_J,
+                             pressure_angle_rad=PAIR_ALPHA, addendum_m=cutter.addendum_m)
+
+
+def test_pair_driven_gear_is_the_driving_one_turned(pair):
+    # A space at polar angle pi: the same gear turned by half a pitch (z even).
+    # Measured 5.3e-6 of the area apart (boolean noise in the root fillets,
+    # as for a gear and itself turned by a pitch).
+    _, _, driving, driven = pair
+    turned = driving.section.rotate(180.0 / PAIR_Z)
+    assert ((driven.section - turned).area() + (turned - driven.section).area()) \
+        / turned.area() < 2e-5
+
+
+def test_pair_meshes(pair):
+    _, r, _, _ = pair
+    theta, report = mesh(pair, 2 * r)
+    assert report.verdict == "meshes", report.reasons
+    assert report.reasons == []
+    assert report.working_range_rad == (theta[0], theta[-1])
+    assert all(s.interference_m2 <= report.area_tol_m2 for s in report.samples)
+    assert report.play_limit_m == pytest.approx(PAIR_J + MESHING_TOL.play_margin_rel * PAIR_M, rel=1e-12)
+    record = report.to_record()
+    # Backlash j along the pitch circle: bisection to 1e-4 m = 0.2 um per
+    # side plus two scallops; measured +0.09 .. +0.28 um.
+    assert record["backlash_min_m"] == pytest.approx(PAIR_J, abs=1e-6)
+    assert record["backlash_max_m"] == pytest.approx(PAIR_J, abs=1e-6)
+    for sample in report.samples:
+        # Symmetric pose: j / 2 on either side.
+        assert sample.drive_play_rad * r == pytest.approx(PAIR_J / 2, abs=0.5e-6)
+        assert sample.coast_play_rad * r == pytest.approx(PAIR_J / 2, abs=0.5e-6)
+    # Involute contact at the rack's pressure angle (flank-normal fit over a
+    # tenth of a module: measured 19.74 .. 20.16 deg).
+    assert record["pressure_angle_min_rad"] == pytest.approx(PAIR_ALPHA, abs=0.5 * DEG)
+    assert record["pressure_angle_max_rad"] == pytest.approx(PAIR_ALPHA, abs=0.5 * DEG)
+    # Contact ratio (2 sqrt(ra^2 - rb^2) - 2 r sin a) / (p cos a) = 1.557:
+    # two pairs in contact over 56 % of each pitch, one pair otherwise.
+    ra, rb = r + PAIR_M, r * math.cos(PAIR_ALPHA)
+    ratio = (2 * math.sqrt(ra**2 - rb**2) - 2 * r * math.sin(PAIR_ALPHA)) / (
+        math.pi * PAIR_M * math.cos(PAIR_ALPHA))
+    assert ratio == pytest.approx(1.557, abs=1e-3)
+    contacts = [s.teeth_in_contact for s in report.samples]
+    assert set(contacts) == {1, 2}
+    assert contacts[0] == contacts[-1]  # one pitch later, the same pose
+    assert abs(contacts[:-1].count(2) - 16 * (ratio - 1)) <= 1.0
+
+
+def test_pair_too_close_interferes(pair):
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r - 0.3 * MM)
+    assert report.verdict == "does not mesh"
+    assert report.working_range_rad is None
+    assert report.reasons[0].startswith("the teeth interfere at 17 of 17 sampled angles")
+    assert all(s.interference_m2 > report.area_tol_m2 for s in report.samples)
+
+
+def test_pair_too_far_apart_loses_contact(pair):
+    cutter, r, _, _ = pair
+    a = 2 * r + 1.5 * MM
+    _, report = mesh(pair, a)
+    assert report.verdict == "does not mesh"
+    assert report.working_range_rad is None
+    assert any(reason.startswith("contact is lost at 17 sampled angles") for reason in report.reasons)
+    assert all(s.interference_m2 <= report.area_tol_m2 for s in report.samples)
+    # The flanks still meet after a turn: the involute play at the operating
+    # pitch circle R_w = a / 2 (pressure angle acos(r_b / R_w) = 25.1 deg),
+    # j_w = 2 pi R_w / z - 2 t(R_w), turned back to arc at r: 1.3296 mm.
+    # Contact ratio is 0.89 there, so some poses touch tip-first (larger play):
+    # the smallest play is the involute one (measured 0.36 um over).
+    rw = a / 2
+    jw = TWO_PI * rw / PAIR_Z - 2 * float(involute_thickness(rw, r, PAIR_ALPHA, cutter.tooth_thickness_m))
+    play = min(s.backlash_m for s in report.samples)
+    assert play == pytest.approx(jw * r / rw, abs=2e-6)
+    # Every sample touches after a turn, just beyond the play a drive allows.
+    assert all(s.in_contact for s in report.samples)
+    assert all(s.drive_play_rad * r > report.play_limit_m for s in report.samples)
+
+
+def test_pair_too_far_apart_is_not_said_to_never_touch(pair):
+    # Regression: the report used to add "never touch" whenever no sample
+    # drove, although every sample of this pair touches after a 0.66 mm turn.
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r + 1.5 * MM)
+    assert all(s.in_contact for s in report.samples)
+    assert not any("never touch" in reason for reason in report.reasons), report.reasons
+    assert any(reason.startswith("no sampled angle drives") for reason in report.reasons)
+
+
+def test_interfering_pair_is_not_said_to_lose_contact(pair):
+    # Regression: an interfering pair used to be reported as having lost
+    # contact and as never touching, which would send a user the wrong way.
+    _, r, _, _ = pair
+    _, report = mesh(pair, 2 * r - 0.3 * MM)
+    assert all(s.interference_m2 > report.area_tol_m2 for s in report.samples)
+    assert not any("never touch" in reason or "contact is lost" in reason
+                   for reason in report.reasons), report.reasons
