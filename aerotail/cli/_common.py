@@ -28,6 +28,7 @@ from typing import Any, NoReturn
 
 import click
 import numpy as np
+from click.core import ParameterSource
 from rich.console import Console
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -47,7 +48,10 @@ __all__ = [
     "fail",
     "claim_out",
     "json_option",
+    "option_given",
+    "option_group",
     "option_label",
+    "os_reason",
     "progress",
     "quantity_help",
     "quantity_option",
@@ -113,6 +117,17 @@ def option_label(param: click.Parameter | None) -> str | None:
     if long_names:
         return long_names[0]
     return param.opts[0] if param.opts else param.name
+
+
+def option_given(name: str) -> bool:
+    """True when the current command's parameter ``name`` was set by the user."""
+    source = click.get_current_context().get_parameter_source(name)
+    return source not in (None, ParameterSource.DEFAULT, ParameterSource.DEFAULT_MAP)
+
+
+def os_reason(exc: OSError) -> str:
+    """An OS error's reason as a clause: ``permission denied``."""
+    return (exc.strerror or str(exc)).lower()
 
 
 @contextmanager
@@ -287,6 +302,20 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     text = click_kwargs.pop("help", None)
     click_kwargs["help"] = f"{text} {bracket}" if text else bracket
     return click.option(*param_decls, type=qtype, **click_kwargs)
+
+
+def option_group(*decorators: Callable) -> Callable:
+    """One decorator that applies ``decorators`` as if stacked in this order, the first on top.
+
+    The options of a command share a group this way: their help lists them
+    in the order given.
+    """
+    def decorate(command: Callable) -> Callable:
+        for decorator in reversed(decorators):
+            command = decorator(command)
+        return command
+
+    return decorate
 
 
 #: Adds ``--json`` (a flag), passed to the command as ``json_out``.

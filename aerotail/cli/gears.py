@@ -27,25 +27,28 @@ from aerotail.cli._common import (
     error_line,
     fail,
     json_option,
+    option_given,
+    option_group,
+    os_reason,
     progress,
     quantity_option,
 )
 from aerotail.cli.gears_choose import choose_command
 from aerotail.cli.gears_common import (
-    _RATIOS,
     PLOT_SUFFIXES,
-    _given,
-    _length,
-    _mass,
-    _os_reason,
-    _span,
+    RATIO_SPAN,
+    centre_distance_option,
     claimed,
+    help_length,
+    help_mass,
+    help_span,
+    linear_ratio_options,
+    parse_bore,
     plot_target,
 )
 from aerotail.cli.gears_strength import strength_command
-from aerotail.units import UnitError, parse_quantity
 from gears import limits
-from gears.body import BodySpec, Bore
+from gears.body import BodySpec
 from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
 from gears.rack import PRESSURE_ANGLE_RANGE_DEG, RackCutter
 from gears.requirements import JumpRequirements
@@ -80,21 +83,18 @@ def gears_group():
     """Non-circular gear ratio profiles for a CVT series-elastic leg."""
 
 
-def requirement_options(command):
-    """The jump-requirement options shared by ``design`` and ``simulate``."""
-    for decorator in reversed((
-        quantity_option("--body-mass", "body_mass_kg", kind="mass", unit="g", positive=True,
-                        required=True, example="100g",
-                        help=f"Body mass M, {_span(limits.BODY_MASS_RANGE_KG, _mass)}."),
-        quantity_option("--jump-height", "jump_height_m", kind="length", unit="m", positive=True,
-                        required=True, example="1m",
-                        help=f"Target apex height h, {_span(limits.JUMP_HEIGHT_RANGE_M)}."),
-        quantity_option("--stroke", "stroke_m", kind="length", unit="m", positive=True,
-                        required=True, example="0.2m",
-                        help=f"Spring and leg stroke x_max, {_span(limits.STROKE_RANGE_M)}."),
-    )):
-        command = decorator(command)
-    return command
+#: The jump-requirement options shared by ``design`` and ``simulate``.
+requirement_options = option_group(
+    quantity_option("--body-mass", "body_mass_kg", kind="mass", unit="g", positive=True,
+                    required=True, example="100g",
+                    help=f"Body mass M, {help_span(limits.BODY_MASS_RANGE_KG, help_mass)}."),
+    quantity_option("--jump-height", "jump_height_m", kind="length", unit="m", positive=True,
+                    required=True, example="1m",
+                    help=f"Target apex height h, {help_span(limits.JUMP_HEIGHT_RANGE_M)}."),
+    quantity_option("--stroke", "stroke_m", kind="length", unit="m", positive=True,
+                    required=True, example="0.2m",
+                    help=f"Spring and leg stroke x_max, {help_span(limits.STROKE_RANGE_M)}."),
+)
 
 
 def _render_design(console: Console, record: dict) -> None:
@@ -160,7 +160,6 @@ def _render_simulation(console: Console, record: dict) -> None:
         console.print(f"plot: {record['plot']}")
 
 
-#: Image formats ``--plot`` writes, named by the file's suffix.
 #: Colour and label of each run a plot may show: the variants, and a pair's two strokes.
 PLOT_STYLES = {"csea": ("C0", "C-SEA (CVT)"), "sea": ("C1", "SEA")}
 PAIR_PLOT_STYLES = {"ideal": ("C0", "pair as designed"), "as_cut": ("C3", "pair as cut")}
@@ -207,7 +206,7 @@ def write_plot(results: dict, path: Path, option: str = "--plot", styles: dict |
     try:
         export.atomic_write_bytes(path, buffer.getvalue())
     except OSError as exc:
-        fail(option, str(path), f"cannot be written: {_os_reason(exc)}")
+        fail(option, str(path), f"cannot be written: {os_reason(exc)}")
 
 
 def _render_pair_simulation(console: Console, record: dict) -> None:
@@ -240,14 +239,14 @@ def _render_pair_simulation(console: Console, record: dict) -> None:
 @requirement_options
 @quantity_option("--actuator-mass", "actuator_mass_kg", kind="mass", unit="g", positive=True,
                  default="10g", show_default=True,
-                 help=f"Actuator moving mass m2, {_span(limits.ACTUATOR_MASS_RANGE_KG, _mass)}, "
+                 help=f"Actuator moving mass m2, {help_span(limits.ACTUATOR_MASS_RANGE_KG, help_mass)}, "
                       f"lighter than its force F0 can lift.")
 @quantity_option("--slope", "slope_per_m", kind="per_length", unit="1/m", default=None,
                  example="9.9/m",
-                 help=f"Slope R of the ratio Gr = G0 - R x_in; Gr stays within {_RATIOS} over "
+                 help=f"Slope R of the ratio Gr = G0 - R x_in; Gr stays within {RATIO_SPAN} over "
                       f"the stroke.  Required unless --pair is given.")
 @quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, default=2.0,
-                 show_default=True, help=f"Ratio G0 at the start of the stroke, {_RATIOS}.")
+                 show_default=True, help=f"Ratio G0 at the start of the stroke, {RATIO_SPAN}.")
 @click.option("--pair", "pair_dir", default=None, metavar="PAIR_DIR",
               help="Instead of --slope and --g0: the folder of a pair built by 'gears build' that "
                    "meshes.  The stroke is run with its designed ratio over the whole turn (ideal) "
@@ -283,7 +282,7 @@ def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, sl
     With --pair, the CVT is a built gear pair, simulated as designed (ideal)
     and as its teeth are cut (as_cut), and the difference is reported.
     """
-    if pair_dir is not None and (slope_per_m is not None or _given("g0")):
+    if pair_dir is not None and (slope_per_m is not None or option_given("g0")):
         fail(None, None, "--pair replaces --slope and --g0: give either --pair or --slope "
                          "(with --g0), not both")
     if pair_dir is None and slope_per_m is None:
@@ -368,7 +367,7 @@ def rack_options(pressure_angle: str, backlash: str, backlash_what: str):
     j of a pair").
     """
     low, high = PRESSURE_ANGLE_RANGE_DEG
-    options = (
+    return option_group(
         quantity_option("--pressure-angle", "pressure_angle_rad", kind="angle", unit="deg",
                         positive=True, default=pressure_angle, show_default=True,
                         help=f"Pressure angle of the rack, {low:g} to {high:g} deg."),
@@ -377,54 +376,44 @@ def rack_options(pressure_angle: str, backlash: str, backlash_what: str):
                         help=f"{backlash_what} (each gear thinned by j/2), up to a quarter pitch."),
     )
 
-    def decorate(command):
-        for decorator in reversed(options):
-            command = decorator(command)
-        return command
 
-    return decorate
-
-
-def tooth_options(command):
-    """Rack and body options shared by ``spur`` and ``build``."""
-    body_lengths = _span((limits.MIN_THICKNESS_M, limits.MAX_BODY_LENGTH_M))
-    for decorator in reversed((
-        quantity_option("--addendum", "addendum_coef", kind="dimensionless", unit="", positive=True,
-                        default=1.0, show_default=True,
-                        help="Addendum coefficient ha (tips ha m proud), up to 2."),
-        quantity_option("--clearance", "clearance_coef", kind="dimensionless", unit="",
-                        nonnegative=True, default=0.25, show_default=True,
-                        help="Root clearance coefficient c (roots (ha + c) m deep), 0 to 1."),
-        quantity_option("--tip-radius", "tip_radius_coef", kind="dimensionless", unit="",
-                        nonnegative=True, default=0.25, show_default=True,
-                        help="Cutter tip radius over the module (the root fillet)."),
-        quantity_option("--thickness", "thickness_m", kind="length", unit="mm", positive=True,
-                        default="6mm", show_default=True,
-                        help=f"Face width of the gear body, {body_lengths}."),
-        click.option("--bore", "bore_text", default="hex:5.5mm", show_default=True,
-                     help=f"Shaft hole: hex:ACROSS_FLATS (the nut glued in), round:DIAMETER, or "
-                          f"none; the size {_span(limits.BORE_SIZE_RANGE_M)}."),
-        quantity_option("--bore-clearance", "bore_clearance_m", kind="length", unit="mm",
-                        nonnegative=True, default="0.1mm", show_default=True,
-                        help=f"Print clearance added to each side of the bore, up to "
-                             f"{_length(limits.MAX_BORE_CLEARANCE_M)}."),
-        quantity_option("--hub-wall", "hub_wall_m", kind="length", unit="mm", positive=True,
-                        default="2mm", show_default=True,
-                        help=f"Material around the bore's corners, "
-                             f"{_span((limits.MIN_HUB_WALL_M, limits.MAX_BODY_LENGTH_M))}."),
-        quantity_option("--hub-length", "hub_length_m", kind="length", unit="mm", nonnegative=True,
-                        default="2mm", show_default=True,
-                        help=f"Hub boss above the top face, 0 (none) to "
-                             f"{_length(limits.MAX_BODY_LENGTH_M)}."),
-        quantity_option("--chamfer", "chamfer_m", kind="length", unit="mm", nonnegative=True,
-                        default="0.3mm", show_default=True,
-                        help="Chamfer of the body's outer edges, under a third of the thickness."),
-        click.option("--out", "out_dir", required=True, type=OUT_FOLDER,
-                     help="Output folder: new, empty, or the folder of an earlier run of the "
-                          "same command (its files are replaced)."),
-    )):
-        command = decorator(command)
-    return command
+#: Rack and body options shared by ``spur`` and ``build``.
+tooth_options = option_group(
+    quantity_option("--addendum", "addendum_coef", kind="dimensionless", unit="", positive=True,
+                    default=1.0, show_default=True,
+                    help="Addendum coefficient ha (tips ha m proud), up to 2."),
+    quantity_option("--clearance", "clearance_coef", kind="dimensionless", unit="",
+                    nonnegative=True, default=0.25, show_default=True,
+                    help="Root clearance coefficient c (roots (ha + c) m deep), 0 to 1."),
+    quantity_option("--tip-radius", "tip_radius_coef", kind="dimensionless", unit="",
+                    nonnegative=True, default=0.25, show_default=True,
+                    help="Cutter tip radius over the module (the root fillet)."),
+    quantity_option("--thickness", "thickness_m", kind="length", unit="mm", positive=True,
+                    default="6mm", show_default=True,
+                    help=f"Face width of the gear body, "
+                         f"{help_span((limits.MIN_THICKNESS_M, limits.MAX_BODY_LENGTH_M))}."),
+    click.option("--bore", "bore_text", default="hex:5.5mm", show_default=True,
+                 help=f"Shaft hole: hex:ACROSS_FLATS (the nut glued in), round:DIAMETER, or "
+                      f"none; the size {help_span(limits.BORE_SIZE_RANGE_M)}."),
+    quantity_option("--bore-clearance", "bore_clearance_m", kind="length", unit="mm",
+                    nonnegative=True, default="0.1mm", show_default=True,
+                    help=f"Print clearance added to each side of the bore, up to "
+                         f"{help_length(limits.MAX_BORE_CLEARANCE_M)}."),
+    quantity_option("--hub-wall", "hub_wall_m", kind="length", unit="mm", positive=True,
+                    default="2mm", show_default=True,
+                    help=f"Material around the bore's corners, "
+                         f"{help_span((limits.MIN_HUB_WALL_M, limits.MAX_BODY_LENGTH_M))}."),
+    quantity_option("--hub-length", "hub_length_m", kind="length", unit="mm", nonnegative=True,
+                    default="2mm", show_default=True,
+                    help=f"Hub boss above the top face, 0 (none) to "
+                         f"{help_length(limits.MAX_BODY_LENGTH_M)}."),
+    quantity_option("--chamfer", "chamfer_m", kind="length", unit="mm", nonnegative=True,
+                    default="0.3mm", show_default=True,
+                    help="Chamfer of the body's outer edges, under a third of the thickness."),
+    click.option("--out", "out_dir", required=True, type=OUT_FOLDER,
+                 help="Output folder: new, empty, or the folder of an earlier run of the "
+                      "same command (its files are replaced)."),
+)
 
 
 def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m,
@@ -434,23 +423,13 @@ def _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_
     ``--bore none`` (where ``allow_none``) makes a solid body: then the
     hub options, which shape the hub around a bore, are refused if given.
     """
-    def length(text):
-        try:
-            return parse_quantity(text, "length", "mm")
-        except UnitError as exc:
-            fail("--bore", bore_text, str(exc))
-
-    if bore_text.strip().lower() == "none":
-        if not allow_none:
-            fail("--bore", bore_text, "a gear pair needs a bore on each shaft (hex:SIZE or round:SIZE)")
+    bore = parse_bore(bore_text, bore_clearance_m, allow_none)
+    if bore is None:
         for name, option in (("bore_clearance_m", "--bore-clearance"), ("hub_wall_m", "--hub-wall"),
                              ("hub_length_m", "--hub-length")):
-            if _given(name):
+            if option_given(name):
                 fail(option, None, f"applies to a bore; --bore {bore_text} makes a solid body "
                                    f"without hub")
-        bore = None
-    else:
-        bore = Bore.parse(bore_text, length, bore_clearance_m)
     return BodySpec(thickness_m, bore, hub_wall_m=hub_wall_m, hub_length_m=hub_length_m,
                     chamfer_m=chamfer_m)
 
@@ -480,12 +459,12 @@ def _render_spur(console: Console, record: dict) -> None:
               help=f"Number of teeth z, {limits.MIN_SPUR_TEETH} to {limits.MAX_SPUR_TEETH}.")
 @quantity_option("--module", "module_m", kind="length", unit="mm", positive=True, required=True,
                  example="2mm",
-                 help=f"Module m (pitch diameter z m), {_span(limits.MODULE_RANGE_M)}; the gear "
-                      f"at most {_length(limits.MAX_SPUR_DIAMETER_M)} across its tips.")
+                 help=f"Module m (pitch diameter z m), {help_span(limits.MODULE_RANGE_M)}; the gear "
+                      f"at most {help_length(limits.MAX_SPUR_DIAMETER_M)} across its tips.")
 @rack_options(pressure_angle="20deg", backlash="0mm", backlash_what="Backlash allowance j of a pair")
 @click.option("--rack-teeth", type=int, default=0, show_default=True,
               help=f"Also write the mating rack with this many teeth: 0 (none) or 1 to "
-                   f"{limits.MAX_RACK_TEETH}, the rack at most {_length(limits.MAX_RACK_LENGTH_M)} "
+                   f"{limits.MAX_RACK_TEETH}, the rack at most {help_length(limits.MAX_RACK_LENGTH_M)} "
                    f"long.")
 @tooth_options
 @json_option
@@ -568,11 +547,7 @@ def _ratio_table(text: str | None):
 
 
 @gears_group.command("build")
-@quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, default=None,
-                 example="1.96", help=f"Linear ratio Gr = G0 - R theta: G0, {_RATIOS}.")
-@quantity_option("--slope", "slope_per_rad", kind="per_angle", unit="1/rad", default=None,
-                 example="0.306/rad",
-                 help=f"Linear ratio: slope R; Gr stays within {_RATIOS} over the turn.")
+@linear_ratio_options(required=False)
 @quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True, default="360deg",
                  show_default=True,
                  help="Driving turn of a linear or expression ratio, at most one revolution "
@@ -583,19 +558,17 @@ def _ratio_table(text: str | None):
                       "0 to 0.98 (ratios within 0.01 to 100).")
 @click.option("--ratio-table", "ratio_table", default=None, metavar="FILE",
               help=f"CSV with the header theta_rad,ratio: at least 2 rows, angles strictly "
-                   f"increasing over at most one turn, ratios {_RATIOS}; at most "
+                   f"increasing over at most one turn, ratios {RATIO_SPAN}; at most "
                    f"{limits.MAX_TABLE_BYTES // 1_000_000} MB.")
 @click.option("--expression", default=None,
-              help=f"Ratio as an expression in theta, e.g. '1 + 0.2*sin(theta)', {_RATIOS} over "
+              help=f"Ratio as an expression in theta, e.g. '1 + 0.2*sin(theta)', {RATIO_SPAN} over "
                    f"the turn.")
-@quantity_option("--centre-distance", "centre_distance_m", kind="length", unit="mm", required=True,
-                 example="3cm",
-                 help=f"Distance A between the gear axes, {_span(limits.CENTRE_DISTANCE_RANGE_M)}.")
+@centre_distance_option
 @click.option("--teeth", type=int, required=True,
               help=f"Circular pitches along the driving pitch curve (its whole domain), "
                    f"{limits.MIN_TEETH} to {limits.MAX_TEETH} on either gear (a closed pair's "
                    f"driven gear carries them times the driving turns it takes to close); the "
-                   f"module they make must be {_span(limits.MODULE_RANGE_M)}.")
+                   f"module they make must be {help_span(limits.MODULE_RANGE_M)}.")
 @rack_options(pressure_angle="14.5deg", backlash="0.1mm",
               backlash_what="Backlash and print clearance j of the pair")
 @click.option("--pictures/--no-pictures", default=True, show_default=True,
@@ -619,7 +592,7 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
     if len(sources) != 1:
         fail(None, None, "give exactly one ratio: --g0 with --slope, --ellipse, --ratio-table or "
                          f"--expression (got {', '.join(sources) if sources else 'none'})")
-    if sources[0] in ("--ellipse", "--ratio-table") and _given("turn_rad"):
+    if sources[0] in ("--ellipse", "--ratio-table") and option_given("turn_rad"):
         fail("--turn", None, f"applies to --g0/--slope and --expression only; {sources[0]} sets "
                              f"its own turn")
     with design_errors(TOOTH_FIELDS):

@@ -22,13 +22,22 @@ from aerotail.cli._common import (
     error_line,
     fail,
     json_option,
+    option_given,
     progress,
     quantity_option,
 )
-from aerotail.cli.gears_common import _RATIOS, _given, _length, _mass, _span, claimed
+from aerotail.cli.gears_common import (
+    centre_distance_option,
+    claimed,
+    help_length,
+    help_mass,
+    help_span,
+    linear_ratio_options,
+    parse_bore,
+)
 from aerotail.units import UnitError, parse_quantity
 from gears import limits
-from gears.body import BodySpec, Bore
+from gears.body import BodySpec
 from gears.choose import (
     CHOICE_OUTPUT,
     DEFAULT_ADDENDA,
@@ -150,16 +159,10 @@ records, the best and why) and the best pair in best/ (as gears build).
 Exit status 0 when a best pair exists, 3 when no candidate meshes (the table
 is written, best/ is not), 2 for bad input.
 """)
-@quantity_option("--g0", "g0", kind="dimensionless", unit="", positive=True, required=True,
-                 example="1.96", help=f"Linear ratio Gr = G0 - R theta: G0, {_RATIOS}.")
-@quantity_option("--slope", "slope_per_rad", kind="per_angle", unit="1/rad", required=True,
-                 example="0.306/rad",
-                 help=f"Linear ratio: slope R; Gr stays within {_RATIOS} over the turn.")
+@linear_ratio_options(required=True)
 @quantity_option("--turn", "turn_rad", kind="angle", unit="deg", positive=True, default="360deg",
                  show_default=True, help="Driving turn, at most one revolution.")
-@quantity_option("--centre-distance", "centre_distance_m", kind="length", unit="mm", required=True,
-                 example="3cm",
-                 help=f"Distance A between the gear axes, {_span(limits.CENTRE_DISTANCE_RANGE_M)}.")
+@centre_distance_option
 @click.option("--material", default="pla", show_default=True,
               help=f"Print material of both gears: {', '.join(MATERIALS)}.")
 @quantity_option("--thickness-max", "thickness_max_m", kind="length", unit="mm", positive=True,
@@ -171,13 +174,13 @@ is written, best/ is not), 2 for bad input.
                    f"{', '.join(f'{s:g}' for s in DEFAULT_WIDTH_SHARES)} of --thickness-max].")
 @quantity_option("--body-mass", "body_mass_kg", kind="mass", unit="g", positive=True, default=None,
                  example="100g",
-                 help=f"Jump spring load: body mass M, {_span(limits.BODY_MASS_RANGE_KG, _mass)}.")
+                 help=f"Jump spring load: body mass M, {help_span(limits.BODY_MASS_RANGE_KG, help_mass)}.")
 @quantity_option("--jump-height", "jump_height_m", kind="length", unit="m", positive=True,
                  default=None, example="1m",
-                 help=f"Jump spring load: apex height h, {_span(limits.JUMP_HEIGHT_RANGE_M)}.")
+                 help=f"Jump spring load: apex height h, {help_span(limits.JUMP_HEIGHT_RANGE_M)}.")
 @quantity_option("--stroke", "stroke_m", kind="length", unit="m", positive=True, default=None,
                  example="0.2m",
-                 help=f"Jump spring load: stroke x_max, {_span(limits.STROKE_RANGE_M)}.")
+                 help=f"Jump spring load: stroke x_max, {help_span(limits.STROKE_RANGE_M)}.")
 @quantity_option("--torque", "torque_N_m", kind="torque", unit="N*m", positive=True, default=None,
                  example="0.3N*m",
                  help="Constant driving torque instead of the jump spring.")
@@ -201,11 +204,11 @@ is written, best/ is not), 2 for bad input.
                  help="Backlash and print clearance j of the pair, up to a quarter pitch.")
 @click.option("--bore", "bore_text", default="hex:5.5mm", show_default=True,
               help=f"Shaft hole: hex:ACROSS_FLATS or round:DIAMETER, the size "
-                   f"{_span(limits.BORE_SIZE_RANGE_M)}.")
+                   f"{help_span(limits.BORE_SIZE_RANGE_M)}.")
 @quantity_option("--bore-clearance", "bore_clearance_m", kind="length", unit="mm",
                  nonnegative=True, default=None, example="0.2mm",
                  help=f"Print clearance on each side of the bore, up to "
-                      f"{_length(limits.MAX_BORE_CLEARANCE_M)} [default: the material's fit "
+                      f"{help_length(limits.MAX_BORE_CLEARANCE_M)} [default: the material's fit "
                       f"clearance].")
 @click.option("--layers", type=click.Choice([str(v) for v in PrintLayers]), default="flat",
               show_default=True,
@@ -244,18 +247,8 @@ def choose_command(g0, slope_per_rad, turn_rad, centre_distance_m, material, thi
                                      addendum_coefs=addenda, face_widths_m=widths)
         # The ratio and the centre distance are checked now, before any pair is cut.
         pitch_pair(linear_ratio(g0, slope_per_rad, turn_rad), centre_distance_m)
-
-        def length(text):
-            try:
-                return parse_quantity(text, "length", "mm")
-            except UnitError as exc:
-                fail("--bore", bore_text, str(exc))
-
-        if bore_text.strip().lower() == "none":
-            fail("--bore", bore_text, "a gear pair needs a bore on each shaft (hex:SIZE or "
-                                      "round:SIZE)")
-        clearance = bore_clearance_m if _given("bore_clearance_m") else mat.fit_clearance_m
-        body = BodySpec(grid.face_widths_m[-1], Bore.parse(bore_text, length, clearance))
+        clearance = bore_clearance_m if option_given("bore_clearance_m") else mat.fit_clearance_m
+        body = BodySpec(grid.face_widths_m[-1], parse_bore(bore_text, clearance, allow_none=False))
         for width in grid.face_widths_m:
             BodySpec(width, body.bore)  # a width the body refuses (its chamfer) is bad input
         base = dict(centre_distance_m=centre_distance_m, g0=g0, slope_per_rad=slope_per_rad,

@@ -27,8 +27,16 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import design_errors, emit, fail, json_option, progress, quantity_option
-from aerotail.cli.gears_common import _mass, _span, plot_target
+from aerotail.cli._common import (
+    design_errors,
+    emit,
+    fail,
+    json_option,
+    os_reason,
+    progress,
+    quantity_option,
+)
+from aerotail.cli.gears_common import help_mass, help_span, plot_target
 from gears import limits
 from gears.mesh_check import MeshCheck
 from gears.pair import build_pair
@@ -116,12 +124,12 @@ def _optional_requirement(*decls, **kwargs):
                    "turn (needs --body-mass, --jump-height, --stroke).")
 @_optional_requirement("--body-mass", "body_mass_kg", kind="mass", unit="g", example="100g",
                        help=f"With --spring-from-design: body mass M, "
-                            f"{_span(limits.BODY_MASS_RANGE_KG, _mass)}.")
+                            f"{help_span(limits.BODY_MASS_RANGE_KG, help_mass)}.")
 @_optional_requirement("--jump-height", "jump_height_m", kind="length", unit="m", example="1m",
                        help=f"With --spring-from-design: apex height h, "
-                            f"{_span(limits.JUMP_HEIGHT_RANGE_M)}.")
+                            f"{help_span(limits.JUMP_HEIGHT_RANGE_M)}.")
 @_optional_requirement("--stroke", "stroke_m", kind="length", unit="m", example="0.2m",
-                       help=f"With --spring-from-design: stroke x_max, {_span(limits.STROKE_RANGE_M)}.")
+                       help=f"With --spring-from-design: stroke x_max, {help_span(limits.STROKE_RANGE_M)}.")
 @click.option("--material", default="pla", show_default=True,
               help=f"Print material, one of {', '.join(MATERIALS)} (only those with a bending "
                    f"strength on record can be rated: "
@@ -165,7 +173,7 @@ def strength_command(pair_dir, torque_N_m, spring, body_mass_kg, jump_height_m, 
         if not (folder / "mesh_check.json").exists():
             fail(None, pair_dir, "is not a pair folder of aerotail gears build (no mesh_check.json)")
     except OSError as exc:  # a name too long
-        fail(None, pair_dir, f"cannot be used ({(exc.strerror or str(exc)).lower()})")
+        fail(None, pair_dir, f"cannot be used ({os_reason(exc)})")
     plot_path = plot_target(plot_text) if plot_text is not None else None
     with design_errors(STRENGTH_FIELDS):
         chosen = get_material(material)
@@ -199,6 +207,6 @@ def strength_command(pair_dir, torque_N_m, spring, body_mass_kg, jump_height_m, 
         try:
             strength_plot(report, plot_path)
         except OSError as exc:
-            fail("--plot", plot_text, f"cannot be written: {(exc.strerror or str(exc)).lower()}")
+            fail("--plot", plot_text, f"cannot be written: {os_reason(exc)}")
         record["plot"] = plot_text
     emit(record, json_out, render=_render)
