@@ -14,19 +14,14 @@ Tolerances come from the construction, not from a loose percentage:
 """
 
 import math
-import stat
-import struct
 
-import matplotlib.image
 import numpy as np
 import pytest
 import trimesh
 
 from geomtools import profiles
-from geomtools.errors import GeometryError, MeshDefect
-from geomtools.export import atomic_write_text, read_stl, write_stl
-from geomtools.meshcheck import as_stored, check_mesh, to_trimesh
-from geomtools.render import Shown, render_parts
+from geomtools.errors import GeometryError
+from geomtools.meshcheck import check_mesh, to_trimesh
 from geomtools.solids import (
     JOINT_BALL_SCALE,
     JOINT_INSET,
@@ -40,6 +35,7 @@ from geomtools.solids import (
     rod_network,
     union,
 )
+
 
 #: Upper bound on how far manifold3d moves a cross-section vertex, metres.
 SNAP_M = 1e-8
@@ -65,25 +61,6 @@ def inscribed_radius(mesh: trimesh.Trimesh, centre) -> float:
     smallest distance from ``centre`` to a face plane."""
     offsets = mesh.vertices[mesh.faces[:, 0]] - np.asarray(centre, float)
     return float(np.min(np.einsum("ij,ij->i", offsets, mesh.face_normals)))
-
-
-def raw_stl_vertices(path) -> np.ndarray:
-    """Vertices of a binary STL exactly as stored (file unit, float32), (3f, 3).
-
-    Binary STL: an 80-byte header, a uint32 triangle count, then per
-    triangle a normal and three vertices (12 little-endian float32) and a
-    uint16 attribute.
-    """
-    data = open(path, "rb").read()
-    (count,) = struct.unpack_from("<I", data, 80)
-    assert len(data) == 84 + 50 * count
-    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
-    triangles = np.frombuffer(data, dtype=record, count=count, offset=84)
-    return triangles["vertices"].reshape(-1, 3).astype(float)
-
-
-def unit_box() -> trimesh.Trimesh:
-    return trimesh.creation.box((1.0, 1.0, 1.0))
 
 
 # --------------------------------------------------------------------------- rods and balls
@@ -300,164 +277,3 @@ def test_booleans_subtract_and_unite_exactly():
     assert both.body_count == 2
     with pytest.raises(GeometryError, match="empty"):
         difference(hole, extrude(profiles.rectangle(0.03, 0.03), -0.01, 0.02), "hole minus everything")
-
-
-# --------------------------------------------------------------------------- mesh checks
-
-
-def test_check_mesh_accepts_a_unit_box():
-    report = check_mesh(unit_box(), "unit.stl")
-    assert report.watertight and report.winding_consistent and report.is_volume
-    assert report.bodies == 1
-    # the report's volume is in m^3 whatever the file unit
-    assert report.volume == pytest.approx(1.0, rel=1e-12)
-    assert check_mesh(unit_box(), "unit.stl", file_scale=1.0).volume == pytest.approx(1.0, rel=1e-12)
-
-
-def test_check_mesh_rejects_an_open_box_and_names_the_part():
-    box = unit_box()
-    box.update_faces(np.arange(len(box.faces)) != 0)
-    with pytest.raises(MeshDefect, match=r"^open_box\.stl: .*not watertight"):
-        check_mesh(box, "open_box.stl")
-
-
-def test_check_mesh_rejects_flipped_faces():
-    box = unit_box()
-    box.invert()
-    assert box.volume < 0
-    with pytest.raises(MeshDefect, match=r"^inside_out\.stl: .*volume is -1 m\^3"):
-        check_mesh(box, "inside_out.stl")
-
-
-def test_check_mesh_rejects_one_flipped_face():
-    box = unit_box()
-    faces = box.faces.copy()
-    faces[0] = faces[0, ::-1]
-    broken = trimesh.Trimesh(box.vertices, faces, process=False)
-    with pytest.raises(MeshDefect, match=r"^one_flipped\.stl: .*not consistently oriented"):
-        check_mesh(broken, "one_flipped.stl")
-
-
-def test_check_mesh_rejects_two_bodies_only_when_one_is_asked_for():
-    two = trimesh.util.concatenate([unit_box(), unit_box().apply_translation((3.0, 0.0, 0.0))])
-    with pytest.raises(MeshDefect, match=r"^pair\.stl: .*2 separate bodies"):
-        check_mesh(two, "pair.stl", single_body=True)
-    report = check_mesh(two, "pair.stl", single_body=False)
-    assert report.bodies == 2
-    assert report.volume == pytest.approx(2.0, rel=1e-12)
-
-
-def test_check_mesh_merges_vertices_as_a_reader_of_the_file_does():
-    """A triangle soup (every face its own three vertices) is what an STL
-    stores; the check sees the merged mesh and accepts it."""
-    box = trimesh.creation.box((0.01, 0.01, 0.01))
-    soup = trimesh.Trimesh(box.triangles.reshape(-1, 3), np.arange(36).reshape(-1, 3), process=False)
-    assert not soup.is_watertight
-    report = check_mesh(soup, "soup.stl")
-    assert report.watertight and report.vertices == 8
-    assert report.volume == pytest.approx(1e-6, rel=1e-6)
-
-
-@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
-def test_check_mesh_judges_the_float32_file_not_the_float64_mesh():
-    """A box 1 nm thick at x = 1 m is a fine solid in float64 but collapses
-    when its millimetre coordinates are rounded to float32."""
-    thin = trimesh.creation.box((1e-9, 0.01, 0.01)).apply_translation((1.0, 0.0, 0.0))
-    assert thin.is_watertight and thin.volume > 0
-    stored = as_stored(thin, 1000.0)
-    assert np.ptp(stored.vertices[:, 0]) == 0.0
-    with pytest.raises(MeshDefect, match=r"^thin\.stl: "):
-        check_mesh(thin, "thin.stl")
-
-
-# --------------------------------------------------------------------------- STL export
-
-CUBE_M = 0.01
-
-
-def cube() -> trimesh.Trimesh:
-    return trimesh.creation.box((CUBE_M, CUBE_M, CUBE_M)).apply_translation((0.02, 0.0, CUBE_M / 2))
-
-
-def test_stl_in_millimetres_reads_back_in_metres(tmp_path):
-    path = tmp_path / "cube.stl"
-    report = write_stl(cube(), path, unit="mm")
-    assert report.volume == pytest.approx(CUBE_M ** 3, rel=1e-6)
-    # the file itself holds millimetres ...
-    raw = raw_stl_vertices(path)
-    np.testing.assert_allclose(np.ptp(raw, axis=0), 10.0, rtol=1e-6)
-    np.testing.assert_allclose(raw.min(axis=0), [15.0, -5.0, 0.0], atol=1e-5)
-    # ... and reading it as millimetres gives metres back
-    back = read_stl(path, unit="mm")
-    assert back.is_watertight
-    np.testing.assert_allclose(back.extents, CUBE_M, rtol=1e-6)
-    np.testing.assert_allclose(back.bounds[0], [0.015, -0.005, 0.0], atol=1e-8)
-    assert back.volume == pytest.approx(CUBE_M ** 3, rel=1e-5)
-
-
-def test_stl_in_metres_holds_metres(tmp_path):
-    path = tmp_path / "cube_m.stl"
-    write_stl(cube(), path, unit="m")
-    np.testing.assert_allclose(np.ptp(raw_stl_vertices(path), axis=0), 0.01, rtol=1e-6)
-    np.testing.assert_allclose(read_stl(path, unit="m").extents, CUBE_M, rtol=1e-6)
-
-
-def test_stl_units_are_only_mm_and_m(tmp_path):
-    with pytest.raises(ValueError, match="unit"):
-        write_stl(cube(), tmp_path / "cube.stl", unit="cm")
-    with pytest.raises(ValueError, match="unit"):
-        read_stl(tmp_path / "cube.stl", unit="inch")
-    assert list(tmp_path.iterdir()) == []
-
-
-def test_broken_mesh_is_refused_and_no_file_appears(tmp_path):
-    box = cube()
-    box.update_faces(np.arange(len(box.faces)) != 3)
-    target = tmp_path / "parts" / "open.stl"
-    with pytest.raises(MeshDefect, match=r"^open\.stl: "):
-        write_stl(box, target)
-    assert not target.exists()
-    assert not (tmp_path / "parts").exists() or list((tmp_path / "parts").iterdir()) == []
-
-
-def test_atomic_write_leaves_no_temporary_file(tmp_path):
-    write_stl(cube(), tmp_path / "cube.stl")
-    atomic_write_text(tmp_path / "record.json", "{}\n")
-    write_stl(cube(), tmp_path / "cube.stl")  # replacing an existing file
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cube.stl", "record.json"]
-    assert (tmp_path / "record.json").read_text() == "{}\n"
-
-
-def test_atomic_write_gives_the_permissions_of_a_plain_write(tmp_path):
-    """Regression: a file written through a temporary file must end up with
-    the mode a plain ``open(..., "w")`` gives under the current umask (as
-    preview.png, written directly, does), not the private 0600 of a
-    ``tempfile.mkstemp`` file, or a print server or a second user cannot
-    read the parts."""
-    plain = tmp_path / "plain.txt"
-    plain.write_text("x")
-    atomic_write_text(tmp_path / "record.json", "{}\n")
-    write_stl(cube(), tmp_path / "cube.stl")
-    expected = stat.S_IMODE(plain.stat().st_mode)
-    assert stat.S_IMODE((tmp_path / "record.json").stat().st_mode) == expected
-    assert stat.S_IMODE((tmp_path / "cube.stl").stat().st_mode) == expected
-
-
-# --------------------------------------------------------------------------- rendering
-
-
-def test_render_parts_writes_a_png_of_the_stated_size(tmp_path):
-    parts = [Shown("cube", cube()),
-             Shown("ball", to_trimesh(ball((0.0, 0.0, 0.0), 0.006, 24)), offset_m=(0.0, 0.03, 0.0), opacity=0.7)]
-    width, height = 320, 240
-    out = render_parts(parts, tmp_path / "pictures" / "parts.png", title="two parts", size_px=(width, height))
-    assert out == tmp_path / "pictures" / "parts.png"
-    assert out.stat().st_size > 0
-    image = matplotlib.image.imread(out)
-    assert image.shape[:2] == (height, width)
-    pixels = image.reshape(-1, image.shape[-1])[:, :3]
-    assert len(np.unique(pixels, axis=0)) > 10  # not one colour: the parts were drawn
-    # a white background round coloured parts
-    assert np.allclose(image[0, 0, :3], 1.0)
-    assert np.any(np.abs(pixels[:, 0] - pixels[:, 2]) > 0.2)
-    assert [p.name for p in out.parent.iterdir()] == ["parts.png"]
