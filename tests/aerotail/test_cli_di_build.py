@@ -8,9 +8,7 @@ through a module-scoped fixture.
 
 import json
 import math
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import matplotlib.image
@@ -18,7 +16,7 @@ import numpy as np
 import pytest
 import trimesh
 
-ROOT = Path(__file__).resolve().parents[2]
+from cli_helpers import run
 
 #: Design a.2 of the rig: I frame, b = 3.5 cm, semi-cylinder on the short edges, style 2.
 BUILD_A2 = ["di", "build", "--ribs", "2", "--rim", "3.5cm", "--frame-length", "12cm",
@@ -33,13 +31,6 @@ A_MM, B_MM, R_MM, SOCKET_MM, T_MM, L_MM = 25.0, 35.0, 1.0, 2.5, 1.0, 50.0
 #: least 0.977 of the radius from the centre (BALL_IN of it, rounded down).
 BALL_MM = 1.1 * R_MM
 BALL_IN = 0.97
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return subprocess.run([sys.executable, "-m", "aerotail.cli", *args], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=300)
 
 
 def run_json(*args: str) -> tuple[dict, subprocess.CompletedProcess]:

@@ -8,9 +8,7 @@ through :func:`aerotail.cli.main`, as in ``test_cli_frame``.
 
 import json
 import math
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,9 +16,7 @@ import pytest
 import trimesh
 
 from aerotail.cli import main
-from cli_helpers import run_error
-
-ROOT = Path(__file__).resolve().parents[2]
+from cli_helpers import run, run_error
 
 #: The issue's command: the published pair.
 PUBLISHED = ["gears", "build", "--g0", "1.96", "--slope", "0.306/rad", "--centre-distance", "3cm",
@@ -31,13 +27,6 @@ PAIR_FILES = {"driving.stl", "driven.stl", "pitch_curves.csv", "driving_profile.
               "animation.gif"}
 NO_PARTS = PAIR_FILES - {"driving.stl", "driven.stl"}
 NO_PICTURES = PAIR_FILES - {"pair.png", "ratio.png", "torque.png", "animation.gif"}
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return subprocess.run([sys.executable, "-m", "aerotail.cli", *args], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=300)
 
 
 def one_json(proc: subprocess.CompletedProcess) -> dict:

@@ -33,10 +33,11 @@ def write(tmp_path_factory, name, **fields):
 
 
 @pytest.fixture(scope="module")
-def published(tmp_path_factory):
-    """The published pair: Gr = 1.96 - 0.306 theta, 3 cm, 20 teeth, 14.5 deg."""
-    return write(tmp_path_factory, "published", g0=1.96, slope_per_rad=0.306, teeth=20,
-                 pressure_angle_rad=math.radians(14.5))
+def published(published, tmp_path_factory):
+    """The published pair of ``conftest`` (Gr = 1.96 - 0.306 theta, 3 cm, 20 teeth, 14.5 deg), written."""
+    folder = tmp_path_factory.mktemp("published") / "pair"
+    write_pair(published, folder, pictures=False)
+    return folder
 
 
 @pytest.fixture(scope="module")

@@ -52,11 +52,6 @@ def published_design(**overrides):
 
 
 @pytest.fixture(scope="module")
-def published():
-    return build_pair(published_design())
-
-
-@pytest.fixture(scope="module")
 def published_files(published, tmp_path_factory):
     """The published pair written once, pictures included: (folder, record)."""
     out = tmp_path_factory.mktemp("published_pair")

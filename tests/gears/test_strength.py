@@ -62,13 +62,6 @@ def circles():
                                      body=BODY, g0=1.0, slope_per_rad=0.0))
 
 
-@pytest.fixture(scope="module")
-def published():
-    return build_pair(GearPairDesign(centre_distance_m=0.03, teeth=20,
-                                     pressure_angle_rad=math.radians(14.5), body=BODY, g0=1.96,
-                                     slope_per_rad=0.306))
-
-
 # --------------------------------------------------------------------------- Lewis on spur gears
 
 
