@@ -27,6 +27,7 @@ from aerotail.cli._common import (
     quantity_option,
 )
 from aerotail.cli.gears_common import (
+    REQUIREMENT_FIELDS,
     centre_distance_option,
     claimed,
     help_length,
@@ -76,9 +77,7 @@ CHOOSE_FIELDS = {
     "bore_clearance_m": "--bore-clearance",
     "min_safety_factor": "--min-safety",
     "material": "--material",
-    "body_mass_kg": "--body-mass",
-    "jump_height_m": "--jump-height",
-    "stroke_m": "--stroke",
+    **REQUIREMENT_FIELDS,
     "torque_N_m": "--torque",
     "layers": "--layers",
 }

@@ -22,6 +22,7 @@ from gears.body import Bore
 __all__ = [
     "PLOT_SUFFIXES",
     "RATIO_SPAN",
+    "REQUIREMENT_FIELDS",
     "centre_distance_option",
     "claimed",
     "help_length",
@@ -49,6 +50,13 @@ def help_span(bounds, unit=help_length) -> str:
     """A range for a help text: ``0.1 mm to 1 m``."""
     return f"{unit(bounds[0])} to {unit(bounds[1])}"
 
+
+#: Fields of :class:`gears.requirements.JumpRequirements` -> the options that set them.
+REQUIREMENT_FIELDS = {
+    "body_mass_kg": "--body-mass",
+    "jump_height_m": "--jump-height",
+    "stroke_m": "--stroke",
+}
 
 #: The ratio range of :data:`gears.limits.RATIO_RANGE` for a help text.
 RATIO_SPAN = f"{limits.RATIO_RANGE[0]:g} to {limits.RATIO_RANGE[1]:g}"

@@ -36,7 +36,7 @@ from aerotail.cli._common import (
     progress,
     quantity_option,
 )
-from aerotail.cli.gears_common import help_mass, help_span, plot_target
+from aerotail.cli.gears_common import REQUIREMENT_FIELDS, help_mass, help_span, plot_target
 from gears import limits
 from gears.mesh_check import MeshCheck
 from gears.pair import build_pair
@@ -53,9 +53,7 @@ STRENGTH_FIELDS = {
     "torque_N_m": "--torque",
     "material": "--material",
     "layers": "--layers",
-    "body_mass_kg": "--body-mass",
-    "jump_height_m": "--jump-height",
-    "stroke_m": "--stroke",
+    **REQUIREMENT_FIELDS,
 }
 
 
