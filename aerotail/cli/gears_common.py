@@ -1,9 +1,9 @@
 """What the ``aerotail gears`` commands share: help-text units, options, the bore, the plot and output-folder rules.
 
-The commands live in :mod:`aerotail.cli.gears` (the group and most
-commands), :mod:`aerotail.cli.gears_strength` and
-:mod:`aerotail.cli.gears_choose`; each imports these from here, so none
-imports another.
+The commands live in :mod:`aerotail.cli.gears` (the group, ``design`` and
+``simulate``), :mod:`aerotail.cli.gears_build` (``spur`` and ``build``),
+:mod:`aerotail.cli.gears_strength` and :mod:`aerotail.cli.gears_choose`;
+each imports these from here, so none but the group imports another.
 """
 
 from __future__ import annotations

@@ -27,6 +27,9 @@ from aerotail.cli._common import (
     emit,
     fail,
     json_option,
+    option_given,
+    option_group,
+    os_reason,
     progress,
     quantity_option,
     stderr_console,
@@ -247,6 +250,25 @@ def test_json_option_is_a_flag_named_json_out():
 
     assert CliRunner().invoke(cmd, []).output.strip() == "False"
     assert CliRunner().invoke(cmd, ["--json"]).output.strip() == "True"
+
+
+def test_an_option_group_lists_its_options_in_order_and_tells_given_from_default():
+    shared = option_group(click.option("--first", default="a"), click.option("--second", default="b"))
+
+    @click.command()
+    @shared
+    def cmd(first, second):
+        click.echo(f"{first} {second} {option_given('first')} {option_given('second')}")
+
+    assert CliRunner().invoke(cmd, []).output.strip() == "a b False False"
+    assert CliRunner().invoke(cmd, ["--second", "b"]).output.strip() == "a b False True"
+    help_text = CliRunner().invoke(cmd, ["--help"]).output
+    assert help_text.index("--first") < help_text.index("--second")
+
+
+def test_an_os_error_reads_as_a_clause():
+    assert os_reason(PermissionError(13, "Permission denied")) == "permission denied"
+    assert os_reason(OSError("Name Too Long")) == "name too long"
 
 
 # ---------------------------------------------------------------------------
