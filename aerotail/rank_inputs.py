@@ -74,7 +74,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from cfd_cases.records import ROTOR_KIND, CaseRecord, CaseStatus, RotorRecord
 from cfd_cases.results import case_result
 from cfd_cases.rotor_results import rotor_result

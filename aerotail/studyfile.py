@@ -81,7 +81,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from aerotail.units import KINDS, UnitError, parse_quantity
+from geomtools.units import KINDS, UnitError, parse_quantity
 from cfd_cases.slurm import TIME_LIMIT_RANGE_S, format_time_limit
 from cfd_cases.spec import preset as make_preset
 from drag_inducers.films import Arch, FilmKind

@@ -61,7 +61,7 @@ from cfd_cases.rotor_results import any_case_result
 from cfd_cases.runner import inputs_hash
 from cfd_cases.spec import N_PROCS_RANGE
 from geomtools.errors import AerotailError, InvalidDesign, MissingComponent
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.validate import require_count
 
 __all__ = [

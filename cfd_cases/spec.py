@@ -26,11 +26,11 @@ import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
 from cfd_cases.symmetry import SYMMETRY_SETTINGS
+from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_count, require_positive
 
 #: Air of the published study.
-RHO_AIR_KG_PER_M3 = 1.225
 NU_AIR_M2_PER_S = 1.5e-5
 
 

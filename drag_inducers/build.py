@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from drag_inducers.catalogue import _check_segments, get_shape, reference_length_m, shape_cup
+from drag_inducers.catalogue import check_segments, get_shape, reference_length_m, shape_cup
 from drag_inducers.cups import film_solid, mould_solid
 from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind
 from drag_inducers.films import FilmDesign, frame_cup
@@ -263,7 +263,7 @@ class ShapeDesign:
 
     def __post_init__(self):
         get_shape(self.name)
-        _check_segments(self.segments)
+        check_segments(self.segments)
         for label, value in (("perimeter_m", self.perimeter_m), ("film_thickness_m", self.thickness_m),
                              ("section_diameter_m", self.section_diameter_m)):
             require_positive(label, value, label, "m")

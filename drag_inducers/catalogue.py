@@ -155,6 +155,7 @@ __all__ = [
     "CatalogueShape",
     "SHAPES",
     "ShapeParameter",
+    "check_segments",
     "get_shape",
     "reference_length_m",
     "shape_cup",
@@ -277,13 +278,13 @@ class CatalogueShape:
             (curved outlines: area-matched, see the module docstring).
         """
         perimeter_m = require_positive("perimeter_m", perimeter_m, "opening perimeter", "m")
-        segments = _check_segments(segments)
+        segments = check_segments(segments)
         return self._outline(perimeter_m, segments, self.resolve(**params))
 
     def cup(self, perimeter_m: float, thickness_m: float = 0.001, segments: int = 64, **params) -> Cup:
         """The cup of this shape at opening perimeter ``perimeter_m``, film ``thickness_m`` thick."""
         perimeter_m = require_positive("perimeter_m", perimeter_m, "opening perimeter", "m")
-        segments = _check_segments(segments)
+        segments = check_segments(segments)
         values = self.resolve(**params)
         t = require_positive("thickness_m", thickness_m, "film thickness", "m")
         opening = self._outline(perimeter_m, segments, values)
@@ -295,7 +296,8 @@ class CatalogueShape:
         return self._build(opening, perimeter_m, t, segments, values)
 
 
-def _check_segments(segments) -> int:
+def check_segments(segments) -> int:
+    """``segments`` as an int if it is a multiple of 4 in the shape range, else ``InvalidDesign``."""
     if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
         raise InvalidDesign("segments", f"segments must be an integer, got {segments!r}")
     if not MIN_SHAPE_SEGMENTS <= segments <= MAX_SHAPE_SEGMENTS or segments % 4:

@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.torque import RHO_AIR_KG_PER_M3, TorqueModel, require_di_count
+from drag_inducers.torque import TorqueModel, require_di_count
+from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_cd, require_finite, require_positive
 

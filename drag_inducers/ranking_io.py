@@ -19,7 +19,7 @@ from drag_inducers.agreement import listing
 from drag_inducers.rank_rows import CFD_METRIC, CFD_WORDS, METRICS
 from drag_inducers.ranking import Ranking
 from drag_inducers.torque import MEASURED_KEY, TorqueModel
-from geomtools.export import atomic_write_bytes, atomic_write_text
+from geomtools.atomic import atomic_write_bytes, atomic_write_text
 from geomtools.validate import require_count
 
 __all__ = [

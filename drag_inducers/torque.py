@@ -29,13 +29,13 @@ from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import placed_polygon as _placed_polygon
 from drag_inducers.layout import radial_extent_m as _radial_extent_m
 from drag_inducers.limits import MAX_DI_COUNT
+from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
 from geomtools.validate import MAX_CD, require_cd, require_positive
 
 __all__ = [
     "MEASURED_KEY",
-    "RHO_AIR_KG_PER_M3",
     "TorqueModel",
     "TorqueResult",
     "tail_torques",
@@ -45,9 +45,6 @@ __all__ = [
     "point_factor_Nm",
     "require_di_count",
 ]
-
-#: Air density of the published study, kg/m^3.
-RHO_AIR_KG_PER_M3 = 1.225
 
 
 class TorqueModel(StrEnum):

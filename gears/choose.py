@@ -58,7 +58,7 @@ from gears.rack import PRESSURE_ANGLE_RANGE_DEG
 from gears.requirements import JumpRequirements
 from gears.strength import PrintLayers, StrengthReport, pair_strength, spring_torque
 from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.materials import Material, get_material
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record

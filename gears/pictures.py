@@ -23,7 +23,7 @@ from matplotlib.patches import Polygon
 from PIL import Image
 
 from gears.teeth import single_contour
-from geomtools.export import atomic_write_bytes
+from geomtools.atomic import atomic_write_bytes
 
 __all__ = ["ANIMATION_FRAMES", "write_pictures"]
 

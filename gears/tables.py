@@ -25,7 +25,7 @@ import numpy as np
 
 from gears.limits import MAX_TABLE_BYTES
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.records import RecordFileError
 
 if TYPE_CHECKING:  # for the annotation only: this module needs no pitch geometry

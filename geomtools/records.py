@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text, json_ready
+from geomtools.atomic import atomic_write_text, json_ready
 from geomtools.files import FileRefused, read_regular_file
 
 __all__ = ["MAX_RECORD_BYTES", "Fields", "RecordFileError", "Schema", "file_digest", "json_digest", "read_json", "read_record",

@@ -37,8 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
+from geomtools.atomic import atomic_write_bytes, json_ready
 from geomtools.errors import InvalidDesign, MeshDefect
-from geomtools.export import atomic_write_bytes, json_ready, write_stl
+from geomtools.export import write_stl
 from geomtools.records import RecordFileError, Schema, file_digest, json_digest, read_record, write_record
 from prints.checks import check_printable
 from prints.orient import place_on_bed

@@ -24,7 +24,7 @@ from aerotail.cli.cfd_options import (
     record_errors,
 )
 from aerotail.rank_inputs import RESULTS_COLUMNS
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from cfd_cases.records import CaseStatus, read_case_record
 from cfd_cases.slurm import (
     TIME_FORMS,
@@ -40,7 +40,7 @@ from cfd_cases.slurm import (
     submit,
 )
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 
 __all__ = ["collect_command", "status_command", "submit_command"]
 

@@ -26,7 +26,7 @@ from drag_inducers.films import FilmDesign, FilmKind
 from drag_inducers.frame import FrameDesign
 from drag_inducers.limits import MAX_ROD_SEGMENTS, MAX_SHAPE_SEGMENTS, MIN_SHAPE_SEGMENTS
 from drag_inducers.parts import TailDesign
-from drag_inducers.torque import RHO_AIR_KG_PER_M3
+from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.materials import Material, get_material
 from geomtools.validate import MAX_CD
 

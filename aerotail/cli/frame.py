@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from aerotail.cli._common import design_errors, emit, json_option, progress, quantity_option
-from aerotail.units import format_quantity
+from geomtools.units import format_quantity
 from drag_inducers.budget import max_frame_length_m
 from drag_inducers.optimise import ExtentsModel, FrameLimits, optimise_frames
 

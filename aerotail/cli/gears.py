@@ -43,7 +43,7 @@ from aerotail.cli.gears_common import (
     plot_target,
 )
 from aerotail.cli.gears_strength import strength_command
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import BodySpec, Bore
 from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair

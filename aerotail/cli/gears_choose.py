@@ -26,7 +26,7 @@ from aerotail.cli._common import (
     quantity_option,
 )
 from aerotail.cli.gears_common import _RATIOS, _given, _length, _mass, _span, claimed
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import BodySpec, Bore
 from gears.choose import (

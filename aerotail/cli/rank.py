@@ -16,8 +16,9 @@ from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, METRICS, RANK_ME
 from drag_inducers.ranking import error_key, rank_designs
 from drag_inducers.ranking_io import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM
-from drag_inducers.torque import MEASURED_KEY, RHO_AIR_KG_PER_M3, TorqueModel
-from geomtools.export import atomic_write_text
+from drag_inducers.torque import MEASURED_KEY, TorqueModel
+from geomtools.air import RHO_AIR_KG_PER_M3
+from geomtools.atomic import atomic_write_text
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.validate import MAX_CD
 

@@ -35,7 +35,7 @@ from aerotail.report.blocks import SECTIONS
 from aerotail.report.html import render_html
 from aerotail.report.markdown import render_markdown
 from aerotail.report.sections import report_blocks
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 
 __all__ = ["SECTIONS", "render_html", "render_markdown", "report_blocks", "write_report"]
 

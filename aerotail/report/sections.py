@@ -31,7 +31,7 @@ from aerotail.report.blocks import (
     _spans,
 )
 from aerotail.stages.common import Outcome
-from aerotail.units import to_unit
+from geomtools.units import to_unit
 from cfd_cases.records import CaseState
 from drag_inducers.torque import TorqueModel
 

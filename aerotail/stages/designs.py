@@ -13,7 +13,7 @@ from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import FrameOptimisation
 from drag_inducers.rig import rig_entries
 from geomtools.errors import AerotailError, InfeasibleDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.outdir import staged_folder
 from geomtools.materials import get_material
 from geomtools.records import RecordFileError, json_digest

@@ -25,7 +25,7 @@ from gears.choose import CandidateGrid, choose_pair, write_choice
 from gears.pair import build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
 from geomtools.errors import AerotailError, InfeasibleDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.records import file_digest, json_digest
 from prints.partset import gear_design_for
 

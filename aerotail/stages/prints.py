@@ -6,7 +6,7 @@ from pathlib import Path
 
 from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from aerotail.studyfile import gear_design
-from aerotail.units import parse_quantity
+from geomtools.units import parse_quantity
 from gears.body import Bore
 from gears.pair import build_pair
 from geomtools.errors import AerotailError, MissingComponent

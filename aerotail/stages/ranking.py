@@ -14,7 +14,7 @@ from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
 from drag_inducers.rig import CATALOGUE_CD, CATALOGUE_SHAPE
 from drag_inducers.torque import TorqueModel
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.records import Schema, write_record
 
 __all__ = ["RANKING_SCHEMA", "rank_stage"]

@@ -45,7 +45,7 @@ from hypothesis import strategies as st
 
 from aerotail.cli import cli, main
 from aerotail.cli._common import QuantityType, _OutFolder
-from aerotail.units import KINDS
+from geomtools.units import KINDS
 
 # --------------------------------------------------------------------------- pools
 

@@ -23,8 +23,9 @@ import pytest
 import trimesh
 
 from geomtools import profiles
+from geomtools.atomic import atomic_write_text
 from geomtools.errors import GeometryError, MeshDefect
-from geomtools.export import atomic_write_text, read_stl, write_stl
+from geomtools.export import read_stl, write_stl
 from geomtools.meshcheck import as_stored, check_mesh, to_trimesh
 from geomtools.render import Shown, render_parts
 from geomtools.solids import (

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from aerotail.units import (
+from geomtools.units import (
     KINDS,
     UnitError,
     format_quantity,
