@@ -87,7 +87,7 @@ from cfd_cases.spec import preset as make_preset
 from drag_inducers.films import Arch, FilmKind
 from drag_inducers.optimise import FrameLimits
 from drag_inducers.parts import TailDesign
-from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, RANK_METRICS
+from drag_inducers.ranking.rows import CFD_METRIC, DEFAULT_METRIC, RANK_METRICS
 from drag_inducers.rig import RIG_TORQUE_NM
 from gears.body import BodySpec, Bore
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH

@@ -27,10 +27,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from aerotail.rank_inputs import read_measured_csv, read_results
-from drag_inducers.rank_rows import OperatingPoint
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import chart_record, plot_ranking, ranking_csv, ranking_json_text
+from cfd_cases.rank_cases import read_results
+from drag_inducers.ranking.inputs import read_measured_csv
+from drag_inducers.ranking.rows import OperatingPoint
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import chart_record, plot_ranking, ranking_csv, ranking_json_text
 
 ROOT = Path(__file__).resolve().parents[1]
 

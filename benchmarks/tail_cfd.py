@@ -48,7 +48,7 @@ from cfd_cases.rotor import RotorSpec, split_by_radius, write_rotor_case
 from cfd_cases.rotor_results import rotor_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import preset
-from drag_inducers.agreement import spearman_rho
+from drag_inducers.ranking.agreement import spearman_rho
 from drag_inducers.build import build_di_set
 from drag_inducers.optimise import FrameLimits, optimise_frames
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs

@@ -25,9 +25,11 @@ from dataclasses import dataclass, fields
 from enum import StrEnum
 from pathlib import Path
 
+import numpy as np
+
 from cfd_cases.spec import N_PROCS_RANGE, PRESETS, CfdCaseSpec, MeshPreset, is_case_name
 from geomtools.errors import InvalidDesign
-from geomtools.records import Fields, Schema, read_json, read_record, shown, write_record
+from geomtools.records import Fields, RecordFault, Schema, read_json, read_record, shown, write_record
 
 __all__ = [
     "BATCH_KIND",
@@ -41,6 +43,7 @@ __all__ = [
     "ROTOR_KIND",
     "ROTOR_SCHEMA",
     "RotorRecord",
+    "di_placement",
     "read_case_record",
     "CaseState",
     "CaseStatus",
@@ -178,7 +181,8 @@ class CaseRecord:
         record, check = _read_object(folder / CASE_FILE, CASE_SCHEMA, "case")
         if record.get("kind") != CASE_KIND:
             check.fail(f"is not an aerotail case record ('kind' is {shown(record.get('kind'))}, not "
-                       f"\"{CASE_KIND}\")")
+                       f"\"{CASE_KIND}\")", fault=RecordFault.SCHEMA, key="kind", expected=CASE_KIND,
+                       got=record.get("kind"))
         inputs = check.mapping(check.entry(record, "inputs"), "inputs")
         name = check.text(check.entry(inputs, "name", "inputs"), "inputs.name")
         if not is_case_name(name):
@@ -195,7 +199,7 @@ class CaseRecord:
                 and abs(math.hypot(*direction) - 1.0) <= 1e-9):
             # The writer records the unit vector along the tunnel's axis; a
             # vector of another length (1e-300 underflows) is an edited record.
-            check.fail(f"'flow_direction' must be a unit vector of three numbers, got {shown(direction)}")
+            check.invalid("flow_direction", "a unit vector of three numbers", direction)
         design, tunnel = record.get("design"), record.get("tunnel")
         for key, value in (("design", design), ("tunnel", tunnel)):
             if value is not None:
@@ -286,10 +290,10 @@ class RotorRecord:
             if not (isinstance(value, list) and len(value) == 3
                     and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
                             for x in value)):
-                check.fail(f"'rotor.{key}' must be a list of three numbers, got {shown(value)}")
+                check.invalid(f"rotor.{key}", "a list of three numbers", value)
             vectors[key] = tuple(float(x) for x in value)
         if abs(math.hypot(*vectors["axis"]) - 1.0) > 1e-9:
-            check.fail(f"'rotor.axis' must be a unit vector, got {shown(list(vectors['axis']))}")
+            check.invalid("rotor.axis", "a unit vector", list(vectors["axis"]))
         omega = check.number(check.entry(rotor, "omega_rad_per_s", "rotor"), "rotor.omega_rad_per_s")
         if omega == 0:
             check.fail("'rotor.omega_rad_per_s' must not be 0")
@@ -299,8 +303,7 @@ class RotorRecord:
                 isinstance(c, list) and len(c) == 3
                 and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x) for x in c)
                 for c in centres)):
-            check.fail(f"'rotor.di_centres_m' must be a list of points [x, y, z] of finite numbers, got "
-                       f"{shown(centres)}")
+            check.invalid("rotor.di_centres_m", "a list of points [x, y, z] of finite numbers", centres)
         parts = check.mapping(check.entry(rotor, "parts", "rotor"), "rotor.parts")
         names = {}
         for part, entry in parts.items():
@@ -311,7 +314,7 @@ class RotorRecord:
         if not (isinstance(steps, list) and steps and all(
                 isinstance(s, list) and len(s) == 2 and isinstance(s[0], str)
                 and isinstance(s[1], list) and all(isinstance(w, str) for w in s[1]) for s in steps)):
-            check.fail(f"'steps' must be a list of [name, [command...]] pairs, got {shown(steps)}")
+            check.invalid("steps", "a list of [name, [command...]] pairs", steps)
         design = record.get("design")
         if design is not None:
             check.mapping(design, "design")
@@ -336,6 +339,18 @@ def read_case_record(case_dir) -> CaseRecord | RotorRecord:
     if kind == ROTOR_KIND:
         return RotorRecord.from_record(folder)
     return CaseRecord.from_record(folder)
+
+
+def di_placement(record: RotorRecord) -> tuple[float | None, int | None]:
+    """Mean distance of a rotor case's DI centres from its spin axis, m, and
+    their count (None, None without any)."""
+    centres = record.rotor.get("di_centres_m") or []
+    if not isinstance(centres, list) or not centres:
+        return None, None
+    axis = np.asarray(record.axis, float)
+    points = np.asarray(centres, float) - np.asarray(record.origin_m, float)
+    radial = points - np.outer(points @ axis, axis)
+    return float(np.mean(np.linalg.norm(radial, axis=1))), len(centres)
 
 
 #: The ``preset`` a Taylor-Couette case records (:mod:`cfd_cases.couette`).
@@ -365,7 +380,8 @@ def _mesh(mesh: dict, check: Fields) -> MeshPreset:
     try:
         return MeshPreset(**mesh)
     except InvalidDesign as exc:
-        check.fail(f"'inputs.mesh': {exc}")
+        check.fail(f"'inputs.mesh': {exc}", fault=RecordFault.SETTING, key=f"inputs.mesh.{exc.field}",
+                   expected=str(exc), got=mesh.get(exc.field))
 
 
 # ---------------------------------------------------------------------------

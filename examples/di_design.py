@@ -20,7 +20,7 @@ from drag_inducers.films import Arch, FilmDesign, FilmKind
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import optimise_frames
 from drag_inducers.rig import CATALOGUE_CD, PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M
-from drag_inducers.torque import TorqueModel, tail_torques
+from drag_inducers.ranking.torque import TorqueModel, tail_torques
 
 
 def main(out: Path) -> None:

@@ -13,6 +13,10 @@ keys).  This module is the one way to do it:
 - :class:`Fields` checks the keys a reader relies on, each refusal naming
   the file and the key (``"'inputs.name' must be a non-empty string, got 3"``).
 
+Every refusal carries its parts as attributes (:class:`RecordFileError`:
+``path``, ``fault``, ``key``, ``expected``, ``got``), so a caller that words
+a refusal its own way builds its message from them, never from the text.
+
 A record type that is read again has a ``from_record`` class method built
 on these.
 """
@@ -24,20 +28,49 @@ import json
 import math
 import numbers
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path, PurePosixPath
 
 from geomtools.errors import InvalidDesign
 from geomtools.atomic import atomic_write_text, json_ready
 from geomtools.files import FileRefused, read_regular_file
 
-__all__ = ["MAX_RECORD_BYTES", "Fields", "RecordFileError", "Schema", "file_digest", "json_digest", "read_json", "read_record",
-           "write_record"]
+__all__ = ["MAX_RECORD_BYTES", "Fields", "RecordFault", "RecordFileError", "Schema", "file_digest", "json_digest",
+           "read_json", "read_record", "shown", "type_name", "write_record"]
 
 
 #: The longest record file :func:`read_json` reads, bytes.  The largest
 #: record aerotail writes, a gear pair's ``mesh_check.json`` with every sample
 #: of its mesh check, stays under a few megabytes.
 MAX_RECORD_BYTES = 50_000_000
+
+
+class RecordFault(StrEnum):
+    """What kind of fault a :class:`RecordFileError` reports."""
+
+    #: The file cannot be read: missing, no regular file (``got`` says what
+    #: it is, ``"a folder"``), too long, refused by the system.
+    UNREADABLE = "unreadable"
+    #: The file is empty.
+    EMPTY = "empty"
+    #: The bytes are not UTF-8 text (``got``: the first bad byte, in words).
+    NOT_TEXT = "not_text"
+    #: The text is not JSON (``got``: the parser's message; ``line``, ``column``).
+    NOT_JSON = "not_json"
+    #: The file or ``key`` holds no object (``got``: the type it holds, in words).
+    NOT_OBJECT = "not_object"
+    #: The record has no ``key``.
+    MISSING = "missing"
+    #: ``key`` holds ``got`` where it must be ``expected`` (words): the refusal
+    #: ``"'<key>' must be <expected>, got <got>"`` of :meth:`Fields.invalid`.
+    VALUE = "value"
+    #: ``key`` holds ``got``, refused by the check of the object it sets up
+    #: (``expected``: that check's own words).
+    SETTING = "setting"
+    #: The record is of another schema or kind (``expected`` and ``got``: the two).
+    SCHEMA = "schema"
+    #: Anything else; the reason says it (``key`` and ``got`` set where known).
+    OTHER = "other"
 
 
 class RecordFileError(InvalidDesign):
@@ -51,15 +84,34 @@ class RecordFileError(InvalidDesign):
         What is wrong with it, quoting the value at fault.
     field : str
         The input the file came from (``"case"``, ``"batch_dir"``, ``"record"``).
+    fault : RecordFault
+        The kind of fault.
+    key : str, optional
+        The key at fault, dotted (``"inputs.name"``); ``""`` for the whole file.
+    expected : str, optional
+        What the key must hold, in words (``"a non-empty string"``).
+    got : object, optional
+        What it holds: the JSON value for :attr:`RecordFault.VALUE`, else words.
+    line, column : int, optional
+        Where in the file a JSON syntax error is.
 
     Notes
     -----
-    The message is ``"<path>: <reason>"``; both are also attributes.
+    The message is ``"<path>: <reason>"``; every parameter is also an
+    attribute, for a caller that words the refusal its own way.
     """
 
-    def __init__(self, path, reason: str, field: str = "record"):
+    def __init__(self, path, reason: str, field: str = "record", *, fault: RecordFault = RecordFault.OTHER,
+                 key: str | None = None, expected: str | None = None, got=None, line: int | None = None,
+                 column: int | None = None):
         self.path = Path(path)
         self.reason = reason
+        self.fault = RecordFault(fault)
+        self.key = key
+        self.expected = expected
+        self.got = got
+        self.line = line
+        self.column = column
         super().__init__(field, f"{path}: {reason}")
 
 
@@ -126,23 +178,28 @@ def read_json(path, field: str = "record"):
     try:
         data = read_regular_file(path, MAX_RECORD_BYTES, "a record file")
     except FileRefused as exc:
-        raise RecordFileError(path, exc.reason, field) from None
+        raise RecordFileError(path, exc.reason, field, fault=RecordFault.UNREADABLE, expected="a regular file",
+                              got="a folder" if path.is_dir() else None) from None
     if not data.strip():
-        raise RecordFileError(path, f"is empty ({len(data)} bytes), not a JSON record", field)
+        raise RecordFileError(path, f"is empty ({len(data)} bytes), not a JSON record", field,
+                              fault=RecordFault.EMPTY)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise RecordFileError(path, f"is not a text file (byte {exc.start} is not UTF-8), not a JSON "
-                                    "record", field) from None
+        bad = f"byte {exc.start} is not UTF-8"
+        raise RecordFileError(path, f"is not a text file ({bad}), not a JSON record", field,
+                              fault=RecordFault.NOT_TEXT, expected="UTF-8 text", got=bad) from None
 
     def no_constant(name):
-        raise RecordFileError(path, f"holds {name}, which is not a number a record may hold", field)
+        raise RecordFileError(path, f"holds {name}, which is not a number a record may hold", field,
+                              got=name)
 
     try:
         return json.loads(text, parse_constant=no_constant)
     except json.JSONDecodeError as exc:
         raise RecordFileError(path, f"is not valid JSON ({exc.msg}: line {exc.lineno} column {exc.colno}; "
-                                    "cut short or edited?)", field) from None
+                                    "cut short or edited?)", field, fault=RecordFault.NOT_JSON, expected="JSON",
+                              got=exc.msg, line=exc.lineno, column=exc.colno) from None
     except RecursionError:
         raise RecordFileError(path, "is not a JSON record (nested too deeply)", field) from None
 
@@ -166,8 +223,10 @@ def read_record(path, schema: Schema, field: str = "record") -> dict:
     if found != schema.tag:
         if found is None:
             fields.fail(f"has no 'schema' (expected \"{schema.tag}\"); it was written by an older "
-                        "release or by hand: make it anew")
-        fields.fail(f"is a record of schema {shown(found)}, not \"{schema.tag}\"")
+                        "release or by hand: make it anew", fault=RecordFault.SCHEMA, key="schema",
+                        expected=schema.tag)
+        fields.fail(f"is a record of schema {shown(found)}, not \"{schema.tag}\"", fault=RecordFault.SCHEMA,
+                    key="schema", expected=schema.tag, got=found)
     return record
 
 
@@ -209,23 +268,30 @@ class Fields:
         self.path = Path(path)
         self.field = field
 
-    def fail(self, reason: str):
-        """Raise :class:`RecordFileError` for this file."""
-        raise RecordFileError(self.path, reason, self.field)
+    def fail(self, reason: str, *, fault: RecordFault = RecordFault.OTHER, key: str | None = None,
+             expected: str | None = None, got=None):
+        """Raise :class:`RecordFileError` for this file, with the parts of the fault."""
+        raise RecordFileError(self.path, reason, self.field, fault=fault, key=key, expected=expected, got=got)
+
+    def invalid(self, key: str, expected: str, got):
+        """Refuse ``got`` at ``key``, which must be ``expected`` (words)."""
+        self.fail(f"'{key}' must be {expected}, got {shown(got)}", fault=RecordFault.VALUE, key=key,
+                  expected=expected, got=got)
 
     def mapping(self, value, key: str) -> dict:
         """``value`` if it is an object; ``key`` empty for the whole file."""
         if not isinstance(value, dict):
             what = "the file" if key == "" else f"'{key}'"
             self.fail(f"{what} holds {type_name(value)} where an object is expected"
-                      + ("" if key else " (not an aerotail record)"))
+                      + ("" if key else " (not an aerotail record)"), fault=RecordFault.NOT_OBJECT, key=key,
+                      expected="an object", got=type_name(value))
         return value
 
     def entry(self, record: dict, key: str, where: str = ""):
         """``record[key]``, refusing a missing key (named ``where.key``)."""
         full = f"{where}.{key}" if where else key
         if key not in record:
-            self.fail(f"has no '{full}'")
+            self.fail(f"has no '{full}'", fault=RecordFault.MISSING, key=full)
         return record[key]
 
     def text(self, value, key: str, optional: bool = False, nonempty: bool = True) -> str | None:
@@ -233,14 +299,14 @@ class Fields:
         if value is None and optional:
             return None
         if not isinstance(value, str) or (nonempty and not value):
-            self.fail(f"'{key}' must be {'a non-empty' if nonempty else 'a'} string, got {shown(value)}")
+            self.invalid(key, f"{'a non-empty' if nonempty else 'a'} string", value)
         return value
 
     def choice(self, value, key: str, allowed) -> str:
         """``value`` if it is one of the strings ``allowed``."""
         allowed = [str(a) for a in allowed]
         if not isinstance(value, str) or value not in allowed:
-            self.fail(f"'{key}' must be one of {', '.join(allowed)}, got {shown(value)}")
+            self.invalid(key, f"one of {', '.join(allowed)}", value)
         return value
 
     def flag(self, value, key: str, optional: bool = False) -> bool | None:
@@ -248,7 +314,7 @@ class Fields:
         if value is None and optional:
             return None
         if not isinstance(value, bool):
-            self.fail(f"'{key}' must be true or false, got {shown(value)}")
+            self.invalid(key, "true or false", value)
         return value
 
     def number(self, value, key: str, optional: bool = False, positive: bool = False,
@@ -257,11 +323,11 @@ class Fields:
         if value is None and optional:
             return None
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            self.fail(f"'{key}' must be a finite number, got {shown(value)}")
+            self.invalid(key, "a finite number", value)
         if positive and not value > 0:
-            self.fail(f"'{key}' must be positive, got {shown(value)}")
+            self.invalid(key, "positive", value)
         if nonnegative and value < 0:
-            self.fail(f"'{key}' must not be negative, got {shown(value)}")
+            self.fail(f"'{key}' must not be negative, got {shown(value)}", key=key, got=value)
         return float(value)
 
     def whole(self, value, key: str, low: int, high: int, optional: bool = False) -> int | None:
@@ -269,7 +335,7 @@ class Fields:
         if value is None and optional:
             return None
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            self.fail(f"'{key}' must be a whole number from {low} to {high}, got {shown(value)}")
+            self.invalid(key, f"a whole number from {low} to {high}", value)
         return value
 
     def file_name(self, value, key: str, optional: bool = True) -> str | None:
@@ -279,7 +345,7 @@ class Fields:
         self.text(value, key)
         parts = PurePosixPath(value).parts
         if PurePosixPath(value).is_absolute() or ".." in parts or "\\" in value:
-            self.fail(f"'{key}' must name a file inside the folder, got {shown(value)}")
+            self.fail(f"'{key}' must name a file inside the folder, got {shown(value)}", key=key, got=value)
         return value
 
 

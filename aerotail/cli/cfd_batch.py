@@ -23,8 +23,6 @@ from aerotail.cli.cfd_options import (
     path_kind,
     record_errors,
 )
-from aerotail.rank_inputs import RESULTS_COLUMNS
-from geomtools.units import UnitError, parse_quantity
 from cfd_cases.records import CaseStatus, read_case_record
 from cfd_cases.slurm import (
     TIME_FORMS,
@@ -39,8 +37,10 @@ from cfd_cases.slurm import (
     parse_time_limit,
     submit,
 )
-from geomtools.errors import InvalidDesign
+from drag_inducers.ranking.inputs import RESULTS_COLUMNS
 from geomtools.atomic import atomic_write_text
+from geomtools.errors import InvalidDesign
+from geomtools.units import UnitError, parse_quantity
 
 __all__ = ["collect_command", "status_command", "submit_command"]
 

@@ -10,7 +10,7 @@ from aerotail.cli._common import design_errors, emit, json_option, quantity_opti
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.limits import MAX_DI_COUNT
-from drag_inducers.torque import tail_torques
+from drag_inducers.ranking.torque import tail_torques
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.validate import MAX_CD
 

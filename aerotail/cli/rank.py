@@ -10,13 +10,14 @@ from rich.console import Console
 from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, quantity_option
-from aerotail.rank_inputs import read_measured_csv, read_results
+from cfd_cases.rank_cases import read_results
 from cfd_cases.records import CaseState
-from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, METRICS, RANK_METRICS, OperatingPoint
-from drag_inducers.ranking import error_key, rank_designs
-from drag_inducers.ranking_io import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
+from drag_inducers.ranking.inputs import read_measured_csv
+from drag_inducers.ranking.output import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
+from drag_inducers.ranking.rank import error_key, rank_designs
+from drag_inducers.ranking.rows import CFD_METRIC, DEFAULT_METRIC, METRICS, RANK_METRICS, OperatingPoint
+from drag_inducers.ranking.torque import MEASURED_KEY, TorqueModel
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM
-from drag_inducers.torque import MEASURED_KEY, TorqueModel
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.atomic import atomic_write_text
 from geomtools.outdir import OutputKind, staged_folder

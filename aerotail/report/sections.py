@@ -33,7 +33,7 @@ from aerotail.report.blocks import (
 from aerotail.stages.common import Outcome
 from geomtools.units import to_unit
 from cfd_cases.records import CaseState
-from drag_inducers.torque import TorqueModel
+from drag_inducers.ranking.torque import TorqueModel
 
 # --------------------------------------------------------------------------- files
 

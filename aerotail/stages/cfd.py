@@ -19,10 +19,9 @@ import sys
 from dataclasses import asdict
 from pathlib import Path
 
-from aerotail.rank_inputs import di_placement
 from aerotail.stages.common import Outcome, StudyProgress, stage_current, write_stamp
 from cfd_cases.pictures import ACROSS_DI_PNG, ROTATION_PLANE_PNG, rotor_pictures
-from cfd_cases.records import CaseState, RotorRecord
+from cfd_cases.records import CaseState, RotorRecord, di_placement
 from cfd_cases.rotor import write_tail_case
 from cfd_cases.results import case_result, summary_line
 from cfd_cases.rotor_results import rotor_result

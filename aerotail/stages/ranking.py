@@ -8,11 +8,11 @@ from pathlib import Path
 
 from aerotail.stages.common import Outcome
 from cfd_cases.records import CaseState
-from drag_inducers.rank_rows import CFD_METRIC, FINISHED_TAIL_STATUSES, OperatingPoint, RankRow, TailTorque
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
+from drag_inducers.ranking.rows import CFD_METRIC, FINISHED_TAIL_STATUSES, OperatingPoint, RankRow, TailTorque
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import CSV_COLUMNS, plot_ranking, ranking_csv
 from drag_inducers.rig import CATALOGUE_CD, CATALOGUE_SHAPE
-from drag_inducers.torque import TorqueModel
+from drag_inducers.ranking.torque import TorqueModel
 from geomtools.errors import InvalidDesign
 from geomtools.atomic import atomic_write_text
 from geomtools.records import Schema, write_record

@@ -16,8 +16,8 @@ from cli_helpers import run_error
 from aerotail.cli import main
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.ranking_io import CSV_COLUMNS
-from drag_inducers.torque import effective_cd
+from drag_inducers.ranking.output import CSV_COLUMNS
+from drag_inducers.ranking.torque import effective_cd
 
 HEADER = ("design,status,frontal_area_m2,cd,cd_source,tau_point_Nm,tau_distributed_Nm,tau_amv_Nm,"
           "max_balance_angle_deg,rank,cd_uncertainty,cd_uncertainty_source,torque_uncertainty_Nm,"

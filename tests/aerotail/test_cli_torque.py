@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from aerotail.cli.di_torque import torque_command
 from drag_inducers.frame import FrameDesign
-from drag_inducers.torque import tail_torques
+from drag_inducers.ranking.torque import tail_torques
 
 RIG_C2 = ["--ribs", "3", "--rim", "1.55cm", "--frame-length", "12cm", "--style", "2",
           "--cd", "2.88", "--omega", "150rad/s", "--tail-radius", "5cm", "--count", "2"]

@@ -28,12 +28,12 @@ from aerotail.cli import main
 from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
 from drag_inducers.frame import FrameDesign
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.agreement import LISTED_MAX, compare_rankings, spearman_rho
-from drag_inducers.agreement import competition_ranks as _competition_ranks
-from drag_inducers.rank_rows import OperatingPoint, RankRow
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import CSV_COLUMNS, PLOT_MAX_DESIGNS
-from drag_inducers.torque import tail_torques
+from drag_inducers.ranking.agreement import LISTED_MAX, compare_rankings, spearman_rho
+from drag_inducers.ranking.agreement import competition_ranks as _competition_ranks
+from drag_inducers.ranking.rows import OperatingPoint, RankRow
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import CSV_COLUMNS, PLOT_MAX_DESIGNS
+from drag_inducers.ranking.torque import tail_torques
 from geomtools.errors import InvalidDesign
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -22,7 +22,7 @@ from cfd_cases.rotor_results import rotor_result
 from drag_inducers.build import build_di_set
 from drag_inducers.optimise import optimise_frames
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_TORQUE_NM, rig_designs
-from drag_inducers.torque import effective_cd
+from drag_inducers.ranking.torque import effective_cd
 
 #: Made-up CFD torques of the whole tail, mN m, and their window spread.
 TORQUES_mNm = {"a.1": 13.0, "a.2": 14.5, "b.1": 11.0, "b.2": 11.2, "c.1": 8.0, "c.2": 7.5, "d.1": 9.0, "d.2": 9.3,

@@ -227,7 +227,7 @@ def test_a_batch_through_slurm_gives_the_local_runners_cd(cluster, tmp_path):
     assert [r["design"] for r in collected["rows"]] == ["a.1", "b.1", "c.1"]
 
     # The rank format is what aerotail rank reads: design, cd and its optional columns only.
-    from aerotail.rank_inputs import read_results_csv
+    from drag_inducers.ranking.inputs import read_results_csv
 
     aerotail_json("cfd", "collect", batch, "--format", "rank", "--out", tmp_path / "rank.csv", env=cluster.env)
     ranked = {row.design: row for row in read_results_csv(tmp_path / "rank.csv")}

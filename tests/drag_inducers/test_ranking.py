@@ -13,16 +13,17 @@ import math
 import pytest
 from scipy import stats
 
-from aerotail.rank_inputs import read_cfd_results, read_measured_csv, read_results, read_results_csv, rig_frames
+from cfd_cases.rank_cases import read_cfd_results, read_results
+from drag_inducers.ranking.inputs import read_measured_csv, read_results_csv, rig_frames
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.agreement import compare_rankings, spearman_rho
-from drag_inducers.rank_rows import AREA_REL_TOL, DEFAULT_METRIC, METRICS, OperatingPoint, RankRow
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv, write_ranking_csv
-from drag_inducers.torque import effective_cd, max_balance_angle_deg, tail_torques
+from drag_inducers.ranking.agreement import compare_rankings, spearman_rho
+from drag_inducers.ranking.rows import AREA_REL_TOL, DEFAULT_METRIC, METRICS, OperatingPoint, RankRow
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import CSV_COLUMNS, plot_ranking, ranking_csv, write_ranking_csv
+from drag_inducers.ranking.torque import effective_cd, max_balance_angle_deg, tail_torques
 from geomtools.errors import InvalidDesign
 
 RIG = OperatingPoint(RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M)

@@ -13,15 +13,15 @@ import math
 import numpy as np
 import pytest
 
-from drag_inducers.agreement import compare_rankings
-from drag_inducers.batch_torques import batch_torques
+from drag_inducers.ranking.agreement import compare_rankings
+from drag_inducers.ranking.batch_torques import batch_torques
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.rank_rows import OperatingPoint, RankRow
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import plot_ranking, ranking_csv
+from drag_inducers.ranking.rows import OperatingPoint, RankRow
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import plot_ranking, ranking_csv
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM, rig_designs
-from drag_inducers.separation import overlap_counts, overlap_listing, overlapping_pairs, torque_uncertainty_Nm
-from drag_inducers.torque import TorqueModel, effective_cd, tail_torques
+from drag_inducers.ranking.separation import overlap_counts, overlap_listing, overlapping_pairs, torque_uncertainty_Nm
+from drag_inducers.ranking.torque import TorqueModel, effective_cd, tail_torques
 from geomtools.errors import InvalidDesign
 
 RIG = OperatingPoint(RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M)

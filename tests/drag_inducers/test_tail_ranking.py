@@ -9,11 +9,11 @@ import math
 import pytest
 
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.rank_rows import CFD_METRIC, RANK_METRICS, OperatingPoint, RankRow, TailTorque, check_metric
-from drag_inducers.ranking import rank_designs
+from drag_inducers.ranking.rows import CFD_METRIC, RANK_METRICS, OperatingPoint, RankRow, TailTorque, check_metric
+from drag_inducers.ranking.rank import rank_designs
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_TORQUE_NM, rig_designs
-from drag_inducers.style_pairs import style_comparison, style_pairs
-from drag_inducers.torque import max_balance_angle_deg
+from drag_inducers.ranking.style_pairs import style_comparison, style_pairs
+from drag_inducers.ranking.torque import max_balance_angle_deg
 from geomtools.errors import InvalidDesign
 
 RIG = OperatingPoint(150.0, 0.05)

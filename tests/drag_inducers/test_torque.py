@@ -16,7 +16,7 @@ from drag_inducers.layout import (
     radial_extent_m,
     width_profile,
 )
-from drag_inducers.torque import (
+from drag_inducers.ranking.torque import (
     effective_cd,
     max_balance_angle_deg,
     polygon_torques,
@@ -255,7 +255,7 @@ def test_di_crossing_the_rotation_axis_is_refused(style):
     assert info.value.field == "tail_radius_m"
 
 
-# --- drag_inducers.torque ---------------------------------------------------
+# --- drag_inducers.ranking.torque ---------------------------------------------------
 
 def rectangle(inner, height, width):
     return np.array([[inner, -width / 2], [inner + height, -width / 2],

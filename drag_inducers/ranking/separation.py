@@ -1,7 +1,7 @@
 """Torque uncertainty from a C_d's uncertainty, and which designs it cannot tell apart.
 
 Propagation.  Every torque model of spec section 6
-(``drag_inducers.torque``) is ``tau = C_d G``, where ``G`` does not depend
+(``drag_inducers.ranking.torque``) is ``tau = C_d G``, where ``G`` does not depend
 on C_d: ``q = N 0.5 rho C_d`` times a moment of the outline at the
 operating point (``(omega L)^2 A L``, ``omega^2 M_3``, ``U_avg^2 A R``), and
 the mass-averaged model's ``U_avg = omega M_2 / M_1`` and ``R = M_2 / M_1``
@@ -9,7 +9,7 @@ are ratios of outline moments.  So every torque is linear in C_d, and
 ``[C_d - u, C_d + u]`` maps exactly (no linearisation) onto
 ``[tau - u_tau, tau + u_tau]`` with ``u_tau = tau u / C_d``: each model's
 torque has the relative uncertainty of the C_d.  A test pins the linearity
-for every :class:`~drag_inducers.torque.TorqueModel`.
+for every :class:`~drag_inducers.ranking.torque.TorqueModel`.
 
 Separation.  A design's torque interval is ``[tau - u_tau, tau + u_tau]``;
 two designs are *not separated* when their intervals overlap,

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, check_metric, metric_words
-from drag_inducers.separation import overlap_counts, overlapping_pairs, pair_count
+from drag_inducers.ranking.rows import CFD_METRIC, DEFAULT_METRIC, check_metric, metric_words
+from drag_inducers.ranking.separation import overlap_counts, overlapping_pairs, pair_count
 
 __all__ = [
     "LISTED_MAX",
@@ -239,14 +239,14 @@ class RankComparison:
     n_with_uncertainty : int
         Compared designs whose model torque has a stated uncertainty; the
         counts below are over the pairs of these
-        (``drag_inducers.separation``).  0 when none has one.
+        (``drag_inducers.ranking.separation``).  0 when none has one.
     n_not_separated : int or None
         Pairs of them whose torque intervals overlap: the model cannot tell
         which is larger.  None when no design has an uncertainty.
     n_discordant_not_separated : int or None
         Discordant pairs among those; None when no design has an
         uncertainty or when more than
-        :data:`~drag_inducers.separation.PAIR_BUDGET` pairs overlap (they are
+        :data:`~drag_inducers.ranking.separation.PAIR_BUDGET` pairs overlap (they are
         then counted, not examined).
     discordant_not_separated : tuple of bool
         For each listed discordant pair, whether its intervals overlap
@@ -350,7 +350,7 @@ def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, fl
 
     ``O(n log n)`` in the number of designs compared (and, with
     uncertainties, in the pairs that overlap, up to
-    :data:`~drag_inducers.separation.PAIR_BUDGET`).
+    :data:`~drag_inducers.ranking.separation.PAIR_BUDGET`).
 
     Parameters
     ----------
@@ -358,7 +358,7 @@ def compare_rankings(model_Nm: Mapping[str, float], measured_Nm: Mapping[str, fl
         Design name -> torque, N m (any common scale works: only the orders
         matter).
     metric : str
-        Label of the model (one of ``drag_inducers.rank_rows.RANK_METRICS``).
+        Label of the model (one of ``drag_inducers.ranking.rows.RANK_METRICS``).
     uncertainty_Nm : mapping of str to float or None, optional
         Design name -> uncertainty of its model torque, N m (in the scale of
         ``model_Nm``); a design missing or None has none.  Adds the counts of
@@ -417,7 +417,7 @@ def _separation(ordered: list[str], model: dict, measured_rank: dict, model_rank
                                           * (modelled[first] - modelled[second]) < 0))
 
     def overlap(a: str, b: str) -> bool:
-        # The comparisons of drag_inducers.separation, so that a pair reads the same here and there.
+        # The comparisons of drag_inducers.ranking.separation, so that a pair reads the same here and there.
         return (a in spread and b in spread and model[a] - spread[a] <= model[b] + spread[b]
                 and model[b] - spread[b] <= model[a] + spread[a])
 

@@ -12,11 +12,11 @@ torques of a pair:
 
 * ``gain = tau_2 / tau_1 - 1``;
 * style 2 *beats* style 1 when ``tau_2 > tau_1`` and the two are not equal
-  within ``drag_inducers.agreement.TIE_REL_TOL`` (for n >= 3 ribs the point
+  within ``drag_inducers.ranking.agreement.TIE_REL_TOL`` (for n >= 3 ribs the point
   and mass-averaged models give both styles the same torque, a tie, which is
   no win);
 * the pair is *separated* when the intervals ``tau +- u`` do not overlap
-  (``drag_inducers.separation``, the rule the ranking uses), and None when
+  (``drag_inducers.ranking.separation``, the rule the ranking uses), and None when
   either torque has no stated uncertainty.
 
 Linear in the number of designs.  SI; torques in N m.
@@ -29,8 +29,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from drag_inducers.agreement import TIE_REL_TOL
-from drag_inducers.separation import overlap_counts
+from drag_inducers.ranking.agreement import TIE_REL_TOL
+from drag_inducers.ranking.separation import overlap_counts
 
 __all__ = ["STYLE_PAIR_RULE", "style_comparison", "style_pairs"]
 

@@ -3,13 +3,13 @@
 An :class:`OperatingPoint` says where the tail runs; a :class:`RankRow`
 gives one design (its frame, connection style and C_d, where the C_d came
 from, and the status of the stage that made it).  Both check their values
-on construction, so :func:`drag_inducers.ranking.rank_designs` never meets
+on construction, so :func:`drag_inducers.ranking.rank.rank_designs` never meets
 a bad one.
 
 Choices, stated once:
 
 * The metrics are the torques of the models of spec section 6
-  (:class:`~drag_inducers.torque.TorqueModel`, :data:`METRICS`) and
+  (:class:`~drag_inducers.ranking.torque.TorqueModel`, :data:`METRICS`) and
   ``tau_cfd`` (:data:`CFD_METRIC`), the torque a CFD case of the design's
   tail spinning in still air gives (:class:`TailTorque`, from a tail case of
   ``aerotail cfd tail-case``).  The default, ``tau_amv``, is the
@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle
-from drag_inducers.torque import TorqueModel, require_di_count
+from drag_inducers.ranking.torque import TorqueModel, require_di_count
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.errors import InvalidDesign
 from geomtools.validate import require_cd, require_finite, require_positive
@@ -82,7 +82,7 @@ AREA_REL_TOL = 0.01
 
 def check_metric(metric) -> str:
     """``metric`` as the metric string if it is one of :data:`RANK_METRICS`
-    (a :class:`~drag_inducers.torque.TorqueModel` stands for its metric).
+    (a :class:`~drag_inducers.ranking.torque.TorqueModel` stands for its metric).
 
     Raises
     ------
@@ -131,7 +131,7 @@ class OperatingPoint:
     ------
     InvalidDesign
         For a value that is not a positive finite number (a count that is
-        not an integer from 1 to ``drag_inducers.torque.MAX_DI_COUNT``), the
+        not an integer from 1 to ``drag_inducers.ranking.torque.MAX_DI_COUNT``), the
         field named as here.
     """
 
@@ -327,7 +327,7 @@ class RankRow:
         Uncertainty of ``cd``, in its units (``cfd_cases.results``'s
         ``cd_uncertainty``); None when it is not known (a catalogue C_d, one
         typed into a study file): the row is then neither separated from the
-        others nor not (``drag_inducers.separation``).
+        others nor not (``drag_inducers.ranking.separation``).
     cd_uncertainty_source : str, optional
         Where the uncertainty came from (``"preset ci"``, ``"gci ..."``).
     tail : TailTorque, optional

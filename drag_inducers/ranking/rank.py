@@ -1,16 +1,16 @@
 """Ranking DI designs by their drag torque on the spinning tail.
 
-The :class:`~drag_inducers.rank_rows.RankRow` of each design (its frame,
+The :class:`~drag_inducers.ranking.rows.RankRow` of each design (its frame,
 connection style and C_d) goes in with an
-:class:`~drag_inducers.rank_rows.OperatingPoint`; :func:`rank_designs` gives
+:class:`~drag_inducers.ranking.rows.OperatingPoint`; :func:`rank_designs` gives
 each design its frontal area, its torque by the three models of spec
-section 6 (:func:`~drag_inducers.batch_torques.batch_torques`), its
+section 6 (:func:`~drag_inducers.ranking.batch_torques.batch_torques`), its
 balancing angle, and its rank by one of them.
 
-Choices, stated once (the inputs' own are in ``drag_inducers.rank_rows``):
+Choices, stated once (the inputs' own are in ``drag_inducers.ranking.rows``):
 
 * Rank 1 is the largest torque.  Equal torques (within
-  ``drag_inducers.agreement.TIE_REL_TOL``) share a rank, and the next rank
+  ``drag_inducers.ranking.agreement.TIE_REL_TOL``) share a rank, and the next rank
   skips ("1, 2, 2, 4"); the listing breaks such ties by name.
 * Rows that are not rankable keep their status and get no torque and no
   rank; the status column shows ``not_converged`` for a ranked case that
@@ -20,16 +20,16 @@ Choices, stated once (the inputs' own are in ``drag_inducers.rank_rows``):
 * Measured torques, when given, add to each design the measurement, its
   effective C_d (the point model inverted) and each model's relative error
   ``(model - measured) / measured``; the model rankings are set against the
-  measured one (``drag_inducers.agreement``).
+  measured one (``drag_inducers.ranking.agreement``).
 * A measured torque must be a positive finite number; an operating point at
   which a design's torques are not positive finite numbers (an overflow) is
   refused.
 * A C_d with an uncertainty gives every model's torque the same relative
-  uncertainty (the models are linear in C_d, ``drag_inducers.separation``);
+  uncertainty (the models are linear in C_d, ``drag_inducers.ranking.separation``);
   ranked designs whose intervals of the metric's torque overlap are marked
   as not separated from each other, and the comparisons with a measurement
   count such pairs.  A design without an uncertainty is not marked.
-* A design's tail case (:class:`~drag_inducers.rank_rows.TailTorque`) gives
+* A design's tail case (:class:`~drag_inducers.ranking.rows.TailTorque`) gives
   its CFD torque, ``tau_cfd``, with the case's own uncertainty, beside the
   models' torques; ranked by ``tau_cfd`` the designs with a finished tail
   case are ranked, by a model those with a C_d.  A tail case must have run
@@ -39,11 +39,11 @@ Choices, stated once (the inputs' own are in ``drag_inducers.rank_rows``):
   ``_check_tail_point``), and its torque must imply an effective C_d within
   :data:`TAIL_CD_RANGE`.  Every torque with a measurement gets its error; the comparison
   with the measurement, the mean error and the style pairs
-  (``drag_inducers.style_pairs``) are made for every metric that has
+  (``drag_inducers.ranking.style_pairs``) are made for every metric that has
   torques, each over the designs that have that torque.
 
 Scale: ``O(n log n)`` in the number ``n`` of designs.  The files a ranking
-is written to are made by ``drag_inducers.ranking_io``.  Pure; SI
+is written to are made by ``drag_inducers.ranking.output``.  Pure; SI
 throughout; torques in N m.
 """
 
@@ -55,14 +55,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from drag_inducers.agreement import LISTED_MAX, RankComparison, compare_rankings, competition_ranks, listing
-from drag_inducers.batch_torques import DesignTorques, batch_torques
-from drag_inducers.rank_rows import (CFD_METRIC, CFD_WORDS, DEFAULT_METRIC, METRICS, RANKABLE_STATUSES, OperatingPoint, RankRow,
+from drag_inducers.ranking.agreement import LISTED_MAX, RankComparison, compare_rankings, competition_ranks, listing
+from drag_inducers.ranking.batch_torques import DesignTorques, batch_torques
+from drag_inducers.ranking.rows import (CFD_METRIC, CFD_WORDS, DEFAULT_METRIC, METRICS, RANKABLE_STATUSES, OperatingPoint, RankRow,
                                      check_metric)
-from drag_inducers.separation import (overlap_counts, overlap_listing, overlapping_pairs, pair_count,
+from drag_inducers.ranking.separation import (overlap_counts, overlap_listing, overlapping_pairs, pair_count,
                                       torque_uncertainty_Nm)
-from drag_inducers.style_pairs import style_comparison, style_pairs
-from drag_inducers.torque import MEASURED_KEY, TorqueModel, max_balance_angle_deg, point_factor_Nm
+from drag_inducers.ranking.style_pairs import style_comparison, style_pairs
+from drag_inducers.ranking.torque import MEASURED_KEY, TorqueModel, max_balance_angle_deg, point_factor_Nm
 from geomtools.errors import InvalidDesign
 from geomtools.validate import MAX_CD, require_positive
 
@@ -133,7 +133,7 @@ class RankedDesign:
         How many other ranked designs its interval of the metric's torque
         overlaps; None when it is not ranked or its C_d has no uncertainty.
     not_separated_from : tuple of str or None
-        Those designs among the :data:`~drag_inducers.agreement.LISTED_MAX`
+        Those designs among the :data:`~drag_inducers.ranking.agreement.LISTED_MAX`
         ranked above and below it, in rank order (all of them in a ranking
         of up to ``LISTED_MAX + 1`` designs); None as for the count.
     """
@@ -343,7 +343,7 @@ class Ranking:
                 "rule": "two tail torques are not separated when their intervals torque +- uncertainty overlap"}
 
     def style_record(self) -> dict | None:
-        """Style 2 against style 1 per frame (``drag_inducers.style_pairs``),
+        """Style 2 against style 1 per frame (``drag_inducers.ranking.style_pairs``),
         for every metric with torques and the measurement; None without a pair."""
         paired = style_pairs(d.design for d in self.designs)
         if not paired:

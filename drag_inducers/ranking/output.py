@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from drag_inducers.agreement import listing
-from drag_inducers.rank_rows import CFD_METRIC, CFD_WORDS, METRICS
-from drag_inducers.ranking import Ranking
-from drag_inducers.torque import MEASURED_KEY, TorqueModel
+from drag_inducers.ranking.agreement import listing
+from drag_inducers.ranking.rows import CFD_METRIC, CFD_WORDS, METRICS
+from drag_inducers.ranking.rank import Ranking
+from drag_inducers.ranking.torque import MEASURED_KEY, TorqueModel
 from geomtools.atomic import atomic_write_bytes, atomic_write_text
 from geomtools.validate import require_count
 
@@ -37,7 +37,7 @@ __all__ = [
 #: ``torque_uncertainty_Nm`` of the ranking metric's torque, and the ranked
 #: designs whose torque intervals overlap this one's: how many
 #: (``not_separated_count``) and which (``not_separated_from``, names joined
-#: by ``;``, see :attr:`~drag_inducers.ranking.RankedDesign.not_separated_from`).
+#: by ``;``, see :attr:`~drag_inducers.ranking.rank.RankedDesign.not_separated_from`).
 #: All empty for a C_d without an uncertainty.  After them, the design's
 #: tail case: its CFD torque (``tau_cfd_Nm``, the whole tail), that torque's
 #: uncertainty, its split by part (both DIs, and rod and hub) and the

@@ -1,11 +1,11 @@
 """Every torque model's torque of many designs at one operating point, at once.
 
-:func:`batch_torques` gives what ``drag_inducers.torque.tail_torques``
+:func:`batch_torques` gives what ``drag_inducers.ranking.torque.tail_torques``
 gives one design at a time (spec section 6), for thousands of designs in a
 few numpy passes: the outlines of all frames with the same rib count and
 connection style are built together, and their moments ``int l^k w(l) dl``
 come from Green's theorem (:func:`outline_moments`), the closed forms of
-``drag_inducers.torque.polygon_torques``.  Nothing here is quadratic in the
+``drag_inducers.ranking.torque.polygon_torques``.  Nothing here is quadratic in the
 number of designs.  SI throughout; torques in N m.
 """
 
@@ -18,8 +18,8 @@ import numpy as np
 
 from drag_inducers.frame import rim_vertex_coefficients
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m
-from drag_inducers.rank_rows import OperatingPoint, RankRow
-from drag_inducers.torque import TorqueModel, max_balance_angle_deg, tail_torques
+from drag_inducers.ranking.rows import OperatingPoint, RankRow
+from drag_inducers.ranking.torque import TorqueModel, max_balance_angle_deg, tail_torques
 from geomtools.errors import InvalidDesign
 
 __all__ = ["DesignTorques", "batch_torques", "outline_moments"]
@@ -29,7 +29,7 @@ __all__ = ["DesignTorques", "batch_torques", "outline_moments"]
 class DesignTorques:
     """Every model's torque of one design at the operating point (SI).
 
-    The figures of ``drag_inducers.torque.TorqueResult`` that a ranking
+    The figures of ``drag_inducers.ranking.torque.TorqueResult`` that a ranking
     needs, without the width profile.
 
     Attributes
@@ -63,7 +63,7 @@ class DesignTorques:
 
     def torque_Nm(self, metric) -> float:
         """The torque of one model, given as a metric (``"tau_amv"``) or a
-        :class:`~drag_inducers.torque.TorqueModel`, N m."""
+        :class:`~drag_inducers.ranking.torque.TorqueModel`, N m."""
         if isinstance(metric, TorqueModel):
             return getattr(self, metric.torque_key)
         key = _TORQUE_KEYS.get(metric) if type(metric) is str else None
@@ -111,7 +111,7 @@ def outline_moments(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 def batch_torques(rows: list[RankRow], point: OperatingPoint) -> list[DesignTorques]:
     """Every model's torque of each (rankable) row at ``point``, all at once.
 
-    The same closed forms as ``drag_inducers.torque.tail_torques``, which
+    The same closed forms as ``drag_inducers.ranking.torque.tail_torques``, which
     takes one design at a time: with the moments ``M_k = int l^k w(l) dl``
     of the outline placed at the tail radius ``L``,
     ``tau_point = q (omega L)^2 M_0 L``, ``tau_dist = q omega^2 M_3`` and
