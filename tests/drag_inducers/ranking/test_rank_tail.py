@@ -1,20 +1,18 @@
-"""Ranking by the CFD torque of the spinning tail (``tau_cfd``) and style 2 against style 1.
+"""rank_designs by the CFD torque of the spinning tail (``tau_cfd``), the models beside it.
 
 Pure: rows carry a :class:`TailTorque` as a tail case would give it; reading
 real case folders is in tests/aerotail/test_rank_tail_cases.py.
 """
 
-import math
-
 import pytest
 
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.ranking.rows import CFD_METRIC, RANK_METRICS, OperatingPoint, RankRow, TailTorque, check_metric
 from drag_inducers.ranking.rank import rank_designs
-from drag_inducers.rig import PUBLISHED_LIMITS, RIG_TORQUE_NM, rig_designs
-from drag_inducers.ranking.style_pairs import style_comparison, style_pairs
+from drag_inducers.ranking.rows import CFD_METRIC, OperatingPoint, RankRow, TailTorque
 from drag_inducers.ranking.torque import max_balance_angle_deg
+from drag_inducers.rig import PUBLISHED_LIMITS, RIG_TORQUE_NM, rig_designs
 from geomtools.errors import InvalidDesign
+
 
 RIG = OperatingPoint(150.0, 0.05)
 
@@ -30,33 +28,6 @@ def tail(torque_Nm, spread_Nm=0.2e-3, **extra):
                 parts_Nm={"di": 0.9 * torque_Nm, "rod_hub": 0.1 * torque_Nm}, omega_rad_per_s=150.0,
                 di_radius_m=0.05, di_count=2)
     return TailTorque(**{**base, **extra})
-
-
-def make_tail(**changes):
-    return TailTorque(**{**dict(status="converged", torque_Nm=12e-3, uncertainty_Nm=0.2e-3, omega_rad_per_s=150.0,
-                                di_radius_m=0.05, di_count=2), **changes})
-
-
-def test_tau_cfd_is_a_metric():
-    assert RANK_METRICS[-1] == CFD_METRIC == check_metric("tau_cfd")
-    with pytest.raises(InvalidDesign, match="tau_point, tau_distributed, tau_amv, tau_cfd"):
-        check_metric("tau_best")
-
-
-@pytest.mark.parametrize("kwargs, words", [
-    ({"torque_Nm": -1e-3}, "does not oppose the spin"),
-    ({"torque_Nm": math.nan}, "tail torque"),
-    ({"torque_Nm": None, "uncertainty_Nm": None}, "needs a torque"),
-    ({"status": "failed"}, "gives no torque"),
-    ({"uncertainty_Nm": -1e-4}, "must not be negative"),
-    ({"omega_rad_per_s": 0.0}, "omega is 0"),
-    ({"di_count": 0}, "DI count"),
-    ({"status": ""}, "non-empty"),
-])
-def test_a_tail_torque_refuses(kwargs, words):
-    with pytest.raises(InvalidDesign, match=words) as info:
-        make_tail(**kwargs)
-    assert info.value.field == "tail_case"
 
 
 def test_ranked_by_tau_cfd_with_the_models_beside(rig):
@@ -127,24 +98,3 @@ def test_the_tail_separation_lists_the_pairs_in_cfd_order(rig):
     assert by_name["b.2"]["not_separated_from"] == ["b.1"] and by_name["a.2"]["not_separated_from"] == []
 
 
-def test_style_pairs():
-    assert style_pairs(["a.1", "a.2", "b.1", "c.2", "x.1", "x.2", "y"]) == [("a", "a.1", "a.2"), ("x", "x.1", "x.2")]
-    torques = {"tau_amv": {"c.1": 8.0e-3, "c.2": 8.0e-3, "a.1": 10e-3, "a.2": 11e-3},
-               "tau_cfd": {"c.1": 8.0e-3, "c.2": 7.5e-3, "a.1": 13e-3, "a.2": 13.3e-3},
-               "measured": {"c.1": 14.78e-3, "c.2": 15.46e-3}}
-    spread = {"tau_cfd": {"c.1": 0.2e-3, "c.2": 0.2e-3, "a.1": 0.2e-3, "a.2": 0.2e-3}}
-    record = style_comparison(torques, spread)
-    a, c = record["frames"]
-    assert (a["frame"], c["frame"]) == ("a", "c")
-    # A tie (the mass-averaged model cannot see the style for n >= 3) is no win.
-    assert c["by_source"]["tau_amv"]["style_2_beats"] is False and c["by_source"]["tau_amv"]["gain"] == 0.0
-    assert c["by_source"]["tau_cfd"]["style_2_beats"] is False and c["by_source"]["tau_cfd"]["separated"] is True
-    assert c["by_source"]["measured"]["gain"] == pytest.approx(15.46 / 14.78 - 1)
-    assert c["by_source"]["measured"]["separated"] is None
-    # 13.3 against 13.0 with 0.2 each: style 2 above, not beyond the uncertainty.
-    assert a["by_source"]["tau_cfd"]["style_2_beats"] is True and a["by_source"]["tau_cfd"]["separated"] is False
-    assert "measured" not in a["by_source"]
-    assert record["summary"] == {"tau_amv": {"frames": 2, "style_2_beats": 1, "separated_and_beats": 0},
-                                 "tau_cfd": {"frames": 2, "style_2_beats": 1, "separated_and_beats": 0},
-                                 "measured": {"frames": 1, "style_2_beats": 1, "separated_and_beats": 0}}
-    assert style_comparison({"tau_amv": {"a.1": 1.0}}) is None

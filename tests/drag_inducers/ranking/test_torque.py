@@ -1,29 +1,17 @@
-"""Chord profiles, DI placement on the tail, and the rotating-tail torque models."""
+"""The rotating-tail torque models: point, distributed and mass-averaged velocity."""
 
 import json
 import math
 
 import numpy as np
 import pytest
-from matplotlib.path import Path
-from scipy.spatial import ConvexHull
 
 from drag_inducers.frame import FrameDesign
-from drag_inducers.layout import (
-    ConnectionStyle,
-    placed_polygon,
-    placement_angle_rad,
-    radial_extent_m,
-    width_profile,
-)
-from drag_inducers.ranking.torque import (
-    effective_cd,
-    max_balance_angle_deg,
-    polygon_torques,
-    tail_torques,
-)
-from geomtools.chords import chord_at, chord_moment, chord_profile
+from drag_inducers.layout import ConnectionStyle, placed_polygon, width_profile
+from drag_inducers.ranking.torque import effective_cd, max_balance_angle_deg, polygon_torques, tail_torques
+from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
+
 
 CM = 1e-2
 L_RIG = 5 * CM
@@ -48,214 +36,6 @@ def frame_for(n):
     """
     return FrameDesign(n, (2.0 if n == 2 else 0.3) * CM, 12 * CM)
 
-
-def rotation(theta):
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
-
-def signed_area(p):
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def green_moment(p, k):
-    """int x^k dA by Green's theorem over the edges (independent of chords)."""
-    if signed_area(p) < 0:
-        p = p[::-1]
-    xa, ya = p[:, 0], p[:, 1]
-    xb, yb = np.roll(xa, -1), np.roll(ya, -1)
-    cross = xa * yb - xb * ya
-    poly = sum(xa ** (k - j) * xb ** j for j in range(k + 1))
-    return float(np.sum(cross * poly)) / ((k + 1) * (k + 2))
-
-
-def random_convex(seed, n_points=12):
-    rng = np.random.default_rng(seed)
-    pts = rng.normal(size=(n_points, 2)) * [2.0, 0.7] + [0.5, -0.3]
-    hull = ConvexHull(pts)
-    return pts[hull.vertices]
-
-
-ROTATED_SQUARE = (np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) - 0.5) @ rotation(0.3).T + [2.0, 1.0]
-POLYGONS = [random_convex(seed) for seed in range(8)] + [ROTATED_SQUARE]
-
-
-# --- geomtools.chords -------------------------------------------------------
-
-@pytest.mark.parametrize("poly", POLYGONS)
-def test_chord_profile_area_and_moments(poly):
-    area = abs(signed_area(poly))
-    x, w = chord_profile(poly)
-    assert np.all(np.diff(x) > 0)
-    np.testing.assert_allclose(x, np.unique(poly[:, 0]), rtol=0, atol=1e-12)
-    assert np.trapezoid(w, x) == pytest.approx(area, rel=1e-12)
-    assert chord_moment(poly, 0) == pytest.approx(area, rel=1e-12)
-    centroid_x = green_moment(poly, 1) / green_moment(poly, 0)
-    assert chord_moment(poly, 1) == pytest.approx(area * centroid_x, rel=1e-11, abs=1e-12)
-    for k in (2, 3, 4):
-        assert chord_moment(poly, k) == pytest.approx(green_moment(poly, k), rel=1e-11, abs=1e-12)
-
-
-@pytest.mark.parametrize("poly", POLYGONS)
-def test_chord_profile_is_orientation_independent(poly):
-    x1, w1 = chord_profile(poly)
-    x2, w2 = chord_profile(poly[::-1])
-    np.testing.assert_allclose(x1, x2, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(w1, w2, rtol=0, atol=1e-13)
-
-
-@pytest.mark.parametrize("poly", POLYGONS[:4] + [ROTATED_SQUARE])
-def test_chord_at_matches_brute_force_line_sampling(poly):
-    path = Path(np.vstack([poly, poly[:1]]), closed=True)
-    y_lo, y_hi = poly[:, 1].min() - 0.1, poly[:, 1].max() + 0.1
-    samples = 20001
-    ys = np.linspace(y_lo, y_hi, samples)
-    dy = ys[1] - ys[0]
-    x_lo, x_hi = poly[:, 0].min(), poly[:, 0].max()
-    xs = np.linspace(x_lo - 0.2, x_hi + 0.2, 37)
-    got = chord_at(poly, xs)
-    assert got.shape == xs.shape
-    for x, w in zip(xs, got):
-        inside = path.contains_points(np.column_stack([np.full(samples, x), ys]))
-        assert w == pytest.approx(inside.sum() * dy, abs=3 * dy)
-    assert chord_at(poly, x_lo - 1.0) == 0.0
-    assert chord_at(poly, x_hi + 1.0) == 0.0
-
-
-def test_chord_profile_of_axis_aligned_rectangle_keeps_its_vertical_edges():
-    rect = np.array([[1.0, 0.0], [3.0, 0.0], [3.0, 0.5], [1.0, 0.5]])
-    x, w = chord_profile(rect)
-    np.testing.assert_allclose(x, [1.0, 3.0])
-    np.testing.assert_allclose(w, [0.5, 0.5])
-    # A closing copy of the first vertex changes nothing.
-    x2, w2 = chord_profile(np.vstack([rect, rect[:1]]))
-    np.testing.assert_allclose(x2, x)
-    np.testing.assert_allclose(w2, w)
-
-
-@pytest.mark.parametrize("bad, match", [
-    (np.zeros((4, 3)), r"\(m, 2\)"),
-    (np.zeros(6), r"\(m, 2\)"),
-    ([[0, 0], [1, 1]], "at least 3"),
-    ([[0, 0], [1, 1], [2, 2]], "degenerate"),
-    ([[0, 0], [2, 0], [2, 2], [1, 0.5], [0, 2]], "convex"),           # notched square
-    ([[0, 0], [1, 0], [1, 1], [0, 1]] + [[np.nan, 0]], "finite"),
-])
-def test_chord_profile_rejects_bad_polygons(bad, match):
-    with pytest.raises(ValueError, match=match):
-        chord_profile(bad)
-
-
-def test_chord_profile_rejects_a_pentagram():
-    angles = np.pi / 2 + 4 * np.pi * np.arange(5) / 5
-    star = np.column_stack([np.cos(angles), np.sin(angles)])
-    with pytest.raises(ValueError, match="convex"):
-        chord_profile(star)
-
-
-@pytest.mark.parametrize("k", [-1, 1.5, True])
-def test_chord_moment_rejects_bad_power(k):
-    with pytest.raises(ValueError, match="k must be"):
-        chord_moment(ROTATED_SQUARE, k)
-
-
-# --- drag_inducers.layout ---------------------------------------------------
-
-@pytest.mark.parametrize("value, expected", [
-    (1, ConnectionStyle.BETWEEN_RIBS), (2, ConnectionStyle.ALONG_RIB),
-    ("1", ConnectionStyle.BETWEEN_RIBS), ("2", ConnectionStyle.ALONG_RIB),
-    ("between-ribs", ConnectionStyle.BETWEEN_RIBS), ("along-rib", ConnectionStyle.ALONG_RIB),
-    ("ALONG_RIB", ConnectionStyle.ALONG_RIB), (ConnectionStyle.ALONG_RIB, ConnectionStyle.ALONG_RIB),
-])
-def test_style_parse(value, expected):
-    assert ConnectionStyle.parse(value) is expected
-
-
-@pytest.mark.parametrize("value", [0, 3, "3", "along", True, 2.0, None])
-def test_style_parse_rejects(value):
-    with pytest.raises(InvalidDesign) as info:
-        ConnectionStyle.parse(value)
-    assert info.value.field == "style"
-    assert repr(value) in str(info.value)
-
-
-@pytest.mark.parametrize("n", range(2, 9))
-def test_placement_angles(n):
-    assert placement_angle_rad(n, ConnectionStyle.ALONG_RIB) == pytest.approx(math.pi, abs=1e-15)
-    assert placement_angle_rad(n, ConnectionStyle.BETWEEN_RIBS) == pytest.approx(math.pi + math.pi / n,
-                                                                                  abs=1e-15)
-
-
-@pytest.mark.parametrize("n", range(2, 9))
-def test_style_2_inner_edge_is_rim_0_at_L_minus_a(n):
-    frame = frame_for(n)
-    inner, outer = radial_extent_m(frame, ConnectionStyle.ALONG_RIB, L_RIG)
-    assert inner == pytest.approx(L_RIG - frame.rib_m, abs=1e-12)
-    poly = placed_polygon(frame, ConnectionStyle.ALONG_RIB, L_RIG)
-    # Rim 0 (vertices 0 and 1) is the inner edge, perpendicular to the tail.
-    np.testing.assert_allclose(poly[:2, 0], L_RIG - frame.rib_m, atol=1e-12)
-    assert abs(poly[1, 1] - poly[0, 1]) == pytest.approx(frame.rim_m, abs=1e-12)
-    x, w = width_profile(frame, ConnectionStyle.ALONG_RIB, L_RIG)
-    assert x[0] == pytest.approx(inner, abs=1e-12)
-    assert w[0] == pytest.approx(frame.rim_m, abs=1e-12)
-
-
-@pytest.mark.parametrize("n", range(2, 9))
-@pytest.mark.parametrize("style", STYLES)
-def test_placed_polygon_is_ccw_and_centred_on_L(n, style):
-    poly = placed_polygon(frame_for(n), style, L_RIG)
-    assert poly.shape == (2 * n, 2)
-    assert signed_area(poly) > 0
-    centroid_x = green_moment(poly, 1) / green_moment(poly, 0)
-    assert centroid_x == pytest.approx(L_RIG, abs=1e-12)
-    np.testing.assert_allclose(poly.mean(axis=0), [L_RIG, 0.0], atol=1e-12)
-
-
-@pytest.mark.parametrize("n", range(2, 9))
-def test_style_1_is_style_2_turned_by_pi_over_n(n):
-    frame = frame_for(n)
-    centre = np.array([L_RIG, 0.0])
-    p2 = placed_polygon(frame, ConnectionStyle.ALONG_RIB, L_RIG)
-    p1 = placed_polygon(frame, ConnectionStyle.BETWEEN_RIBS, L_RIG)
-    np.testing.assert_allclose((p2 - centre) @ rotation(math.pi / n).T + centre, p1, atol=1e-12)
-
-
-def test_n2_rectangle_extents_in_both_styles():
-    frame = RIG_FRAMES["a"]  # a = 2.5 cm, b = 3.5 cm
-    a, b = frame.rib_m, frame.rim_m
-    for style, radial, across in [(ConnectionStyle.ALONG_RIB, 2 * a, b),
-                                  (ConnectionStyle.BETWEEN_RIBS, b, 2 * a)]:
-        inner, outer = radial_extent_m(frame, style, L_RIG)
-        assert inner == pytest.approx(L_RIG - radial / 2, abs=1e-12)
-        assert outer == pytest.approx(L_RIG + radial / 2, abs=1e-12)
-        x, w = width_profile(frame, style, L_RIG)
-        np.testing.assert_allclose(x, [inner, outer], atol=1e-12)
-        np.testing.assert_allclose(w, [across, across], atol=1e-12)
-
-
-def test_published_n3_style2_inner_edge():
-    frame = RIG_FRAMES["c"]
-    assert frame.rib_m == pytest.approx(2.45 * CM, abs=1e-12)
-    inner, _ = radial_extent_m(frame, 2, L_RIG)
-    assert inner == pytest.approx(2.55 * CM, abs=1e-12)
-
-
-@pytest.mark.parametrize("style", STYLES)
-def test_di_crossing_the_rotation_axis_is_refused(style):
-    frame = RIG_FRAMES["a"]
-    inner, _ = radial_extent_m(frame, style, L_RIG)
-    reach = L_RIG - inner
-    with pytest.raises(InvalidDesign) as info:
-        radial_extent_m(frame, style, 0.9 * reach)
-    assert info.value.field == "tail_radius_m"
-    assert "rotation axis" in str(info.value)
-    with pytest.raises(InvalidDesign) as info:
-        placed_polygon(frame, style, -L_RIG)
-    assert info.value.field == "tail_radius_m"
-
-
-# --- drag_inducers.ranking.torque ---------------------------------------------------
 
 def rectangle(inner, height, width):
     return np.array([[inner, -width / 2], [inner + height, -width / 2],
