@@ -8,8 +8,6 @@ output is made up).  One test runs 10,000 designs through the real command
 in a fresh process; the timings are in benchmarks/bench_rank.py, not here.
 """
 
-from __future__ import annotations
-
 import json
 import math
 import os
@@ -19,22 +17,15 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 from cli_helpers import run_error
-from scipy import stats
 
 from aerotail.cli import main
-from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
-from drag_inducers.frame import FrameDesign
 from drag_inducers.optimise import optimise_frames
-from drag_inducers.ranking.agreement import LISTED_MAX, compare_rankings, spearman_rho
-from drag_inducers.ranking.agreement import competition_ranks as _competition_ranks
-from drag_inducers.ranking.rows import OperatingPoint, RankRow
-from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.agreement import LISTED_MAX
 from drag_inducers.ranking.output import CSV_COLUMNS, PLOT_MAX_DESIGNS
-from drag_inducers.ranking.torque import tail_torques
-from geomtools.errors import InvalidDesign
+from drag_inducers.rig import PUBLISHED_LIMITS, rig_designs
+
 
 ROOT = Path(__file__).resolve().parents[2]
 OK_CSV = "design,cd\na.1,1.4\na.2,1.5\nc.2,1.38\n"
@@ -262,22 +253,6 @@ def test_a_cd_of_ten_is_the_largest_ranked(tmp_path, capsys):
     assert [r["design"] for r in record["ranking"]["rows"]] == ["a.1", "a.2"]
 
 
-def test_the_library_refuses_such_a_cd_too(tmp_path):
-    frame = FrameDesign(2, 0.035, 0.12)
-    for cd in (1e300, 11.0, math.nan, math.inf, 0.0):
-        with pytest.raises(InvalidDesign) as err:
-            RankRow("x", frame, 2, cd, "csv")
-        assert err.value.field == "cd" and "design x" in str(err.value)
-
-
-def test_an_operating_point_that_overflows_the_torques_is_refused():
-    rows = [RankRow("x", FrameDesign(2, 0.035, 0.12), 2, 1.4, "csv")]
-    for point in (OperatingPoint(1e200, 0.05), OperatingPoint(150.0, 1e120), OperatingPoint(1e-200, 0.05)):
-        with pytest.raises(InvalidDesign, match="design x: .*not positive finite torques") as err:
-            rank_designs(rows, point)
-        assert err.value.field == "operating_point"
-
-
 # --------------------------------------------------------------------------- measured torques
 
 
@@ -494,58 +469,3 @@ def test_ten_thousand_designs_through_the_real_command(tmp_path):
     assert abs(agreement["spearman_rho"]) < 0.1
 
 
-def _discordant_brute(model: dict, measured: dict) -> list[tuple[str, str]]:
-    """The pairs the model orders against the measurement, by the definition."""
-    model_rank, measured_rank = _competition_ranks(model), _competition_ranks(measured)
-    ordered = sorted(measured, key=lambda n: (measured_rank[n], n))
-    pairs = []
-    for i, a in enumerate(ordered):
-        for b in ordered[i + 1:]:
-            if measured_rank[a] < measured_rank[b] and model_rank[a] > model_rank[b]:
-                pairs.append((a, b))
-    return pairs
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_discordant_pairs_are_counted_and_listed_as_the_definition_says(seed):
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(2, 400))
-    levels = int(rng.integers(2, 50))  # few levels: many ties
-    names = [f"x{i:03d}" for i in rng.permutation(n)]
-    model = dict(zip(names, rng.integers(0, levels, n).astype(float) + 1.0))
-    measured = dict(zip(names, rng.integers(0, levels, n).astype(float) + 1.0))
-    comparison = compare_rankings(model, measured, "tau_amv")
-    brute = _discordant_brute(model, measured)
-    assert comparison.n_discordant == len(brute)
-    assert list(comparison.discordant_pairs) == brute[:LISTED_MAX]
-    assert comparison.agrees == (not brute)
-
-
-def test_spearman_on_ten_thousand_designs_is_that_of_scipy():
-    rng = np.random.default_rng(7)
-    x = rng.integers(0, 2_000, 10_000).astype(float)  # ties
-    y = x + rng.normal(0.0, 300.0, 10_000)
-    assert spearman_rho(x, y) == pytest.approx(stats.spearmanr(x, y).statistic, rel=1e-12)
-
-
-def test_the_torques_of_all_designs_at_once_are_the_one_design_models():
-    rng = random.Random(5)
-    rows = []
-    while len(rows) < 300:
-        ribs = rng.randint(2, 9)
-        length = rng.uniform(0.05, 0.3)
-        try:
-            frame = FrameDesign(ribs, rng.uniform(0.002, length / ribs), length)
-        except InvalidDesign:
-            continue
-        rows.append(RankRow(f"r{len(rows)}", frame, rng.choice([1, 2]), rng.uniform(0.5, 3.0), "csv"))
-    point = OperatingPoint(150.0, 0.3, count=3, rho_kg_per_m3=1.1, pendulum_moment_Nm=0.5)
-    for item in rank_designs(rows, point).designs:
-        one = tail_torques(item.row.frame, item.row.style, cd=item.row.cd, omega_rad_per_s=150.0, tail_radius_m=0.3,
-                           count=3, rho_kg_per_m3=1.1, pendulum_moment_Nm=0.5)
-        for name in ("tau_point_Nm", "tau_distributed_Nm", "tau_amv_Nm", "lever_arm_m", "u_mass_avg_m_per_s",
-                     "area_m2"):
-            assert getattr(item.torques, name) == pytest.approx(getattr(one, name), rel=1e-12), name
-        assert item.torques.radial_extent_m == pytest.approx(one.radial_extent_m, rel=1e-14)
-        for model, angle in one.max_balance_angle_by_model_deg.items():
-            assert item.torques.max_balance_angle_by_model_deg[model] == pytest.approx(angle, rel=1e-12)

@@ -2,10 +2,12 @@
 
 import itertools
 
+import numpy as np
 import pytest
 from scipy import stats
 
-from drag_inducers.ranking.agreement import compare_rankings, spearman_rho
+from drag_inducers.ranking.agreement import LISTED_MAX, compare_rankings, spearman_rho
+from drag_inducers.ranking.agreement import competition_ranks as _competition_ranks
 from drag_inducers.ranking.rank import rank_designs
 from drag_inducers.ranking.rows import OperatingPoint, RankRow
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE_NM
@@ -108,4 +110,38 @@ def test_designs_without_an_uncertainty_are_counted_apart(rig):
     c = rank_designs(rows, RIG, metric="tau_point", measured_torques_Nm=RIG_TORQUE_NM).comparison
     assert c.n_with_uncertainty == 8 and c.n_pairs_with_uncertainty == 28
     assert "17 pairs involve a design whose C_d has no stated uncertainty (2 designs)" in c.summary()
+
+
+def _discordant_brute(model: dict, measured: dict) -> list[tuple[str, str]]:
+    """The pairs the model orders against the measurement, by the definition."""
+    model_rank, measured_rank = _competition_ranks(model), _competition_ranks(measured)
+    ordered = sorted(measured, key=lambda n: (measured_rank[n], n))
+    pairs = []
+    for i, a in enumerate(ordered):
+        for b in ordered[i + 1:]:
+            if measured_rank[a] < measured_rank[b] and model_rank[a] > model_rank[b]:
+                pairs.append((a, b))
+    return pairs
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_discordant_pairs_are_counted_and_listed_as_the_definition_says(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 400))
+    levels = int(rng.integers(2, 50))  # few levels: many ties
+    names = [f"x{i:03d}" for i in rng.permutation(n)]
+    model = dict(zip(names, rng.integers(0, levels, n).astype(float) + 1.0))
+    measured = dict(zip(names, rng.integers(0, levels, n).astype(float) + 1.0))
+    comparison = compare_rankings(model, measured, "tau_amv")
+    brute = _discordant_brute(model, measured)
+    assert comparison.n_discordant == len(brute)
+    assert list(comparison.discordant_pairs) == brute[:LISTED_MAX]
+    assert comparison.agrees == (not brute)
+
+
+def test_spearman_on_ten_thousand_designs_is_that_of_scipy():
+    rng = np.random.default_rng(7)
+    x = rng.integers(0, 2_000, 10_000).astype(float)  # ties
+    y = x + rng.normal(0.0, 300.0, 10_000)
+    assert spearman_rho(x, y) == pytest.approx(stats.spearmanr(x, y).statistic, rel=1e-12)
 

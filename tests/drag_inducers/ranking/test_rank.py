@@ -11,6 +11,7 @@ import io
 
 import pytest
 
+from drag_inducers.frame import FrameDesign
 from drag_inducers.ranking.output import ranking_csv
 from drag_inducers.ranking.rank import rank_designs
 from drag_inducers.ranking.rows import DEFAULT_METRIC, METRICS, OperatingPoint, RankRow
@@ -254,4 +255,12 @@ def test_the_listing_names_every_overlap_and_joins_them_in_rank_order(rig):
         assert design.not_separated_from == tuple(names[j] for j in partners)
     table = {r["design"]: r for r in csv.DictReader(io.StringIO(ranking_csv(ranking)))}
     assert table["a.1"]["not_separated_from"] == ";".join(ranking.design("a.1").not_separated_from)
+
+
+def test_an_operating_point_that_overflows_the_torques_is_refused():
+    rows = [RankRow("x", FrameDesign(2, 0.035, 0.12), 2, 1.4, "csv")]
+    for point in (OperatingPoint(1e200, 0.05), OperatingPoint(150.0, 1e120), OperatingPoint(1e-200, 0.05)):
+        with pytest.raises(InvalidDesign, match="design x: .*not positive finite torques") as err:
+            rank_designs(rows, point)
+        assert err.value.field == "operating_point"
 

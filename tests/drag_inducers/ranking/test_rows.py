@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from drag_inducers.ranking.rows import (AREA_REL_TOL, CFD_METRIC, RANK_METRICS, OperatingPoint, RankRow, TailTorque,
+from drag_inducers.frame import FrameDesign
+from drag_inducers.ranking.rows import (AREA_REL_TOL, CFD_METRIC, OperatingPoint, RANK_METRICS, RankRow, TailTorque,
                                         check_metric)
 from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M
 from geomtools.errors import InvalidDesign
@@ -96,4 +97,12 @@ def test_a_row_refuses_an_uncertainty_without_a_cd(rig):
     with pytest.raises(InvalidDesign, match="no C_d") as caught:
         RankRow("a.1", frame, style, None, "cfd", status="failed", cd_uncertainty=0.05)
     assert caught.value.field == "cd_uncertainty"
+
+
+def test_the_library_refuses_such_a_cd_too(tmp_path):
+    frame = FrameDesign(2, 0.035, 0.12)
+    for cd in (1e300, 11.0, math.nan, math.inf, 0.0):
+        with pytest.raises(InvalidDesign) as err:
+            RankRow("x", frame, 2, cd, "csv")
+        assert err.value.field == "cd" and "design x" in str(err.value)
 
