@@ -1,34 +1,12 @@
 """Chord profiles of convex polygons: areas and moments against Green's theorem and brute-force sampling."""
 
-import math
-
 import numpy as np
 import pytest
 from matplotlib.path import Path
 from scipy.spatial import ConvexHull
 
+from di_shapes import green_moment, rotation, signed_area
 from geomtools.chords import chord_at, chord_moment, chord_profile
-
-
-def rotation(theta):
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
-
-def signed_area(p):
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def green_moment(p, k):
-    """int x^k dA by Green's theorem over the edges (independent of chords)."""
-    if signed_area(p) < 0:
-        p = p[::-1]
-    xa, ya = p[:, 0], p[:, 1]
-    xb, yb = np.roll(xa, -1), np.roll(ya, -1)
-    cross = xa * yb - xb * ya
-    poly = sum(xa ** (k - j) * xb ** j for j in range(k + 1))
-    return float(np.sum(cross * poly)) / ((k + 1) * (k + 2))
 
 
 def random_convex(seed, n_points=12):

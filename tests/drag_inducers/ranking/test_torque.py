@@ -6,37 +6,15 @@ import math
 import numpy as np
 import pytest
 
-from drag_inducers.frame import FrameDesign
+from di_shapes import CM, L_RIG, RIG_FRAMES, STYLES, frame_for
 from drag_inducers.layout import ConnectionStyle, placed_polygon, width_profile
 from drag_inducers.ranking.torque import effective_cd, max_balance_angle_deg, polygon_torques, tail_torques
 from geomtools.chords import chord_moment, chord_profile
 from geomtools.errors import InvalidDesign
 
 
-CM = 1e-2
-L_RIG = 5 * CM
 OMEGA_RIG = 150.0
 RHO = 1.225
-STYLES = list(ConnectionStyle)
-
-# Optimised frames of spec section 3 as built on the rig (section 7).  Designs
-# a and b share the n = 2 frame and differ only in their film.
-RIG_FRAMES = {
-    "a": FrameDesign(2, 3.5 * CM, 12 * CM),
-    "c": FrameDesign(3, 1.55 * CM, 12 * CM),
-    "d": FrameDesign(4, 0.5 * CM, 12 * CM),
-    "e": FrameDesign(5, 0.2 * CM, 12 * CM),
-}
-
-
-def frame_for(n):
-    """A feasible frame of n ribs for n = 2..8 that fits on L = 5 cm (l = 12 cm).
-
-    b = 3 mm for n >= 3; n = 2 takes b = 2 cm so that its rib a = 4 cm < L.
-    """
-    return FrameDesign(n, (2.0 if n == 2 else 0.3) * CM, 12 * CM)
-
-
 def rectangle(inner, height, width):
     return np.array([[inner, -width / 2], [inner + height, -width / 2],
                      [inner + height, width / 2], [inner, width / 2]])
