@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from drag_inducers.optimise import FrameLimits
-from drag_inducers.rank_rows import DEFAULT_METRIC
+from drag_inducers.ranking.rows import DEFAULT_METRIC
 from gears.body import BodySpec, Bore
 from gears.pair import GearPairDesign
 from gears.requirements import JumpRequirements

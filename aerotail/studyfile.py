@@ -82,13 +82,13 @@ from typing import Any
 
 from aerotail.study_spec import (CfdMode, CfdSettings, DesignEntry, Executor, GearSettings, Operating,
                                  PrintSettings, StudySpec)
-from aerotail.units import KINDS, UnitError, parse_quantity
+from geomtools.units import KINDS, UnitError, parse_quantity
 from cfd_cases.slurm import TIME_LIMIT_RANGE_S, format_time_limit
 from cfd_cases.spec import preset as make_preset
 from drag_inducers.films import Arch, FilmKind
 from drag_inducers.optimise import FrameLimits
 from drag_inducers.parts import TailDesign
-from drag_inducers.rank_rows import CFD_METRIC, DEFAULT_METRIC, RANK_METRICS
+from drag_inducers.ranking.rows import CFD_METRIC, DEFAULT_METRIC, RANK_METRICS
 from drag_inducers.rig import RIG_TORQUE_NM
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
 from geomtools.errors import AerotailError, InvalidDesign

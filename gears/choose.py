@@ -38,7 +38,7 @@ from gears.pair import GearPair, GearPairDesign, build_pair, write_pair
 from gears.requirements import JumpRequirements
 from gears.strength import StrengthReport, pair_strength, print_layers, spring_torque
 from geomtools.errors import GeometryError, InfeasibleDesign, InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.materials import Material, get_material
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record

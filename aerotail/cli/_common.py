@@ -33,7 +33,7 @@ from rich.console import Console
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from aerotail.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, parse_quantity, to_unit
+from geomtools.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.outdir import OutputKind, claim_folder
 
@@ -161,7 +161,7 @@ class QuantityType(click.ParamType):
     Parameters
     ----------
     kind : str
-        A key of :data:`aerotail.units.KINDS`.
+        A key of :data:`geomtools.units.KINDS`.
     unit : str
         Unit of a bare number.
     positive, nonnegative : bool
@@ -171,7 +171,7 @@ class QuantityType(click.ParamType):
 
     Notes
     -----
-    A string is parsed with :func:`aerotail.units.parse_quantity`; an int or
+    A string is parsed with :func:`geomtools.units.parse_quantity`; an int or
     float (a default given as a number, or a value converted before) is
     taken as already SI.
     """
@@ -274,7 +274,7 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     *param_decls : str
         As for :func:`click.option` (``"--frame-length"``).
     kind : str
-        A key of :data:`aerotail.units.KINDS` (``"length"``).
+        A key of :data:`geomtools.units.KINDS` (``"length"``).
     unit : str
         Unit of a bare number (``"cm"``); stated in the help.
     positive, nonnegative : bool

@@ -36,7 +36,7 @@ from aerotail.cli.gears_common import (
     linear_ratio_options,
     parse_bore,
 )
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import BodySpec
 from gears.candidates import (

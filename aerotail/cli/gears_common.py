@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from aerotail.cli._common import claim_out, fail, option_group, os_reason, quantity_option
-from aerotail.units import UnitError, parse_quantity
+from geomtools.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import Bore
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from aerotail.report.blocks import Code, Flag, Link, MissingPicture, Picture, Span, Spans, Table, Tone, row, spans
 from aerotail.stages.designs import DesignStatus
 from aerotail.stages.ranking import CdStatus
-from aerotail.units import to_unit
+from geomtools.units import to_unit
 from cfd_cases.records import CaseState
 
 __all__ = [
@@ -24,7 +24,7 @@ __all__ = [
     "section", "status_flag", "unit_suffix", "yes_no",
 ]
 
-#: How a unit the conversions spell (``aerotail.units``) is written for a reader.
+#: How a unit the conversions spell (``geomtools.units``) is written for a reader.
 _UNIT_TEXT = {"mNm": "mN m", "cm2": "cm²", "cm3": "cm³", "deg": "°", "m2": "m²", "m3": "m³"}
 
 #: Key suffix of an SI record field -> the unit to show it in (compound suffixes first).

@@ -21,12 +21,11 @@ from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from aerotail.rank_inputs import di_placement
 from aerotail.stages.common import StageInputs, StudyProgress, frozen, plain, stage_current, write_stamp
 from aerotail.stages.designs import DesignRow, DesignsResult
 from aerotail.study_spec import CfdMode, Executor, StudySpec
 from cfd_cases.pictures import ACROSS_DI_PNG, ROTATION_PLANE_PNG, rotor_pictures
-from cfd_cases.records import CaseState, RotorRecord
+from cfd_cases.records import CaseState, RotorRecord, di_placement
 from cfd_cases.rotor import write_tail_case
 from cfd_cases.results import case_result, summary_line
 from cfd_cases.rotor_results import rotor_result

@@ -29,7 +29,7 @@ from gears.meshing import MeshingVerdict
 from gears.pair import GearPair, build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
 from geomtools.errors import AerotailError, InfeasibleDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.records import Schema, file_digest, json_digest, write_record
 from prints.partset import gear_design_for
 

@@ -12,13 +12,13 @@ from aerotail.stages.cfd import CaseEntry, CaseEntryStatus, CfdStageResult
 from aerotail.stages.common import StageInputs, frozen, plain
 from aerotail.stages.designs import DesignRow, DesignsResult
 from aerotail.study_spec import StudySpec
-from drag_inducers.rank_rows import CFD_METRIC, FINISHED_TAIL_STATUSES, OperatingPoint, RankRow, TailTorque
-from drag_inducers.ranking import rank_designs
-from drag_inducers.ranking_io import CSV_COLUMNS, plot_ranking, ranking_csv
+from drag_inducers.ranking.rows import CFD_METRIC, FINISHED_TAIL_STATUSES, OperatingPoint, RankRow, TailTorque
+from drag_inducers.ranking.rank import rank_designs
+from drag_inducers.ranking.output import CSV_COLUMNS, plot_ranking, ranking_csv
 from drag_inducers.rig import CATALOGUE_CD, CATALOGUE_SHAPE
-from drag_inducers.torque import TorqueModel
+from drag_inducers.ranking.torque import TorqueModel
 from geomtools.errors import InvalidDesign
-from geomtools.export import atomic_write_text
+from geomtools.atomic import atomic_write_text
 from geomtools.records import Schema, write_record
 
 __all__ = ["RANKING_SCHEMA", "CdStatus", "RankingStageResult", "rank_stage"]

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from geomtools.errors import MeshDefect
-from geomtools.export import atomic_write_text, read_stl, write_stl
+from geomtools.atomic import atomic_write_text
+from geomtools.export import read_stl, write_stl
 from mesh_cases import CUBE_M, cube
 
 

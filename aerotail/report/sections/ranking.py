@@ -7,7 +7,7 @@ from __future__ import annotations
 from aerotail.report.blocks import Block, Link, Para, Table, row
 from aerotail.report.formatting import (StudyFiles, count, is_number, items, num, percent, quantity, row_tone,
                                         section, status_flag)
-from drag_inducers.torque import TorqueModel
+from drag_inducers.ranking.torque import TorqueModel
 
 __all__ = ["METRIC_TEXT", "ranking_section", "separation_text"]
 
