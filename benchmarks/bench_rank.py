@@ -31,7 +31,9 @@ from cfd_cases.rank_cases import read_results
 from drag_inducers.ranking.inputs import read_measured_csv
 from drag_inducers.ranking.rows import OperatingPoint
 from drag_inducers.ranking.rank import rank_designs
-from drag_inducers.ranking.output import chart_record, plot_ranking, ranking_csv, ranking_json_text
+from drag_inducers.ranking.output import chart_record, plot_ranking, ranking_csv
+from geomtools.records import record_text
+from aerotail.cli.rank import RANK_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -85,7 +87,7 @@ def phases(results: Path, measured: Path, folder: Path) -> None:
                     lambda: rank_designs(rows, OperatingPoint(150.0, 0.08), measured_torques_Nm=torques))
     record = timed("records", lambda: {"plot": chart_record(ranking), **ranking.to_record()})
     timed("ranking.csv text", lambda: ranking_csv(ranking, records=record["rows"]))
-    timed("ranking.json text", lambda: ranking_json_text(record))
+    timed("ranking.json text", lambda: record_text(RANK_SCHEMA, record, rows_per_line=True))
     timed("chart (matplotlib import and draw)", lambda: plot_ranking(ranking, folder / "phases.png"))
     print(f"\nsteps in one process, {len(rows):,} designs:")
     for name, seconds in steps:

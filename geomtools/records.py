@@ -29,14 +29,14 @@ import math
 import numbers
 from dataclasses import dataclass
 from enum import StrEnum
-from pathlib import Path, PurePosixPath
+from pathlib import Path, PurePath, PurePosixPath
 
 from geomtools.errors import InvalidDesign
 from geomtools.atomic import atomic_write_text, json_ready
 from geomtools.files import FileRefused, read_regular_file
 
 __all__ = ["MAX_RECORD_BYTES", "Fields", "RecordFault", "RecordFileError", "Schema", "file_digest", "json_digest",
-           "read_json", "read_record", "shown", "type_name", "write_record"]
+           "read_json", "read_record", "record_text", "shown", "type_name", "write_record"]
 
 
 #: The longest record file :func:`read_json` reads, bytes.  The largest
@@ -138,8 +138,60 @@ class Schema:
         return f"{self.name}/{self.version}"
 
 
-def write_record(path, schema: Schema, record: dict) -> dict:
-    """Write ``record`` as indented JSON at ``path``, atomically, under ``schema``.
+def _numpy_or_path(value):
+    """What the JSON encoder cannot take itself, made plain (numpy, paths)."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, PurePath):
+        return str(value)
+    raise TypeError(f"{type(value).__name__} is not JSON data")
+
+
+def _rows_per_line(plain: dict, encode) -> str:
+    """``plain`` with each top-level list of objects one object a line: readable
+    at any size, and written by the C encoder (indenting goes through the
+    pure-Python one, some 20 times slower on 10,000 rows)."""
+    lines = []
+    for key, value in plain.items():
+        if isinstance(value, list) and value and all(isinstance(item, dict) for item in value):
+            body = ",\n".join(f"    {encode(item)}" for item in value)
+            lines.append(f"  {encode(key)}: [\n{body}\n  ]")
+        else:
+            lines.append(f"  {encode(key)}: {encode(value)}")
+    return "{\n" + ",\n".join(lines) + "\n}\n"
+
+
+def record_text(schema: Schema, record: dict, name: str = "record", rows_per_line: bool = False) -> str:
+    """The JSON text of ``record`` under ``schema``, as :func:`write_record` writes it.
+
+    ``rows_per_line`` puts each object of a top-level list on one line (a
+    ranking of thousands of rows) instead of indenting everything.
+
+    Raises
+    ------
+    ValueError
+        For a NaN or infinity anywhere in the record (naming ``name``), or a
+        record that already holds another ``schema``.
+    """
+    if "schema" in record and record["schema"] != schema.tag:
+        raise ValueError(f"{name}: the record says schema {record['schema']!r}, not {schema.tag!r}")
+    tagged = {"schema": schema.tag, **{k: v for k, v in record.items() if k != "schema"}}
+    try:
+        if rows_per_line:
+            return _rows_per_line(tagged, json.JSONEncoder(allow_nan=False, default=_numpy_or_path).encode)
+        return json.dumps(tagged, indent=2, allow_nan=False, default=_numpy_or_path) + "\n"
+    except (TypeError, ValueError):
+        # A NaN (refused, naming where), or keys the encoder cannot take: the
+        # slow conversion says which, or makes the record plain.
+        plain = json_ready(tagged, what=f"record {name}")
+        if rows_per_line:
+            return _rows_per_line(plain, json.JSONEncoder(allow_nan=False).encode)
+        return json.dumps(plain, indent=2, allow_nan=False) + "\n"
+
+
+def write_record(path, schema: Schema, record: dict, rows_per_line: bool = False) -> dict:
+    """Write ``record`` as JSON at ``path``, atomically, under ``schema``
+    (:func:`record_text`; indented, or one row a line).
 
     Numpy scalars and arrays become numbers and lists, paths strings.
 
@@ -155,12 +207,9 @@ def write_record(path, schema: Schema, record: dict) -> dict:
         record that already holds another ``schema``.
     """
     path = Path(path)
-    if "schema" in record and record["schema"] != schema.tag:
-        raise ValueError(f"{path.name}: the record says schema {record['schema']!r}, not {schema.tag!r}")
-    plain = json_ready({"schema": schema.tag, **{k: v for k, v in record.items() if k != "schema"}},
-                       what=f"record {path.name}")
-    atomic_write_text(path, json.dumps(plain, indent=2, allow_nan=False) + "\n")
-    return plain
+    text = record_text(schema, record, path.name, rows_per_line)
+    atomic_write_text(path, text)
+    return json.loads(text)
 
 
 def read_json(path, field: str = "record"):

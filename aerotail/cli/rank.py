@@ -13,7 +13,7 @@ from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fai
 from cfd_cases.rank_cases import read_results
 from cfd_cases.records import CaseState
 from drag_inducers.ranking.inputs import read_measured_csv
-from drag_inducers.ranking.output import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv, ranking_json_text
+from drag_inducers.ranking.output import PLOT_MAX_DESIGNS, chart_record, plot_ranking, ranking_csv
 from drag_inducers.ranking.rank import error_key, rank_designs
 from drag_inducers.ranking.rows import CFD_METRIC, DEFAULT_METRIC, METRICS, RANK_METRICS, OperatingPoint
 from drag_inducers.ranking.torque import MEASURED_KEY, TorqueModel
@@ -21,12 +21,16 @@ from drag_inducers.rig import RIG_OMEGA_RAD_PER_S, RIG_TAIL_RADIUS_M, RIG_TORQUE
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.atomic import atomic_write_text
 from geomtools.outdir import OutputKind, staged_folder
+from geomtools.records import Schema, write_record
 from geomtools.validate import MAX_CD
 
 __all__ = ["RANK_OUTPUT", "rank_command"]
 
 #: Files the command writes into --out.
 OUTPUTS = {"csv": "ranking.csv", "json": "ranking.json", "plot": "ranking.png"}
+
+#: Schema of the command's ``ranking.json``.
+RANK_SCHEMA = Schema("aerotail-rank", 1)
 
 #: The --out folder of a ranking: recognised by its ranking.json.
 RANK_OUTPUT = OutputKind("ranking folder", records=(OUTPUTS["json"],), owned=tuple(OUTPUTS.values()),
@@ -344,9 +348,9 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
     chart = None if no_plot else {"file": OUTPUTS["plot"], **chart_record(ranking, plot_top)}
     # One RESULTS is recorded as its path, several as the list of them.
     given = str(results[0]) if len(results) == 1 else [str(path) for path in results]
-    record = {"results": given, "measured_source": source, "plot": chart, **ranking.to_record()}
+    record = {"schema": RANK_SCHEMA.tag, "results": given, "measured_source": source, "plot": chart,
+              **ranking.to_record()}
     csv_text = ranking_csv(ranking, records=record["rows"])
-    json_text = ranking_json_text(record)
 
     out_dir = claim_out(out_dir, RANK_OUTPUT)
     produced = {"csv": OUTPUTS["csv"]}
@@ -356,13 +360,13 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
         if not no_plot:
             plot_ranking(ranking, build / OUTPUTS["plot"], max_designs=plot_top)
             produced["plot"] = OUTPUTS["plot"]
-        atomic_write_text(build / OUTPUTS["json"], json_text)
+        write_record(build / OUTPUTS["json"], RANK_SCHEMA, record, rows_per_line=True)
         produced["json"] = OUTPUTS["json"]
     files = {key: str(out_dir / name) for key, name in OUTPUTS.items() if key in produced}
     result = {"out_dir": str(out_dir), "files": files, "ranking": record}
     if json_out:
-        # The record is plain JSON data already (ranking.json was dumped from
-        # it with allow_nan=False), so emit's conversion, slow on 10,000
+        # The record is plain JSON data already (ranking.json was written from
+        # it, NaN refused), so emit's conversion, slow on 10,000
         # rows, has nothing to do: print the same one object directly.
         click.echo(json.dumps(result, allow_nan=False))
         return

@@ -1,7 +1,8 @@
-"""The files of a ranking: ``ranking.csv``, ``ranking.json`` and ``ranking.png``.
+"""The files of a ranking: ``ranking.csv`` and ``ranking.png`` (``ranking.json``
+is a record, written by :func:`geomtools.records.write_record`).
 
-:func:`ranking_csv` and :func:`ranking_json_text` are the texts (the
-command writes them atomically beside each other); :func:`plot_ranking`
+:func:`ranking_csv` is the table's text (the command writes it atomically
+beside the record); :func:`plot_ranking`
 draws the top :data:`PLOT_MAX_DESIGNS` designs, :func:`chart_record` says
 which.  Only :func:`write_ranking_csv` and :func:`plot_ranking` write.
 """
@@ -10,7 +11,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +28,6 @@ __all__ = [
     "chart_record",
     "plot_ranking",
     "ranking_csv",
-    "ranking_json_text",
     "write_ranking_csv",
 ]
 
@@ -52,25 +51,6 @@ CSV_COLUMNS = ("design", "status", "frontal_area_m2", "cd", "cd_source",
 #: each stay readable on one chart, and a chart of thousands would take
 #: minutes to draw and show nothing.
 PLOT_MAX_DESIGNS = 20
-
-
-def ranking_json_text(record: dict) -> str:
-    """``ranking.json``: one line per top-level field and per row.
-
-    Readable at any size and written by the C encoder (an indented dump goes
-    through the pure-Python one, 20 times slower on 10,000 rows).  Raises
-    ``ValueError`` on a non-finite number, as ``allow_nan=False`` does.
-    """
-    dump = json.JSONEncoder(allow_nan=False).encode
-
-    lines = []
-    for key, value in record.items():
-        if isinstance(value, list) and value and all(isinstance(item, dict) for item in value):
-            body = ",\n".join(f"    {dump(item)}" for item in value)
-            lines.append(f"  {dump(key)}: [\n{body}\n  ]")
-        else:
-            lines.append(f"  {dump(key)}: {dump(value)}")
-    return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
 def _csv_value(value) -> str:
