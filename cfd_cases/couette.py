@@ -21,15 +21,14 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from foamlib import FoamFieldFile, FoamFile
-
+from cfd_cases.case_files import (case_record, claim_case_folder, solve_steps, write_block_mesh,
+                                  write_decomposition, write_dictionary, write_fields, write_physics, write_scripts)
 from cfd_cases.records import CASE_FILE, ROTOR_KIND, ROTOR_SCHEMA
-from cfd_cases.rotor import (ZONE, write_allrun, write_zone_set, write_mrf_properties,
-                             write_rotor_control, write_rotor_relaxation)
+from cfd_cases.rotor import ZONE, write_mrf_properties, write_rotor_control, write_rotor_relaxation, write_zone_set
 from cfd_cases.spec import MeshPreset, RHO_AIR_KG_PER_M3
-from cfd_cases.writer import CASE_FOLDER, FORCES, RESIDUALS, WRITTEN, _aerotail_version, solve_steps
+from cfd_cases.writer import CASE_FOLDER, FORCES, RESIDUALS, WRITTEN
 from geomtools.errors import InvalidDesign
-from geomtools.outdir import claim_folder, remove_stale
+from geomtools.outdir import remove_stale
 from geomtools.records import write_record
 from geomtools.validate import require_count, require_positive
 
@@ -103,34 +102,20 @@ class CouetteSpec:
 
 def write_couette_case(spec: CouetteSpec, out_dir, overwrite: bool = False) -> Path:
     """Write the Taylor-Couette case of ``spec`` into ``out_dir`` (the output-folder rule of the writer)."""
-    case = Path(out_dir)
-    if (case / CASE_FILE).is_file() and not overwrite:
-        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_FILE}); choose another "
-                                   "folder or overwrite it (--overwrite)")
-    case = claim_folder(case, CASE_FOLDER, overwrite=overwrite)
-    for sub in ("0", "constant", "system"):
-        (case / sub).mkdir(parents=True, exist_ok=True)
+    case = claim_case_folder(out_dir, CASE_FOLDER, overwrite, ("0", "constant", "system"))
+    steps = couette_steps(1)
     _write_block_mesh(case, spec)
     write_zone_set(case, (0.0, 0.0, -spec.length_m), (0.0, 0.0, 2 * spec.length_m), spec.zone_radius_m)
-    with FoamFile(case / "constant" / "transportProperties") as d:
-        d["transportModel"] = "Newtonian"
-        d["nu"] = spec.nu_m2_per_s
-    with FoamFile(case / "constant" / "turbulenceProperties") as d:
-        d["simulationType"] = "laminar"
+    write_physics(case, spec.nu_m2_per_s, None)
     _write_numerics(case)
     write_rotor_relaxation(case, None)
     write_mrf_properties(case, spec.omega_rad_per_s, (0.0, 0.0, 1.0))
     write_rotor_control(case, "simpleFoam", spec.max_iterations, [INNER], {"inner": [INNER]}, ["p", "U"],
                         y_plus=False)
-    with FoamFile(case / "system" / "decomposeParDict") as d:
-        d["numberOfSubdomains"] = 1
-        d["method"] = "simple"
-        d["coeffs"] = {"n": [1, 1, 1]}
+    write_decomposition(case, 1)
     _write_fields(case)
-    write_allrun(case, couette_steps(1), "annulus mesh, rotating zone, mesh check, solver")
-    record = {
-        "kind": ROTOR_KIND,
-        "aerotail_version": _aerotail_version(),
+    write_scripts(case, steps, "annulus mesh, rotating zone, mesh check, solver")
+    record = case_record(ROTOR_KIND, {
         "inputs": {"name": spec.name, "couette": asdict(spec), "mesh": asdict(spec.mesh), "preset": "couette",
                    "n_procs": 1, "rho_kg_per_m3": RHO_AIR_KG_PER_M3, "nu_m2_per_s": spec.nu_m2_per_s},
         "design": None,
@@ -144,8 +129,8 @@ def write_couette_case(spec: CouetteSpec, out_dir, overwrite: bool = False) -> P
         "patches": {INNER: "inner cylinder, turning with the zone", "outer": "fixed outer cylinder",
                     "frontAndBack": "empty (plane flow)"},
         "function_objects": {"forces": FORCES, "parts": {"inner": f"{FORCES}_inner"}, "residuals": RESIDUALS},
-        "steps": [[name, cmd] for name, cmd in couette_steps(1)],
-    }
+        "steps": [[name, cmd] for name, cmd in steps],
+    })
     remove_stale(case, CASE_FOLDER, WRITTEN)
     write_record(case / CASE_FILE, ROTOR_SCHEMA, record)
     return case
@@ -179,31 +164,27 @@ def _write_block_mesh(case: Path, spec: CouetteSpec) -> None:
         outer.append([o(k), o(k + 1), o(k + 1, True), o(k, True)])
         ends.append([i(k), i(k + 1), o(k + 1), o(k)])
         ends.append([i(k, True), o(k, True), o(k + 1, True), i(k + 1, True)])
-    with FoamFile(case / "system" / "blockMeshDict") as d:
-        d["scale"] = 1
-        d["vertices"] = vertices
-        d["blocks"] = blocks
-        d["edges"] = edges
-        d["boundary"] = [(INNER, {"type": "wall", "faces": inner}), ("outer", {"type": "wall", "faces": outer}),
-                         ("frontAndBack", {"type": "empty", "faces": ends})]
-        d["mergePatchPairs"] = []
+    write_block_mesh(case, vertices, blocks, [(INNER, {"type": "wall", "faces": inner}),
+                                              ("outer", {"type": "wall", "faces": outer}),
+                                              ("frontAndBack", {"type": "empty", "faces": ends})], edges)
 
 
 def _write_numerics(case: Path) -> None:
-    with FoamFile(case / "system" / "fvSchemes") as d:
-        d["ddtSchemes"] = {"default": "steadyState"}
-        d["gradSchemes"] = {"default": ("Gauss", "linear")}
-        d["divSchemes"] = {"default": "none", "div(phi,U)": ("bounded", "Gauss", "linear"),
-                           "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear")}
-        d["laplacianSchemes"] = {"default": ("Gauss", "linear", "corrected")}
-        d["interpolationSchemes"] = {"default": "linear"}
-        d["snGradSchemes"] = {"default": "corrected"}
-    with FoamFile(case / "system" / "fvSolution") as d:
-        d["solvers"] = {"p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-9, "relTol": 0.01},
-                        "U": {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-10,
-                              "relTol": 0.05}}
-        d["SIMPLE"] = {"nNonOrthogonalCorrectors": 0, "pRefCell": 0, "pRefValue": 0.0,
-                       "residualControl": {"p": 1e-7, "U": 1e-8}}
+    """fvSchemes and fvSolution of the laminar annulus (second-order, tight tolerances)."""
+    write_dictionary(case / "system" / "fvSchemes", {
+        "ddtSchemes": {"default": "steadyState"},
+        "gradSchemes": {"default": ("Gauss", "linear")},
+        "divSchemes": {"default": "none", "div(phi,U)": ("bounded", "Gauss", "linear"),
+                       "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear")},
+        "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+        "interpolationSchemes": {"default": "linear"},
+        "snGradSchemes": {"default": "corrected"}})
+    write_dictionary(case / "system" / "fvSolution", {
+        "solvers": {"p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-9, "relTol": 0.01},
+                    "U": {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-10,
+                          "relTol": 0.05}},
+        "SIMPLE": {"nNonOrthogonalCorrectors": 0, "pRefCell": 0, "pRefValue": 0.0,
+                   "residualControl": {"p": 1e-7, "U": 1e-8}}})
 
 
 def _write_fields(case: Path) -> None:
@@ -215,9 +196,4 @@ def _write_fields(case: Path) -> None:
               {INNER: {"type": "zeroGradient"}, "outer": {"type": "zeroGradient"},
                "frontAndBack": {"type": "empty"}}),
     }
-    for name, (class_name, dims, internal, boundary) in fields.items():
-        with FoamFieldFile(case / "0" / name) as f:
-            f["dimensions"] = FoamFile.DimensionSet(*dims)
-            f["internalField"] = internal
-            f["boundaryField"] = boundary
-            f.class_ = class_name
+    write_fields(case, fields)

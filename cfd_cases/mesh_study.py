@@ -16,7 +16,7 @@ from pathlib import Path
 
 from cfd_cases.gci import grid_convergence
 from cfd_cases.plots import mesh_study_plot
-from cfd_cases.records import CASE_FILE, MESH_STUDY_SCHEMA, CaseRecord
+from cfd_cases.records import CASE_FILE, MESH_STUDY_FILE, MESH_STUDY_SCHEMA, CaseRecord
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import SETTING_RANGES, CfdCaseSpec
@@ -27,8 +27,6 @@ from geomtools.records import RecordFileError, write_record
 from geomtools.validate import require_count
 
 
-#: The record of a study, in the folder of its finest case.
-MESH_STUDY_FILE = "mesh_study.json"
 #: Meshes a study may have (the case itself and its coarser copies).
 LEVELS_RANGE = (3, 6)
 #: Cell-size ratios between neighbouring levels, ends excluded / included:

@@ -34,6 +34,7 @@ __all__ = [
     "BATCH_SCHEMA",
     "CASE_KIND",
     "CASE_SCHEMA",
+    "MESH_STUDY_FILE",
     "MESH_STUDY_SCHEMA",
     "STATUS_SCHEMA",
     "BatchRecord",
@@ -45,7 +46,6 @@ __all__ = [
     "CaseState",
     "CaseStatus",
     "StopRule",
-    "read_status",
 ]
 
 #: ``kind`` of a case record (kept beside its schema: readers of older releases look for it).
@@ -64,6 +64,9 @@ ROTOR_SCHEMA = Schema(ROTOR_KIND, 1)
 #: File names of the records in a case folder.
 CASE_FILE = "case.json"
 STATUS_FILE = "status.json"
+#: The record of a mesh study, in the folder of its finest case
+#: (:func:`cfd_cases.mesh_study.run_mesh_study`).
+MESH_STUDY_FILE = "mesh_study.json"
 
 #: Iterations a status may record.
 ITERATIONS_RANGE = (0, 10_000_000)
@@ -469,12 +472,6 @@ class CaseStatus:
     def write(self, case_dir) -> None:
         """Write the status as the case's ``status.json``, atomically."""
         write_record(Path(case_dir) / STATUS_FILE, STATUS_SCHEMA, self.to_record())
-
-
-def read_status(case_dir) -> dict:
-    """The checked ``status.json`` of a case as a plain dict (``{"state": "pending", ...}``
-    without one): :meth:`CaseStatus.from_record` in the file's own form."""
-    return CaseStatus.from_record(case_dir).to_record()
 
 
 # ---------------------------------------------------------------------------

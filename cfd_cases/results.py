@@ -8,16 +8,12 @@ from dataclasses import asdict
 from pathlib import Path
 
 from cfd_cases.forces import force_history, window_stats
-from cfd_cases.records import MESH_STUDY_SCHEMA, CaseRecord, CaseState, CaseStatus
+from cfd_cases.records import MESH_STUDY_FILE, MESH_STUDY_SCHEMA, CaseRecord, CaseState, CaseStatus
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, preset_cd_uncertainty
 from cfd_cases.tables import ForceFileError
 from cfd_cases.wall import y_plus
 from cfd_cases.writer import COEFFS, FORCES
 from geomtools.records import Fields, RecordFileError, read_record, shown
-
-#: The record of a mesh study, in the folder of its finest case (written by
-#: :func:`cfd_cases.mesh_study.run_mesh_study`, which imports this module).
-MESH_STUDY_FILE = "mesh_study.json"
 
 #: Largest relative difference between the C_d a mesh study recorded for its
 #: finest level and the case's C_d now for the study to count as the case's:

@@ -32,18 +32,19 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from foamlib import FoamFieldFile, FoamFile
+from foamlib import FoamFile
 
+from cfd_cases.case_files import (case_record, claim_case_folder, solve_steps, vector, write_block_mesh,
+                                  write_control, write_decomposition, write_dictionary, write_feature_extract,
+                                  write_fields, write_numerics, write_physics, write_scripts, write_snappy)
 from cfd_cases.intersections import crossing_faces
 from cfd_cases.records import CASE_FILE, ROTOR_KIND, ROTOR_SCHEMA
-from cfd_cases.spec import (NU_AIR_M2_PER_S, OMEGA_MODELS, PRESETS, RHO_AIR_KG_PER_M3, MeshPreset,
-                             decomposition, is_case_name)
+from cfd_cases.spec import NU_AIR_M2_PER_S, OMEGA_MODELS, PRESETS, RHO_AIR_KG_PER_M3, MeshPreset, is_case_name
 from cfd_cases.writer import (CASE_FOLDER, CROSSING_DEPTH, FORCES, MAX_BASE_CELLS, RESIDUALS, STOP_REQUEST,
-                              WRITTEN, YPLUS, _aerotail_version, _vector, _write_numerics, solve_steps,
-                              stop_request_function)
+                              WRITTEN, YPLUS, stop_request_function)
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.meshcheck import as_stored, check_mesh
-from geomtools.outdir import claim_folder, remove_stale
+from geomtools.outdir import remove_stale
 from geomtools.records import write_record
 from geomtools.validate import require_count, require_positive
 
@@ -75,7 +76,7 @@ STATIONARY = "fixed"
 #: whose centres lie inside it.  (Snapping a faceZone to the cylinder left
 #: faces beyond snappy's non-orthogonality limit on rig designs a.2, b.2
 #: and c.1 at 65 degrees, and on a.2 at 70.)
-MESH_STEPS = [
+ROTOR_MESH_STEPS = [
     ("blockMesh", ["blockMesh"]),
     ("surfaceFeatureExtract", ["surfaceFeatureExtract"]),
     ("snappyHexMesh", ["snappyHexMesh", "-overwrite"]),
@@ -86,7 +87,7 @@ MESH_STEPS = [
 
 def rotor_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list[str]]]:
     """The steps of a rotor case, in order (``solver`` serial or on ``n_procs`` ranks)."""
-    return MESH_STEPS + solve_steps(n_procs, solver)
+    return ROTOR_MESH_STEPS + solve_steps(n_procs, solver)
 
 
 @dataclass(frozen=True)
@@ -338,17 +339,7 @@ def write_rotor_case(spec: RotorSpec, body_m: trimesh.Trimesh, out_dir, overwrit
     if n ** 3 > MAX_BASE_CELLS:
         raise InvalidDesign("base_cells_per_length", f"the box would have {n ** 3:,} base cells, more than "
                             f"{MAX_BASE_CELLS:,}")
-    case = Path(out_dir)
-    try:
-        holds_case = (case / CASE_FILE).is_file()
-    except OSError:
-        holds_case = False
-    if holds_case and not overwrite:
-        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_FILE}); choose another "
-                                   "folder or overwrite it (--overwrite)")
-    case = claim_folder(case, CASE_FOLDER, overwrite=overwrite)
-    for sub in ("0", "constant/triSurface", "system"):
-        (case / sub).mkdir(parents=True, exist_ok=True)
+    case = claim_case_folder(out_dir, CASE_FOLDER, overwrite, ("0", "constant/triSurface", "system"))
     _write_solids(case / "constant" / "triSurface" / "body.stl", body_m, parts)
     if stationary:
         fixed = trimesh.util.concatenate(list(stationary.values()))
@@ -362,25 +353,26 @@ def write_rotor_case(spec: RotorSpec, body_m: trimesh.Trimesh, out_dir, overwrit
     patch_of = rotor_patches(list(parts))
     patches = [patch_of[name] for name in parts]
     fixed_patches = [f"{STATIONARY}_{name}" for name in stationary]
-    _write_block_mesh(case, half, n)
-    _write_feature_extract(case, bool(stationary))
+    steps = rotor_steps(spec.n_procs, spec.mesh.solver)
+    lo, hi = -half, half
+    write_block_mesh(case, [[lo, lo, lo], [hi, lo, lo], [hi, hi, lo], [lo, hi, lo],
+                            [lo, lo, hi], [hi, lo, hi], [hi, hi, hi], [lo, hi, hi]],
+                     ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [n, n, n], "simpleGrading", [1, 1, 1]],
+                     [("outer", {"type": "patch", "faces": [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4],
+                                                             [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]})])
+    write_feature_extract(case, ["body.stl", *(["fixed.stl"] if stationary else [])])
     _write_snappy(case, spec, geometry, list(parts), list(stationary))
     write_zone_set(case, zone_lo * a, zone_hi * a, zone_r)
-    _write_physics(case, spec)
-    _write_numerics(case, spec.mesh)
+    write_physics(case, NU_AIR_M2_PER_S, spec.mesh.turbulence_model)
+    write_numerics(case, spec.mesh)
     if not spec.mesh.transient:
         write_rotor_relaxation(case, "(k|omega)" if spec.mesh.turbulence_model in OMEGA_MODELS else "(k|epsilon)")
-    _write_mrf(case, spec)
+    write_mrf_properties(case, spec.omega_rad_per_s, spec.axis_vector)
     _write_control(case, spec, patches, list(parts), tip)
-    with FoamFile(case / "system" / "decomposeParDict") as d:
-        d["numberOfSubdomains"] = spec.n_procs
-        d["method"] = "hierarchical"
-        d["coeffs"] = {"n": list(decomposition(spec.n_procs)), "order": "xyz"}
+    write_decomposition(case, spec.n_procs)
     _write_fields(case, spec, tip, patches, fixed_patches)
-    _write_scripts(case, spec)
-    record = {
-        "kind": ROTOR_KIND,
-        "aerotail_version": _aerotail_version(),
+    write_scripts(case, steps, "meshing with the rotating zone, mesh check, solver")
+    record = case_record(ROTOR_KIND, {
         "inputs": spec.to_record(),
         "design": spec.design,
         "rotor": {"origin_m": [0.0, 0.0, 0.0], "axis": a.tolist(), "axis_name": spec.axis,
@@ -400,8 +392,8 @@ def write_rotor_case(spec: RotorSpec, body_m: trimesh.Trimesh, out_dir, overwrit
                     **{name: "stationary wall" for name in fixed_patches}},
         "function_objects": {"forces": FORCES, "parts": {name: f"{FORCES}_{name}" for name in parts},
                              "residuals": RESIDUALS, "y_plus": YPLUS},
-        "steps": [[name, cmd] for name, cmd in rotor_steps(spec.n_procs, spec.mesh.solver)],
-    }
+        "steps": [[name, cmd] for name, cmd in steps],
+    })
     remove_stale(case, CASE_FOLDER, WRITTEN)
     write_record(case / CASE_FILE, ROTOR_SCHEMA, record)
     return case
@@ -429,90 +421,28 @@ def write_tail_case(design, spec_options: dict, out_dir, overwrite: bool = False
     return write_rotor_case(spec, tail.mesh_m, out_dir, overwrite=overwrite, parts=parts)
 
 
-def _write_block_mesh(case: Path, half: float, n: int) -> None:
-    lo, hi = -half, half
-    with FoamFile(case / "system" / "blockMeshDict") as d:
-        d["scale"] = 1
-        d["vertices"] = [[lo, lo, lo], [hi, lo, lo], [hi, hi, lo], [lo, hi, lo],
-                         [lo, lo, hi], [hi, lo, hi], [hi, hi, hi], [lo, hi, hi]]
-        d["blocks"] = ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [n, n, n], "simpleGrading", [1, 1, 1]]
-        d["edges"] = []
-        d["boundary"] = [("outer", {"type": "patch", "faces": [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4],
-                                                                [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]})]
-        d["mergePatchPairs"] = []
-
-
-def _write_feature_extract(case: Path, with_stationary: bool) -> None:
-    with FoamFile(case / "system" / "surfaceFeatureExtractDict") as d:
-        for name in ("body.stl", *(["fixed.stl"] if with_stationary else [])):
-            d[name] = {"extractionMethod": "extractFromSurface",
-                       "extractFromSurfaceCoeffs": {"includedAngle": 150},
-                       "subsetFeatures": {"nonManifoldEdges": False, "openEdges": True}, "writeObj": False}
-
-
 def _write_snappy(case: Path, spec: RotorSpec, g: dict, parts, stationary) -> None:
     m = spec.mesh
     a = spec.axis_vector
     lo, hi = g["zone_axial_m"]
-    zone_level = max(0, m.wake_level - 1)
-    with FoamFile(case / "system" / "snappyHexMeshDict") as d:
-        d["castellatedMesh"] = True
-        d["snap"] = True
-        d["addLayers"] = False
-        geometry = {ZONE: {"type": "triSurfaceMesh", "file": '"body.stl"'},
-                    "zone": {"type": "searchableCylinder", "point1": _vector(lo * a), "point2": _vector(hi * a),
-                             "radius": g["zone_radius_m"]}}
-        if stationary:
-            geometry["fixed"] = {"type": "triSurfaceMesh", "file": '"fixed.stl"'}
-        d["geometry"] = geometry
-        surfaces = {
-            ZONE: {"level": [m.surface_level, m.surface_level], "patchInfo": {"type": "wall"},
-                     "regions": {name: {"level": [m.surface_level, m.surface_level],
-                                        "patchInfo": {"type": "wall"}} for name in parts}},
-        }
-        features = [{"file": '"body.eMesh"', "level": m.surface_level}]
-        if stationary:
-            surfaces["fixed"] = {"level": [m.surface_level - 1, m.surface_level - 1], "patchInfo": {"type": "wall"},
-                                 "regions": {name: {"level": [m.surface_level - 1, m.surface_level - 1],
-                                                    "patchInfo": {"type": "wall"}} for name in stationary}}
-            features.append({"file": '"fixed.eMesh"', "level": m.surface_level - 1})
-        d["castellatedMeshControls"] = {
-            "maxLocalCells": 5_000_000, "maxGlobalCells": 20_000_000, "minRefinementCells": 0,
-            "maxLoadUnbalance": 0.10, "nCellsBetweenLevels": m.cells_between_levels,
-            "features": features, "refinementSurfaces": surfaces, "resolveFeatureAngle": 30,
-            # The DI's wake is the air it has just passed through: the cells
-            # within half a D of the rotor get the preset's wake level.
-            "refinementRegions": {"zone": {"mode": "inside", "levels": [[1e15, zone_level]]},
-                                  ZONE: {"mode": "distance", "levels": [[0.5 * spec.ref_length_m, m.wake_level]]}},
-            "locationInMesh": _vector(g["location_in_mesh_m"]),
-            "allowFreeStandingZoneFaces": True,
-        }
-        d["snapControls"] = {"nSmoothPatch": 3, "tolerance": 2.0, "nSolveIter": 100, "nRelaxIter": 5,
-                             "nFeatureSnapIter": 10, "implicitFeatureSnap": False,
-                             "explicitFeatureSnap": True, "multiRegionFeatureSnap": False}
-        d["addLayersControls"] = {"relativeSizes": True, "layers": {}, "expansionRatio": 1.2,
-                                  "finalLayerThickness": 0.4, "minThickness": 0.05, "nGrow": 0,
-                                  "featureAngle": 60, "nRelaxIter": 3, "nSmoothSurfaceNormals": 1,
-                                  "nSmoothNormals": 3, "nSmoothThickness": 10, "maxFaceThicknessRatio": 0.5,
-                                  "maxThicknessToMedialRatio": 0.3, "minMedialAxisAngle": 90,
-                                  "nBufferCellsNoExtrude": 0, "nLayerIter": 50}
-        # As the tunnel's: boundary faces held to checkMesh's skewness limit.
-        d["meshQualityControls"] = {"maxNonOrtho": 65, "maxBoundarySkewness": 4, "maxInternalSkewness": 4,
-                                    "maxConcave": 80, "minVol": 1e-15, "minTetQuality": 1e-15,
-                                    "minArea": -1, "minTwist": 0.02, "minDeterminant": 0.001,
-                                    "minFaceWeight": 0.05, "minVolRatio": 0.01, "minTriangleTwist": -1,
-                                    "nSmoothScale": 4, "errorReduction": 0.75,
-                                    "relaxed": {"maxNonOrtho": 75}}
-        d["mergeTolerance"] = 1e-6
-
-
-def _write_physics(case: Path, spec: RotorSpec) -> None:
-    with FoamFile(case / "constant" / "transportProperties") as d:
-        d["transportModel"] = "Newtonian"
-        d["nu"] = NU_AIR_M2_PER_S
-    with FoamFile(case / "constant" / "turbulenceProperties") as d:
-        d["simulationType"] = "RAS"
-        d["RAS"] = {"RASModel": spec.mesh.turbulence_model, "turbulence": True, "printCoeffs": True}
+    geometry = {ZONE: {"type": "triSurfaceMesh", "file": '"body.stl"'},
+                "zone": {"type": "searchableCylinder", "point1": vector(lo * a), "point2": vector(hi * a),
+                         "radius": g["zone_radius_m"]}}
+    surfaces = {ZONE: {"level": [m.surface_level, m.surface_level], "patchInfo": {"type": "wall"},
+                       "regions": {name: {"level": [m.surface_level, m.surface_level],
+                                          "patchInfo": {"type": "wall"}} for name in parts}}}
+    features = [{"file": '"body.eMesh"', "level": m.surface_level}]
+    if stationary:
+        geometry["fixed"] = {"type": "triSurfaceMesh", "file": '"fixed.stl"'}
+        surfaces["fixed"] = {"level": [m.surface_level - 1, m.surface_level - 1], "patchInfo": {"type": "wall"},
+                             "regions": {name: {"level": [m.surface_level - 1, m.surface_level - 1],
+                                                "patchInfo": {"type": "wall"}} for name in stationary}}
+        features.append({"file": '"fixed.eMesh"', "level": m.surface_level - 1})
+    # The DI's wake is the air it has just passed through: the cells within
+    # half a D of the rotor get the preset's wake level.
+    regions = {"zone": {"mode": "inside", "levels": [[1e15, max(0, m.wake_level - 1)]]},
+               ZONE: {"mode": "distance", "levels": [[0.5 * spec.ref_length_m, m.wake_level]]}}
+    write_snappy(case, m, geometry, features, surfaces, regions, g["location_in_mesh_m"], layers={})
 
 
 #: Under-relaxation of a rotor case: plain SIMPLE with pressure relaxed.  The
@@ -538,24 +468,19 @@ def write_rotor_relaxation(case: Path, turbulence_fields: str | None) -> None:
 def write_zone_set(case: Path, point1, point2, radius_m: float) -> None:
     """``system/topoSetDict``: the cell zone :data:`ZONE` of the cells whose
     centres lie in the cylinder from ``point1`` to ``point2`` of ``radius_m``."""
-    with FoamFile(case / "system" / "topoSetDict") as d:
-        d["actions"] = [
-            {"name": f"{ZONE}Cells", "type": "cellSet", "action": "new", "source": "cylinderToCell",
-             "p1": _vector(point1), "p2": _vector(point2), "radius": float(radius_m)},
-            {"name": ZONE, "type": "cellZoneSet", "action": "new", "source": "setToCellZone", "set": f"{ZONE}Cells"},
-        ]
+    write_dictionary(case / "system" / "topoSetDict", {"actions": [
+        {"name": f"{ZONE}Cells", "type": "cellSet", "action": "new", "source": "cylinderToCell",
+         "p1": vector(point1), "p2": vector(point2), "radius": float(radius_m)},
+        {"name": ZONE, "type": "cellZoneSet", "action": "new", "source": "setToCellZone", "set": f"{ZONE}Cells"},
+    ]})
 
 
 def write_mrf_properties(case: Path, omega: float, axis, origin=(0.0, 0.0, 0.0),
                          non_rotating: list[str] = ()) -> None:
     """``constant/MRFProperties``: the zone :data:`ZONE` turning at ``omega`` about ``axis`` through ``origin``."""
-    with FoamFile(case / "constant" / "MRFProperties") as d:
-        d["MRF1"] = {"cellZone": ZONE, "active": True, "nonRotatingPatches": list(non_rotating),
-                     "origin": _vector(origin), "axis": _vector(axis), "omega": float(omega)}
-
-
-def _write_mrf(case: Path, spec: RotorSpec) -> None:
-    write_mrf_properties(case, spec.omega_rad_per_s, spec.axis_vector)
+    write_dictionary(case / "constant" / "MRFProperties", {
+        "MRF1": {"cellZone": ZONE, "active": True, "nonRotatingPatches": list(non_rotating),
+                 "origin": vector(origin), "axis": vector(axis), "omega": float(omega)}})
 
 
 def write_rotor_control(case: Path, application: str, max_iterations: int, patches: list[str],
@@ -566,32 +491,16 @@ def write_rotor_control(case: Path, application: str, max_iterations: int, patch
     ``CofR`` at the origin (on the axis), the residuals and y+."""
     common = {"rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": [0.0, 0.0, 0.0],
               "writeControl": "timeStep", "writeInterval": 1, "log": False}
-    with FoamFile(case / "system" / "controlDict") as d:
-        d["application"] = application
-        d["startFrom"] = "latestTime"
-        d["startTime"] = 0
-        d["stopAt"] = "endTime"
-        d["endTime"] = max_iterations * time_step_s
-        d["deltaT"] = time_step_s
-        d["writeControl"] = "timeStep"
-        d["writeInterval"] = max_iterations
-        d["purgeWrite"] = 1
-        d["writeFormat"] = "ascii"
-        d["writePrecision"] = 8
-        d["writeCompression"] = False
-        d["timeFormat"] = "general"
-        d["timePrecision"] = 8
-        d["runTimeModifiable"] = False
-        functions = {STOP_REQUEST: stop_request_function(),
-                     FORCES: {"type": "forces", "libs": ['"libforces.so"'], "patches": patches, **common}}
-        for name, own in parts.items():
-            functions[f"{FORCES}_{name}"] = {"type": "forces", "libs": ['"libforces.so"'], "patches": own, **common}
-        functions[RESIDUALS] = {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],
-                                "writeControl": "timeStep", "writeInterval": 1, "fields": fields}
-        if y_plus:
-            functions[YPLUS] = {"type": "yPlus", "libs": ['"libfieldFunctionObjects.so"'],
-                                "writeControl": "writeTime", "log": False}
-        d["functions"] = functions
+    functions = {STOP_REQUEST: stop_request_function(),
+                 FORCES: {"type": "forces", "libs": ['"libforces.so"'], "patches": patches, **common}}
+    for name, own in parts.items():
+        functions[f"{FORCES}_{name}"] = {"type": "forces", "libs": ['"libforces.so"'], "patches": own, **common}
+    functions[RESIDUALS] = {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],
+                            "writeControl": "timeStep", "writeInterval": 1, "fields": fields}
+    if y_plus:
+        functions[YPLUS] = {"type": "yPlus", "libs": ['"libfieldFunctionObjects.so"'],
+                            "writeControl": "writeTime", "log": False}
+    write_control(case, application, max_iterations, time_step_s, functions)
 
 
 def _write_control(case: Path, spec: RotorSpec, patches: list[str], parts_of: list[str], tip: float) -> None:
@@ -636,55 +545,4 @@ def _write_fields(case: Path, spec: RotorSpec, tip: float, patches: list[str], f
         nut_wall = "nutkWallFunction"
     fields["nut"] = ("volScalarField", [0, 2, -1, 0, 0, 0, 0], 0.0, {
         "outer": {"type": "calculated", "value": 0.0}, **on_walls({"type": nut_wall, "value": 0.0})})
-    for name, (class_name, dims, internal, boundary) in fields.items():
-        with FoamFieldFile(case / "0" / name) as f:
-            f["dimensions"] = FoamFile.DimensionSet(*dims)
-            f["internalField"] = internal
-            f["boundaryField"] = boundary
-            f.class_ = class_name
-
-
-def write_allrun(case: Path, steps: list[tuple[str, list[str]]], what: str) -> None:
-    """``Allrun`` (the steps with plain OpenFOAM, each logged) and ``Allclean``."""
-    lines = [
-        "#!/usr/bin/env bash",
-        f"# Runs this case with plain OpenFOAM: {what}.",
-        "# Each step logs to log.<step>; the script stops at the first failure.",
-        "set -euo pipefail",
-        'cd "$(dirname "$0")"',
-        "# Debian's OpenFOAM finds its etc files through WM_PROJECT_DIR.",
-        'if [ -z "${WM_PROJECT_DIR:-}" ] && [ -d /usr/share/openfoam ]; then export WM_PROJECT_DIR=/usr/share/openfoam; fi',
-        'mpi_flags=""',
-        'if [ "$(id -u)" -eq 0 ]; then mpi_flags="--allow-run-as-root"; fi',
-        "run() {",
-        '    local name=$1; shift',
-        '    echo "running $name"',
-        '    "$@" > "log.$name" 2>&1 || { echo "$name failed: see log.$name" >&2; exit 1; }',
-        "}",
-    ]
-    for name, cmd in steps:
-        if cmd[0] == "mpirun":
-            cmd = ["mpirun", "$mpi_flags", "--oversubscribe", "-x", "WM_PROJECT_DIR"] + cmd[1:]
-        lines.append(f"run {name} {' '.join(cmd)}")
-        if name == "checkMesh":
-            lines.append('if grep -q "Failed [1-9][0-9]* mesh checks" log.checkMesh; then '
-                         'echo "checkMesh reports failed mesh checks: see log.checkMesh" >&2; exit 1; fi')
-    allrun = case / "Allrun"
-    allrun.write_text("\n".join(lines) + "\n")
-    allrun.chmod(0o755)
-    clean = [
-        "#!/usr/bin/env bash",
-        "# Removes everything Allrun made, leaving the case as written.",
-        "set -euo pipefail",
-        'cd "$(dirname "$0")"',
-        "rm -rf constant/polyMesh constant/extendedFeatureEdgeMesh constant/triSurface/*.eMesh",
-        "rm -rf processor* postProcessing log.* status.json plots",
-        "find . -maxdepth 1 -regextype posix-extended -regex './[0-9.eE+-]+' ! -name 0 -exec rm -rf {} +",
-    ]
-    allclean = case / "Allclean"
-    allclean.write_text("\n".join(clean) + "\n")
-    allclean.chmod(0o755)
-
-
-def _write_scripts(case: Path, spec: RotorSpec) -> None:
-    write_allrun(case, rotor_steps(spec.n_procs, spec.mesh.solver), "meshing with the rotating zone, mesh check, solver")
+    write_fields(case, fields)

@@ -52,8 +52,9 @@ from cfd_cases.plots import convergence_plot
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, StopRule, read_case_record
 from cfd_cases.spec import SOLVERS, decomposition
 from cfd_cases.stopping import RuleVerdict, rule_verdict
-from cfd_cases.writer import (COEFFS, FORCES, MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT,
-                              case_steps, solve_steps)
+from cfd_cases.case_files import solve_steps
+from cfd_cases.writer import (COEFFS, FORCES, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT, TUNNEL_MESH_STEPS,
+                              case_steps)
 from geomtools.errors import MissingComponent
 from geomtools.processes import Interrupted, StallBound, Supervised
 from geomtools.records import RecordFileError
@@ -315,7 +316,7 @@ class _TorqueTail(_CdTail):
 
 
 #: Meshing steps of any case: the tunnel's and ``topoSet`` (a zone made by hand).
-MESHING = frozenset({step for step, _ in MESH_STEPS} | {"topoSet"})
+MESHING = frozenset({step for step, _ in TUNNEL_MESH_STEPS} | {"topoSet"})
 
 
 def is_solver_step(name: str) -> bool:

@@ -16,22 +16,22 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 import trimesh
-from foamlib import FoamFieldFile, FoamFile
 
+from cfd_cases.case_files import (case_record, claim_case_folder, solve_steps, vector, write_block_mesh,
+                                  write_control, write_decomposition, write_feature_extract, write_fields,
+                                  write_numerics, write_physics, write_scripts, write_snappy)
 from cfd_cases.intersections import crossing_faces
 from cfd_cases.symmetry import AXES, Symmetry, symmetry_of, turned
-from cfd_cases.records import CASE_FILE, CASE_KIND, CASE_SCHEMA, STATUS_FILE
-from cfd_cases.spec import (NU_AIR_M2_PER_S, OMEGA_MODELS, RHO_AIR_KG_PER_M3, SOLVERS, CfdCaseSpec,
-                             decomposition)
+from cfd_cases.records import CASE_FILE, CASE_KIND, CASE_SCHEMA, MESH_STUDY_FILE, STATUS_FILE
+from cfd_cases.spec import NU_AIR_M2_PER_S, OMEGA_MODELS, RHO_AIR_KG_PER_M3, SOLVERS, CfdCaseSpec
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.export import write_stl
 from geomtools.meshcheck import as_stored, check_mesh
-from geomtools.outdir import OutputKind, claim_folder, remove_stale
+from geomtools.outdir import OutputKind, remove_stale
 from geomtools.records import write_record
 from geomtools.solids import from_arrays
 
@@ -40,8 +40,6 @@ FORCES = "forces"
 COEFFS = "forceCoeffs"
 RESIDUALS = "solverInfo"
 YPLUS = "yPlus"
-#: The C_d stopping rule, as ``case.json`` names it: the runner applies it
-#: (:mod:`cfd_cases.stopping`); it is no function object of the case.
 #: The function object that ends the solver on request: OpenFOAM's
 #: ``abort``, whose master rank looks for :data:`STOP_REQUEST_FILE` in the
 #: case folder at the end of every iteration and broadcasts what it found,
@@ -60,9 +58,10 @@ def stop_request_function() -> dict:
     return {"type": "abort", "libs": ['"libutilityFunctionObjects.so"'],
             "file": f'"$FOAM_CASE/{STOP_REQUEST_FILE}"', "action": "writeNow"}
 
-#: The steps of a case, in order: (log name, command). ``{np}`` marks the
-#: solver's MPI width.  Allrun and the runner both follow this list.
-MESH_STEPS = [
+
+#: The meshing steps of a tunnel case, in order: (log name, command).
+#: Allrun and the runner both follow this list, then :func:`~cfd_cases.case_files.solve_steps`.
+TUNNEL_MESH_STEPS = [
     ("blockMesh", ["blockMesh"]),
     ("surfaceFeatureExtract", ["surfaceFeatureExtract"]),
     ("snappyHexMesh", ["snappyHexMesh", "-overwrite"]),
@@ -70,17 +69,9 @@ MESH_STEPS = [
 ]
 
 
-def solve_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list[str]]]:
-    """Solver steps: serial, or decompose / mpirun / reconstruct (``solver`` of :data:`cfd_cases.spec.SOLVERS`)."""
-    if n_procs == 1:
-        return [(solver, [solver])]
-    return [("decomposePar", ["decomposePar", "-force"]),
-            (solver, ["mpirun", "-np", str(n_procs), solver, "-parallel"]),
-            ("reconstructPar", ["reconstructPar", "-latestTime"])]
-
-
 def case_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list[str]]]:
-    return MESH_STEPS + solve_steps(n_procs, solver)
+    """The steps of a tunnel case, in order (``solver`` serial or on ``n_procs`` ranks)."""
+    return TUNNEL_MESH_STEPS + solve_steps(n_procs, solver)
 
 
 #: What :func:`write_case` writes at the top of a case folder.
@@ -113,7 +104,7 @@ class CaseFolderKind(OutputKind):
 CASE_FOLDER = CaseFolderKind(
     what="CFD case folder",
     records=(CASE_FILE,),
-    owned=(*WRITTEN, STATUS_FILE, "postProcessing", "plots", *STEP_LOGS, "mesh_study.json",
+    owned=(*WRITTEN, STATUS_FILE, "postProcessing", "plots", *STEP_LOGS, MESH_STUDY_FILE,
            "mesh_study.png", "study_inputs.json"),
 )
 
@@ -133,13 +124,6 @@ class BodyInfo:
     projected_area_m2: float
     volume_m3: float
     faces: int
-
-
-def _aerotail_version() -> str:
-    try:
-        return metadata.version("aerotail")
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def check_body(mesh_m: trimesh.Trimesh, spec: CfdCaseSpec) -> BodyInfo:
@@ -183,10 +167,6 @@ def check_body(mesh_m: trimesh.Trimesh, spec: CfdCaseSpec) -> BodyInfo:
                     faces=int(len(mesh_m.faces)))
 
 
-def _vector(v) -> list[float]:
-    return [float(x) for x in v]
-
-
 def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: bool = False) -> Path:
     """Write the case for ``spec`` with ``body_m`` (metres) into ``out_dir``.
 
@@ -216,31 +196,20 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
         body_m = turned(body_m, symmetry)
         info = replace(info, bounds_m=np.asarray(body_m.bounds))
     geometry = _tunnel(spec, info, symmetry)
-    case = Path(out_dir)
-    try:
-        holds_case = (case / CASE_FILE).is_file()
-    except OSError:
-        holds_case = False  # a name too long, say: claim_folder says what is wrong
-    if holds_case and not overwrite:
-        raise InvalidDesign("out", f"{case} holds a CFD case already ({CASE_FILE}); choose another "
-                                   "folder or overwrite it (--overwrite)")
-    case = claim_folder(case, CASE_FOLDER, overwrite=overwrite)
-    for sub in ("0", "constant/triSurface", "system"):
-        (case / sub).mkdir(parents=True, exist_ok=True)
+    case = claim_case_folder(out_dir, CASE_FOLDER, overwrite, ("0", "constant/triSurface", "system"))
     write_stl(body_m, case / "constant" / "triSurface" / "body.stl", unit="m")
 
-    _write_block_mesh(case, spec, geometry)
-    _write_feature_extract(case)
-    _write_snappy(case, spec, info, geometry)
-    _write_physics(case, spec.mesh)
-    _write_numerics(case, spec.mesh)
+    steps = case_steps(spec.n_procs, spec.mesh.solver)
+    _write_block_mesh(case, geometry)
+    write_feature_extract(case, ["body.stl"])
+    _write_snappy(case, spec, geometry)
+    write_physics(case, NU_AIR_M2_PER_S, spec.mesh.turbulence_model)
+    write_numerics(case, spec.mesh)
     _write_control(case, spec, info, symmetry)
-    _write_decomposition(case, spec)
+    write_decomposition(case, spec.n_procs)
     _write_fields(case, spec, symmetry)
-    _write_scripts(case, spec)
-    record = {
-        "kind": CASE_KIND,
-        "aerotail_version": _aerotail_version(),
+    write_scripts(case, steps, "meshing, mesh check, solver")
+    record = case_record(CASE_KIND, {
         "inputs": spec.to_record(),
         "design": spec.design,
         "body": {"file": "constant/triSurface/body.stl", "unit": "m", "faces": info.faces,
@@ -254,8 +223,8 @@ def write_case(spec: CfdCaseSpec, body_m: trimesh.Trimesh, out_dir, overwrite: b
         "symmetry": symmetry.to_record(),
         "function_objects": {"forces": FORCES, "coefficients": COEFFS, "residuals": RESIDUALS,
                              "y_plus": YPLUS},
-        "steps": [[name, cmd] for name, cmd in case_steps(spec.n_procs, spec.mesh.solver)],
-    }
+        "steps": [[name, cmd] for name, cmd in steps],
+    })
     remove_stale(case, CASE_FOLDER, WRITTEN)
     write_record(case / CASE_FILE, CASE_SCHEMA, record)
     return case
@@ -302,147 +271,34 @@ def _tunnel(spec: CfdCaseSpec, info: BodyInfo, symmetry: Symmetry) -> dict:
             "wake_max_m": wake_hi, "location_in_mesh_m": inside, "symmetry_planes": list(symmetry.planes)}
 
 
-def _header(path: Path) -> FoamFile:
-    """A new dictionary file; foamlib writes its FoamFile header."""
-    return FoamFile(path)
-
-
-def _write_block_mesh(case: Path, spec: CfdCaseSpec, g: dict) -> None:
+def _write_block_mesh(case: Path, g: dict) -> None:
     (x0, y0, z0), (x1, y1, z1) = g["min_m"], g["max_m"]
     vertices = [[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
                 [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]]
-    with _header(case / "system" / "blockMeshDict") as d:
-        d["scale"] = 1
-        d["vertices"] = [_vector(v) for v in vertices]
-        d["blocks"] = ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [int(c) for c in g["cells"]],
-                       "simpleGrading", [1, 1, 1]]
-        d["edges"] = []
-        # The faces at y min, x max, y max and x min; a cut plane's face is the symmetry patch.
-        walls = {"y": [0, 1, 5, 4], "x+": [1, 2, 6, 5], "y+": [2, 3, 7, 6], "x": [3, 0, 4, 7]}
-        cut = [walls[name] for name in g["symmetry_planes"]]
-        sides = [face for name, face in walls.items() if name not in g["symmetry_planes"]]
-        d["boundary"] = [
-            ("inlet", {"type": "patch", "faces": [[0, 3, 2, 1]]}),
-            ("outlet", {"type": "patch", "faces": [[4, 5, 6, 7]]}),
-            ("sides", {"type": "patch", "faces": sides}),
-            *([("symmetry", {"type": "symmetry", "faces": cut})] if cut else []),
-        ]
-        d["mergePatchPairs"] = []
+    # The faces at y min, x max, y max and x min; a cut plane's face is the symmetry patch.
+    walls = {"y": [0, 1, 5, 4], "x+": [1, 2, 6, 5], "y+": [2, 3, 7, 6], "x": [3, 0, 4, 7]}
+    cut = [walls[name] for name in g["symmetry_planes"]]
+    sides = [face for name, face in walls.items() if name not in g["symmetry_planes"]]
+    write_block_mesh(
+        case, [vector(v) for v in vertices],
+        ["hex", [0, 1, 2, 3, 4, 5, 6, 7], [int(c) for c in g["cells"]], "simpleGrading", [1, 1, 1]],
+        [("inlet", {"type": "patch", "faces": [[0, 3, 2, 1]]}),
+         ("outlet", {"type": "patch", "faces": [[4, 5, 6, 7]]}),
+         ("sides", {"type": "patch", "faces": sides}),
+         *([("symmetry", {"type": "symmetry", "faces": cut})] if cut else [])])
 
 
-def _write_feature_extract(case: Path) -> None:
-    with _header(case / "system" / "surfaceFeatureExtractDict") as d:
-        d["body.stl"] = {
-            "extractionMethod": "extractFromSurface",
-            "extractFromSurfaceCoeffs": {"includedAngle": 150},
-            "subsetFeatures": {"nonManifoldEdges": False, "openEdges": True},
-            "writeObj": False,
-        }
-
-
-def _write_snappy(case: Path, spec: CfdCaseSpec, info: BodyInfo, g: dict) -> None:
+def _write_snappy(case: Path, spec: CfdCaseSpec, g: dict) -> None:
     m = spec.mesh
-    with _header(case / "system" / "snappyHexMeshDict") as d:
-        d["castellatedMesh"] = True
-        d["snap"] = True
-        d["addLayers"] = m.wall_layers > 0
-        d["geometry"] = {
-            "body": {"type": "triSurfaceMesh", "file": '"body.stl"'},
-            "wake": {"type": "searchableBox", "min": _vector(g["wake_min_m"]), "max": _vector(g["wake_max_m"])},
-        }
-        d["castellatedMeshControls"] = {
-            "maxLocalCells": 5_000_000,
-            "maxGlobalCells": 20_000_000,
-            "minRefinementCells": 0,
-            "maxLoadUnbalance": 0.10,
-            "nCellsBetweenLevels": m.cells_between_levels,
-            "features": [{"file": '"body.eMesh"', "level": m.surface_level}],
-            "refinementSurfaces": {"body": {"level": [m.surface_level, m.surface_level],
-                                            "patchInfo": {"type": "wall"}}},
-            "resolveFeatureAngle": 30,
-            "refinementRegions": {"wake": {"mode": "inside", "levels": [[1e15, m.wake_level]]}},
-            "locationInMesh": _vector(g["location_in_mesh_m"]),
-            "allowFreeStandingZoneFaces": True,
-        }
-        d["snapControls"] = {"nSmoothPatch": 3, "tolerance": 2.0, "nSolveIter": 100, "nRelaxIter": 5,
-                             "nFeatureSnapIter": 10, "implicitFeatureSnap": False,
-                             "explicitFeatureSnap": True, "multiRegionFeatureSnap": False}
-        layers = {"body": {"nSurfaceLayers": m.wall_layers}} if m.wall_layers else {}
-        d["addLayersControls"] = {"relativeSizes": True, "layers": layers, "expansionRatio": 1.2,
-                                  "finalLayerThickness": 0.4, "minThickness": 0.05, "nGrow": 0,
-                                  "featureAngle": 60, "nRelaxIter": 3, "nSmoothSurfaceNormals": 1,
-                                  "nSmoothNormals": 3, "nSmoothThickness": 10, "maxFaceThicknessRatio": 0.5,
-                                  "maxThicknessToMedialRatio": 0.3, "minMedialAxisAngle": 90,
-                                  "nBufferCellsNoExtrude": 0, "nLayerIter": 50}
-        # Boundary faces are held to checkMesh's skewness limit, not snappy's
-        # usual 20: both measure a boundary face's skewness the same way, but
-        # checkMesh fails any face above 4, internal or not.  At 20, feature
-        # snapping left a body face of rig design e.1 at 7.7 (whole tunnel)
-        # and one of e.2 at 4.4 (half tunnel), which checkMesh then failed;
-        # at 4 snappy scales back the snap of those few faces, and the
-        # hemisphere's and the plate's meshes are unchanged to the byte.
-        d["meshQualityControls"] = {"maxNonOrtho": 65, "maxBoundarySkewness": 4, "maxInternalSkewness": 4,
-                                    "maxConcave": 80, "minVol": 1e-15, "minTetQuality": 1e-15,
-                                    "minArea": -1, "minTwist": 0.02, "minDeterminant": 0.001,
-                                    "minFaceWeight": 0.05, "minVolRatio": 0.01, "minTriangleTwist": -1,
-                                    "nSmoothScale": 4, "errorReduction": 0.75,
-                                    "relaxed": {"maxNonOrtho": 75}}
-        d["mergeTolerance"] = 1e-6
-
-
-def _write_physics(case: Path, mesh) -> None:
-    with _header(case / "constant" / "transportProperties") as d:
-        d["transportModel"] = "Newtonian"
-        d["nu"] = NU_AIR_M2_PER_S
-    with _header(case / "constant" / "turbulenceProperties") as d:
-        d["simulationType"] = "RAS"
-        d["RAS"] = {"RASModel": mesh.turbulence_model, "turbulence": True, "printCoeffs": True}
-
-
-def _write_numerics(case: Path, mesh) -> None:
-    """fvSchemes and fvSolution: SIMPLEC for the steady solver; for the
-    transient one, second-order backward time stepping and PIMPLE with two
-    outer correctors (the same spatial schemes either way)."""
-    turbulence = "omega" if mesh.turbulence_model in OMEGA_MODELS else "epsilon"
-    with _header(case / "system" / "fvSchemes") as d:
-        d["ddtSchemes"] = {"default": "backward" if mesh.transient else "steadyState"}
-        d["gradSchemes"] = {"default": ("Gauss", "linear"), "grad(U)": ("cellLimited", "Gauss", "linear", 1)}
-        # "bounded" removes the continuity error of a steady run; not for a transient one.
-        bounded = () if mesh.transient else ("bounded",)
-        d["divSchemes"] = {
-            "default": "none",
-            "div(phi,U)": (*bounded, "Gauss", "linearUpwind", "grad(U)"),
-            "div(phi,k)": (*bounded, "Gauss", "upwind"),
-            f"div(phi,{turbulence})": (*bounded, "Gauss", "upwind"),
-            "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear"),
-        }
-        d["laplacianSchemes"] = {"default": ("Gauss", "linear", "limited", "corrected", 0.33)}
-        d["interpolationSchemes"] = {"default": "linear"}
-        d["snGradSchemes"] = {"default": ("limited", "corrected", 0.33)}
-        d["wallDist"] = {"method": "meshWave"}
-    fields = f'"(U|k|{turbulence})"'
-    with _header(case / "system" / "fvSolution") as d:
-        if mesh.transient:
-            d["solvers"] = {
-                "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0.01},
-                "pFinal": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-6, "relTol": 0},
-                f'"(U|k|{turbulence})Final"': {"solver": "smoothSolver", "smoother": "symGaussSeidel",
-                                                "tolerance": 1e-7, "relTol": 0},
-                fields: {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-7,
-                         "relTol": 0.1},
-            }
-            d["PIMPLE"] = {"nOuterCorrectors": 2, "nCorrectors": 2, "nNonOrthogonalCorrectors": 0,
-                           "consistent": True}
-            d["relaxationFactors"] = {"equations": {'".*"': 1}}
-            return
-        d["solvers"] = {
-            "p": {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": 1e-7, "relTol": 0.05},
-            fields: {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-8, "relTol": 0.1},
-        }
-        d["SIMPLE"] = {"nNonOrthogonalCorrectors": 0, "consistent": True,
-                       "residualControl": {"p": 1e-6, "U": 1e-7, f'"(k|{turbulence})"': 1e-7}}
-        d["relaxationFactors"] = {"equations": {"U": mesh.relaxation_u,
-                                                f'"(k|{turbulence})"': mesh.relaxation_turbulence}}
+    write_snappy(
+        case, m,
+        geometry={"body": {"type": "triSurfaceMesh", "file": '"body.stl"'},
+                  "wake": {"type": "searchableBox", "min": vector(g["wake_min_m"]), "max": vector(g["wake_max_m"])}},
+        features=[{"file": '"body.eMesh"', "level": m.surface_level}],
+        surfaces={"body": {"level": [m.surface_level, m.surface_level], "patchInfo": {"type": "wall"}}},
+        regions={"wake": {"mode": "inside", "levels": [[1e15, m.wake_level]]}},
+        location_m=g["location_in_mesh_m"],
+        layers={"body": {"nSurfaceLayers": m.wall_layers}} if m.wall_layers else {})
 
 
 def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symmetry) -> None:
@@ -461,46 +317,26 @@ def _write_control(case: Path, spec: CfdCaseSpec, info: BodyInfo, symmetry: Symm
     """
     m = spec.mesh
     centre = 0.5 * (info.bounds_m[0] + info.bounds_m[1])
-    common = {"patches": ["body"], "rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": _vector(centre),
+    common = {"patches": ["body"], "rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": vector(centre),
               "writeControl": "timeStep", "writeInterval": 1, "log": False}
-    with _header(case / "system" / "controlDict") as d:
-        d["application"] = m.solver
-        d["startFrom"] = "latestTime"
-        d["startTime"] = 0
-        d["stopAt"] = "endTime"
-        step = spec.time_step_s or 1
-        d["endTime"] = m.max_iterations * step
-        d["deltaT"] = step
-        d["writeControl"] = "timeStep"
-        d["writeInterval"] = m.max_iterations
-        d["purgeWrite"] = 1
-        d["writeFormat"] = "ascii"
-        d["writePrecision"] = 8
-        d["writeCompression"] = False
-        d["timeFormat"] = "general"
-        d["timePrecision"] = 8
-        d["runTimeModifiable"] = False
-        d["functions"] = {
-            STOP_REQUEST: stop_request_function(),
-            FORCES: {"type": "forces", "libs": ['"libforces.so"'], **common},
-            COEFFS: {"type": "forceCoeffs", "libs": ['"libforces.so"'], **common,
-                     "liftDir": [0.0, 1.0, 0.0], "dragDir": [0.0, 0.0, 1.0], "pitchAxis": [1.0, 0.0, 0.0],
-                     "magUInf": spec.speed_m_per_s, "lRef": spec.ref_length_m,
-                     # The computed part of a cut body has its share of the frontal area.
-                     "Aref": spec.frontal_area_m2 / symmetry.factor},
-            RESIDUALS: {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],
-                        "writeControl": "timeStep", "writeInterval": 1,
-                        "fields": ["p", "U", "k", "omega" if m.turbulence_model in OMEGA_MODELS else "epsilon"]},
-            YPLUS: {"type": "yPlus", "libs": ['"libfieldFunctionObjects.so"'], "writeControl": "writeTime",
-                    "log": False},
-        }
-
-
-def _write_decomposition(case: Path, spec: CfdCaseSpec) -> None:
-    with _header(case / "system" / "decomposeParDict") as d:
-        d["numberOfSubdomains"] = spec.n_procs
-        d["method"] = "hierarchical"
-        d["coeffs"] = {"n": list(decomposition(spec.n_procs)), "order": "xyz"}
+    m = spec.mesh
+    centre = 0.5 * (info.bounds_m[0] + info.bounds_m[1])
+    common = {"patches": ["body"], "rho": "rhoInf", "rhoInf": RHO_AIR_KG_PER_M3, "CofR": vector(centre),
+              "writeControl": "timeStep", "writeInterval": 1, "log": False}
+    write_control(case, m.solver, m.max_iterations, spec.time_step_s or 1, {
+        STOP_REQUEST: stop_request_function(),
+        FORCES: {"type": "forces", "libs": ['"libforces.so"'], **common},
+        COEFFS: {"type": "forceCoeffs", "libs": ['"libforces.so"'], **common,
+                 "liftDir": [0.0, 1.0, 0.0], "dragDir": [0.0, 0.0, 1.0], "pitchAxis": [1.0, 0.0, 0.0],
+                 "magUInf": spec.speed_m_per_s, "lRef": spec.ref_length_m,
+                 # The computed part of a cut body has its share of the frontal area.
+                 "Aref": spec.frontal_area_m2 / symmetry.factor},
+        RESIDUALS: {"type": "solverInfo", "libs": ['"libutilityFunctionObjects.so"'],
+                    "writeControl": "timeStep", "writeInterval": 1,
+                    "fields": ["p", "U", "k", "omega" if m.turbulence_model in OMEGA_MODELS else "epsilon"]},
+        YPLUS: {"type": "yPlus", "libs": ['"libfieldFunctionObjects.so"'], "writeControl": "writeTime",
+                "log": False},
+    })
 
 
 def _write_fields(case: Path, spec: CfdCaseSpec, symmetry: Symmetry) -> None:
@@ -547,52 +383,4 @@ def _write_fields(case: Path, spec: CfdCaseSpec, symmetry: Symmetry) -> None:
         "sides": {"type": "slip"},
         "body": {"type": nut_wall, "value": 0.0},
     })
-    for name, (class_name, dims, internal, boundary) in fields.items():
-        if symmetry.planes:
-            boundary = {**boundary, "symmetry": {"type": "symmetry"}}
-        with FoamFieldFile(case / "0" / name) as f:
-            f["dimensions"] = FoamFile.DimensionSet(*dims)
-            f["internalField"] = internal
-            f["boundaryField"] = boundary
-            f.class_ = class_name
-
-
-def _write_scripts(case: Path, spec: CfdCaseSpec) -> None:
-    lines = [
-        "#!/usr/bin/env bash",
-        "# Runs this case with plain OpenFOAM: meshing, mesh check, solver.",
-        "# Each step logs to log.<step>; the script stops at the first failure.",
-        "set -euo pipefail",
-        'cd "$(dirname "$0")"',
-        "# Debian's OpenFOAM finds its etc files through WM_PROJECT_DIR.",
-        'if [ -z "${WM_PROJECT_DIR:-}" ] && [ -d /usr/share/openfoam ]; then export WM_PROJECT_DIR=/usr/share/openfoam; fi',
-        'mpi_flags=""',
-        'if [ "$(id -u)" -eq 0 ]; then mpi_flags="--allow-run-as-root"; fi',
-        "run() {",
-        '    local name=$1; shift',
-        '    echo "running $name"',
-        '    "$@" > "log.$name" 2>&1 || { echo "$name failed: see log.$name" >&2; exit 1; }',
-        "}",
-    ]
-    for name, cmd in case_steps(spec.n_procs, spec.mesh.solver):
-        if cmd[0] == "mpirun":
-            cmd = ["mpirun", "$mpi_flags", "--oversubscribe", "-x", "WM_PROJECT_DIR"] + cmd[1:]
-        lines.append(f"run {name} {' '.join(cmd)}")
-        if name == "checkMesh":
-            lines.append('if grep -q "Failed [1-9][0-9]* mesh checks" log.checkMesh; then '
-                         'echo "checkMesh reports failed mesh checks: see log.checkMesh" >&2; exit 1; fi')
-    allrun = case / "Allrun"
-    allrun.write_text("\n".join(lines) + "\n")
-    allrun.chmod(0o755)
-    clean = [
-        "#!/usr/bin/env bash",
-        "# Removes everything Allrun made, leaving the case as written.",
-        "set -euo pipefail",
-        'cd "$(dirname "$0")"',
-        "rm -rf constant/polyMesh constant/extendedFeatureEdgeMesh constant/triSurface/body.eMesh",
-        "rm -rf processor* postProcessing log.* status.json plots",
-        "find . -maxdepth 1 -regextype posix-extended -regex './[0-9.eE+-]+' ! -name 0 -exec rm -rf {} +",
-    ]
-    allclean = case / "Allclean"
-    allclean.write_text("\n".join(clean) + "\n")
-    allclean.chmod(0o755)
+    write_fields(case, fields, {"symmetry": {"type": "symmetry"}} if symmetry.planes else None)
