@@ -29,7 +29,7 @@ from cfd_cases.records import CaseStatus
 from cfd_cases.results import case_result
 from cfd_cases.runner import is_solver_step, run_case
 from cfd_cases.spec import CfdCaseSpec, preset
-from cfd_cases.writer import MESH_STEPS, write_case
+from cfd_cases.writer import TUNNEL_MESH_STEPS, write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 
 #: The two set-ups: name and overrides of the ci preset.
@@ -47,8 +47,8 @@ def run_setup(name: str, overrides: dict, built, cores: int, folder: Path) -> di
     wall = time.perf_counter() - t0
     status = CaseStatus.from_record(case)
     steps = status.step_seconds
-    meshing = sum(steps.get(s, 0.0) for s, _ in MESH_STEPS)
-    solving = sum(seconds for s, seconds in steps.items() if s not in {m for m, _ in MESH_STEPS})
+    meshing = sum(steps.get(s, 0.0) for s, _ in TUNNEL_MESH_STEPS)
+    solving = sum(seconds for s, seconds in steps.items() if s not in {m for m, _ in TUNNEL_MESH_STEPS})
     return {"name": name, "status": outcome.status, "cells": result["cells"], "mesh_s": meshing,
             "solve_s": solving, "iterations": result["iterations"], "cd": result.get("cd"),
             "cd_uncertainty": result.get("cd_uncertainty"), "wall_s": wall,

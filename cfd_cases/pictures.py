@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import numbers
 import os
-import re
 import threading
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,8 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from cfd_cases.records import CASE_FILE
+from cfd_cases.tables import TIME_FOLDER
 from geomtools.errors import AerotailError, InvalidDesign, MissingComponent
 from geomtools.records import Fields, read_json
+from geomtools.render import off_screen, save_png
 
 __all__ = ["ACROSS_DI_PNG", "CaseNotSolved", "ON_FACE_TOL", "ROTATION_PLANE_PNG", "SIZE_PX", "latest_time",
            "plane_axes", "rotor_pictures", "slice_picture"]
@@ -61,8 +62,6 @@ _ON_AXIS_TIPS = 1e-6
 ON_FACE_TOL = 1e-6
 #: Fill of a body's section where the plane cuts it.
 _SECTION_COLOUR = "#a0a0a0"
-
-_TIME_FOLDER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 #: VTK's renderers are not thread-safe, and the runner works on several
 #: cases at once with ``--jobs``: one picture is drawn at a time.
@@ -105,7 +104,7 @@ def latest_time(case_dir) -> str:
     case = Path(case_dir)
     if not case.is_dir():
         raise CaseNotSolved(case, "no such case folder")
-    times = [(float(p.name), p.name) for p in case.iterdir() if p.is_dir() and _TIME_FOLDER.match(p.name)]
+    times = [(float(p.name), p.name) for p in case.iterdir() if p.is_dir() and TIME_FOLDER.match(p.name)]
     solved = [item for item in times if item[0] > 0]
     if solved:
         return max(solved)[1]
@@ -337,7 +336,7 @@ def _draw(flow: _Flow, plane: _Plane, out_png, title: str) -> Path:
     decimals = _decimals(top)
     with _DRAWING:
         plotter = pv.Plotter(off_screen=True, window_size=list(SIZE_PX))
-        try:
+        with off_screen(plotter):
             plotter.set_background("white")
             plotter.add_mesh(flat, scalars=label, cmap="viridis", clim=[0.0, top if top > 0 else 1.0],
                              show_edges=False, lighting=False,
@@ -383,16 +382,7 @@ def _draw(flow: _Flow, plane: _Plane, out_png, title: str) -> Path:
             plotter.camera.up = (0.0, 1.0, 0.0)
             plotter.camera.parallel_scale = scale
             plotter.camera.clipping_range = (0.1 * half, 30.0 * half)
-            out = Path(out_png)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            plotter.screenshot(str(out))
-        except RuntimeError as exc:
-            raise MissingComponent(
-                f"off-screen rendering failed ({exc}); install an OpenGL runtime "
-                "(Debian: libegl1 libgl1 libosmesa6)") from exc
-        finally:
-            plotter.close()
-    return out
+            return save_png(plotter, out_png)
 
 
 def slice_picture(case_dir, origin_m, normal, out_png, *, title: str = "", field: str = "U",

@@ -59,6 +59,7 @@ from geomtools.errors import AerotailError
 __all__ = [
     "COMPONENTS",
     "TABLE_PREFERENCE",
+    "TIME_FOLDER",
     "ColumnNotFound",
     "ForceFileError",
     "Series",
@@ -83,7 +84,8 @@ _MISSING = frozenset({"N/A", "n/a"})
 _HEADER_VALUE = re.compile(r"^\s*#\s*([^:]*?)\s*:\s*(.*?)\s*$")
 _DATA_TOKEN = re.compile(r"[()]|[^\s(),]+")
 _NAME_SUFFIX = re.compile(r"\(([^\s(),]+)\)")
-_TIME_FOLDER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+#: The name of an OpenFOAM time folder (``0``, ``40``, ``1e-05``).
+TIME_FOLDER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 _PART = re.compile(r"^(?P<stem>.+?)(?:_(?P<suffix>\d+(?:\.\d*)?(?:[eE][-+]?\d+)?))?\.dat$")
 
 
@@ -472,7 +474,7 @@ def _object_files(case_dir, name: str, table: str | None, preference: Sequence[s
     root = function_object_dir(case_dir, name)
     if not root.is_dir():
         raise ForceFileError(root, None, f"no function object output folder (is {name!r} in controlDict?)")
-    folders = sorted((float(p.name), p) for p in root.iterdir() if p.is_dir() and _TIME_FOLDER.match(p.name))
+    folders = sorted((float(p.name), p) for p in root.iterdir() if p.is_dir() and TIME_FOLDER.match(p.name))
     if not folders:
         raise ForceFileError(root, None, "no time folder")
     by_folder = [_parts(folder) for _, folder in folders]

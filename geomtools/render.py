@@ -8,7 +8,8 @@ what to install.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +31,28 @@ class Shown:
     mesh: trimesh.Trimesh
     offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     opacity: float = 1.0
+
+
+@contextmanager
+def off_screen(plotter) -> Iterator:
+    """Close the pyvista ``plotter`` after the block; a failed off-screen render in
+    it (VTK's RuntimeError) raises :class:`MissingComponent` naming what to install."""
+    try:
+        yield plotter
+    except RuntimeError as exc:
+        raise MissingComponent(
+            f"off-screen rendering failed ({exc}); install an OpenGL runtime "
+            "(Debian: libegl1 libgl1 libosmesa6)") from exc
+    finally:
+        plotter.close()
+
+
+def save_png(plotter, path) -> Path:
+    """Save the pyvista ``plotter``'s picture as a PNG at ``path`` (its folder made); returns the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    plotter.screenshot(str(out))
+    return out
 
 
 def _polydata(mesh: trimesh.Trimesh, offset):
@@ -56,7 +79,7 @@ def render_parts(parts: Sequence[Shown], path, title: str = "", size_px=(1200, 8
     except ImportError as exc:
         raise MissingComponent(f"rendering needs pyvista ({exc}); install aerotail's dependencies") from exc
     plotter = pv.Plotter(off_screen=True, window_size=list(size_px))
-    try:
+    with off_screen(plotter):
         plotter.set_background("white")
         anchors, names, sizes = [], [], []
         for index, part in enumerate(parts):
@@ -78,13 +101,4 @@ def render_parts(parts: Sequence[Shown], path, title: str = "", size_px=(1200, 8
         plotter.camera.position = tuple(np.asarray(plotter.camera.focal_point) + 1000 * np.asarray(view))
         plotter.reset_camera()
         plotter.camera.zoom(1.35)
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        plotter.screenshot(str(out))
-    except RuntimeError as exc:
-        raise MissingComponent(
-            f"off-screen rendering failed ({exc}); install an OpenGL runtime "
-            "(Debian: libegl1 libgl1 libosmesa6)") from exc
-    finally:
-        plotter.close()
-    return out
+        return save_png(plotter, path)

@@ -45,7 +45,8 @@ from aerotail.cli._common import (
 from aerotail.cli.cfd_batch import collect_command, status_command, submit_command
 from aerotail.cli.cfd_design import read_design
 from aerotail.cli.cfd_rotor import rotor_case_command, tail_case_command
-from aerotail.cli.cfd_options import PathText, case_folder, count_help, count_type, path_kind, record_errors
+from aerotail.cli.cfd_options import (PathText, case_folder, count_help, count_type, parse_settings, path_kind,
+                                      record_errors)
 from cfd_cases.mesh_study import RATIO_RANGE, level_cases, run_mesh_study
 from cfd_cases.pictures import rotor_pictures
 from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
@@ -54,7 +55,7 @@ from cfd_cases.results import summary_line
 from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment,
                               run_case)
 from geomtools.processes import StallBound
-from cfd_cases.spec import CfdCaseSpec, is_case_name, parse_setting
+from cfd_cases.spec import CfdCaseSpec, is_case_name
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
 from geomtools.errors import AerotailError, MeshDefect
@@ -76,19 +77,6 @@ FIELD_TO_OPTION = {
 @click.group("cfd")
 def cfd_group():
     """OpenFOAM cases of drag inducers in a wind tunnel."""
-
-
-def _parse_settings(settings) -> dict:
-    """``--set NAME=VALUE`` items as typed overrides (the last of a name wins)."""
-    values = {}
-    for item in settings:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip():
-            fail("--set", item, "expected NAME=VALUE")
-        name = key.strip().replace("-", "_")
-        with design_errors({name: f"--set {name}"}):
-            values[name] = parse_setting(name, text)
-    return values
 
 
 @cfd_group.command("case")
@@ -132,7 +120,7 @@ def case_command(design_path, stl_path, stl_unit, frontal_area_m2, ref_length_m,
     """Write a complete OpenFOAM case for a design's body or any closed STL."""
     if (design_path is None) == (stl_path is None):
         fail("--design", None, "give exactly one of --design and --stl")
-    overrides = _parse_settings(settings)
+    overrides = parse_settings(settings)
     fields = {**FIELD_TO_OPTION, **{k: f"--set {k}" for k in overrides}}
     if symmetry is not None:
         overrides["symmetry"] = symmetry

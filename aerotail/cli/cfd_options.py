@@ -15,17 +15,17 @@ from pathlib import Path
 
 import click
 
-from aerotail.cli._common import fail, option_label
+from aerotail.cli._common import design_errors, fail, option_label
 from cfd_cases.mesh_study import LEVELS_RANGE
 from cfd_cases.records import CASE_FILE
 from cfd_cases.slurm import BATCH_FILE
 from cfd_cases.slurm import COUNT_RANGES as SLURM_RANGES
-from cfd_cases.spec import N_PROCS_RANGE
+from cfd_cases.spec import N_PROCS_RANGE, parse_setting
 from geomtools.export import StlFileError
 from geomtools.records import RecordFileError
 
 __all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder", "count_help", "count_type",
-           "output_file", "path_kind", "record_errors"]
+           "output_file", "parse_settings", "path_kind", "record_errors"]
 
 #: Ranges of the count options, ends included.  Cores of a case: the
 #: decomposition's limit (``cfd_cases.spec.N_PROCS_RANGE``); cases at once:
@@ -138,3 +138,16 @@ def output_file(label: str, path: Path) -> Path:
         if kind == "folder":
             break
     return path
+
+
+def parse_settings(settings) -> dict:
+    """``--set NAME=VALUE`` items as typed overrides (the last of a name wins)."""
+    values = {}
+    for item in settings:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            fail("--set", item, "expected NAME=VALUE")
+        name = key.strip().replace("-", "_")
+        with design_errors({name: f"--set {name}"}):
+            values[name] = parse_setting(name, text)
+    return values

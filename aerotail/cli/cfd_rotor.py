@@ -12,10 +12,10 @@ from __future__ import annotations
 import click
 
 from aerotail.cli._common import OUT_FOLDER, design_errors, emit, fail, json_option, quantity_option
-from aerotail.cli.cfd_options import PathText, count_help, count_type, path_kind, record_errors
+from aerotail.cli.cfd_options import PathText, count_help, count_type, parse_settings, path_kind, record_errors
 from cfd_cases.records import RotorRecord
 from cfd_cases.rotor import AXIS_VECTORS, RotorSpec, write_rotor_case, write_tail_case
-from cfd_cases.spec import is_case_name, parse_setting
+from cfd_cases.spec import is_case_name
 from cfd_cases.spec import preset as make_preset
 from drag_inducers.design_record import DesignRecord
 from geomtools.errors import MeshDefect
@@ -27,18 +27,6 @@ __all__ = ["rotor_case_command", "tail_case_command"]
 FIELD_TO_OPTION = {"omega": "--omega", "axis": "--axis", "ref_length_m": "--ref-length", "preset": "--preset",
                    "n_procs": "--np", "name": "--name", "out": "--out", "zone_radius_factor": "--zone-radius",
                    "box_factor": "--box", "zone_gap_factor": "--zone-gap"}
-
-
-def _settings(settings) -> dict:
-    values = {}
-    for item in settings:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip():
-            fail("--set", item, "expected NAME=VALUE")
-        name = key.strip().replace("-", "_")
-        with design_errors({name: f"--set {name}"}):
-            values[name] = parse_setting(name, text)
-    return values
 
 
 def _common(function):
@@ -82,7 +70,7 @@ def _case_name(name, out_dir) -> str:
 
 def _spec_options(name, omega_rad_per_s, preset, settings, zone_radius_factor, zone_gap_factor, box_factor,
                   n_procs) -> tuple[dict, dict]:
-    overrides = _settings(settings)
+    overrides = parse_settings(settings)
     fields = {**FIELD_TO_OPTION, **{k: f"--set {k}" for k in overrides}}
     with design_errors(fields):
         mesh = make_preset(preset, **overrides)

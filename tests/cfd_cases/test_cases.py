@@ -18,7 +18,7 @@ import pytest
 import trimesh
 from foamlib import FoamFile
 
-from cfd_cases.records import read_status
+from cfd_cases.records import CaseStatus
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, CfdCaseSpec, decomposition, preset
@@ -138,15 +138,15 @@ def hemisphere_run(hemisphere_case):
 
 def _assert_stop_recorded(case, outcome, cap):
     """The status names what ended the run, consistently with its state."""
-    status = read_status(case)
-    window = status["stop_window"]
+    status = CaseStatus.from_record(case)
+    window = status.stop_window
     if outcome.status == "converged":
-        assert status["stop_rule"] == "cd_settled" and window["met"], status
+        assert status.stop_rule == "cd_settled" and window["met"], status
         assert window["drift_bound"] <= window["tolerance"]
-        assert status["stop_iteration"] <= status["iterations"] < cap
+        assert status.stop_iteration <= status.iterations < cap
     else:
-        assert status["stop_rule"] == "iteration_cap" and not window["met"], status
-        assert status["iterations"] == status["stop_iteration"] == cap
+        assert status.stop_rule == "iteration_cap" and not window["met"], status
+        assert status.iterations == status.stop_iteration == cap
     return status
 
 
@@ -186,7 +186,7 @@ def test_plate_reproduces_its_mesh_study(tmp_path):
     # cores, C_d 1.1075.  Before the rule it read not_converged at the cap.
     assert outcome.status == "converged", outcome.reason
     status = _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
-    assert status["stop_rule"] == "cd_settled"
+    assert status.stop_rule == "cd_settled"
     cd = case_result(case)["cd"]
     # The ci level of the plate's mesh study read 1.1106 (README, CFD).
     assert cd == pytest.approx(STUDY_CD["plate"], rel=PRESET_CD_UNCERTAINTY["ci"])

@@ -4,7 +4,7 @@ Each design is built as the study builds it (the optimal frame of its rib
 count, :func:`drag_inducers.rig.rig_designs`), written through its design
 record and :func:`cfd_cases.writer.write_case`, and meshed with the real
 OpenFOAM: blockMesh, surfaceFeatureExtract, snappyHexMesh and checkMesh
-(:data:`cfd_cases.writer.MESH_STEPS`), judged by the runner's own rule
+(:data:`cfd_cases.writer.TUNNEL_MESH_STEPS`), judged by the runner's own rule
 for a failed step.  Nothing is solved.
 
 The regression this guards: with snappyHexMesh's ``maxBoundarySkewness`` at
@@ -23,7 +23,7 @@ import pytest
 from cfd_cases.results import mesh_summary
 from cfd_cases.runner import _step_failure, openfoam_available, openfoam_environment
 from cfd_cases.spec import CfdCaseSpec, preset
-from cfd_cases.writer import MESH_STEPS, write_case
+from cfd_cases.writer import TUNNEL_MESH_STEPS, write_case
 from drag_inducers.build import build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
 from drag_inducers.optimise import optimise_frames
@@ -63,7 +63,7 @@ def test_the_fixture_writes_every_rig_design(rig_cases):
 def test_rig_design_meshes_and_passes_checkmesh(rig_cases, name):
     case = rig_cases[name]
     env = openfoam_environment(1)
-    for step, cmd in MESH_STEPS:
+    for step, cmd in TUNNEL_MESH_STEPS:
         log = case / f"log.{step}"
         with log.open("w") as out:
             done = subprocess.run(cmd, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,

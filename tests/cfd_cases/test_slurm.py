@@ -24,7 +24,7 @@ import pytest
 from slurm_cluster import INSTALL_HINT, SlurmCluster, missing_daemons
 
 from cfd_cases.results import case_result
-from cfd_cases.records import read_status
+from cfd_cases.records import CaseStatus
 from cfd_cases.runner import run_case
 from cfd_cases.slurm import format_time_limit, parse_time_limit
 from cfd_cases.spec import CfdCaseSpec, preset
@@ -215,12 +215,12 @@ def test_a_batch_through_slurm_gives_the_local_runners_cd(cluster, tmp_path):
         assert column in rows["a.1"], column
     for outcome, case in zip(outcomes, local):
         assert outcome.status == "not_converged", outcome.reason
-        expected = read_status(case)
+        expected = CaseStatus.from_record(case)
         reference = case_result(case)
         row = rows[case.name]
         # Measured: identical to the last digit (serial, same mesh, same 20 iterations).
         assert abs(float(row["cd"]) - reference["cd"]) <= CD_REL_TOL * abs(reference["cd"])
-        assert int(row["iterations"]) == expected["iterations"] == 20
+        assert int(row["iterations"]) == expected.iterations == 20
         assert int(row["cells"]) == reference["cells"] and row["status"] == "not_converged"
         assert row["cd_source"] == "cfd (ci preset)"
     assert rows["c.1"]["status"] == "failed" and rows["c.1"]["cd"] == ""
@@ -259,8 +259,8 @@ def test_a_cancelled_task_fails_its_case_and_only_that_case_runs_again(cluster, 
     entry = status["cases"][1]
     assert entry["state"] == "failed" and entry["slurm_state"] == "CANCELLED"
     assert "stopped by Slurm (SIGTERM" in entry["reason"]
-    written = read_status(target)
-    assert written["state"] == "failed" and written["slurm"]["task"] == f"{job}_1"
+    written = CaseStatus.from_record(target)
+    assert written.state == "failed" and written.slurm["task"] == f"{job}_1"
     assert not (target / "plots").exists(), "a cancelled case has no results"
     assert not processes_in(target), "the cancelled task left processes working in its case"
     assert [c["state"] for c in status["cases"]] == ["done", "failed", "done"]
@@ -306,7 +306,7 @@ def test_a_task_killed_past_its_trap_is_reported_failed(cluster, tmp_path):
         os.kill(pid, signal.SIGKILL)
     status = wait_for(batch, cluster.env, lambda r: r["complete"])
     entry = status["cases"][0]
-    assert read_status(case)["state"] == "running"
+    assert CaseStatus.from_record(case).state == "running"
     assert entry["state"] == "failed" and "no longer alive" in entry["reason"]
     plan = aerotail_json("cfd", "submit", "--slurm", "--batch-dir", batch, "--dry-run", env=cluster.env)
     assert plan["submitted"] == [str(case.resolve())], "a lost case is resubmittable"
@@ -411,7 +411,7 @@ def test_a_tail_study_with_the_slurm_executor_submits_and_reads_back(cluster, tm
     assert first["ranking"]["rows"][0]["tau_cfd_Nm"] is None
     assert any("tail case a1" in w and "on Slurm" in w for w in first["warnings"])
     deadline = time.monotonic() + 300
-    while read_status(out / "tail-cases" / "a1")["state"] not in ("converged", "not_converged", "failed"):
+    while CaseStatus.from_record(out / "tail-cases" / "a1").state not in ("converged", "not_converged", "failed"):
         assert time.monotonic() < deadline, "the tail case did not finish on Slurm in 5 minutes"
         time.sleep(1.0)
     second = run_study(spec, out, preview=False)

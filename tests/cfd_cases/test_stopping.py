@@ -15,7 +15,7 @@ from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
-from cfd_cases.writer import MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, write_case
+from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS, write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
@@ -230,7 +230,7 @@ def test_a_row_before_the_header_is_refused(tmp_path):
 
 def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
     assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
-    for name in [step for step, _ in MESH_STEPS] + ["decomposePar", "reconstructPar"]:
+    for name in [step for step, _ in TUNNEL_MESH_STEPS] + ["decomposePar", "reconstructPar"]:
         assert not is_solver_step(name), name
 
 
