@@ -13,7 +13,6 @@ import pytest
 from cfd_cases.forces import force_history, window_stats
 from cfd_cases.residuals import read_residuals, solver_log_residuals
 from cfd_cases.tables import ColumnNotFound, ForceFileError, read_function_object, read_table
-from cfd_cases.plots import _case_record, _case_title, convergence_plot
 from geomtools.errors import AerotailError
 
 DATA = Path(__file__).resolve().parent / "data" / "openfoam"
@@ -381,75 +380,3 @@ def test_solver_log_residuals_first_solve_per_step(tmp_path):
 # --------------------------------------------------------------------------
 # convergence picture
 # --------------------------------------------------------------------------
-
-def _assert_picture(path: Path, min_bytes: int = 20_000):
-    import matplotlib.image
-
-    assert path.is_file() and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert path.stat().st_size > min_bytes
-    pixels = matplotlib.image.imread(path)
-    assert pixels.shape[0] > 300 and pixels.shape[1] > 400
-    assert pixels[..., :3].std() > 0.05                     # not a blank page
-    assert len(np.unique(pixels[..., :3].reshape(-1, 3), axis=0)) > 50   # lines in several colours
-
-
-def test_convergence_plot_writes_a_picture(tmp_path):
-    case = tmp_path / "cube"
-    shutil.copytree(REAL, case)
-    (case / "case.json").write_text('{"name": "cube, 24 mm, 16 m/s"}')
-    out = convergence_plot(case, tmp_path / "pictures" / "convergence.png", window=3)
-    assert out == tmp_path / "pictures" / "convergence.png"
-    _assert_picture(out)
-
-
-def test_convergence_plots_drawn_from_many_threads_all_come_out(tmp_path):
-    # Regression: `cfd run --jobs 2` crashed in matplotlib's text layout
-    # (not thread-safe) when two cases finished at once.
-    from concurrent.futures import ThreadPoolExecutor
-
-    case = tmp_path / "cube"
-    shutil.copytree(REAL, case)
-    (case / "case.json").write_text('{"name": "cube, 24 mm, 16 m/s"}')
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        outs = list(pool.map(lambda i: convergence_plot(case, tmp_path / f"c{i}.png", window=3),
-                             range(8)))
-    for out in outs:
-        _assert_picture(out)
-
-
-def test_convergence_plot_falls_back_on_the_log(tmp_path):
-    case = tmp_path / "case"
-    shutil.copytree(REAL / "postProcessing/forces", case / "postProcessing/forces")
-    shutil.copy(REAL / "log.simpleFoam", case / "log.simpleFoam")
-    _assert_picture(convergence_plot(case, tmp_path / "c.png"))
-
-
-def test_convergence_plot_needs_something_to_draw(tmp_path):
-    with pytest.raises(AerotailError, match="no residual output"):
-        convergence_plot(tmp_path, tmp_path / "c.png")
-    with pytest.raises(ValueError, match="window"):
-        convergence_plot(REAL, tmp_path / "c.png", window=0)
-
-
-def test_convergence_plot_reads_names_from_case_json(tmp_path):
-    case = tmp_path / "renamed"
-    shutil.copytree(REAL / "postProcessing/forceCoeffs", case / "postProcessing/cdRule")
-    with pytest.raises(AerotailError, match="no residual output"):
-        convergence_plot(case, tmp_path / "c.png")
-    (case / "case.json").write_text(
-        '{"inputs": {"name": "cup-19mm"}, "function_objects": {"coefficients": "cdRule"}, '
-        '"flow_direction": [0, 0, 1]}')
-    _assert_picture(convergence_plot(case, tmp_path / "c.png"), min_bytes=10_000)
-
-
-@pytest.mark.parametrize("text, title", [
-    ('{"name": "plate"}', "plate"),
-    ('{"inputs": {"name": "cup-19mm"}}', "cup-19mm"),
-    ('{"inputs": 3}', "case"),
-    ("not json", "case"),
-])
-def test_plot_title_from_case_json(tmp_path, text, title):
-    case = tmp_path / "case"
-    case.mkdir()
-    (case / "case.json").write_text(text)
-    assert _case_title(case, _case_record(case)) == title

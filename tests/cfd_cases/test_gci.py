@@ -3,11 +3,9 @@
 import itertools
 import math
 
-import numpy as np
 import pytest
 
 from cfd_cases.gci import GciResult, grid_convergence
-from cfd_cases.plots import mesh_study_plot
 from geomtools.errors import AerotailError
 
 # Celik, Ghia, Roache, Freitas, Coleman, Raad (2008), J. Fluids Eng. 130,
@@ -170,26 +168,3 @@ def test_result_is_frozen():
 # --------------------------------------------------------------------------
 # mesh-study picture
 # --------------------------------------------------------------------------
-
-def test_mesh_study_plot_writes_a_picture(tmp_path):
-    import matplotlib.image
-
-    # the published hemisphere-cup study of spec/cfd.md, plus a fourth mesh
-    cells = (14_000, 46_000, 374_000, 535_000)
-    cd = (1.444, 1.422, 1.414, 1.370)
-    result = grid_convergence(cells[:3], cd[:3])
-    out = mesh_study_plot(cells, cd, result, tmp_path / "study" / "mesh.png")
-    assert out == tmp_path / "study" / "mesh.png"
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 15_000
-    pixels = matplotlib.image.imread(out)
-    assert pixels.shape[0] > 300 and pixels.shape[1] > 400
-    assert pixels[..., :3].std() > 0.03
-    assert len(np.unique(pixels[..., :3].reshape(-1, 3), axis=0)) > 50
-
-
-def test_mesh_study_plot_checks_its_inputs(tmp_path):
-    result = grid_convergence((8000, 1000, 125), (1.0, 1.05, 1.2))
-    with pytest.raises(ValueError, match="one length"):
-        mesh_study_plot((8000, 1000, 125), (1.0, 1.05), result, tmp_path / "m.png")
-    with pytest.raises(ValueError, match="positive"):
-        mesh_study_plot((8000, 0, 125), (1.0, 1.05, 1.2), result, tmp_path / "m.png")

@@ -13,10 +13,9 @@ from foamlib import FoamFile
 from cfd_cases.records import CaseState, CaseStatus, StopRule
 from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
-from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.spec import preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
-from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS, write_case
-from drag_inducers.build import ShapeDesign, build_shape_set
+from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
 
@@ -184,15 +183,6 @@ def test_the_rule_looks_only_past_its_start():
         rule_verdict(values, WINDOW, TOL, start=-1)
     with pytest.raises(ValueError, match="window must be an integer"):
         rule_verdict(values, 2, TOL)
-
-
-def test_preset_window_and_tolerance_ranges():
-    from geomtools.errors import InvalidDesign
-
-    assert preset("ci").cd_tolerance == 1e-3
-    assert preset("ci", cd_window=MIN_WINDOW).cd_window == MIN_WINDOW
-    with pytest.raises(InvalidDesign, match="cd_window"):
-        preset("ci", cd_window=MIN_WINDOW - 1)
 
 
 # --------------------------------------------------------------------------

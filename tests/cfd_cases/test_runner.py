@@ -1,4 +1,4 @@
-"""OpenFOAM cases: the writer's dictionaries and checks, and real runs of v1912.
+"""OpenFOAM cases run for real with v1912: outcomes, stops, skips and failures.
 
 The real runs are the validation of spec cfd.md: the hemisphere cup of the
 catalogue and the 2 x 2 cm plate on the ci preset against their wind-tunnel
@@ -13,117 +13,17 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
-import trimesh
 from foamlib import FoamFile
 
 from cfd_cases.records import CaseStatus
 from cfd_cases.results import case_result
 from cfd_cases.runner import run_case
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY, CfdCaseSpec, decomposition, preset
-from cfd_cases.writer import write_case
-from drag_inducers.build import ShapeDesign, build_shape_set
-from geomtools.errors import InvalidDesign, MeshDefect
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
 
-CORES = min(2, os.cpu_count() or 1)
 #: C_d of the ci level of each body's three-level study on the default set-up
 #: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
 STUDY_CD = {"hemisphere": 1.3118, "plate": 1.1106}
-
-
-def _shape_case(name, perimeter_m, out, **overrides):
-    built = build_shape_set(ShapeDesign(name, perimeter_m=perimeter_m))
-    record = built.record
-    spec = CfdCaseSpec(name, record["frontal_area_m2"], record["reference_length_m"],
-                       mesh=preset("ci", **overrides), n_procs=CORES, design=record)
-    return write_case(spec, built.parts["di"], out), record
-
-
-@pytest.fixture(scope="module")
-def hemisphere_case(tmp_path_factory):
-    case, record = _shape_case("hemisphere", 0.12, tmp_path_factory.mktemp("cfd") / "hemisphere")
-    return case, record
-
-
-def test_case_folder_is_complete(hemisphere_case):
-    case, _ = hemisphere_case
-    for name in ("system/controlDict", "system/blockMeshDict", "system/snappyHexMeshDict",
-                 "system/surfaceFeatureExtractDict", "system/fvSchemes", "system/fvSolution",
-                 "system/decomposeParDict", "constant/transportProperties", "constant/turbulenceProperties",
-                 "constant/triSurface/body.stl", "0/U", "0/p", "0/k", "0/epsilon", "0/nut",
-                 "Allrun", "Allclean", "case.json"):
-        assert (case / name).is_file(), name
-    assert os.access(case / "Allrun", os.X_OK) and os.access(case / "Allclean", os.X_OK)
-
-
-def test_dictionaries_carry_the_design(hemisphere_case):
-    case, record = hemisphere_case
-    coeffs = FoamFile(case / "system" / "controlDict")["functions"]["forceCoeffs"]
-    # The cup's two mirror planes leave a quarter of it, and of its area, in the tunnel.
-    assert json.loads((case / "case.json").read_text())["symmetry"]["factor"] == 4
-    assert coeffs["Aref"] == pytest.approx(record["frontal_area_m2"] / 4)
-    assert coeffs["lRef"] == pytest.approx(record["reference_length_m"])
-    assert coeffs["magUInf"] == pytest.approx(16.0)
-    assert list(coeffs["dragDir"]) == [0, 0, 1]
-    assert FoamFile(case / "system" / "blockMeshDict")["scale"] == 1
-    assert FoamFile(case / "system" / "decomposeParDict")["numberOfSubdomains"] == CORES
-    inlet = FoamFile(case / "0" / "U")["boundaryField"]["inlet"]["value"]
-    assert list(np.asarray(inlet, float)) == [0.0, 0.0, 16.0]
-    k = FoamFile(case / "0" / "k")["boundaryField"]["inlet"]["value"]
-    assert float(k) == pytest.approx(1.5 * (0.01 * 16) ** 2)
-
-
-def test_body_goes_in_in_metres(hemisphere_case):
-    case, record = hemisphere_case
-    body = trimesh.load_mesh(case / "constant" / "triSurface" / "body.stl")
-    size = body.bounds[1] - body.bounds[0]
-    assert size[0] == pytest.approx(record["reference_length_m"], rel=0.01)
-    assert body.is_watertight
-
-
-def test_case_json_records_inputs_and_version(hemisphere_case):
-    case, record = hemisphere_case
-    info = json.loads((case / "case.json").read_text())
-    assert info["aerotail_version"]
-    assert info["design"]["inputs"]["shape"] == "hemisphere"
-    sizes = info["inputs"]["cell_sizes"]
-    assert sizes["base_cell_m"] == pytest.approx(record["reference_length_m"] / 2)
-    assert sizes["surface_cell_m"] == pytest.approx(record["reference_length_m"] / 16)
-    assert [step[0] for step in info["steps"]][:4] == ["blockMesh", "surfaceFeatureExtract",
-                                                       "snappyHexMesh", "checkMesh"]
-
-
-def test_open_or_mis_scaled_bodies_are_refused(tmp_path):
-    built = build_shape_set(ShapeDesign("hemisphere"))
-    body = built.parts["di"]
-    spec = CfdCaseSpec("h", built.record["frontal_area_m2"], built.record["reference_length_m"])
-    open_body = trimesh.Trimesh(body.vertices, body.faces[:-10], process=False)
-    with pytest.raises(MeshDefect, match="not watertight"):
-        write_case(spec, open_body, tmp_path / "open")
-    assert not (tmp_path / "open").exists()
-    in_mm = body.copy()
-    in_mm.apply_scale(1000.0)
-    with pytest.raises(InvalidDesign, match="wrong units") as err:
-        write_case(spec, in_mm, tmp_path / "mm")
-    assert err.value.field == "frontal_area_m2"
-    assert not (tmp_path / "mm").exists()
-
-
-def test_presets_validate_and_override():
-    assert preset("ci", max_iterations=400).max_iterations == 400
-    with pytest.raises(InvalidDesign) as err:
-        preset("ci", wake_levl=3)
-    assert err.value.field == "wake_levl"
-    with pytest.raises(InvalidDesign):
-        preset("huge")
-    with pytest.raises(InvalidDesign):
-        preset("ci", max_iterations=100)
-
-
-@pytest.mark.parametrize("n, split", [(1, (1, 1, 1)), (2, (1, 1, 2)), (4, (1, 2, 2)), (8, (2, 2, 2))])
-def test_decomposition_multiplies_to_the_core_count(n, split):
-    assert decomposition(n) == split
 
 
 # --------------------------------------------------------------------------- real OpenFOAM runs
@@ -178,8 +78,8 @@ def test_rerun_of_a_finished_case_is_skipped(hemisphere_run):
     assert again.skipped and again.status == outcome.status
 
 
-def test_plate_reproduces_its_mesh_study(tmp_path):
-    case, _ = _shape_case("plate", 0.08, tmp_path / "plate")
+def test_plate_reproduces_its_mesh_study(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "plate")
     outcome = run_case(case)
     # Its C_d falls slowly after its rise (1.125 at iteration 294, 1.1065 at
     # 1000, serial v1912); the rule stops it at 545, serial, and 518 on two
@@ -194,8 +94,8 @@ def test_plate_reproduces_its_mesh_study(tmp_path):
     assert abs(cd / 1.17 - 1) < 0.10
 
 
-def test_diverging_setting_is_reported_as_failed(tmp_path):
-    case, _ = _shape_case("plate", 0.08, tmp_path / "diverging", relaxation_u=1.9, relaxation_turbulence=1.9,
+def test_diverging_setting_is_reported_as_failed(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "diverging", relaxation_u=1.9, relaxation_turbulence=1.9,
                           max_iterations=400)
     outcome = run_case(case)
     assert outcome.status == "failed"
@@ -221,9 +121,9 @@ def test_cli_forces_json(hemisphere_run):
     assert record["openfoam_version"] == "v1912"
 
 
-def test_allrun_runs_the_case_with_plain_openfoam(tmp_path):
+def test_allrun_runs_the_case_with_plain_openfoam(tmp_path, shape_case):
     # A short case: the stopping rule's numbers shrunk so that the run is quick.
-    case, _ = _shape_case("plate", 0.08, tmp_path / "allrun", max_iterations=40, cd_rule_start=5,
+    case, _ = shape_case("plate", 0.08, tmp_path / "allrun", max_iterations=40, cd_rule_start=5,
                           cd_window=10)
     env = {k: v for k, v in os.environ.items() if k != "WM_PROJECT_DIR"}
     done = subprocess.run(["./Allrun"], cwd=case, env=env, capture_output=True, text=True, timeout=600)
@@ -237,22 +137,8 @@ def test_allrun_runs_the_case_with_plain_openfoam(tmp_path):
     assert (case / "0" / "U").is_file() and (case / "case.json").is_file()
 
 
-def test_mesh_study_levels_coarsen_every_cell_by_the_ratio(hemisphere_case):
-    from cfd_cases.mesh_study import level_cases
-
-    case, record = hemisphere_case
-    folders = level_cases(case, levels=3, ratio=1.5)
-    assert folders[0] == case and len(folders) == 3
-    sizes = [json.loads((f / "case.json").read_text())["inputs"]["cell_sizes"] for f in folders]
-    for finer, coarser in zip(sizes, sizes[1:]):
-        for key in ("base_cell_m", "surface_cell_m", "wake_cell_m"):
-            assert coarser[key] / finer[key] == pytest.approx(1.5)
-    with pytest.raises(InvalidDesign):
-        level_cases(case, levels=2)
-
-
-def test_failed_meshing_is_reported_with_its_step(tmp_path):
-    case, _ = _shape_case("plate", 0.08, tmp_path / "lost")
+def test_failed_meshing_is_reported_with_its_step(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "lost")
     # A point outside the tunnel: snappyHexMesh cannot tell fluid from body.
     with FoamFile(case / "system" / "snappyHexMeshDict") as d:
         d["castellatedMeshControls"]["locationInMesh"] = [5.0, 5.0, 5.0]
