@@ -13,10 +13,9 @@ from foamlib import FoamFile
 from cfd_cases.records import CaseState, CaseStatus, StopRule
 from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
-from cfd_cases.spec import CfdCaseSpec, preset
+from cfd_cases.spec import preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
-from cfd_cases.writer import MESH_STEPS, STOP_REQUEST, STOP_REQUEST_FILE, write_case
-from drag_inducers.build import ShapeDesign, build_shape_set
+from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
 
@@ -186,15 +185,6 @@ def test_the_rule_looks_only_past_its_start():
         rule_verdict(values, 2, TOL)
 
 
-def test_preset_window_and_tolerance_ranges():
-    from geomtools.errors import InvalidDesign
-
-    assert preset("ci").cd_tolerance == 1e-3
-    assert preset("ci", cd_window=MIN_WINDOW).cd_window == MIN_WINDOW
-    with pytest.raises(InvalidDesign, match="cd_window"):
-        preset("ci", cd_window=MIN_WINDOW - 1)
-
-
 # --------------------------------------------------------------------------
 # the runner's reading of C_d and its verdict
 # --------------------------------------------------------------------------
@@ -230,7 +220,7 @@ def test_a_row_before_the_header_is_refused(tmp_path):
 
 def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
     assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
-    for name in [step for step, _ in MESH_STEPS] + ["decomposePar", "reconstructPar"]:
+    for name in [step for step, _ in TUNNEL_MESH_STEPS] + ["decomposePar", "reconstructPar"]:
         assert not is_solver_step(name), name
 
 

@@ -1,0 +1,149 @@
+"""OpenFOAM cases run for real with v1912: outcomes, stops, skips and failures.
+
+The real runs are the validation of spec cfd.md: the hemisphere cup of the
+catalogue and the 2 x 2 cm plate on the ci preset against their wind-tunnel
+C_d, and a case with a diverging setting reported as failed.  OpenFOAM is
+installed by scripts/setup.sh; these tests run it, they do not mock it.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from foamlib import FoamFile
+
+from cfd_cases.records import CaseStatus
+from cfd_cases.results import case_result
+from cfd_cases.runner import run_case
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
+
+#: C_d of the ci level of each body's three-level study on the default set-up
+#: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
+STUDY_CD = {"hemisphere": 1.3118, "plate": 1.1106}
+
+
+# --------------------------------------------------------------------------- real OpenFOAM runs
+
+
+@pytest.fixture(scope="module")
+def hemisphere_run(hemisphere_case):
+    case, _ = hemisphere_case
+    outcome = run_case(case)
+    return case, outcome
+
+
+def _assert_stop_recorded(case, outcome, cap):
+    """The status names what ended the run, consistently with its state."""
+    status = CaseStatus.from_record(case)
+    window = status.stop_window
+    if outcome.status == "converged":
+        assert status.stop_rule == "cd_settled" and window["met"], status
+        assert window["drift_bound"] <= window["tolerance"]
+        assert status.stop_iteration <= status.iterations < cap
+    else:
+        assert status.stop_rule == "iteration_cap" and not window["met"], status
+        assert status.iterations == status.stop_iteration == cap
+    return status
+
+
+def test_hemisphere_cup_reproduces_its_mesh_study(hemisphere_run):
+    case, outcome = hemisphere_run
+    result = case_result(case)
+    assert outcome.status in ("converged", "not_converged"), outcome.reason
+    # The rule stops it at iteration 428, serial, and 420 on two cores (C_d
+    # 1.3115); on the whole tunnel its C_d kept an oscillation of about 0.1 %
+    # and the rule was met at 504, serial, so either end is recorded right.
+    _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
+    assert result["mesh_ok"]
+    # A quarter of the tunnel: the cup has two mirror planes.
+    assert 5_000 < result["cells"] < 50_000
+    # The ci level of the cup's mesh study (README, CFD) read 1.3118; this
+    # run must land inside the ci preset's band of it.
+    assert result["cd"] == pytest.approx(STUDY_CD["hemisphere"], rel=PRESET_CD_UNCERTAINTY["ci"])
+    # The set-up's gap to the wind tunnel (1.42, spec cfd.md) is the model's
+    # (README: -5.6 % extrapolated); a larger one is a broken case.
+    assert abs(result["cd"] / 1.42 - 1) < 0.10
+    # Drag and C_d agree: F = 0.5 rho U^2 A C_d.
+    assert result["drag_N"] == pytest.approx(0.5 * 1.225 * 16 ** 2 * result["frontal_area_m2"] * result["cd"],
+                                             rel=0.01)
+
+
+def test_rerun_of_a_finished_case_is_skipped(hemisphere_run):
+    case, outcome = hemisphere_run
+    again = run_case(case)
+    assert again.skipped and again.status == outcome.status
+
+
+def test_plate_reproduces_its_mesh_study(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "plate")
+    outcome = run_case(case)
+    # Its C_d falls slowly after its rise (1.125 at iteration 294, 1.1065 at
+    # 1000, serial v1912); the rule stops it at 545, serial, and 518 on two
+    # cores, C_d 1.1075.  Before the rule it read not_converged at the cap.
+    assert outcome.status == "converged", outcome.reason
+    status = _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
+    assert status.stop_rule == "cd_settled"
+    cd = case_result(case)["cd"]
+    # The ci level of the plate's mesh study read 1.1106 (README, CFD).
+    assert cd == pytest.approx(STUDY_CD["plate"], rel=PRESET_CD_UNCERTAINTY["ci"])
+    # Wind tunnel 1.17 to 1.20: the set-up reads 3 to 6 % low (README).
+    assert abs(cd / 1.17 - 1) < 0.10
+
+
+def test_diverging_setting_is_reported_as_failed(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "diverging", relaxation_u=1.9, relaxation_turbulence=1.9,
+                          max_iterations=400)
+    outcome = run_case(case)
+    assert outcome.status == "failed"
+    result = case_result(case)
+    assert result["status"] == "failed"
+    assert "diverged" in result["reason"], result["reason"]
+    assert Path(result["log"]).is_file()
+
+
+def test_cli_forces_json(hemisphere_run):
+    case, _ = hemisphere_run
+    out = subprocess.run([sys.executable, "-m", "aerotail.cli", "cfd", "forces", str(case), "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    record = json.loads(out.stdout)
+    for key in ("status", "drag_N", "cd", "cd_window_std", "cd_uncertainty", "cd_uncertainty_source",
+                "iterations", "cells", "mesh_ok", "wall_time_s", "openfoam_version"):
+        assert key in record, key
+    # The ci preset's band with the window scatter in quadrature.
+    assert record["cd_uncertainty_source"] == "preset ci"
+    assert record["cd_uncertainty"] == pytest.approx(math.hypot(PRESET_CD_UNCERTAINTY["ci"] * record["cd"],
+                                                                record["cd_window_std"]), rel=1e-12)
+    assert record["openfoam_version"] == "v1912"
+
+
+def test_allrun_runs_the_case_with_plain_openfoam(tmp_path, shape_case):
+    # A short case: the stopping rule's numbers shrunk so that the run is quick.
+    case, _ = shape_case("plate", 0.08, tmp_path / "allrun", max_iterations=40, cd_rule_start=5,
+                          cd_window=10)
+    env = {k: v for k, v in os.environ.items() if k != "WM_PROJECT_DIR"}
+    done = subprocess.run(["./Allrun"], cwd=case, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr + done.stdout
+    coefficients = list((case / "postProcessing" / "forceCoeffs").glob("*/coefficient*.dat"))
+    assert coefficients, "Allrun left no force coefficients"
+    assert "Mesh OK." in (case / "log.checkMesh").read_text()
+    cleaned = subprocess.run(["./Allclean"], cwd=case, capture_output=True, text=True, timeout=60)
+    assert cleaned.returncode == 0, cleaned.stderr
+    assert not (case / "postProcessing").exists() and not (case / "constant" / "polyMesh").exists()
+    assert (case / "0" / "U").is_file() and (case / "case.json").is_file()
+
+
+def test_failed_meshing_is_reported_with_its_step(tmp_path, shape_case):
+    case, _ = shape_case("plate", 0.08, tmp_path / "lost")
+    # A point outside the tunnel: snappyHexMesh cannot tell fluid from body.
+    with FoamFile(case / "system" / "snappyHexMeshDict") as d:
+        d["castellatedMeshControls"]["locationInMesh"] = [5.0, 5.0, 5.0]
+    outcome = run_case(case)
+    assert outcome.status == "failed"
+    status = json.loads((case / "status.json").read_text())
+    assert status["step"] == "snappyHexMesh" and status["log"] == "log.snappyHexMesh"
+    assert "snappyHexMesh" in status["reason"]
