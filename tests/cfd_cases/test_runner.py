@@ -96,7 +96,7 @@ def test_plate_reproduces_its_mesh_study(tmp_path, shape_case):
 
 def test_diverging_setting_is_reported_as_failed(tmp_path, shape_case):
     case, _ = shape_case("plate", 0.08, tmp_path / "diverging", relaxation_u=1.9, relaxation_turbulence=1.9,
-                          max_iterations=400)
+                         max_iterations=400)
     outcome = run_case(case)
     assert outcome.status == "failed"
     result = case_result(case)
@@ -124,7 +124,7 @@ def test_cli_forces_json(hemisphere_run):
 def test_allrun_runs_the_case_with_plain_openfoam(tmp_path, shape_case):
     # A short case: the stopping rule's numbers shrunk so that the run is quick.
     case, _ = shape_case("plate", 0.08, tmp_path / "allrun", max_iterations=40, cd_rule_start=5,
-                          cd_window=10)
+                         cd_window=10)
     env = {k: v for k, v in os.environ.items() if k != "WM_PROJECT_DIR"}
     done = subprocess.run(["./Allrun"], cwd=case, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr + done.stdout
