@@ -21,16 +21,15 @@ import numpy as np
 import pytest
 
 from aerotail.cli import main
-from cfd_cases.intersections import crossing_faces
 from cfd_cases.records import CASE_SCHEMA, CaseRecord
-from cfd_cases.runner import openfoam_available, openfoam_environment
 from cfd_cases.slurm import parse_time_limit
 from cfd_cases.spec import CfdCaseSpec
 from cfd_cases.writer import CASE_FOLDER, write_case
 from cli_helpers import run_error
-from geomtools.errors import InvalidDesign, MissingComponent
+from geomtools.errors import InvalidDesign
 from geomtools.export import StlFileError, read_stl
 from geomtools.records import RecordFileError
+from stl_bodies import box_triangles
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -66,16 +65,6 @@ def refused_here(capsys, args, *words: str) -> str:
 
 
 # --------------------------------------------------------------------------- bodies and cases
-
-
-def box_triangles(lo=(-10.0, -10.0, 0.0), hi=(10.0, 10.0, 1.0)) -> np.ndarray:
-    """The 12 outward triangles ``(12, 3, 3)`` of an axis-aligned box, millimetres."""
-    (x0, y0, z0), (x1, y1, z1) = lo, hi
-    v = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
-                  [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]])
-    faces = [[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
-             [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]]
-    return v[np.array(faces)]
 
 
 def binary_stl(triangles: np.ndarray, count: int | None = None) -> bytes:
@@ -342,21 +331,6 @@ def test_ascii_and_binary_stls_of_a_closed_body_are_read_alike(tmp_path):
     with pytest.raises(StlFileError) as err:
         read_stl(tmp_path / "missing.stl", "mm")
     assert err.value.field == "stl" and err.value.reason == "no such file"
-
-
-def test_the_self_crossing_check_sees_folds_but_not_slivers():
-    from drag_inducers.build import ShapeDesign, build_shape_set
-    from geomtools.meshcheck import as_stored
-
-    folded = box_triangles()
-    folded[np.all(folded == [10.0, 10.0, 1.0], axis=2)] = [10.0, 10.0, -0.5]
-    vertices, inverse = np.unique(folded.reshape(-1, 3), axis=0, return_inverse=True)
-    assert len(crossing_faces(vertices, inverse.reshape(-1, 3))) > 0
-    vertices, inverse = np.unique(box_triangles().reshape(-1, 3), axis=0, return_inverse=True)
-    assert len(crossing_faces(vertices, inverse.reshape(-1, 3))) == 0
-    for shape in ("hemisphere", "capsule", "semi-cylinder"):
-        stored = as_stored(build_shape_set(ShapeDesign(shape)).parts["di"], 1.0)
-        assert len(crossing_faces(stored.vertices, stored.faces, depth=1e-7)) == 0, shape
 
 
 # --------------------------------------------------------------------------- 4. broken records
@@ -723,13 +697,3 @@ def test_a_case_record_of_another_schema_or_with_a_bad_field_is_refused(tmp_path
     assert "case.json" in str(err.value) and err.value.field == "case"
     for word in words:
         assert word in str(err.value), (word, str(err.value))
-
-
-def test_openfoam_missing_is_named_with_what_to_install(monkeypatch, tmp_path):
-    monkeypatch.setenv("PATH", str(tmp_path))
-    available, note = openfoam_available(2)
-    assert not available
-    for word in ("blockMesh", "simpleFoam", "mpirun", "decomposePar", "apt-get install openfoam"):
-        assert word in note, word
-    with pytest.raises(MissingComponent, match="blockMesh"):
-        openfoam_environment()

@@ -4,6 +4,10 @@ The real runs are the validation of spec cfd.md: the hemisphere cup of the
 catalogue and the 2 x 2 cm plate on the ci preset against their wind-tunnel
 C_d, and a case with a diverging setting reported as failed.  OpenFOAM is
 installed by scripts/setup.sh; these tests run it, they do not mock it.
+
+The runner's parts that need no solver are here too: its reading of C_d as the
+solver writes it, which steps are solver steps, and its note when OpenFOAM is
+missing.
 """
 
 import json
@@ -18,8 +22,10 @@ from foamlib import FoamFile
 
 from cfd_cases.records import CaseStatus
 from cfd_cases.results import case_result
-from cfd_cases.runner import run_case
+from cfd_cases.runner import _CdTail, is_solver_step, openfoam_available, openfoam_environment, run_case
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
+from cfd_cases.writer import TUNNEL_MESH_STEPS
+from geomtools.errors import MissingComponent
 
 #: C_d of the ci level of each body's three-level study on the default set-up
 #: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
@@ -147,3 +153,54 @@ def test_failed_meshing_is_reported_with_its_step(tmp_path, shape_case):
     status = json.loads((case / "status.json").read_text())
     assert status["step"] == "snappyHexMesh" and status["log"] == "log.snappyHexMesh"
     assert "snappyHexMesh" in status["reason"]
+
+
+# --------------------------------------------------------------------------- reading C_d as the solver writes it
+
+
+HEADER = ("# Force coefficients\n# dragDir : (0 0 1)\n#\n"
+          "# Time          \tCd              \tCs              \tCl\n")
+
+
+def test_the_coefficient_file_is_read_as_it_grows(tmp_path):
+    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
+    path.parent.mkdir(parents=True)
+    tail = _CdTail(tmp_path)
+    assert tail.read() == 0 and tail.values == []
+    path.write_text(HEADER + "1\t5.0e-01\t0\t0\n2\t9.2e-01\t0")     # the solver is half-way through row 2
+    assert tail.read() == 1 and tail.values == [0.5]
+    with path.open("a") as handle:
+        handle.write("\t0\n3\t1.1e+00\t0\t0\n")
+    assert tail.read() == 2 and tail.values == [0.5, 0.92, 1.1]
+    assert tail.read() == 0
+    with path.open("a") as handle:
+        handle.write("4\tgarbage\t0\t0\n")
+    with pytest.raises(ValueError, match="line 8: no C_d"):
+        tail.read()
+
+
+def test_a_row_before_the_header_is_refused(tmp_path):
+    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
+    path.parent.mkdir(parents=True)
+    path.write_text("1 0.5 0 0\n")
+    with pytest.raises(ValueError, match="before any header names the Cd column"):
+        _CdTail(tmp_path).read()
+
+
+def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
+    assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
+    for name in [step for step, _ in TUNNEL_MESH_STEPS] + ["decomposePar", "reconstructPar"]:
+        assert not is_solver_step(name), name
+
+
+# --------------------------------------------------------------------------- OpenFOAM missing
+
+
+def test_openfoam_missing_is_named_with_what_to_install(monkeypatch, tmp_path):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    available, note = openfoam_available(2)
+    assert not available
+    for word in ("blockMesh", "simpleFoam", "mpirun", "decomposePar", "apt-get install openfoam"):
+        assert word in note, word
+    with pytest.raises(MissingComponent, match="blockMesh"):
+        openfoam_environment()

@@ -1,6 +1,7 @@
-"""The C_d stopping rule: its window statistic, how the runner reads C_d as the
-solver writes it and how it names a run's end, and (with OpenFOAM) the runner
-stopping a real solver early, serial and under ``mpirun -np 2``.
+"""The C_d stopping rule: its window statistic, how the runner names a run's end,
+and (with OpenFOAM) the runner stopping a real solver early, serial and under
+``mpirun -np 2``.  How the runner reads C_d as the solver writes it is in
+``test_runner``.
 """
 
 import json
@@ -12,10 +13,10 @@ from foamlib import FoamFile
 
 from cfd_cases.records import CaseState, CaseStatus, StopRule
 from cfd_cases.results import case_result
-from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, run_case
+from cfd_cases.runner import _ending, openfoam_available, run_case
 from cfd_cases.spec import preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
-from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
+from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
 
@@ -186,42 +187,8 @@ def test_the_rule_looks_only_past_its_start():
 
 
 # --------------------------------------------------------------------------
-# the runner's reading of C_d and its verdict
+# the runner's verdict
 # --------------------------------------------------------------------------
-
-HEADER = ("# Force coefficients\n# dragDir : (0 0 1)\n#\n"
-          "# Time          \tCd              \tCs              \tCl\n")
-
-
-def test_the_coefficient_file_is_read_as_it_grows(tmp_path):
-    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
-    path.parent.mkdir(parents=True)
-    tail = _CdTail(tmp_path)
-    assert tail.read() == 0 and tail.values == []
-    path.write_text(HEADER + "1\t5.0e-01\t0\t0\n2\t9.2e-01\t0")     # the solver is half-way through row 2
-    assert tail.read() == 1 and tail.values == [0.5]
-    with path.open("a") as handle:
-        handle.write("\t0\n3\t1.1e+00\t0\t0\n")
-    assert tail.read() == 2 and tail.values == [0.5, 0.92, 1.1]
-    assert tail.read() == 0
-    with path.open("a") as handle:
-        handle.write("4\tgarbage\t0\t0\n")
-    with pytest.raises(ValueError, match="line 8: no C_d"):
-        tail.read()
-
-
-def test_a_row_before_the_header_is_refused(tmp_path):
-    path = tmp_path / "postProcessing" / "forceCoeffs" / "0" / "coefficient.dat"
-    path.parent.mkdir(parents=True)
-    path.write_text("1 0.5 0 0\n")
-    with pytest.raises(ValueError, match="before any header names the Cd column"):
-        _CdTail(tmp_path).read()
-
-
-def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
-    assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
-    for name in [step for step, _ in TUNNEL_MESH_STEPS] + ["decomposePar", "reconstructPar"]:
-        assert not is_solver_step(name), name
 
 
 RULE = preset("ci", max_iterations=400, cd_rule_start=100, cd_window=WINDOW, cd_tolerance=TOL)
