@@ -5,9 +5,10 @@ catalogue and the 2 x 2 cm plate on the ci preset against their wind-tunnel
 C_d, and a case with a diverging setting reported as failed.  OpenFOAM is
 installed by scripts/setup.sh; these tests run it, they do not mock it.
 
-The runner's parts that need no solver are here too: its reading of C_d as the
-solver writes it, which steps are solver steps, and its note when OpenFOAM is
-missing.
+The runner's stop on the C_d rule is run for real too (serial and under
+``mpirun -np 2``), and its parts that need no solver are checked alone: its
+reading of C_d as the solver writes it, which steps are solver steps, how it
+names a run's end, and its note when OpenFOAM is missing.
 """
 
 import json
@@ -17,15 +18,21 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from foamlib import FoamFile
 
-from cfd_cases.records import CaseStatus
+from cd_histories import PLATE_CD, TOL, WINDOW
+from cd_histories import plate_like as _plate_like
+from cfd_cases.records import CaseState, CaseStatus, StopRule
 from cfd_cases.results import case_result
-from cfd_cases.runner import _CdTail, is_solver_step, openfoam_available, openfoam_environment, run_case
+from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, openfoam_environment, run_case
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
-from cfd_cases.writer import TUNNEL_MESH_STEPS
+from cfd_cases.stopping import rule_verdict
+from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
 from geomtools.errors import MissingComponent
+from plate_cases import EARLY
+from plate_cases import plate_case as _plate
 
 #: C_d of the ci level of each body's three-level study on the default set-up
 #: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
@@ -191,6 +198,88 @@ def test_solver_steps_are_whatever_is_not_meshing_or_decomposition():
     assert is_solver_step("simpleFoam") and is_solver_step("pimpleFoam")
     for name in [step for step, _ in TUNNEL_MESH_STEPS] + ["decomposePar", "reconstructPar"]:
         assert not is_solver_step(name), name
+
+
+# --------------------------------------------------------------------------- how a run ends
+
+
+RULE = preset("ci", max_iterations=400, cd_rule_start=100, cd_window=WINDOW, cd_tolerance=TOL)
+
+
+@pytest.mark.parametrize("length, log, expected", [
+    (400, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # the last windows meet it at the cap
+    (170, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # and before it, whatever ended the solver
+    (155, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # six windows past the start, ten needed
+    (140, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # no window past the rule's start yet
+    (140, "\nSIMPLE solution converged in 140 iterations\n", (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL)),
+])
+def test_ending_of_a_settled_history(tmp_path, length, log, expected):
+    (tmp_path / "log.simpleFoam").write_text(log)
+    state, rule, window, at = _ending(list(_plate_like(1, length)), RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule) == expected
+    judged = length >= RULE.cd_rule_start + RULE.cd_window
+    assert (window is not None and window.last.settled and at == length) if judged else (window is None and at is None)
+    if judged:
+        assert window.met == (state is CaseState.CONVERGED)
+
+
+def test_ending_of_a_drifting_history(tmp_path):
+    (tmp_path / "log.simpleFoam").write_text("")
+    drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
+    state, rule, window, at = _ending(drifting, RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule, at) == (CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, 400)
+    assert not window.met and not window.last.settled and window.held == 0
+    # Residual targets met before any window lies past the rule's start.
+    (tmp_path / "log.simpleFoam").write_text("SIMPLE solution converged in 120 iterations\n")
+    state, rule, window, at = _ending(drifting[:120], RULE, None, None, tmp_path / "log.simpleFoam")
+    assert (state, rule, window, at) == (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, None, None)
+    # The rule met while the solver ran is what ended it, whatever came after.
+    met = rule_verdict(_plate_like(2), WINDOW, TOL, start=100)
+    assert met.met
+    assert _ending(drifting, RULE, met, 260, None) == (CaseState.CONVERGED, StopRule.CD_SETTLED, met, 260)
+
+
+# --------------------------------------------------------------------------- the runner stops the solver
+
+_available, _note = openfoam_available(2)
+needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
+
+
+@needs_openfoam
+@pytest.mark.parametrize("n_procs", [1, 2])
+def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
+    case = _plate(tmp_path / "plate", n_procs, **EARLY)
+    outcome = run_case(case)
+    assert outcome.status == CaseState.CONVERGED, outcome.reason
+    status = json.loads((case / "status.json").read_text())
+    assert status["stop_rule"] == "cd_settled"
+    first_window = EARLY["cd_rule_start"] + EARLY["cd_window"]
+    # Judged at a look every half second, stopped at the end of the next iteration.
+    assert first_window <= status["stop_iteration"] < status["iterations"] <= status["stop_iteration"] + 10
+    assert status["iterations"] < EARLY["max_iterations"] / 2
+    assert status["stop_window"]["met"] and status["stop_window"]["drift_bound"] <= EARLY["cd_tolerance"]
+    solver_log = (case / "log.simpleFoam").read_text()
+    assert "USER REQUESTED ABORT" in solver_log and "sigStopAtWriteNow" not in solver_log
+    assert not (case / STOP_REQUEST_FILE).exists()  # the solver removes the request when it ends
+    # The solver wrote its last time (reconstructed from the ranks under mpirun).
+    last = case / str(status["iterations"])
+    assert (last / "U").is_file() and (last / "p").is_file()
+    if n_procs == 2:
+        assert "Time = " + str(status["iterations"]) in (case / "log.reconstructPar").read_text()
+    result = case_result(case)
+    assert result["status"] == "converged" and result["iterations"] == status["iterations"]
+    assert 0.3 < result["cd"] < 3.0
+
+
+@needs_openfoam
+def test_a_case_without_the_stop_request_fails_before_it_runs(tmp_path):
+    case = _plate(tmp_path / "plate", 1, **EARLY)
+    with FoamFile(case / "system" / "controlDict") as control:
+        del control["functions"][STOP_REQUEST]
+    outcome = run_case(case)
+    assert outcome.status == CaseState.FAILED
+    assert STOP_REQUEST in outcome.reason and "write it again" in outcome.reason
+    assert not (case / "log.blockMesh").exists()
 
 
 # --------------------------------------------------------------------------- OpenFOAM missing

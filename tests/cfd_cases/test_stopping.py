@@ -1,37 +1,22 @@
-"""The C_d stopping rule: its window statistic, how the runner names a run's end,
-and (with OpenFOAM) the runner stopping a real solver early, serial and under
-``mpirun -np 2``.  How the runner reads C_d as the solver writes it is in
+"""The C_d stopping rule: its window statistic and its hold, the record of a
+stop, and the stop request in a written case.  How the runner reads C_d as the
+solver writes it, names a run's end and stops a real solver early is in
 ``test_runner``.
 """
 
 import json
-import os
 
 import numpy as np
 import pytest
 from foamlib import FoamFile
 
+from cd_histories import PLATE_CD, PLATE_STD, TOL, WINDOW
+from cd_histories import plate_like as _plate_like
 from cfd_cases.records import CaseState, CaseStatus, StopRule
-from cfd_cases.results import case_result
-from cfd_cases.runner import _ending, openfoam_available, run_case
-from cfd_cases.spec import preset
 from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
 from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
-
-#: The 2 x 2 cm plate's ci run as the issue saw it: C_d 1.166, window std 0.00015.
-PLATE_CD = 1.166
-PLATE_STD = 1.5e-4
-TOL = 1e-3
-WINDOW = 50
-
-
-def _plate_like(seed: int, n: int = 300) -> np.ndarray:
-    """A settled C_d: the plate's noise plus a tiny wiggle of a 7-iteration period."""
-    i = np.arange(n)
-    rng = np.random.default_rng(seed)
-    return PLATE_CD + PLATE_STD * rng.standard_normal(n) + 5e-5 * np.sin(2 * np.pi * i / 7)
 
 
 # --------------------------------------------------------------------------
@@ -187,45 +172,8 @@ def test_the_rule_looks_only_past_its_start():
 
 
 # --------------------------------------------------------------------------
-# the runner's verdict
+# the record of a stop
 # --------------------------------------------------------------------------
-
-
-RULE = preset("ci", max_iterations=400, cd_rule_start=100, cd_window=WINDOW, cd_tolerance=TOL)
-
-
-@pytest.mark.parametrize("length, log, expected", [
-    (400, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # the last windows meet it at the cap
-    (170, "", (CaseState.CONVERGED, StopRule.CD_SETTLED)),           # and before it, whatever ended the solver
-    (155, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # six windows past the start, ten needed
-    (140, "", (CaseState.NOT_CONVERGED, StopRule.SOLVER_END)),       # no window past the rule's start yet
-    (140, "\nSIMPLE solution converged in 140 iterations\n", (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL)),
-])
-def test_ending_of_a_settled_history(tmp_path, length, log, expected):
-    (tmp_path / "log.simpleFoam").write_text(log)
-    state, rule, window, at = _ending(list(_plate_like(1, length)), RULE, None, None, tmp_path / "log.simpleFoam")
-    assert (state, rule) == expected
-    judged = length >= RULE.cd_rule_start + RULE.cd_window
-    assert (window is not None and window.last.settled and at == length) if judged else (window is None and at is None)
-    if judged:
-        assert window.met == (state is CaseState.CONVERGED)
-
-
-def test_ending_of_a_drifting_history(tmp_path):
-    (tmp_path / "log.simpleFoam").write_text("")
-    drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
-    state, rule, window, at = _ending(drifting, RULE, None, None, tmp_path / "log.simpleFoam")
-    assert (state, rule, at) == (CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, 400)
-    assert not window.met and not window.last.settled and window.held == 0
-    # Residual targets met before any window lies past the rule's start.
-    (tmp_path / "log.simpleFoam").write_text("SIMPLE solution converged in 120 iterations\n")
-    state, rule, window, at = _ending(drifting[:120], RULE, None, None, tmp_path / "log.simpleFoam")
-    assert (state, rule, window, at) == (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, None, None)
-    # The rule met while the solver ran is what ended it, whatever came after.
-    met = rule_verdict(_plate_like(2), WINDOW, TOL, start=100)
-    assert met.met
-    assert _ending(drifting, RULE, met, 260, None) == (CaseState.CONVERGED, StopRule.CD_SETTLED, met, 260)
-
 
 def test_status_records_the_stop_and_reads_old_ones(tmp_path):
     window = rule_verdict(_plate_like(0), WINDOW, TOL, start=200).to_record()
@@ -245,11 +193,8 @@ def test_status_records_the_stop_and_reads_old_ones(tmp_path):
 
 
 # --------------------------------------------------------------------------
-# real runs: the runner stops the solver
+# the stop request in the written case
 # --------------------------------------------------------------------------
-
-_available, _note = openfoam_available(2)
-needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
 
 _plate = plate_case
 
@@ -265,38 +210,3 @@ def test_written_control_dict_carries_the_stop_request_and_no_openfoam_rule(tmp_
     assert control["endTime"] == EARLY["max_iterations"]
 
 
-@needs_openfoam
-@pytest.mark.parametrize("n_procs", [1, 2])
-def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
-    case = _plate(tmp_path / "plate", n_procs, **EARLY)
-    outcome = run_case(case)
-    assert outcome.status == CaseState.CONVERGED, outcome.reason
-    status = json.loads((case / "status.json").read_text())
-    assert status["stop_rule"] == "cd_settled"
-    first_window = EARLY["cd_rule_start"] + EARLY["cd_window"]
-    # Judged at a look every half second, stopped at the end of the next iteration.
-    assert first_window <= status["stop_iteration"] < status["iterations"] <= status["stop_iteration"] + 10
-    assert status["iterations"] < EARLY["max_iterations"] / 2
-    assert status["stop_window"]["met"] and status["stop_window"]["drift_bound"] <= EARLY["cd_tolerance"]
-    solver_log = (case / "log.simpleFoam").read_text()
-    assert "USER REQUESTED ABORT" in solver_log and "sigStopAtWriteNow" not in solver_log
-    assert not (case / STOP_REQUEST_FILE).exists()  # the solver removes the request when it ends
-    # The solver wrote its last time (reconstructed from the ranks under mpirun).
-    last = case / str(status["iterations"])
-    assert (last / "U").is_file() and (last / "p").is_file()
-    if n_procs == 2:
-        assert "Time = " + str(status["iterations"]) in (case / "log.reconstructPar").read_text()
-    result = case_result(case)
-    assert result["status"] == "converged" and result["iterations"] == status["iterations"]
-    assert 0.3 < result["cd"] < 3.0
-
-
-@needs_openfoam
-def test_a_case_without_the_stop_request_fails_before_it_runs(tmp_path):
-    case = _plate(tmp_path / "plate", 1, **EARLY)
-    with FoamFile(case / "system" / "controlDict") as control:
-        del control["functions"][STOP_REQUEST]
-    outcome = run_case(case)
-    assert outcome.status == CaseState.FAILED
-    assert STOP_REQUEST in outcome.reason and "write it again" in outcome.reason
-    assert not (case / "log.blockMesh").exists()

@@ -32,7 +32,7 @@ def test_straight_outlines_have_the_nominal_perimeter(name):
     assert profiles.perimeter(OUTLINES[name]()) == pytest.approx(P, rel=1e-12)
 
 
-def test_curved_outlines_enclose_the_smooth_area():
+def test_circle_and_stadium_are_area_matched():
     radius = P / (2 * math.pi)
     assert profiles.area(outlines.circle(P, 16)) == pytest.approx(math.pi * radius ** 2, rel=1e-12)
     r = 0.1 * P
