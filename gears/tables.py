@@ -9,7 +9,7 @@
 - an *outline* (:func:`write_outline_csv`) is a closed gear or rack outline,
   ``x_mm,y_mm``, for CAD.
 
-Every file is written atomically (:func:`geomtools.export.atomic_write_text`).
+Every file is written atomically (:func:`geomtools.atomic.atomic_write_text`).
 """
 
 from __future__ import annotations

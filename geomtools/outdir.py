@@ -108,7 +108,7 @@ class OutputKind:
         staged = _STAGED.fullmatch(name)
         if staged is not None:
             return staged["stem"] in {_stem(own) for own in self.owned}
-        # geomtools.export.atomic_write_* leave ".NAME.<random>" only when
+        # geomtools.atomic.atomic_write_* leave ".NAME.<random>" only when
         # killed mid-write.
         return name.startswith(".") and any(name[1:].startswith(own + ".") for own in self.owned)
 
