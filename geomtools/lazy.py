@@ -7,8 +7,9 @@ first asked for.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Mapping
+
+from geomtools.signals import import_held
 
 __all__ = ["lazy_public"]
 
@@ -31,7 +32,7 @@ def lazy_public(package: str, public: Mapping[str, str]) -> tuple[list[str], Cal
 
     def __getattr__(name: str):
         if name in names:
-            return getattr(importlib.import_module(f"{package}.{names[name]}"), name)
+            return getattr(import_held(f"{package}.{names[name]}"), name)
         raise AttributeError(f"module {package!r} has no attribute {name!r}")
 
     return sorted(names), __getattr__

@@ -7,7 +7,10 @@ an interrupt can land anywhere, and a few places cannot take it:
   an exception between them would leave the folder absent;
 - ``import pyvista``: VTK's modules do not survive an exception raised while
   they load (a segmentation fault, or the interrupt turned into an
-  ``ImportError`` "Failed to load vtkRenderingContextOpenGL2").
+  ``ImportError`` "Failed to load vtkRenderingContextOpenGL2");
+- the import of a command's modules (:func:`import_held`): trimesh catches
+  ``BaseException`` round its optional imports, so an interrupt landing
+  there is swallowed and comes back later as a TypeError.
 
 :func:`held_signals` installs a handler that only notes the signals for the
 block, puts the earlier handlers back after it and then delivers what
@@ -17,12 +20,14 @@ arrived, once each, so that the earlier handler (Python's KeyboardInterrupt,
 
 from __future__ import annotations
 
+import importlib
 import signal
 import threading
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
+from types import ModuleType
 
-__all__ = ["held_signals"]
+__all__ = ["held_signals", "import_held"]
 
 
 @contextmanager
@@ -49,3 +54,10 @@ def held_signals(signums: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> It
             signal.signal(signum, handler)
         for signum in dict.fromkeys(arrived):
             signal.raise_signal(signum)
+
+
+def import_held(module: str) -> ModuleType:
+    """``importlib.import_module(module)`` with SIGINT and SIGTERM held
+    (:func:`held_signals`): an interrupt during the import acts when it ends."""
+    with held_signals():
+        return importlib.import_module(module)

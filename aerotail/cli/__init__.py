@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import datetime
 import errno
-import importlib
 import logging
 import os
 import signal
@@ -40,6 +39,7 @@ import click
 from aerotail import __version__
 from aerotail.cli._common import PROG, UsageFailure, error_line, option_label
 from geomtools import processes
+from geomtools.signals import import_held
 from geomtools.errors import AerotailError
 
 __all__ = ["cli", "main"]
@@ -67,7 +67,7 @@ class _LazyGroup(click.Group):
         if name in self.commands or name not in COMMANDS:
             return super().get_command(ctx, name)
         module, attribute = COMMANDS[name]
-        command = getattr(importlib.import_module(module), attribute)
+        command = getattr(import_held(module), attribute)
         self.add_command(command, name)
         return command
 

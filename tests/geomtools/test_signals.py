@@ -78,3 +78,23 @@ def test_an_interrupt_while_vtk_loads_is_an_interrupt(tmp_path, delay_s):
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, f"status {done.returncode}: {done.stderr[-2000:]}"
     assert done.stdout.strip() in ("interrupted", "rendered"), done.stdout
+
+
+def test_an_interrupt_during_an_import_that_swallows_it_acts_after_the_import(tmp_path, monkeypatch):
+    """A library that catches BaseException round its imports (trimesh does)
+    would swallow an interrupt landing there; imported held, the module loads
+    whole and the interrupt acts when the import ends."""
+    from geomtools.signals import import_held
+
+    (tmp_path / "swallows_interrupts.py").write_text(textwrap.dedent("""
+        import signal
+        try:
+            signal.raise_signal(signal.SIGINT)
+            SWALLOWED = False
+        except BaseException:
+            SWALLOWED = True
+    """))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(KeyboardInterrupt):
+        import_held("swallows_interrupts")
+    assert sys.modules["swallows_interrupts"].SWALLOWED is False
