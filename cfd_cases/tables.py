@@ -93,12 +93,15 @@ class ForceFileError(AerotailError):
     """A function object file is missing, malformed or lacks a column.
 
     The message starts with the file (and the line, when one is at fault),
-    both also kept as attributes ``path`` and ``line``.
+    both also kept as attributes ``path`` and ``line``; ``nothing_written``
+    is true when the function object wrote nothing at all (no output folder,
+    no time folder, no table in them), as against a file that is broken.
     """
 
-    def __init__(self, path, line: int | None, message: str):
+    def __init__(self, path, line: int | None, message: str, nothing_written: bool = False):
         self.path = None if path is None else Path(path)
         self.line = line
+        self.nothing_written = nothing_written
         where = "" if path is None else (f"{path}" if line is None else f"{path}, line {line}")
         super().__init__(f"{where}: {message}" if where else message)
 
@@ -455,14 +458,16 @@ def _pick_table(stems: set[str], table: str | None, where: Path, preference: Seq
     if table is not None:
         if table not in stems:
             raise ForceFileError(where, None, f"no {table}.dat in any time folder; tables are: "
-                                 f"{', '.join(sorted(stems)) or 'none'}")
+                                 f"{', '.join(sorted(stems)) or 'none'}", nothing_written=not stems)
         return table
     for stem in preference:
         if stem in stems:
             return stem
     if strict:
         raise ForceFileError(where, None, f"no {' or '.join(s + '.dat' for s in preference)} in any time "
-                             f"folder; tables are: {', '.join(sorted(stems)) or 'none'}")
+                             f"folder; tables are: {', '.join(sorted(stems)) or 'none'}", nothing_written=not stems)
+    if not stems:
+        raise ForceFileError(where, None, "no table in any time folder", nothing_written=True)
     if len(stems) == 1:
         return next(iter(stems))
     raise ForceFileError(where, None, f"several tables ({', '.join(sorted(stems))}): say which with table=")
@@ -473,10 +478,11 @@ def _object_files(case_dir, name: str, table: str | None, preference: Sequence[s
     """The files of one table of a function object, in merge order."""
     root = function_object_dir(case_dir, name)
     if not root.is_dir():
-        raise ForceFileError(root, None, f"no function object output folder (is {name!r} in controlDict?)")
+        raise ForceFileError(root, None, f"no function object output folder (is {name!r} in controlDict?)",
+                             nothing_written=True)
     folders = sorted((float(p.name), p) for p in root.iterdir() if p.is_dir() and TIME_FOLDER.match(p.name))
     if not folders:
-        raise ForceFileError(root, None, "no time folder")
+        raise ForceFileError(root, None, "no time folder", nothing_written=True)
     by_folder = [_parts(folder) for _, folder in folders]
     stems = set().union(*by_folder)
     stem = _pick_table(stems, table, root, preference, strict)

@@ -37,7 +37,7 @@ def y_plus(case_dir) -> dict | None:
     try:
         series = read_function_object(case, YPLUS, text_as_nan=True)
     except ForceFileError as exc:
-        if "no table" in str(exc) or "no file" in str(exc):
+        if exc.nothing_written:
             return None
         raise
     if not len(series.data):

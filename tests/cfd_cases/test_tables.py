@@ -221,3 +221,19 @@ def test_missing_column_is_a_key_error_listing_the_columns():
         single.column("Cx")
     with pytest.raises(ForceFileError, match="no header entry 'rhoInf'"):
         coeffs.header_number("rhoInf")
+
+
+def test_a_function_object_that_wrote_nothing_says_so_apart_from_a_broken_file(tmp_path):
+    root = tmp_path / "postProcessing" / "forces"
+    cases = [("no function object output folder", None), ("no time folder", root), ("no table in any time folder",
+                                                                                      root / "0")]
+    for words, folder in cases:
+        if folder is not None:
+            folder.mkdir(parents=True)
+        with pytest.raises(ForceFileError, match=words) as err:
+            read_function_object(tmp_path, "forces")
+        assert err.value.nothing_written
+    (root / "0" / "force.dat").write_text("100 1 2\n")
+    with pytest.raises(ForceFileError) as err:
+        read_function_object(tmp_path, "forces")
+    assert not err.value.nothing_written

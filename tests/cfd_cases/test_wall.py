@@ -27,3 +27,10 @@ def test_a_malformed_y_plus_table_is_refused(tmp_path):
     with pytest.raises(ForceFileError, match="line 2: "):
         y_plus(tmp_path)
     assert path.is_file()
+
+
+def test_a_y_plus_folder_with_no_time_folder_or_no_table_gives_none(tmp_path):
+    (tmp_path / "postProcessing/yPlus").mkdir(parents=True)
+    assert y_plus(tmp_path) is None
+    (tmp_path / "postProcessing/yPlus/0").mkdir()
+    assert y_plus(tmp_path) is None
