@@ -1,6 +1,5 @@
 """Gear bodies (gears.body): bores parsed, body specs refused, a spur gear's body."""
 
-import functools
 import math
 
 import numpy as np
@@ -11,17 +10,11 @@ from gears.rack import RackCutter
 from gears.spur import spur_gear
 from geomtools.errors import InvalidDesign
 from geomtools.meshcheck import to_trimesh
+from gear_cases import cut
 
 MM = 1e-3
 DEG = math.pi / 180.0
 TWO_PI = 2.0 * math.pi
-
-
-@functools.cache
-def cut(teeth, module_m, alpha_deg, backlash_m=0.0, placements=32, **cutter_kw):
-    """Spur gears are cut once per module (about 0.2-0.5 s each)."""
-    cutter = RackCutter(module_m, alpha_deg * DEG, backlash_m=backlash_m, **cutter_kw)
-    return spur_gear(teeth, cutter, placements_per_pitch=placements)
 
 
 def parse_mm(text):

@@ -7,23 +7,9 @@ import pytest
 from manifold3d import CrossSection
 
 from gears.contact import MESHING_TOL, OutlinePair
+from gear_cases import centroid, turned
 
 MM = 1e-3
-
-
-def turned(section, angle_rad, centre_x):
-    """``section`` turned counter-clockwise by ``angle_rad`` about ``(centre_x, 0)``."""
-    return section.translate((-centre_x, 0.0)).rotate(math.degrees(angle_rad)).translate((centre_x, 0.0))
-
-
-def centroid(contour):
-    x, y = np.asarray(contour, float).T
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = cross.sum() / 2.0
-    if area == 0.0:
-        return 0.0, np.array([x.mean(), y.mean()])
-    return abs(area), np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
 
 
 def test_overlap_is_zero_exactly_when_the_booleans_find_none(short_pair):

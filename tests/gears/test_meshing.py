@@ -22,6 +22,7 @@ from gears.meshing import MeshingReport, MeshingSample, check_meshing
 from gears.rack import RackCutter
 from gears.spur import involute_thickness
 from gears.teeth import PitchCurve, circle_curve, cut_teeth
+from gear_cases import centroid, turned
 
 MM = 1e-3
 TWO_PI = 2.0 * math.pi
@@ -29,21 +30,6 @@ DEG = math.pi / 180.0
 
 
 # -- the reference -------------------------------------------------------------
-
-def turned(section, angle_rad, centre_x):
-    """``section`` turned counter-clockwise by ``angle_rad`` about ``(centre_x, 0)``."""
-    return section.translate((-centre_x, 0.0)).rotate(math.degrees(angle_rad)).translate((centre_x, 0.0))
-
-
-def centroid(contour):
-    x, y = np.asarray(contour, float).T
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = cross.sum() / 2.0
-    if area == 0.0:
-        return 0.0, np.array([x.mean(), y.mean()])
-    return abs(area), np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
-
 
 def fitted_normal(point, outlines, radius):
     """Normal of the straighter of the two outlines near ``point`` (principal axes)."""

@@ -19,16 +19,15 @@ Recurring numbers in the tolerances:
   (to about 10 nm) in the middle of each root.
 """
 
-import functools
 import math
 
 import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
-from gears.rack import RackCutter
-from gears.spur import involute_thickness, spur_gear
+from gears.spur import involute_thickness
 from gears.toothcheck import TOOTH_TOL, check_teeth
+from gear_cases import cut
 
 MM = 1e-3
 DEG = math.pi / 180.0
@@ -103,13 +102,6 @@ def form_radius(cutter, pitch_radius):
     h = cutter.dedendum_m - cutter.tip_radius_coef * cutter.module_m * (1.0 - math.sin(a))
     along = pitch_radius * math.sin(a) - h / math.sin(a)
     return math.hypot(base, along) if along > 0.0 else base
-
-
-@functools.cache
-def cut(teeth, module_m, alpha_deg, backlash_m=0.0, placements=32, **cutter_kw):
-    """Spur gears are cut once per session (about 0.2-0.5 s each)."""
-    cutter = RackCutter(module_m, alpha_deg * DEG, backlash_m=backlash_m, **cutter_kw)
-    return spur_gear(teeth, cutter, placements_per_pitch=placements)
 
 
 SPUR_CASES = [(20, 2 * MM, 20.0, 0.0), (20, 2 * MM, 20.0, 0.1 * MM),

@@ -1,25 +1,17 @@
 """Tooth by tooth checks (gears.toothcheck): location on the pitch curve, undercut and pointed teeth."""
 
-import functools
 import math
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from gears.rack import RackCutter
-from gears.spur import involute_thickness, spur_gear
+from gears.spur import involute_thickness
 from gears.toothcheck import TOOTH_TOL, locate, measured_outline
+from gear_cases import cut
 
 MM = 1e-3
 DEG = math.pi / 180.0
-
-
-@functools.cache
-def cut(teeth, module_m, alpha_deg, backlash_m=0.0, placements=32, **cutter_kw):
-    """Spur gears are cut once per module (about 0.2-0.5 s each)."""
-    cutter = RackCutter(module_m, alpha_deg * DEG, backlash_m=backlash_m, **cutter_kw)
-    return spur_gear(teeth, cutter, placements_per_pitch=placements)
 
 
 def test_locate_on_the_pitch_circle():
