@@ -182,7 +182,7 @@ def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progr
         return section
     section["executor"] = spec.cfd.executor
     if spec.cfd.executor == Executor.SLURM:
-        return _slurm_cfd_stage(spec, built, out, section, progress, uniform, tails)
+        return _slurm_cfd_stage(spec, built, out, section, progress)
     available, note = openfoam_available()
     section.update(available=available, note=note)
     if not available:
@@ -357,8 +357,8 @@ def _on_slurm(entry: dict) -> dict:
     return entry
 
 
-def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, section: dict, progress: StudyProgress,
-                     uniform: bool = True, tails: bool = False) -> dict:
+def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, section: dict,
+                     progress: StudyProgress) -> dict:
     """Write every case and hand the unfinished ones to Slurm, one job array
     per kind (``cases/`` and ``tail-cases/`` are the batch folders).
 
@@ -368,7 +368,7 @@ def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, s
     """
     section.update(available=None, note="CFD cases submitted to Slurm")
     cases, tail_cases = [], []
-    for row in built if uniform else []:
+    for row in built if spec.cfd.mode.uniform else []:
         case = out / "cases" / row.name
         try:
             _write_study_case(spec, row, case)
@@ -377,7 +377,7 @@ def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, s
             section["cases"].append({"design": row.name, "case": f"cases/{row.name}",
                                      "status": CaseEntryStatus.FAILED, "cd": None, "convergence_plot": None,
                                      "reason": f"{type(exc).__name__}: {exc}"})
-    for row in built if tails else []:
+    for row in built if spec.cfd.mode.tails else []:
         case = out / TAIL_CASES / row.name
         try:
             _write_study_tail(spec, row, case)

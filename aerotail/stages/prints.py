@@ -12,7 +12,6 @@ from aerotail.stages.gears import GearStageResult
 from aerotail.study_spec import StudySpec
 from gears.pair import build_pair
 from geomtools.errors import AerotailError, MissingComponent
-from geomtools.materials import Material
 from geomtools.records import json_digest, read_json
 from prints.manifest import write_prints
 from prints.partset import di_parts, gear_design_for, gear_parts, spur_rack_parts
@@ -56,9 +55,10 @@ class PrintStageResult:
         return out
 
 
-def _print_parts(spec: StudySpec, built, gears: GearStageResult, material: Material) -> list:
+def _print_parts(spec: StudySpec, built, gears: GearStageResult) -> list:
     """Every part the study prints: DI frames, moulds and tails, the gear bodies,
-    and the pinion and rack when asked for."""
+    and the pinion and rack when asked for, in the study's material."""
+    material = spec.prints.material
     parts = di_parts(built, material) if built else []
     if gears.meshes:
         pair = gears.built
@@ -93,7 +93,7 @@ def prints_stage(inputs: StageInputs, designs: DesignsResult, gears: GearStageRe
     current = stage_current(stamp, digest)
     if current is None:
         try:
-            parts = _print_parts(spec, built, gears, material)
+            parts = _print_parts(spec, built, gears)
         except AerotailError as exc:
             return PrintStageResult(frozen({**section, "status": PrintStatus.FAILED, "reason": str(exc),
                                             "parts": []}))
