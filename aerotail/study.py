@@ -15,6 +15,13 @@ A study (:mod:`aerotail.studyfile`) runs these stages into one folder:
 6. the print parts and their slicer checks (``prints/manifest.json``);
 7. ``study.json`` and the report (``report.html``, ``report.md``).
 
+The gear pair and the prints run alongside the CFD (:mod:`aerotail.stages.graph`),
+and the CFD cases side by side on the machine's cores
+(:mod:`cfd_cases.side_by_side`).  ``study.json``'s ``timing`` gives each
+stage's wall time, and ``cores`` the CPU time and the cores' utilisation of
+the whole study and during each stage (when it started, its wall and CPU
+seconds, ``utilisation`` = CPU / (wall x cores)).
+
 Every stage writes its records atomically and last, stamped with a content
 hash of its inputs; a re-run redoes only what is missing or stale, so a study
 killed at any moment (even SIGKILL) loses nothing finished and completes on
@@ -24,7 +31,6 @@ reason and log and left out of the ranking, never ranked silently.
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from aerotail.report import write_report
@@ -33,9 +39,11 @@ from aerotail.stages.common import Stage, StageInputs, StudyProgress
 from aerotail.stages.designs import design_stage
 from aerotail.stages.frames import frame_stage
 from aerotail.stages.gears import gear_stage
+from aerotail.stages.graph import run_stages
 from aerotail.stages.prints import prints_stage
 from aerotail.stages.ranking import rank_stage
 from aerotail.study_spec import StudySpec
+from geomtools.cores import CpuMeter
 from geomtools.outdir import OutputKind, claim_folder
 from geomtools.records import Fields, Schema, read_record, write_record
 
@@ -46,13 +54,16 @@ STUDY_SCHEMA = Schema("aerotail-study", 1)
 
 #: The stages, in the order they run: each is given the study's inputs and
 #: the results of the stages it names, and owns one section of ``study.json``.
+#: The gear pair and the prints need neither the CFD nor the ranking: they
+#: run alongside them (:mod:`aerotail.stages.graph`), on the cores the CFD
+#: cases leave free.
 STAGES = (
     Stage("frame_optimisation", "frame optimisation", frame_stage),
     Stage("designs", "designs", design_stage, needs=("frame_optimisation",)),
     Stage("cfd", "cfd", cfd_stage, needs=("designs",)),
     Stage("ranking", "ranking", rank_stage, needs=("designs", "cfd")),
-    Stage("gears", "gears", gear_stage),
-    Stage("prints", "prints", prints_stage, needs=("designs", "gears")),
+    Stage("gears", "gears", gear_stage, alongside=True),
+    Stage("prints", "prints", prints_stage, needs=("designs", "gears"), alongside=True),
 )
 
 #: The sections of ``study.json``, each an object.
@@ -76,16 +87,15 @@ def run_study(spec: StudySpec, out_dir, preview: bool = True, progress: StudyPro
         For limits the frame optimisation refuses.
     """
     inputs = StageInputs(spec, claim_folder(out_dir, STUDY_OUTPUT), preview, progress or StudyProgress())
-    results, timing, warnings = {}, {}, []
-    for stage in STAGES:
-        started = time.perf_counter()
-        result = stage.run(inputs, *(results[name] for name in stage.needs))
-        timing[stage.label] = time.perf_counter() - started
-        results[stage.key] = result
-        warnings += result.warnings()
+    meter = CpuMeter(inputs.cores.cores)
+    results, times = run_stages(STAGES, inputs)
+    warnings = [line for result in results.values() for line in result.warnings()]
     summary = {"study": {"name": spec.name, "source": spec.source, "inputs": spec.to_record()},
                **{key: result.to_record() for key, result in results.items()},
-               "warnings": warnings, "timing": timing}
+               "warnings": warnings,
+               "timing": {stage.label: times[stage.key].use.wall_s for stage in STAGES},
+               "cores": {**meter.stop().to_record(),
+                         "stages": {stage.label: times[stage.key].to_record() for stage in STAGES}}}
     inputs.progress.stage("writing the report", 1)
     paths = write_report(summary, inputs.out)
     summary["report"] = {"html": str(paths["html"]), "markdown": str(paths["markdown"])}

@@ -418,6 +418,8 @@ class CaseStatus:
         row the rule needs, ``held``, those that met it, and ``met``).
     n_procs : int or None
         Cores the run used.
+    ranks_reason : str or None
+        Why the solver ran on ``n_procs`` cores (:func:`cfd_cases.ranks.solver_ranks`).
     inputs_sha256 : str or None
         :func:`cfd_cases.runner.inputs_hash` of the inputs the run started from.
     openfoam_version : str or None
@@ -442,6 +444,7 @@ class CaseStatus:
     stop_iteration: int | None = None
     stop_window: dict | None = None
     n_procs: int | None = None
+    ranks_reason: str | None = None
     inputs_sha256: str | None = None
     openfoam_version: str | None = None
     started: float | None = None
@@ -467,7 +470,8 @@ class CaseStatus:
         status, check = _read_object(path, STATUS_SCHEMA, "case")
         state = CaseState(check.choice(check.entry(status, "state"), "state", CaseState))
         texts = {key: check.text(status.get(key), key, optional=True, nonempty=False)
-                 for key in ("step", "reason", "inputs_sha256", "openfoam_version", "plot")}
+                 for key in ("step", "reason", "inputs_sha256", "openfoam_version", "plot",
+                              "ranks_reason")}
         times = {key: check.number(status.get(key), key, optional=True, nonnegative=True)
                  for key in ("wall_time_s", "openfoam_time_s", "started")}
         objects = {key: None if status.get(key) is None else dict(check.mapping(status[key], key))

@@ -49,17 +49,20 @@ from pathlib import Path
 from foamlib import FoamFile
 
 from cfd_cases.plots import convergence_plot
+from cfd_cases.ranks import CaseCores
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, StopRule, read_case_record
+from cfd_cases.results import mesh_summary
 from cfd_cases.spec import SOLVERS, decomposition
 from cfd_cases.stopping import RuleVerdict, rule_verdict
 from cfd_cases.case_files import solve_steps
 from cfd_cases.writer import (COEFFS, FORCES, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT, TUNNEL_MESH_STEPS,
                               case_steps)
+from geomtools.cores import CorePool
 from geomtools.errors import MissingComponent
 from geomtools.processes import Interrupted, StallBound, Supervised
 from geomtools.records import RecordFileError
 
-__all__ = ["CD_LIMIT", "POLL_S", "STALL_FLOOR_MAX_S", "STALL_FLOOR_MIN_S", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "openfoam_available",
+__all__ = ["CD_LIMIT", "POLL_S", "STALL_FLOOR_MAX_S", "STALL_FLOOR_MIN_S", "STOP_GRACE_ITERATIONS", "RunOutcome", "inputs_hash", "is_solver_step", "meshing_steps", "openfoam_available",
            "mpi_command", "openfoam_environment", "openfoam_version", "request_stop", "run_case", "steps_of"]
 
 #: |C_d| beyond this is divergence, not drag.
@@ -379,7 +382,7 @@ def _set_procs(case: Path, n_procs: int) -> None:
 
 def run_case(case_dir, n_procs: int | None = None, force: bool = False,
              on_progress: Callable[[str, int | None, int], None] | None = None,
-             stall: StallBound = StallBound()) -> RunOutcome:
+             stall: StallBound = StallBound(), pool: CorePool | None = None) -> RunOutcome:
     """Run one case to its end and record how it ended.
 
     Parameters
@@ -387,7 +390,11 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     case_dir : path-like
         A case written by :func:`cfd_cases.writer.write_case`.
     n_procs : int, optional
-        Cores for the solver; the case's own count by default.
+        Cores for the solver, exactly.  By default the case's own count is
+        the most it gets: after meshing, :func:`cfd_cases.ranks.solver_ranks`
+        gives the solver as many ranks as its cells pay for, and, with a
+        ``pool``, only cores free at that moment that no other work waits for.
+        ``status.json`` says how many it got and why (``ranks_reason``).
     force : bool
         Run even if the status says it finished from the same inputs.
     on_progress : callable(step, iteration, max_iterations), optional
@@ -396,6 +403,10 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
         How long a step may go without its log growing before it is ended as
         hung (every process it started with it) and the case failed with the
         reason ``hung: no progress for N s after iteration K``.
+    pool : CorePool, optional
+        The cores shared with other work running side by side: the case
+        waits for one core (for ``n_procs`` when they are given) before it
+        starts, and gives back all it took when it ends.
 
     Returns
     -------
@@ -415,14 +426,24 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     """
     case = Path(case_dir)
     record = read_case_record(case)
-    procs = n_procs or record.n_procs
-    env = openfoam_environment(procs)
+    most = n_procs or record.n_procs
+    env = openfoam_environment(most)
     digest = inputs_hash(case)
     status = CaseStatus.from_record(case)
     if not force and status.state.finished and status.inputs_sha256 == digest:
         return RunOutcome(case, status.state, None, True, status.wall_time_s or 0.0)
-    if procs != record.n_procs and procs > 1:
-        _set_procs(case, procs)
+    cores = CaseCores(pool)
+    cores.take(min(n_procs, pool.cores) if n_procs and pool else 1)
+    try:
+        return _run(case, record, env, digest, n_procs, most, on_progress, stall, cores)
+    finally:
+        cores.give_all()
+
+
+def _run(case: Path, record, env: dict, digest: str, n_procs: int | None, most: int,
+         on_progress, stall: StallBound, cores: CaseCores) -> RunOutcome:
+    """:func:`run_case` once the case is known to need a run (holding its first core)."""
+    procs = n_procs or 1
     max_iterations = record.mesh.max_iterations
     started = time.time()
     # A rerun starts clean: stale processor folders, force files or a stop
@@ -451,7 +472,16 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
                 openfoam_time_s=sum(step_seconds.values()), step_seconds=dict(step_seconds)).write(case)
         return RunOutcome(case, CaseState.FAILED, reason, False, wall)
 
-    for name, cmd in steps_of(record, procs):
+    steps, solving = meshing_steps(record), False
+    while steps or not solving:
+        if not steps:
+            # The mesh is made: the solver gets the ranks its cells pay for.
+            procs, why = cores.solver(mesh_summary(case)["cells"], n_procs, most)
+            if procs > 1 and procs != record.n_procs:
+                _set_procs(case, procs)
+            base = replace(base, n_procs=procs, ranks_reason=why)
+            steps, solving = solve_steps(procs, record.mesh.solver), True
+        name, cmd = steps.pop(0)
         replace(base, step=name, step_seconds=dict(step_seconds)).write(case)
         if on_progress:
             on_progress(name, None, max_iterations)
@@ -624,6 +654,13 @@ def steps_of(record, n_procs: int) -> list[tuple[str, list[str]]]:
                    and name not in PARALLEL_STEPS]
         return meshing + solve_steps(n_procs, record.mesh.solver)
     return case_steps(n_procs, record.mesh.solver)
+
+
+def meshing_steps(record) -> list[tuple[str, list[str]]]:
+    """The steps of a case before its solver's (those of :func:`steps_of` that
+    are neither the solver nor :data:`PARALLEL_STEPS`)."""
+    return [(name, cmd) for name, cmd in steps_of(record, 1) if not is_solver_step(name)
+            and name not in PARALLEL_STEPS]
 
 
 def _check_snappy(log: Path) -> str | None:

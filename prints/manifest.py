@@ -33,11 +33,13 @@ manifest with its problems; it is never dropped.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
 
 from geomtools.atomic import atomic_write_bytes, json_ready
+from geomtools.cores import CorePool, side_by_side
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.export import write_stl
 from geomtools.records import RecordFileError, Schema, file_digest, json_digest, read_record, write_record
@@ -94,7 +96,7 @@ def _printer_for(part: PrintPart, printer) -> PrinterProfile:
 def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool = True,
                  progress: Callable[[str], None] | None = None, slicer=None,
                  timeout_s: float = SLICE_TIMEOUT_S, wall_samples: int = WALL_SAMPLES,
-                 wall_percentile: float = WALL_PERCENTILE) -> dict:
+                 wall_percentile: float = WALL_PERCENTILE, pool: CorePool | None = None) -> dict:
     """Write, check and slice every part; write and return ``manifest.json``.
 
     Parameters
@@ -115,6 +117,9 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         Per slice.
     wall_samples, wall_percentile
         Of the wall estimate (:func:`prints.walls.wall_thickness`).
+    pool : CorePool, optional
+        Cores to check and slice parts on side by side, one part a core
+        (shared with other work); one part after another without.
 
     Returns
     -------
@@ -158,14 +163,17 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
                 atomic_write_bytes(path, data)
             configs[key] = (rel, file_digest(path))
 
-    entries, resliced, reused = [], [], []
-    for part, profile in zip(parts, profiles):
+    def one(item):
+        part, profile = item
         config_rel, config_sha = configs[(profile.name, part.material.name)]
-        entry, did_slice = _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
-                                       slice, binary, version, timeout_s, wall_samples, wall_percentile)
-        entries.append(entry)
-        if progress is not None:
-            progress(part_summary(entry))
+        with pool.held(1) if pool is not None else nullcontext():
+            return _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
+                               slice, binary, version, timeout_s, wall_samples, wall_percentile)
+
+    done = side_by_side(list(zip(parts, profiles)), one, workers=pool.cores if pool is not None else 1,
+                        on_done=None if progress is None else (lambda item, ended: progress(part_summary(ended[0]))))
+    entries, resliced, reused = [entry for entry, _ in done], [], []
+    for part, (entry, did_slice) in zip(parts, done):
         if did_slice:
             resliced.append(part.name)
         elif entry["reused"]:

@@ -21,6 +21,7 @@ import json
 import math
 import pathlib
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -457,12 +458,14 @@ class ItemLog:
         isatty = getattr(self.stream, "isatty", None)
         self.enabled = not json_out and not (isatty is not None and isatty())
         self.started = time.monotonic()
+        self._lock = threading.Lock()
 
     def __call__(self, text: str) -> None:
         if not self.enabled:
             return
         elapsed = time.monotonic() - self.started
-        self.stream.write(f"{PROG}: [{elapsed:8.1f} s] {' '.join(str(text).split())}\n")
+        with self._lock:  # items finish in threads of their own
+            self.stream.write(f"{PROG}: [{elapsed:8.1f} s] {' '.join(str(text).split())}\n")
         self.stream.flush()
 
 

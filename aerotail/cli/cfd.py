@@ -24,8 +24,6 @@ The commands on cases are here; the batch commands (``submit``, ``status``,
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import ThreadPoolExecutor
 
 import click
 from rich.console import Console
@@ -52,8 +50,9 @@ from cfd_cases.pictures import rotor_pictures
 from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.rotor_results import any_case_result
 from cfd_cases.results import summary_line
-from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment,
-                              run_case)
+from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment)
+from cfd_cases.side_by_side import run_cases
+from geomtools.cores import CorePool, machine_cores
 from geomtools.processes import StallBound
 from cfd_cases.spec import CfdCaseSpec, is_case_name
 from cfd_cases.spec import preset as make_preset
@@ -192,10 +191,11 @@ def _render_results(console: Console, record: dict) -> None:
 @cfd_group.command("run")
 @click.argument("cases", nargs=-1, required=True, type=PathText("folder"))
 @click.option("--np", "n_procs", type=count_type("--np"), default=None,
-              help=count_help("--np", "Cores per case (default: each case's own)."))
-@click.option("--jobs", type=count_type("--jobs"), default=1, show_default=True,
-              help=count_help("--jobs", "Cases run at the same time; cases times cores may not exceed "
-                                         "this machine's cores."))
+              help=count_help("--np", "Cores of every case's solver, exactly (default: each case's own count "
+                                       "at most, as many as its cells pay for, when cores are free)."))
+@click.option("--jobs", type=count_type("--jobs"), default=None,
+              help=count_help("--jobs", "Cases run at the same time (default: as many as the cores hold); "
+                                         "cases times --np may not exceed this machine's cores."))
 @click.option("--force", is_flag=True, help="Run cases again even if they finished with the same inputs.")
 @quantity_option("--stall-floor", "stall_floor_s", kind="time", unit="s", positive=True, default="120s",
                  maximum=STALL_FLOOR_MAX_S,
@@ -221,34 +221,36 @@ def run_command(cases, n_procs, jobs, force, stall_floor_s, json_out):
             records[case] = read_case_record(case)
             CaseStatus.from_record(case)
             inputs_hash(case)
-    cores = os.cpu_count() or 1
-    width = n_procs or max(record.n_procs for record in records.values())
+    cores = machine_cores()
+    width = n_procs or 1
+    if width > cores:
+        fail("--np", width, f"exceeds this machine's {cores} cores")
+    jobs = jobs or max(1, cores // width)
     if jobs * width > cores:
         fail("--jobs", jobs, f"{jobs} cases x {width} cores exceed this machine's {cores} cores")
-    openfoam_environment(width)
+    openfoam_environment(n_procs or max(record.n_procs for record in records.values()))
     outcomes = {}
     log = ItemLog(json_out)
     with progress(json_out) as bar, record_errors("CASES"):
         overall = bar.add_task(f"{len(cases)} case(s)", total=len(cases))
         tasks = {case: bar.add_task(f"{case.name}: waiting", total=None) for case in cases}
 
-        def one(case):
-            def report(step, iteration, cap):
-                text = f"{case.name}: {step}" + (f" iteration {iteration}/{cap}" if iteration else "")
-                bar.update(tasks[case], description=text, total=cap if iteration else None,
-                           completed=iteration or 0)
-            outcome = run_case(case, n_procs=n_procs, force=force, on_progress=report, stall=stall)
+        def report(case, step, iteration, cap):
+            text = f"{case.name}: {step}" + (f" iteration {iteration}/{cap}" if iteration else "")
+            bar.update(tasks[case], description=text, total=cap if iteration else None,
+                       completed=iteration or 0)
+
+        def done(case, outcome):
             bar.update(tasks[case], description=f"{case.name}: {outcome.status}")
             bar.update(overall, advance=1)
             log(summary_line(any_case_result(case), f"case {case.name}")
                 + (" (finished before with the same inputs, not rerun)" if outcome.skipped else ""))
             if isinstance(records[case], RotorRecord) and outcome.status in ("converged", "not_converged"):
                 log(_draw_rotor(case))
-            return outcome
 
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
-            for outcome in pool.map(one, cases):
-                outcomes[outcome.case] = outcome
+        for outcome in run_cases(cases, CorePool(jobs * width), n_procs=n_procs, force=force, stall=stall,
+                                 on_progress=report, on_done=done):
+            outcomes[outcome.case] = outcome
         results = []
         for case in cases:
             result = any_case_result(case)

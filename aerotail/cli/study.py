@@ -67,26 +67,34 @@ def _render(console: Console, record: dict) -> None:
 
 
 class _Bars:
-    """Study progress: rich bars on a terminal, one line per finished item in
-    a log (:class:`aerotail.cli._common.ItemLog`); silent with --json."""
+    """Study progress: rich bars on a terminal, one per running stage, and one
+    line per finished item in a log (:class:`aerotail.cli._common.ItemLog`);
+    silent with --json.  Stages report from threads of their own."""
 
     def __init__(self, bar, log):
         self.bar = bar
         self.log = log
-        self.task = None
 
     def stage(self, name, total):
-        if self.task is not None:
-            self.bar.update(self.task, visible=False)
-        self.task = self.bar.add_task(name, total=total)
-        self.name = name
+        return _StageBar(self, self.bar.add_task(name, total=total), name, total)
+
+
+class _StageBar:
+    """One stage's bar, hidden after its last step."""
+
+    def __init__(self, bars: _Bars, task, name: str, total: int | None):
+        self.bars, self.task, self.name, self.left = bars, task, name, total
 
     def step(self, description):
-        self.bar.update(self.task, advance=1, description=f"{self.name}: {description}")
-        self.log(description)
+        self.bars.bar.update(self.task, advance=1, description=f"{self.name}: {description}")
+        if self.left is not None:
+            self.left -= 1
+            if self.left <= 0:
+                self.bars.bar.update(self.task, visible=False)
+        self.bars.log(description)
 
     def detail(self, description):
-        self.bar.update(self.task, description=f"{self.name}: {description}")
+        self.bars.bar.update(self.task, description=f"{self.name}: {description}")
 
 
 @study_group.command("run")

@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from aerotail.stages.common import StageInputs, StudyProgress, frozen, plain, stage_current, write_stamp
+from aerotail.stages.common import StageInputs, StageProgress, StudyProgress, frozen, plain, stage_current, write_stamp
 from aerotail.stages.designs import DesignRow, DesignsResult
 from aerotail.study_spec import CfdMode, Executor, StudySpec
 from cfd_cases.pictures import ACROSS_DI_PNG, ROTATION_PLANE_PNG, rotor_pictures
@@ -34,6 +35,7 @@ from cfd_cases.slurm import BatchOptions, SlurmError, submit
 from cfd_cases.spec import CfdCaseSpec
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
+from geomtools.cores import CorePool, side_by_side
 from geomtools.errors import AerotailError, MissingComponent
 from geomtools.records import file_digest, json_digest
 
@@ -168,10 +170,12 @@ def cfd_stage(inputs: StageInputs, designs: DesignsResult) -> CfdStageResult:
     ``cases`` lists the uniform-flow cases, ``tail_cases`` (with ``mode``
     ``"tail"`` or ``"both"``) the tail cases.
     """
-    return CfdStageResult.from_record(_cfd_section(inputs.spec, designs.built, inputs.out, inputs.progress))
+    return CfdStageResult.from_record(_cfd_section(inputs.spec, designs.built, inputs.out, inputs.progress,
+                                                   inputs.cores))
 
 
-def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progress: StudyProgress) -> dict:
+def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progress: StudyProgress,
+                 cores: CorePool) -> dict:
     """The ``cfd`` section as plain data, the cases written and run on the way."""
     uniform, tails = spec.cfd.mode.uniform, spec.cfd.mode.tails
     section = {"enabled": spec.cfd.run, "preset": spec.cfd.preset, "mode": spec.cfd.mode, "cases": []}
@@ -187,39 +191,42 @@ def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progr
     section.update(available=available, note=note)
     if not available:
         return section
-    if uniform:
-        progress.stage("running CFD cases", len(built))
-        for row in built:
-            name = row.name
-            case = out / "cases" / name
-            entry = {"design": name, "case": f"cases/{name}", "status": CaseEntryStatus.FAILED, "cd": None,
-                     "convergence_plot": None}
-            try:
-                _write_study_case(spec, row, case)
-                run_case(case, on_progress=_told(progress, name))
-                entry = _case_entry(name, case, out)
-            except (AerotailError, OSError) as exc:
-                entry.update(status=CaseEntryStatus.FAILED, reason=f"{type(exc).__name__}: {exc}")
-            section["cases"].append(entry)
-            progress.step(summary_line(entry, f"case {entry['design']}"))
+    jobs = ([(row, True) for row in built] if tails else []) + ([(row, False) for row in built] if uniform else [])
+    bar = progress.stage("running CFD cases", len(jobs))
+    # Tail cases first: they are the larger, and the last to start should be short.
+    entries = side_by_side(jobs, lambda job: _run_study_case(spec, out, job[0], job[1], bar, cores),
+                           workers=cores.cores, on_done=lambda job, entry: bar.step(
+                               summary_line(entry, f"{'tail case' if job[1] else 'case'} {entry['design']}")))
+    section["cases"] = [entry for (_, tail), entry in zip(jobs, entries) if not tail]
     if tails:
-        progress.stage("running tail cases", len(built))
-        for row in built:
-            name = row.name
-            case = out / TAIL_CASES / name
-            entry = _failed_tail_entry(name)
-            try:
-                _write_study_tail(spec, row, case)
-                run_case(case, on_progress=_told(progress, f"{name} (tail)"))
-                entry = _tail_entry(name, case, out, progress)
-            except (AerotailError, OSError) as exc:
-                entry.update(reason=f"{type(exc).__name__}: {exc}")
-            section["tail_cases"].append(entry)
-            progress.step(summary_line(entry, f"tail case {entry['design']}"))
+        section["tail_cases"] = [entry for (_, tail), entry in zip(jobs, entries) if tail]
     return section
 
 
-def _told(progress: StudyProgress, label: str):
+#: One tail case's velocity slices are drawn at a time (the renderer is not thread-safe).
+_DRAWING = threading.Lock()
+
+
+def _run_study_case(spec: StudySpec, out: Path, row: DesignRow, tail: bool, bar: StageProgress,
+                    cores: CorePool) -> dict:
+    """Write (when stale) and run one case of the study; its entry."""
+    name = row.name
+    if tail:
+        case, entry = out / TAIL_CASES / name, _failed_tail_entry(name)
+    else:
+        case = out / "cases" / name
+        entry = {"design": name, "case": f"cases/{name}", "status": CaseEntryStatus.FAILED, "cd": None,
+                 "convergence_plot": None}
+    try:
+        (_write_study_tail if tail else _write_study_case)(spec, row, case)
+        run_case(case, on_progress=_told(bar, f"{name} (tail)" if tail else name), pool=cores)
+        entry = _tail_entry(name, case, out, bar) if tail else _case_entry(name, case, out)
+    except (AerotailError, OSError) as exc:
+        entry.update(status=CaseEntryStatus.FAILED, reason=f"{type(exc).__name__}: {exc}")
+    return entry
+
+
+def _told(progress: StageProgress, label: str):
     """The runner's progress, as the study's detail line."""
     def told(step, iteration, total):
         progress.detail(f"{label}: {step}" + (f" {iteration}/{total}" if iteration is not None else ""))
@@ -284,7 +291,7 @@ def _failed_tail_entry(name: str) -> dict:
             "convergence_plot": None, "pictures": []}
 
 
-def _pictures(case: Path, progress: StudyProgress | None) -> tuple[list[Path], str | None]:
+def _pictures(case: Path, progress: StageProgress | None) -> tuple[list[Path], str | None]:
     """The two velocity slices of a finished tail case, drawn when missing or
     older than its ``status.json``; with why they are not there when they
     cannot be drawn."""
@@ -295,12 +302,13 @@ def _pictures(case: Path, progress: StudyProgress | None) -> tuple[list[Path], s
     if progress is not None:
         progress.detail(f"{case.name}: drawing the velocity slices")
     try:
-        return rotor_pictures(case), None
+        with _DRAWING:
+            return rotor_pictures(case), None
     except (AerotailError, OSError) as exc:
         return [p for p in wanted if p.is_file()], f"the velocity slices cannot be drawn: {exc}"
 
 
-def _tail_entry(name: str, case: Path, out: Path, progress: StudyProgress | None = None) -> dict:
+def _tail_entry(name: str, case: Path, out: Path, progress: StageProgress | None = None) -> dict:
     """The study's record of one tail case, from its own files; its pictures
     drawn when it has finished."""
     result = rotor_result(case)
@@ -389,15 +397,16 @@ def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, s
         _submit(out / "cases", [case for _, case in cases], spec, section, "slurm", "CFD cases")
     if tail_cases:
         _submit(out / TAIL_CASES, [case for _, case in tail_cases], spec, section, "tail_slurm", "tail cases")
+    bar = progress.stage("CFD cases on Slurm", len(cases) + len(tail_cases))
     for name, case in cases:
         entry = _on_slurm(_case_entry(name, case, out))
         section["cases"].append(entry)
-        progress.step(summary_line(entry, f"case {entry['design']}"))
+        bar.step(summary_line(entry, f"case {entry['design']}"))
     for name, case in tail_cases:
         try:
-            entry = _on_slurm(_tail_entry(name, case, out, progress))
+            entry = _on_slurm(_tail_entry(name, case, out, bar))
         except (AerotailError, OSError) as exc:
             entry = {**_failed_tail_entry(name), "reason": f"{type(exc).__name__}: {exc}"}
         section["tail_cases"].append(entry)
-        progress.step(summary_line(entry, f"tail case {entry['design']}"))
+        bar.step(summary_line(entry, f"tail case {entry['design']}"))
     return section

@@ -5,15 +5,16 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Protocol
 
 from aerotail.study_spec import StudySpec
+from geomtools.cores import CorePool
 from geomtools.records import RecordFileError, Schema, read_record, write_record
 
-__all__ = ["STAGE_SCHEMA", "Stage", "StageInputs", "StageResult", "StudyProgress", "frozen", "plain",
+__all__ = ["STAGE_SCHEMA", "Stage", "StageInputs", "StageProgress", "StageResult", "StudyProgress", "frozen", "plain",
            "stage_current", "write_stamp"]
 
 #: Schema of a stage's stamp (``gears/stage.json``, ``prints/stage.json``,
@@ -22,16 +23,36 @@ STAGE_SCHEMA = Schema("aerotail-study-stage", 1)
 
 
 class StudyProgress:
-    """What a study tells its caller while it runs (the CLI draws bars from it)."""
+    """What a study tells its caller while it runs (the CLI draws bars from it).
 
-    def stage(self, name: str, total: int | None) -> None:
-        """A stage starts, with ``total`` steps (None: unknown)."""
+    Stages may run at the same time, and a stage's items in threads of their
+    own: each stage reports through the :class:`StageProgress` that
+    :meth:`stage` returns, which may be called from any thread.
+    """
+
+    def stage(self, name: str, total: int | None) -> "StageProgress":
+        """A stage starts, with ``total`` steps (None: unknown); its progress."""
+        return StageProgress(self, name)
 
     def step(self, description: str) -> None:
-        """One step of the current stage is done."""
+        """One step of a stage is done."""
 
     def detail(self, description: str) -> None:
-        """What the current step is doing (CFD iterations)."""
+        """What a step is doing (CFD iterations)."""
+
+
+@dataclass(frozen=True)
+class StageProgress:
+    """One stage's progress: told to its :class:`StudyProgress`."""
+
+    owner: StudyProgress
+    name: str
+
+    def step(self, description: str) -> None:
+        self.owner.step(description)
+
+    def detail(self, description: str) -> None:
+        self.owner.detail(description)
 
 
 @dataclass(frozen=True)
@@ -43,6 +64,8 @@ class StageInputs:
     out: Path
     preview: bool = True
     progress: StudyProgress = StudyProgress()
+    #: The machine's cores, shared by the stages that run side by side.
+    cores: CorePool = field(default_factory=CorePool)
 
 
 class StageResult(Protocol):
@@ -67,6 +90,8 @@ class Stage:
     label: str
     run: Callable[..., StageResult]
     needs: tuple[str, ...] = ()
+    #: Run in a thread beside the main chain (:mod:`aerotail.stages.graph`).
+    alongside: bool = False
 
 
 def frozen(record: Mapping | None) -> Mapping:

@@ -144,7 +144,7 @@ def _current_record(folder: Path, digest: str) -> DesignRecord | None:
 def design_stage(inputs: StageInputs, frames: FrameStageResult) -> DesignsResult:
     """Build (or keep) every design; one row per design, failures with their reason."""
     resolved = resolve_designs(inputs.spec, frames.optimisation)
-    inputs.progress.stage("building designs", len(resolved))
+    bar = inputs.progress.stage("building designs", len(resolved))
     rows = []
     for name, design, reason in resolved:
         folder = inputs.out / "designs" / name
@@ -178,5 +178,5 @@ def design_stage(inputs: StageInputs, frames: FrameStageResult) -> DesignsResult
             row = DesignRow(name, status, preview=f"designs/{name}/{record.preview}" if record.preview else None,
                             figures=frozen(figures), design=design, record=record)
         rows.append(row)
-        inputs.progress.step(f"design {name} {row.status}" + ("" if row.built else f": {row.error}"))
+        bar.step(f"design {name} {row.status}" + ("" if row.built else f": {row.error}"))
     return DesignsResult(tuple(rows))

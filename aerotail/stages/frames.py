@@ -40,12 +40,12 @@ class FrameStageResult:
 
 def frame_stage(inputs: StageInputs) -> FrameStageResult:
     """Optimise the frames and write ``frame_optimisation.json`` (first of the study's files)."""
-    inputs.progress.stage("optimising frames", 1)
+    bar = inputs.progress.stage("optimising frames", 1)
     optimisation = optimise_frames(inputs.spec.limits)
     record = optimisation.to_record()
     write_record(inputs.out / "frame_optimisation.json", FRAME_OPTIMISATION_SCHEMA, record)
     best = record.get("best")
-    inputs.progress.step("frame optimisation done" + (
+    bar.step("frame optimisation done" + (
         f": best n = {best['n_ribs']}, rim {best['rim_m'] * 100:.3f} cm, "
         f"area {best['area_m2'] * 1e4:.2f} cm^2" if best else ": no feasible frame"))
     return FrameStageResult(frozen(record), optimisation)

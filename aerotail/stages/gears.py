@@ -178,7 +178,7 @@ def gear_stage(inputs: StageInputs) -> GearStageResult:
     folder = out / "gears"
     built = None
     section = {"enabled": True, "folder": "gears", "status": GearStageStatus.FAILED}
-    progress.stage("gear pair", None)
+    bar = progress.stage("gear pair", None)
     try:
         table_digest = None
         if g.ratio_table is not None:
@@ -228,7 +228,7 @@ def gear_stage(inputs: StageInputs) -> GearStageResult:
         folder.mkdir(parents=True, exist_ok=True)
         atomic_write_text(folder / "error.txt", f"the gear pair could not be built:\n{exc}\n")
         section["log"] = "gears/error.txt"
-    progress.step(gear_line(section))
+    bar.step(gear_line(section))
     return GearStageResult(frozen(section), built)
 
 

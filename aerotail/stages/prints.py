@@ -97,10 +97,10 @@ def prints_stage(inputs: StageInputs, designs: DesignsResult, gears: GearStageRe
         except AerotailError as exc:
             return PrintStageResult(frozen({**section, "status": PrintStatus.FAILED, "reason": str(exc),
                                             "parts": []}))
-        progress.stage("print parts and slicer checks", len(parts))
+        bar = progress.stage("print parts and slicer checks", len(parts))
         note = None
         try:
-            write_prints(parts, folder, slice=spec.prints.slice, progress=progress.step)
+            write_prints(parts, folder, slice=spec.prints.slice, progress=bar.step, pool=inputs.cores)
         except MissingComponent as exc:
             note = f"{exc}: the parts are written and checked but not sliced"
             write_prints(parts, folder, slice=False)

@@ -24,7 +24,8 @@ from foamlib import FoamFile
 
 from cd_histories import PLATE_CD, TOL, WINDOW
 from cd_histories import plate_like as _plate_like
-from cfd_cases.records import CaseState, CaseStatus, StopRule
+from cfd_cases.ranks import MIN_CELLS_PER_RANK
+from cfd_cases.records import CaseState, CaseStatus, StopRule, read_case_record
 from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, openfoam_environment, run_case
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
@@ -83,6 +84,19 @@ def test_hemisphere_cup_reproduces_its_mesh_study(hemisphere_run):
     # Drag and C_d agree: F = 0.5 rho U^2 A C_d.
     assert result["drag_N"] == pytest.approx(0.5 * 1.225 * 16 ** 2 * result["frontal_area_m2"] * result["cd"],
                                              rel=0.01)
+
+
+def test_a_case_too_small_for_two_ranks_solves_on_one(hemisphere_run, cores):
+    case, _ = hemisphere_run
+    status = CaseStatus.from_record(case)
+    cells = case_result(case)["cells"]
+    # Written for the suite's cores, it is given one rank when its cells are
+    # too few for two (cfd_cases.ranks), and its status says why.
+    assert read_case_record(case).n_procs == cores
+    assert cells < 2 * MIN_CELLS_PER_RANK
+    assert status.n_procs == 1, status.ranks_reason
+    assert status.ranks_reason.startswith(f"1 core: {cells:,} cells")
+    assert "decomposePar" not in status.step_seconds
 
 
 def test_rerun_of_a_finished_case_is_skipped(hemisphere_run):
