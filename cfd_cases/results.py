@@ -9,7 +9,7 @@ from pathlib import Path
 
 from cfd_cases.forces import force_history, window_stats
 from cfd_cases.records import MESH_STUDY_FILE, MESH_STUDY_SCHEMA, CaseRecord, CaseState, CaseStatus
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, preset_cd_uncertainty
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, model_cd_error, model_error_text, preset_cd_uncertainty
 from cfd_cases.tables import ForceFileError
 from cfd_cases.wall import y_plus
 from cfd_cases.writer import COEFFS, FORCES
@@ -40,10 +40,12 @@ def case_result(case_dir) -> dict:
     ``cd`` and ``drag_N`` are means over the stopping rule's window (the last
     ``cd_window`` iterations), ``cd_window_std`` the spread of C_d there.
 
-    ``cd_uncertainty`` (same units as ``cd``) is the numerical uncertainty of
-    a finished case's C_d: the discretisation part and the iterative scatter
+    ``cd_uncertainty`` (same units as ``cd``) is the uncertainty of a
+    finished case's C_d: the discretisation part, the model's error measured
+    on the validation bodies (:func:`cfd_cases.spec.model_cd_error`, left out
+    and said so for a model not measured) and the iterative scatter
     ``cd_window_std`` added in quadrature,
-    ``sqrt((u_rel cd)^2 + cd_window_std^2)``.  The relative discretisation
+    ``sqrt((u_rel cd)^2 + (u_model cd)^2 + cd_window_std^2)``.  The relative discretisation
     part ``u_rel`` is the fine-grid GCI of the case's own mesh study (its
     ``mesh_study.json``) when that study is valid (monotonic convergence) and
     this case is its finest level, with the C_d the study recorded for it;
@@ -53,7 +55,8 @@ def case_result(case_dir) -> dict:
     standard deviation, so the sum is an estimate of the numerical error, not
     a confidence interval.  ``cd_uncertainty_source`` says which:
     ``"gci <mesh_study.json>"`` or ``"preset <name>"``, followed by why a
-    study was not used or which of the preset's settings the case overrides;
+    study was not used or which of the preset's settings the case overrides,
+    then the model's part and the window spread;
     a case of a preset with no band has ``cd_uncertainty`` None and a source
     saying so.  Both are None for a case that has not finished.
 
@@ -103,7 +106,9 @@ def _cd_uncertainty(case: Path, record: CaseRecord, cd: float, window_std: float
         if source:
             notes.append(source)
         source = f"preset {name}" + (f" ({'; '.join(notes)})" if notes else "")
-    return {"cd_uncertainty": math.hypot(relative * abs(cd), window_std or 0.0), "cd_uncertainty_source": source}
+    model = model_cd_error(record.mesh) or 0.0
+    return {"cd_uncertainty": math.hypot(relative * abs(cd), model * abs(cd), window_std or 0.0),
+            "cd_uncertainty_source": f"{source}; {model_error_text(record.mesh)}; the window spread"}
 
 
 def _study_gci(case: Path, cd: float) -> tuple[float | None, str | None]:

@@ -18,6 +18,7 @@ import numpy as np
 from cfd_cases.forces import window_stats
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.results import case_result, mesh_summary
+from cfd_cases.spec import model_cd_error, model_error_text
 from cfd_cases.tables import ColumnNotFound, ForceFileError, Series, function_object_dir, read_function_object
 from cfd_cases.wall import y_plus
 from geomtools.records import RecordFileError
@@ -124,13 +125,18 @@ def rotor_result(case_dir) -> dict:
                                                                    omega))}
                          for name, values in parts.items()})
     band = PRESET_TORQUE_UNCERTAINTY.get(record.preset)
+    # A rotor case adds no wall layers (cfd_cases.rotor): its model error is
+    # that of its model without them.
+    model = model_cd_error(record.mesh, layers=False) or 0.0
+    model_text = model_error_text(record.mesh, layers=False)
     if band is None:
-        result["torque_uncertainty_Nm"] = std
-        result["torque_uncertainty_source"] = (f"window spread only: preset {record.preset!r} has no measured "
-                                               "torque band")
+        result["torque_uncertainty_Nm"] = math.hypot(model * abs(torque), std)
+        result["torque_uncertainty_source"] = (f"no mesh band: preset {record.preset!r} has no measured "
+                                               f"torque band; {model_text}; the window spread")
     else:
-        result["torque_uncertainty_Nm"] = math.hypot(band * abs(torque), std)
-        result["torque_uncertainty_source"] = f"preset {record.preset} ({band:.1%}) and the window spread"
+        result["torque_uncertainty_Nm"] = math.hypot(band * abs(torque), model * abs(torque), std)
+        result["torque_uncertainty_source"] = (f"preset {record.preset} ({band:.1%}); {model_text}; "
+                                               "the window spread")
     try:
         result["y_plus"] = y_plus(case)
     except ForceFileError:

@@ -2,17 +2,23 @@
 
 The tunnel and the physics follow the published case (spec, cfd.md): a
 rectangular tunnel with side walls 150 mm from the body, inlet 100 mm
-upstream and outlet 200 mm downstream, air at 16 m/s, steady k-epsilon.
+upstream and outlet 200 mm downstream, air at 16 m/s, steady RANS.
 
-The k-epsilon model is the realizable one by default.  On the ci meshes the
-standard model read the 2 x 2 cm plate 8.6 % above its wind-tunnel C_d
-(1.271 against 1.17) and the hemisphere cup 2.3 % above (1.452 against
-1.42); the realizable model, which removes the standard model's excess
-turbulence at stagnation points, read 1.178 and 1.404 (400 iterations each,
-serial, v1912).  ``turbulence_model`` selects the standard or RNG model.
-Cells are sized relative to the body's reference length D, which the mesh
-study behind the presets showed to matter: the same absolute sizes gave a
-2 x 2 cm plate 9 % more drag than sizes relative to its own width.
+Every preset solves k-omega SST with three near-wall cell layers on the
+body and Spalding's wall law (valid from the viscous sublayer to the log
+layer, so at any y+): of the candidate set-ups measured on the same meshes
+(``benchmarks/cfd_candidates.py --symmetry auto``, the README's CFD
+section), it is the one nearest the wind tunnel on both validation bodies
+at the ``ci`` sizes (hemisphere cup 1.4614 against 1.42, +2.9 %; plate
+1.2119 against 1.17 to 1.20, 1.0 % above the range), and, second, the one
+whose cup C_d converged with the smallest GCI (1.55 %).  Realizable
+k-epsilon with wall functions, the earlier default, read the cup 7.6 % and
+the plate 5 % low there; ``turbulence_model`` still selects it, the
+standard or the RNG k-epsilon model (their layers then go: their wall
+functions assume the first cell in the log layer).  Cells are sized
+relative to the body's reference length D, which the mesh study behind the
+presets showed to matter: the same absolute sizes gave a 2 x 2 cm plate 9 %
+more drag than sizes relative to its own width.
 
 Cell sizes are a base cell of D / ``base_cells_per_length`` refined
 ``surface_level`` times at the body and ``wake_level`` times in a box round
@@ -135,8 +141,7 @@ class MeshPreset:
     viscosity_ratio: float = 10.0
     #: Buffer cells between refinement levels (snappyHexMesh).
     cells_between_levels: int = 2
-    #: Model of the k-epsilon family (two transport equations, k and epsilon,
-    #: with the same wall functions).
+    #: The RAS model (:data:`TURBULENCE_MODELS`); every preset sets kOmegaSST.
     turbulence_model: str = "realizableKE"
     #: SIMPLEC under-relaxation of the U and of the k and epsilon equations,
     #: below 2; values above 1 over-relax and, as a rule, diverge.
@@ -218,29 +223,21 @@ class MeshPreset:
         return replace(self, base_cells_per_length=self.base_cells_per_length * factor)
 
 
-#: ``ci``: D/2 base cells, D/16 at the body and in the wake: about 14 k
-#: cells for the hemisphere's quarter tunnel, half a minute on two cores.
-#: ``standard``: D/4 base, D/32 at the body and in the wake.  ``accurate``:
-#: D/4 base, D/32 at the body, D/64 in the wake (the wake matters more than
-#: the body surface).  Body cells stay at D/32: finer ones push y+ below the
-#: wall-function range (the spec's mesh study).
+#: ``ci``: D/2 base cells, D/16 at the body and in the wake: about 15 k
+#: cells for the hemisphere's quarter tunnel.  ``standard``: D/4 base, D/32
+#: at the body and in the wake.  ``accurate``: D/4 base, D/32 at the body,
+#: D/64 in the wake (the wake matters more than the body surface).
 #:
 #: Every preset cuts the tunnel at the body's mirror planes (``symmetry
-#: auto``) and keeps realizable k-epsilon with wall functions: of the
-#: set-ups whose three-level studies the README's CFD section tabulates
-#: (``benchmarks/cfd_candidates.py``), it is the one whose C_d converged
-#: monotonically on the hemisphere cup with the smallest GCI (0.93 % on the
-#: D/2.6 level), and whose plate C_d moved least between levels (all three
-#: models oscillate on the plate).  On the whole tunnel the same model's
-#: cup C_d oscillated between levels (1.334, 1.407, 1.348 from coarse to
-#: fine), its ci run still wandering (window std 0.007 against 0.0003).
+#: auto``) and solves k-omega SST with three near-wall layers (module notes:
+#: the set-up nearest the wind tunnel of the README's candidates).
 PRESETS = {
     "ci": MeshPreset(base_cells_per_length=2.0, surface_level=3, wake_level=3, max_iterations=600,
-                     symmetry="auto"),
+                     symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
     "standard": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=3, max_iterations=1000,
-                           symmetry="auto"),
+                           symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
     "accurate": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=4, max_iterations=1500,
-                           symmetry="auto"),
+                           symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
 }
 
 
@@ -282,6 +279,11 @@ def preset(name: str, **overrides) -> MeshPreset:
     for key in overrides:
         if key not in known:
             raise InvalidDesign(key, f"preset has no setting {key!r}; settings: {', '.join(sorted(known))}")
+    model = overrides.get("turbulence_model")
+    if isinstance(model, str) and model not in OMEGA_MODELS and "wall_layers" not in overrides:
+        # The preset's layers go with its model: a k-epsilon model's wall
+        # functions want the first cell in the log layer.
+        overrides = {**overrides, "wall_layers": 0}
     return replace(PRESETS[name], **overrides)
 
 
@@ -388,19 +390,56 @@ def decomposition(n_procs: int) -> tuple[int, int, int]:
 #: fraction of C_d: the band a case carries when no mesh study of its own
 #: gives it a grid convergence index (:func:`cfd_cases.results.case_result`).
 #: Measured by ``python benchmarks/cfd_candidates.py --symmetry auto`` (the
-#: README's CFD section): the studies' levels are D/2.6, D/2 (the ci mesh)
-#: and D/1.54 base cells, and a level's band is the safety factor 1.25 times
-#: its distance from the Richardson extrapolate where the study converged
-#: monotonically (hemisphere cup: 2.67 % for ci, 0.93 % for D/2.6), and 1.25
-#: times half the range of the three levels where it oscillated (plate:
-#: 2.10 % and 2.07 %).  ``ci`` takes the larger of its two; ``standard`` and
-#: ``accurate`` are finer than any level measured and take the finest
-#: level's band, 2.07 %, not a band of their own.
+#: README's CFD section) for the presets' set-up (k-omega SST, three wall
+#: layers): the studies' levels are D/2.6, D/2 (the ci mesh) and D/1.54
+#: base cells, and a level's band is the safety factor 1.25 times its
+#: distance from the Richardson extrapolate where the study converged
+#: monotonically (hemisphere cup: 1.4614 against 1.5069, 3.77 % for ci;
+#: 1.55 % for D/1.54), and 1.25 times half the range of the three levels
+#: where it oscillated (plate: 1.2367, 1.2119, 1.2654, so 2.76 % of the ci
+#: level and 2.70 % of the finest).  ``ci`` takes the larger of its two;
+#: ``standard`` and ``accurate`` are finer than any level measured and take
+#: the finest level's larger band, 2.70 %, not a band of their own.
 PRESET_CD_UNCERTAINTY = {
-    "ci": 0.027,
-    "standard": 0.021,
-    "accurate": 0.021,
+    "ci": 0.038,
+    "standard": 0.027,
+    "accurate": 0.027,
 }
+
+#: Error of each set-up's C_d against the wind tunnel on the validation
+#: bodies, as a fraction of C_d, at the ``ci`` sizes (the README's candidate
+#: table): the larger of the hemisphere cup's gap to its 1.42 and the 2 x 2
+#: cm plate's gap to the nearer end of its 1.17 to 1.20.  Keyed by model
+#: and whether near-wall layers are added.  k-omega SST with three layers:
+#: cup 1.4614 (+2.9 %), plate 1.2119 (+1.0 %); without layers (Spalding's
+#: law on the first cell): cup 1.4635 (+3.1 %), plate 1.1908 (inside the
+#: range); realizable k-epsilon: cup 1.3118 (-7.6 %), plate 1.1106 (-5.1 %).
+#: The presets were chosen by this figure, so on these two bodies it is no
+#: independent test; it is the model's part of every C_d and torque
+#: uncertainty.  The standard and RNG k-epsilon models were not measured.
+MODEL_CD_ERROR = {
+    ("kOmegaSST", True): 0.029,
+    ("kOmegaSST", False): 0.031,
+    ("realizableKE", False): 0.076,
+}
+
+
+def model_cd_error(mesh: "MeshPreset", layers: bool | None = None) -> float | None:
+    """The measured error of ``mesh``'s set-up on the validation bodies
+    (:data:`MODEL_CD_ERROR`), or None when it was not measured; ``layers``
+    says whether the case has wall layers when it is not ``mesh``'s own
+    count (a rotor case adds none)."""
+    return MODEL_CD_ERROR.get((mesh.turbulence_model, mesh.wall_layers > 0 if layers is None else layers))
+
+
+def model_error_text(mesh: "MeshPreset", layers: bool | None = None) -> str:
+    """How an uncertainty's source names the model's part."""
+    has_layers = mesh.wall_layers > 0 if layers is None else layers
+    shown = f"{mesh.wall_layers} wall layers" if has_layers else "no wall layers"
+    error = model_cd_error(mesh, layers)
+    if error is None:
+        return f"model {mesh.turbulence_model} ({shown}): its error is not measured and not included"
+    return f"model {mesh.turbulence_model} ({shown}) {error:.1%} on the validation bodies"
 
 
 def preset_cd_uncertainty(name: str) -> float:

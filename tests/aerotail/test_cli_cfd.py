@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, model_cd_error, preset
 
 # A short run whose stopping rule cannot be met: the iteration cap ends it.
 QUICK = ["--set", "max_iterations=40", "--set", "cd_rule_start=5", "--set", "cd_window=10",
@@ -42,10 +42,11 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     assert result["iterations"] == 40 and result["cells"] > 1000 and result["mesh_ok"]
     forces = json.loads(aerotail("cfd", "forces", case, "--json").stdout)
     assert forces["cd"] == pytest.approx(result["cd"])
-    # The ci preset's band and the window scatter, in quadrature; the case overrides the
-    # stopping rule, and the source says so.
-    band = PRESET_CD_UNCERTAINTY["ci"]
-    assert forces["cd_uncertainty"] == pytest.approx(math.hypot(band * forces["cd"], forces["cd_window_std"]))
+    # The ci preset's band, the model's error and the window scatter, in quadrature; the case
+    # overrides the stopping rule, and the source says so.
+    band, model = PRESET_CD_UNCERTAINTY["ci"], model_cd_error(preset("ci"))
+    assert forces["cd_uncertainty"] == pytest.approx(math.hypot(band * forces["cd"], model * forces["cd"],
+                                                                forces["cd_window_std"]))
     assert forces["cd_uncertainty_source"].startswith("preset ci (the case overrides max_iterations")
     assert result["cd_uncertainty"] == forces["cd_uncertainty"]
     human = aerotail("cfd", "forces", case)
@@ -112,9 +113,10 @@ def test_mesh_study_logs_each_level_and_reports_the_grid_convergence(plate_desig
     # is the band (its cells differ from the preset's).
     finest = json.loads(aerotail("cfd", "forces", case, "--json").stdout)
     if study["grid_convergence"]["valid"]:
-        assert finest["cd_uncertainty_source"] == f"gci {case / 'mesh_study.json'}"
+        assert finest["cd_uncertainty_source"].startswith(f"gci {case / 'mesh_study.json'}; model kOmegaSST")
         assert finest["cd_uncertainty"] == pytest.approx(
-            math.hypot(study["grid_convergence"]["gci_fine"] * finest["cd"], finest["cd_window_std"]))
+            math.hypot(study["grid_convergence"]["gci_fine"] * finest["cd"],
+                       model_cd_error(preset("ci")) * finest["cd"], finest["cd_window_std"]))
     else:
         assert f"mesh study {case / 'mesh_study.json'} not used: {study['grid_convergence']['convergence']}" in \
             finest["cd_uncertainty_source"]

@@ -17,7 +17,8 @@ from cfd_cases import mesh_study, results
 from cfd_cases.gci import grid_convergence
 from cfd_cases.records import MESH_STUDY_SCHEMA, CaseState, CaseStatus
 from cfd_cases.results import case_result
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, CfdCaseSpec, preset, preset_cd_uncertainty
+from cfd_cases.spec import (PRESET_CD_UNCERTAINTY, PRESETS, CfdCaseSpec, model_cd_error, model_error_text, preset,
+                            preset_cd_uncertainty)
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 from geomtools.errors import InvalidDesign
@@ -26,6 +27,9 @@ from geomtools.records import RecordFileError, write_record
 REAL = Path(__file__).resolve().parent / "data" / "openfoam" / "v1912_real"
 #: The ci preset's band, as the table states it.
 BAND = PRESET_CD_UNCERTAINTY["ci"]
+#: The presets' model error on the validation bodies, and how a source names it.
+MODEL = model_cd_error(preset("ci"))
+MODEL_PART = f"; {model_error_text(preset('ci'))}; the window spread"
 
 
 @pytest.fixture(scope="module")
@@ -93,16 +97,18 @@ def test_a_case_without_a_study_carries_its_presets_band_and_its_window_scatter(
     result = case_result(finished_case(plate, tmp_path / "case"))
     cd, std = result["cd"], result["cd_window_std"]
     assert std > 0  # the real run's six iterations still move
-    # Quadrature: the preset's relative band on C_d and the window's standard deviation.
-    assert result["cd_uncertainty"] == pytest.approx(math.sqrt((BAND * cd) ** 2 + std ** 2), rel=1e-12)
-    assert result["cd_uncertainty_source"] == "preset ci"
+    # Quadrature: the preset's relative band on C_d, the model's error and the window's standard deviation.
+    assert result["cd_uncertainty"] == pytest.approx(math.sqrt((BAND * cd) ** 2 + (MODEL * cd) ** 2 + std ** 2),
+                                                     rel=1e-12)
+    assert result["cd_uncertainty_source"] == "preset ci" + MODEL_PART
     json.dumps(result, allow_nan=False)
 
 
 def test_settings_the_case_overrides_are_named_with_the_preset(plate, tmp_path):
     result = case_result(finished_case(plate, tmp_path / "case", wake_level=4, max_iterations=700))
-    assert result["cd_uncertainty_source"] == "preset ci (the case overrides wake_level, max_iterations)"
-    assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * result["cd"], result["cd_window_std"]))
+    assert result["cd_uncertainty_source"] == "preset ci (the case overrides wake_level, max_iterations)" + MODEL_PART
+    assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * result["cd"], MODEL * result["cd"],
+                                                                result["cd_window_std"]))
 
 
 def test_a_valid_study_of_the_case_gives_its_gci(plate, tmp_path):
@@ -112,9 +118,9 @@ def test_a_valid_study_of_the_case_gives_its_gci(plate, tmp_path):
     gci = study["grid_convergence"]
     assert gci["valid"] and 0 < gci["gci_fine"] < 0.1
     result = case_result(case)
-    assert result["cd_uncertainty_source"] == f"gci {case / 'mesh_study.json'}"
-    assert result["cd_uncertainty"] == pytest.approx(math.hypot(gci["gci_fine"] * cd, result["cd_window_std"]),
-                                                     rel=1e-12)
+    assert result["cd_uncertainty_source"] == f"gci {case / 'mesh_study.json'}" + MODEL_PART
+    assert result["cd_uncertainty"] == pytest.approx(math.hypot(gci["gci_fine"] * cd, MODEL * cd,
+                                                                result["cd_window_std"]), rel=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["divergent", "oscillatory", "stale", "broken", "too few levels"])
@@ -140,8 +146,8 @@ def test_a_study_that_does_not_apply_leaves_the_presets_band_and_says_why(plate,
     why = {"divergent": "divergent convergence", "oscillatory": "oscillatory convergence",
            "stale": "run again after the study", "broken": "not valid JSON",
            "too few levels": "fewer than three"}[kind]
-    assert why in source
-    assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * cd, result["cd_window_std"]))
+    assert why in source and source.endswith(MODEL_PART)
+    assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * cd, MODEL * cd, result["cd_window_std"]))
 
 
 def test_a_coarser_level_of_a_study_carries_the_band_with_its_changed_cells(plate, tmp_path):
@@ -150,7 +156,7 @@ def test_a_coarser_level_of_a_study_carries_the_band_with_its_changed_cells(plat
     shutil.copytree(REAL / "postProcessing", coarse / "postProcessing")
     CaseStatus(CaseState.CONVERGED, iterations=6).write(coarse)
     source = case_result(coarse)["cd_uncertainty_source"]
-    assert source == "preset ci (the case overrides base_cells_per_length)"
+    assert source == "preset ci (the case overrides base_cells_per_length)" + MODEL_PART
 
 
 def test_a_case_naming_a_preset_aerotail_has_not_is_refused(plate, tmp_path):
@@ -170,6 +176,23 @@ def test_a_preset_without_a_band_gives_no_uncertainty_and_says_so(plate, tmp_pat
     result = case_result(case)
     assert result["cd"] is not None and result["cd_uncertainty"] is None
     assert result["cd_uncertainty_source"] == "unknown: preset 'ci' (the preset has no measured band)"
+
+
+def test_a_model_whose_error_was_not_measured_says_so_and_adds_none(plate, tmp_path):
+    result = case_result(finished_case(plate, tmp_path / "case", turbulence_model="RNGkEpsilon"))
+    assert result["cd_uncertainty_source"] == (
+        "preset ci (the case overrides turbulence_model, wall_layers); model RNGkEpsilon (no wall layers): "
+        "its error is not measured and not included; the window spread")
+    assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * result["cd"], result["cd_window_std"]))
+
+
+def test_the_presets_model_error_is_the_measured_one_of_their_set_up():
+    # k-omega SST with three wall layers: the cup's +2.9 % at the ci sizes (README, CFD).
+    assert all(p.turbulence_model == "kOmegaSST" and p.wall_layers == 3 for p in PRESETS.values())
+    assert MODEL == 0.029
+    # A k-epsilon model given by name drops the preset's layers, which its wall functions cannot take.
+    assert preset("ci", turbulence_model="realizableKE").wall_layers == 0
+    assert model_cd_error(preset("ci", turbulence_model="realizableKE")) == 0.076
 
 
 def test_an_unfinished_case_has_no_uncertainty(plate, tmp_path):

@@ -28,7 +28,7 @@ from cfd_cases.ranks import MIN_CELLS_PER_RANK
 from cfd_cases.records import CaseState, CaseStatus, StopRule, read_case_record
 from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, openfoam_environment, run_case
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, model_cd_error, model_error_text, preset
 from cfd_cases.stopping import rule_verdict
 from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
 from geomtools.errors import MissingComponent
@@ -37,7 +37,7 @@ from plate_cases import plate_case as _plate
 
 #: C_d of the ci level of each body's three-level study on the default set-up
 #: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
-STUDY_CD = {"hemisphere": 1.3118, "plate": 1.1106}
+STUDY_CD = {"hemisphere": 1.4614, "plate": 1.2119}
 
 
 # --------------------------------------------------------------------------- real OpenFOAM runs
@@ -68,19 +68,18 @@ def test_hemisphere_cup_reproduces_its_mesh_study(hemisphere_run):
     case, outcome = hemisphere_run
     result = case_result(case)
     assert outcome.status in ("converged", "not_converged"), outcome.reason
-    # The rule stops it at iteration 428, serial, and 420 on two cores (C_d
-    # 1.3115); on the whole tunnel its C_d kept an oscillation of about 0.1 %
-    # and the rule was met at 504, serial, so either end is recorded right.
+    # The rule stops it at iteration 346, serial (C_d 1.4613); either end is
+    # checked to be recorded right.
     _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
     assert result["mesh_ok"]
     # A quarter of the tunnel: the cup has two mirror planes.
     assert 5_000 < result["cells"] < 50_000
-    # The ci level of the cup's mesh study (README, CFD) read 1.3118; this
+    # The ci level of the cup's mesh study (README, CFD) read 1.4614; this
     # run must land inside the ci preset's band of it.
     assert result["cd"] == pytest.approx(STUDY_CD["hemisphere"], rel=PRESET_CD_UNCERTAINTY["ci"])
     # The set-up's gap to the wind tunnel (1.42, spec cfd.md) is the model's
-    # (README: -5.6 % extrapolated); a larger one is a broken case.
-    assert abs(result["cd"] / 1.42 - 1) < 0.10
+    # (README: +2.9 % on the ci sizes); a much larger one is a broken case.
+    assert abs(result["cd"] / 1.42 - 1) < 0.05
     # Drag and C_d agree: F = 0.5 rho U^2 A C_d.
     assert result["drag_N"] == pytest.approx(0.5 * 1.225 * 16 ** 2 * result["frontal_area_m2"] * result["cd"],
                                              rel=0.01)
@@ -108,17 +107,15 @@ def test_rerun_of_a_finished_case_is_skipped(hemisphere_run):
 def test_plate_reproduces_its_mesh_study(tmp_path, shape_case):
     case, _ = shape_case("plate", 0.08, tmp_path / "plate")
     outcome = run_case(case)
-    # Its C_d falls slowly after its rise (1.125 at iteration 294, 1.1065 at
-    # 1000, serial v1912); the rule stops it at 545, serial, and 518 on two
-    # cores, C_d 1.1075.  Before the rule it read not_converged at the cap.
+    # The rule stops it at iteration 274, serial v1912, C_d 1.2270.
     assert outcome.status == "converged", outcome.reason
     status = _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
     assert status.stop_rule == "cd_settled"
     cd = case_result(case)["cd"]
-    # The ci level of the plate's mesh study read 1.1106 (README, CFD).
+    # The ci level of the plate's mesh study read 1.2119 (README, CFD).
     assert cd == pytest.approx(STUDY_CD["plate"], rel=PRESET_CD_UNCERTAINTY["ci"])
-    # Wind tunnel 1.17 to 1.20: the set-up reads 3 to 6 % low (README).
-    assert abs(cd / 1.17 - 1) < 0.10
+    # Wind tunnel 1.17 to 1.20: the set-up reads 1 to 3 % above the range (README).
+    assert 1.17 * 0.95 < cd < 1.20 * 1.05
 
 
 def test_diverging_setting_is_reported_as_failed(tmp_path, shape_case):
@@ -141,9 +138,11 @@ def test_cli_forces_json(hemisphere_run):
     for key in ("status", "drag_N", "cd", "cd_window_std", "cd_uncertainty", "cd_uncertainty_source",
                 "iterations", "cells", "mesh_ok", "wall_time_s", "openfoam_version"):
         assert key in record, key
-    # The ci preset's band with the window scatter in quadrature.
-    assert record["cd_uncertainty_source"] == "preset ci"
+    # The ci preset's band, the model's error and the window scatter in quadrature.
+    mesh = preset("ci")
+    assert record["cd_uncertainty_source"] == f"preset ci; {model_error_text(mesh)}; the window spread"
     assert record["cd_uncertainty"] == pytest.approx(math.hypot(PRESET_CD_UNCERTAINTY["ci"] * record["cd"],
+                                                                model_cd_error(mesh) * record["cd"],
                                                                 record["cd_window_std"]), rel=1e-12)
     assert record["openfoam_version"] == "v1912"
 
