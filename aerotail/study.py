@@ -56,13 +56,14 @@ STUDY_SCHEMA = Schema("aerotail-study", 1)
 #: the results of the stages it names, and owns one section of ``study.json``.
 #: The gear pair and the prints need neither the CFD nor the ranking: they
 #: run alongside them (:mod:`aerotail.stages.graph`), on the cores the CFD
-#: cases leave free.
+#: cases leave free.  The gear pair starts once the designs are built:
+#: before, both would share one interpreter's Python work for no gain.
 STAGES = (
     Stage("frame_optimisation", "frame optimisation", frame_stage),
     Stage("designs", "designs", design_stage, needs=("frame_optimisation",)),
     Stage("cfd", "cfd", cfd_stage, needs=("designs",)),
     Stage("ranking", "ranking", rank_stage, needs=("designs", "cfd")),
-    Stage("gears", "gears", gear_stage, alongside=True),
+    Stage("gears", "gears", gear_stage, alongside=True, after=("designs",)),
     Stage("prints", "prints", prints_stage, needs=("designs", "gears"), alongside=True),
 )
 

@@ -92,6 +92,10 @@ class Stage:
     needs: tuple[str, ...] = ()
     #: Run in a thread beside the main chain (:mod:`aerotail.stages.graph`).
     alongside: bool = False
+    #: Stages to wait for without taking their results: a stage of Python
+    #: work waits for the main chain's Python work, and runs beside the
+    #: external programs the chain then waits on.
+    after: tuple[str, ...] = ()
 
 
 def frozen(record: Mapping | None) -> Mapping:

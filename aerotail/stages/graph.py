@@ -50,7 +50,7 @@ def run_stages(stages: tuple[Stage, ...], inputs: StageInputs) -> tuple[dict[str
     """
     seen: set[str] = set()
     for stage in stages:
-        late = [name for name in stage.needs if name not in seen]
+        late = [name for name in (*stage.needs, *stage.after) if name not in seen]
         if late:
             raise ValueError(f"stage {stage.key!r} needs {', '.join(late)}, which must come before it")
         seen.add(stage.key)
@@ -61,6 +61,8 @@ def run_stages(stages: tuple[Stage, ...], inputs: StageInputs) -> tuple[dict[str
     def run(stage: Stage) -> None:
         future = futures[stage.key]
         try:
+            for name in stage.after:
+                futures[name].result()
             needed = [futures[name].result() for name in stage.needs]
             started = time.perf_counter() - origin
             meter = CpuMeter(inputs.cores.cores)

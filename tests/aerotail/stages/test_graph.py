@@ -85,3 +85,19 @@ def test_a_stage_needing_a_later_one_is_refused(inputs):
     stages = (Stage("a", "a", lambda i, b: Done(None), needs=("b",)), Stage("b", "b", lambda i: Done(None)))
     with pytest.raises(ValueError, match="stage 'a' needs b, which must come before it"):
         run_stages(stages, inputs)
+
+
+def test_a_stage_after_another_waits_for_it_without_its_result(inputs):
+    order = []
+
+    def first(_inputs):
+        order.append("first")
+        return Done(1)
+
+    def later(_inputs):
+        order.append("later")
+        return Done(2)
+
+    stages = (Stage("a", "a", first), Stage("b", "b", later, alongside=True, after=("a",)))
+    results, _ = run_stages(stages, inputs)
+    assert order == ["first", "later"] and results["b"].value == 2
