@@ -27,7 +27,7 @@ from gears.limits import (
     MIN_THICKNESS_M,
 )
 from geomtools.errors import InvalidDesign
-from geomtools.solids import checked
+from geomtools.solids import checked, stepped_prism, without_slivers
 from geomtools.validate import require_positive
 
 __all__ = ["BODY_SIMPLIFY_M", "BORE_SIZE_RANGE_M", "MAX_BODY_LENGTH_M", "MAX_BORE_CLEARANCE_M",
@@ -208,28 +208,40 @@ def gear_body(outline: CrossSection, spec: BodySpec, what: str = "gear body") ->
     outline = outline.simplify(BODY_SIMPLIFY_M)
     layers = []
     if c > 0.0:
-        for i in range(spec.chamfer_steps):
-            inset = c * (spec.chamfer_steps - i) / spec.chamfer_steps
-            z = c * i / spec.chamfer_steps
-            shrunk = outline.offset(-inset, JoinType.Miter, 2.0)
-            if shrunk.is_empty():
+        n = spec.chamfer_steps
+        shrunk = []
+        for i in range(n):
+            inset = c * (n - i) / n
+            section = outline.offset(-inset, JoinType.Miter, 2.0)
+            if section.is_empty():
                 raise InvalidDesign("chamfer_m", f"a chamfer of {c * 1e3:g} mm consumes the outline "
                                                  f"of the {what}")
-            layer = checked(Manifold.extrude(shrunk, t - 2.0 * z), f"{what} chamfer layer")
-            layers.append(layer.translate((0.0, 0.0, z)))
-        z_core = c
+            shrunk.append(section)
+        # The union of the layers (offset i from z = c i / n to t - c i / n
+        # and the outline from c to t - c) is a stair: built as one mesh
+        # when each offset lies inside the next, else by the union.
+        steps = [c * i / n for i in range(n + 1)]
+        slab = stepped_prism([*shrunk, outline, *shrunk[::-1]],
+                             [*steps, *[t - z for z in steps[::-1]]], f"{what} slab")
+        if slab is not None:
+            layers.append(slab)
+        else:
+            for i, section in enumerate(shrunk):
+                z = steps[i]
+                layer = checked(Manifold.extrude(section, t - 2.0 * z), f"{what} chamfer layer")
+                layers.append(layer.translate((0.0, 0.0, z)))
+            core = checked(Manifold.extrude(outline, t - 2.0 * c), f"{what} slab")
+            layers.append(core.translate((0.0, 0.0, c)))
     else:
-        z_core = 0.0
-    core = checked(Manifold.extrude(outline, t - 2.0 * z_core), f"{what} slab")
-    layers.append(core.translate((0.0, 0.0, z_core)))
+        layers.append(checked(Manifold.extrude(outline, t), f"{what} slab"))
     if spec.hub_length_m > 0.0 and spec.bore is not None:
         boss = Manifold.extrude(CrossSection.circle(spec.hub_radius_m, 96), spec.hub_length_m + t / 2.0)
         layers.append(checked(boss, f"{what} hub").translate((0.0, 0.0, t / 2.0)))
     body = checked(Manifold.batch_boolean(layers, OpType.Add), f"{what} union")
-    if spec.bore is None:
-        return body
-    height = t + spec.hub_length_m
-    bore = checked(Manifold.extrude(spec.bore.section(), height + 2.0 * BORE_OVERSHOOT_M),
-                   f"{what} bore")
-    return checked(body - bore.translate((0.0, 0.0, -BORE_OVERSHOOT_M)), f"{what} bore cut")
+    if spec.bore is not None:
+        height = t + spec.hub_length_m
+        bore = checked(Manifold.extrude(spec.bore.section(), height + 2.0 * BORE_OVERSHOOT_M),
+                       f"{what} bore")
+        body = checked(body - bore.translate((0.0, 0.0, -BORE_OVERSHOOT_M)), f"{what} bore cut")
+    return without_slivers(body, what)
 

@@ -14,7 +14,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from gears.limits import MAX_EXPRESSION_CHARS
 from gears.transmission import (
@@ -24,6 +23,7 @@ from gears.transmission import (
     check_open_driven_turn,
     check_ratio_range,
     closes,
+    cumulative_trapezoid,
     driving_turn,
 )
 from geomtools.errors import InvalidDesign

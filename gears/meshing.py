@@ -43,6 +43,8 @@ from __future__ import annotations
 
 import enum
 import math
+import multiprocessing
+import signal
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -222,11 +224,78 @@ def _flank_normal(point: np.ndarray, outlines, radius: float) -> np.ndarray | No
 
 
 
+def _check_in_child(sample, poses, indices, pipe) -> None:
+    """The forked process of :func:`_samples_forked`: each sample down the pipe as it is done."""
+    # A Ctrl-C reaches the whole process group; the parent decides and ends this process.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        for i in indices:
+            pipe.send((i, sample(*poses[i])))
+    except Exception as exc:  # handed to the parent, which raises it or works the samples itself
+        pipe.send((None, repr(exc)))
+    finally:
+        pipe.close()
+
+
+def _samples_forked(sample, poses: list, progress) -> list:
+    """``[sample(*pose) for pose in poses]``, the odd ones in a forked process.
+
+    Should that process fail or end early, this one works whatever it did
+    not send, so the samples are those of the loop in every case.
+    """
+    context = multiprocessing.get_context("fork")
+    reader, writer = context.Pipe(duplex=False)
+    theirs = list(range(1, len(poses), 2))
+    child = context.Process(target=_check_in_child, args=(sample, poses, theirs, writer),
+                            name="mesh-check", daemon=True)
+    child.start()
+    writer.close()
+    done: dict[int, MeshingSample] = {}
+    open_pipe = True
+    received = 0
+
+    def receive(wait: bool) -> None:
+        nonlocal open_pipe, received
+        while open_pipe and received < len(theirs) and (wait or reader.poll()):
+            try:
+                i, result = reader.recv()
+            except EOFError:
+                open_pipe = False
+                return
+            if i is None:
+                open_pipe = False
+                return
+            done[i] = result
+            received += 1
+            if progress is not None:
+                progress()
+
+    try:
+        for i in range(0, len(poses), 2):
+            done[i] = sample(*poses[i])
+            if progress is not None:
+                progress()
+            receive(wait=False)
+        receive(wait=True)
+    finally:
+        reader.close()
+        if child.is_alive():
+            child.kill()
+        child.join()
+    for i in theirs:
+        if i not in done:
+            done[i] = sample(*poses[i])
+            if progress is not None:
+                progress()
+    return [done[i] for i in range(len(poses))]
+
+
 def check_meshing(driving: CrossSection, driven: CrossSection, theta_rad, phi_rad, r2_m,
                centre_distance_m: float, module_m: float, expected_range_rad,
                backlash_m: float = 0.0, pressure_angle_rad: float = math.radians(20.0),
                addendum_m: float | None = None, closed_turn_rad: float | None = None,
-               progress=None) -> MeshingReport:
+               progress=None, workers: int = 1) -> MeshingReport:
     """Turn the pair through the sampled driving angles (module notes).
 
     Parameters
@@ -253,6 +322,10 @@ def check_meshing(driving: CrossSection, driven: CrossSection, theta_rad, phi_ra
         whole turn as its working range.
     progress : callable or None
         Called with no argument after each sample.
+    workers : int
+        2 or more: every other sample is checked in a forked process beside
+        this one (where the platform forks); each sample is worked alone, so
+        the report is the same.
 
     Returns
     -------
@@ -269,8 +342,8 @@ def check_meshing(driving: CrossSection, driven: CrossSection, theta_rad, phi_ra
     pitch = math.pi * m
     tip = m if addendum_m is None else float(addendum_m)
     pair = OutlinePair(driving, driven, a, m)
-    samples = []
-    for t, f, r in zip(theta.tolist(), phi.tolist(), r2.tolist()):
+
+    def sample(t: float, f: float, r: float) -> MeshingSample:
         overlap = pair.overlap(t, f)
         # Contact window about the pitch point; the driven gear keeps all it
         # could swing into the window over a half-pitch turn.
@@ -306,14 +379,22 @@ def check_meshing(driving: CrossSection, driven: CrossSection, theta_rad, phi_ra
             pressure = max(angles) if angles else None
             pitch_miss = max(misses) if misses else None
         backlash = None if drive is None or coast is None else (drive - coast) * r
-        samples.append(MeshingSample(
+        return MeshingSample(
             theta_rad=t, phi_rad=f, interference_m2=float(overlap),
             drive_play_rad=drive, coast_play_rad=None if coast is None else -coast,
             backlash_m=backlash, teeth_in_contact=contacts, pressure_angle_rad=pressure,
             pitch_point_error_m=None if pitch_miss is None or not math.isfinite(pitch_miss)
-            else float(pitch_miss)))
-        if progress is not None:
-            progress()
+            else float(pitch_miss))
+
+    poses = list(zip(theta.tolist(), phi.tolist(), r2.tolist()))
+    if workers > 1 and len(poses) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        samples = _samples_forked(sample, poses, progress)
+    else:
+        samples = []
+        for pose in poses:
+            samples.append(sample(*pose))
+            if progress is not None:
+                progress()
     lo, hi = (float(v) for v in expected_range_rad)
     return MeshingReport(samples=samples, module_m=m, expected_range_rad=(lo, hi), area_tol_m2=area_tol,
                       play_limit_m=float(backlash_m) + MESHING_TOL.play_margin_rel * m,

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -259,6 +260,9 @@ class GearPair:
     mesh: MeshingReport
     phi_of: object = field(repr=False)
     r2_of: object = field(repr=False)
+    #: The bodies being built beside the mesh check (``build_pair(...,
+    #: bodies=True)``), or None.
+    bodies_ahead: Future | None = field(default=None, repr=False)
 
     @property
     def toothed_range_rad(self) -> tuple[float, float]:
@@ -275,9 +279,9 @@ class GearPair:
 
     def bodies(self):
         """``(driving, driven)`` manifold3d solids, metres."""
-        spec = self.design.body
-        return (gear_body(self.driving_outline, spec, "driving gear"),
-                gear_body(self.driven_outline, spec, "driven gear"))
+        if self.bodies_ahead is not None:
+            return self.bodies_ahead.result()
+        return _bodies(self.driving_outline, self.driven_outline, self.design.body)
 
     def check_record(self) -> dict:
         """Everything ``mesh_check.json`` holds."""
@@ -363,7 +367,11 @@ def _driven_curve(pair: PitchPair) -> tuple[PitchCurve, int]:
     return PitchCurve(np.vstack(points), np.concatenate(params), closed=True), turns
 
 
-def build_pair(design: GearPairDesign, progress=None) -> GearPair:
+def _bodies(driving: CrossSection, driven: CrossSection, spec: BodySpec):
+    return gear_body(driving, spec, "driving gear"), gear_body(driven, spec, "driven gear")
+
+
+def build_pair(design: GearPairDesign, progress=None, bodies: bool = False, workers: int = 1) -> GearPair:
     """Pitch curves, teeth, outlines and checks of ``design`` (module notes).
 
     Parameters
@@ -372,6 +380,14 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
     progress : callable or None
         ``progress(stage, total)`` is called once per stage name ("cutting
         teeth", "checking the mesh") with the count of steps, then with ``(None, 1)`` per step.
+    bodies : bool
+        Also build both bodies, in a thread beside the tooth and mesh checks
+        (manifold3d works without holding the interpreter), for a caller
+        that writes them: :meth:`GearPair.bodies` then waits for them and
+        raises what building them raised.
+    workers : int
+        Processes checking the mesh (:func:`gears.meshing.check_meshing`);
+        the report is the same for any number.
 
     Raises
     ------
@@ -434,6 +450,11 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
     driven_outline = CrossSection.batch_boolean([driven.section, hub], OpType.Add)
     single_contour(driving_outline, "driving gear outline")
     single_contour(driven_outline, "driven gear outline")
+    bodies_ahead = None
+    if bodies:
+        builder = ThreadPoolExecutor(max_workers=1, thread_name_prefix="gear-bodies")
+        bodies_ahead = builder.submit(_bodies, driving_outline, driven_outline, design.body)
+        builder.shutdown(wait=False)
     driving_teeth = check_teeth(driving, single_contour(driving_outline, "driving gear outline"))
     driven_teeth = check_teeth(driven, single_contour(driven_outline, "driven gear outline"))
 
@@ -479,12 +500,13 @@ def build_pair(design: GearPairDesign, progress=None) -> GearPair:
                       pair.centre_distance_m, cutter.module_m, expected,
                       backlash_m=cutter.backlash_m, pressure_angle_rad=cutter.pressure_angle_rad,
                       addendum_m=cutter.addendum_m,
-                      closed_turn_rad=turn * driven_turns if pair.closed else None, progress=(lambda: progress(None, 1)) if progress else None)
+                      closed_turn_rad=turn * driven_turns if pair.closed else None,
+                      progress=(lambda: progress(None, 1)) if progress else None, workers=workers)
     return GearPair(design=design, pitch=pair, cutter=cutter, pitch_working_range_rad=working,
                     limits=limits, driving=driving, driven=driven,
                     driving_outline=driving_outline, driven_outline=driven_outline,
                     driving_teeth=driving_teeth, driven_teeth=driven_teeth, mesh=mesh,
-                    phi_of=phi_of, r2_of=r2_of)
+                    phi_of=phi_of, r2_of=r2_of, bodies_ahead=bodies_ahead)
 
 
 def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -> dict:

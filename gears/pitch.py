@@ -27,7 +27,6 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import CubicSpline
 
 from gears.limits import CENTRE_DISTANCE_RANGE_M, RATIO_RANGE
@@ -37,6 +36,7 @@ from gears.transmission import (
     RatioProfile,
     TransmissionFunction,
     check_ratio_range,
+    cumulative_trapezoid,
     integrate_on_fine_grid,
 )
 from geomtools.errors import InvalidDesign

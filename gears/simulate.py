@@ -24,7 +24,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from gears.limits import MAX_STROKE_STEPS, MIN_STROKE_STEPS
 from gears.stroke import VARIANTS, Actuator, LinearGearbox, StrokeModel, StrokeResult, Variant
@@ -285,6 +284,9 @@ def _not_within(step_s: float) -> str:
 
 
 def _integrate_events(train: _Powertrain, variant: str, sample_s: float) -> StrokeResult:
+    # Deferred: scipy.integrate costs a command that never simulates (gears build) its import.
+    from scipy.integrate import solve_ivp
+
     mode, t, y = _Mode(True, False), 0.0, np.zeros(4)
     record = _Recorder(train)
     record.add(np.array([t]), y[:, None])

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from gears.limits import MAX_TURN_RAD, RATIO_RANGE
@@ -44,6 +43,7 @@ __all__ = [
     "check_open_driven_turn",
     "check_ratio_range",
     "closes",
+    "cumulative_trapezoid",
     "driving_turn",
     "integrate_on_fine_grid",
     "linear_ratio",
@@ -138,6 +138,25 @@ class RatioProfile:
         """Length of the driving-angle interval, rad."""
         return self.domain[1] - self.domain[0]
 
+
+
+def cumulative_trapezoid(y, x, initial: float | None = None) -> np.ndarray:
+    """Running trapezoid integral of samples ``y`` (n,) at ``x`` (n,).
+
+    The same sums, in the same order, as :func:`scipy.integrate.cumulative_trapezoid`
+    on 1D samples, whose module costs this path a second of import.  With
+    ``initial`` 0 the result starts with it (n values), else it has n - 1.
+    """
+    y = np.asarray(y, float)
+    x = np.asarray(x, float)
+    if y.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"y and x must be 1D of one shape, got {y.shape} and {x.shape}")
+    if initial not in (None, 0.0):
+        raise ValueError(f"initial must be None or 0, got {initial!r}")
+    res = np.cumsum(np.diff(x) * (y[1:] + y[:-1]) / 2.0)
+    if initial is None:
+        return res
+    return np.concatenate((np.zeros(1), res))
 
 
 def integrate_on_fine_grid(ratio, start: float, theta: np.ndarray) -> np.ndarray:

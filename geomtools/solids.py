@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from manifold3d import CrossSection, Error, JoinType, Manifold, Mesh64, OpType
+from manifold3d import CrossSection, Error, JoinType, Manifold, Mesh64, OpType, triangulate
 
 from geomtools.errors import GeometryError
 from geomtools.profiles import as_polygon, is_counter_clockwise
@@ -336,3 +336,116 @@ def to_arrays(solid: Manifold) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (v, 3) metres and triangles (f, 3) of a solid."""
     mesh = solid.to_mesh64()
     return np.asarray(mesh.vert_properties)[:, :3].copy(), np.asarray(mesh.tri_verts).astype(np.int64)
+
+
+def _nested(inner: CrossSection, outer: CrossSection, gap_m: float) -> bool:
+    """True when ``inner`` grown by ``gap_m`` still lies inside ``outer``."""
+    grown = inner.offset(gap_m, JoinType.Round, 2.0, 8)
+    return (grown - outer).is_empty()
+
+
+def _without_close_vertices(polygon: np.ndarray, merge_m: float) -> np.ndarray:
+    """``polygon`` (m, 2) without each vertex within ``merge_m`` of the one before it."""
+    step = np.hypot(*(polygon - np.roll(polygon, 1, axis=0)).T)
+    kept = polygon[step > merge_m]
+    return kept if len(kept) >= 3 else polygon
+
+
+def stepped_prism(sections: Sequence[CrossSection], z_levels, what: str, gap_m: float = 1e-6,
+                  merge_m: float = 1e-7) -> Manifold | None:
+    """Prisms of ``sections[i]`` from ``z_levels[i]`` to ``z_levels[i + 1]``, stacked as one solid.
+
+    The same solid as the union of the prisms, built as one mesh without a
+    boolean: side walls of each prism, the bottom and top caps, and at every
+    level between two prisms the ring between their outlines.  That needs
+    each section strictly inside its neighbour or strictly around it (by
+    more than ``gap_m``, m); when two neighbours are not so nested, None.
+    A vertex within ``merge_m`` (m) of the one before it on its outline is
+    dropped, so that no two vertices become one when the mesh is stored in
+    single precision (a boolean merges them as it cuts).
+
+    Parameters
+    ----------
+    sections : sequence of CrossSection, metres
+    z_levels : (len(sections) + 1,) float, metres, strictly increasing
+    """
+    z = np.asarray(z_levels, float)
+    if z.shape != (len(sections) + 1,) or len(sections) == 0 or np.any(np.diff(z) <= 0.0):
+        raise ValueError(f"z_levels must be {len(sections) + 1} strictly increasing heights, got {z}")
+    loops = []
+    for section in sections:
+        polygons = [_without_close_vertices(np.asarray(p, float), merge_m)
+                    for p in section.to_polygons()]
+        if not polygons:
+            raise GeometryError(f"{what}: a section is empty")
+        loops.append(polygons)
+    growing = []
+    for lower, upper in zip(sections[:-1], sections[1:]):
+        if _nested(lower, upper, gap_m):
+            growing.append(True)
+        elif _nested(upper, lower, gap_m):
+            growing.append(False)
+        else:
+            return None
+    verts, tris = [], []
+    count = 0
+
+    def add_loop_pair(polygons, z0, z1):
+        """Wall vertices of one prism: (bottom ids, top ids) per polygon; adds the walls."""
+        nonlocal count
+        ids = []
+        for poly in polygons:
+            m = len(poly)
+            verts.append(np.column_stack([poly, np.full(m, z0)]))
+            verts.append(np.column_stack([poly, np.full(m, z1)]))
+            lo = count + np.arange(m)
+            hi = lo + m
+            # Polygons wind counter-clockwise round material: the walls face away from it.
+            tris.append(np.column_stack([lo, np.roll(lo, -1), np.roll(hi, -1)]))
+            tris.append(np.column_stack([lo, np.roll(hi, -1), hi]))
+            count += 2 * m
+            ids.append((lo, hi))
+        return ids
+
+    def add_face(polygons, ids, up: bool):
+        """A flat face over ``polygons`` on the vertex ids ``ids``, facing +z when ``up``."""
+        faces = np.asarray(triangulate([np.ascontiguousarray(p) for p in polygons]), np.int64)
+        index = np.concatenate(ids)
+        faces = index[faces]
+        tris.append(faces if up else faces[:, ::-1])
+
+    walls = [add_loop_pair(loops[i], z[i], z[i + 1]) for i in range(len(sections))]
+    add_face(loops[0], [lo for lo, _ in walls[0]], up=False)
+    add_face(loops[-1], [hi for _, hi in walls[-1]], up=True)
+    for i, grows in enumerate(growing):
+        below = [hi for _, hi in walls[i]]
+        above = [lo for lo, _ in walls[i + 1]]
+        if grows:
+            # The ring of the section above round the one below faces down.
+            polygons = loops[i + 1] + [p[::-1] for p in loops[i]]
+            ids = above + [ids_[::-1] for ids_ in below]
+            add_face(polygons, ids, up=False)
+        else:
+            polygons = loops[i] + [p[::-1] for p in loops[i + 1]]
+            ids = below + [ids_[::-1] for ids_ in above]
+            add_face(polygons, ids, up=True)
+    return from_arrays(np.vstack(verts), np.vstack(tris), what)
+
+
+def without_slivers(solid: Manifold, what: str, length_m: float = 1e-8) -> Manifold:
+    """``solid`` with every edge shorter than ``length_m`` (m) collapsed.
+
+    A boolean cutting along a coincident wall can leave edges of picometres,
+    whose ends become one vertex when the mesh is stored in single
+    precision (and the stored mesh is then not watertight); only a solid
+    that has such an edge is simplified, to ``length_m``.
+    """
+    vertices, faces = to_arrays(solid)
+    if not len(faces):
+        return solid
+    corners = vertices[faces]
+    shortest = min(float(np.min(np.linalg.norm(corners[:, k] - corners[:, (k + 1) % 3], axis=1)))
+                   for k in range(3))
+    if shortest >= length_m:
+        return solid
+    return checked(solid.simplify(length_m), what)

@@ -10,6 +10,7 @@ the commands to its group.
 from __future__ import annotations
 
 import math
+import os
 
 import click
 from rich.console import Console
@@ -340,7 +341,7 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
                 else:
                     bar.advance(state["task"], total)
 
-            built = build_pair(design, progress=step)
+            built = build_pair(design, progress=step, bodies=True, workers=min(2, os.cpu_count() or 1))
             if "stage" in state:
                 log(f"{state.pop('stage')}: done")
             log(_pair_line(built))
