@@ -386,8 +386,9 @@ def build_pair(design: GearPairDesign, progress=None, bodies: bool = False, work
         that writes them: :meth:`GearPair.bodies` then waits for them and
         raises what building them raised.
     workers : int
-        Processes checking the mesh (:func:`gears.meshing.check_meshing`);
-        the report is the same for any number.
+        2 or more: both gears are cut at once (threads) and the mesh is
+        checked by that many processes (:func:`gears.meshing.check_meshing`);
+        the pair is the same for any number.
 
     Raises
     ------
@@ -439,12 +440,26 @@ def build_pair(design: GearPairDesign, progress=None, bodies: bool = False, work
                           roll_range_m=(ds_lo, ds_hi))
     if progress:
         progress("cutting teeth", 2)
-    driving = cut_teeth(drive_curve, cutter, placements_per_pitch=design.placements_per_pitch, **cut_drive)
-    if progress:
-        progress(None, 1)
-    driven = cut_teeth(driven_curve, cutter, placements_per_pitch=design.placements_per_pitch, **cut_driven)
-    if progress:
-        progress(None, 1)
+    cuts = ((drive_curve, cut_drive), (driven_curve, cut_driven))
+    if workers > 1:
+        # The cuts are manifold3d's booleans, which run without holding the interpreter.
+        with ThreadPoolExecutor(max_workers=2, thread_name_prefix="gear-teeth") as cutting:
+            pending = [cutting.submit(cut_teeth, curve, cutter,
+                                      placements_per_pitch=design.placements_per_pitch, **where)
+                       for curve, where in cuts]
+            profiles = []
+            for future in pending:
+                profiles.append(future.result())
+                if progress:
+                    progress(None, 1)
+    else:
+        profiles = []
+        for curve, where in cuts:
+            profiles.append(cut_teeth(curve, cutter, placements_per_pitch=design.placements_per_pitch,
+                                      **where))
+            if progress:
+                progress(None, 1)
+    driving, driven = profiles
     hub = CrossSection.circle(design.body.hub_radius_m, 96)
     driving_outline = CrossSection.batch_boolean([driving.section, hub], OpType.Add)
     driven_outline = CrossSection.batch_boolean([driven.section, hub], OpType.Add)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from gears.body import BODY_SIMPLIFY_M, BodySpec, Bore, BoreKind, gear_body
+from gears.pair import build_pair
 from gears.rack import RackCutter
 from gears.spur import spur_gear
 from geomtools.errors import InvalidDesign
@@ -135,3 +136,15 @@ def test_spur_gear_body():
     assert plain_mesh.is_watertight and plain_mesh.body_count == 1
     assert plain_mesh.bounds[1][2] == pytest.approx(t, abs=1e-12)
     assert plain_mesh.volume - volume == pytest.approx(-boss_minus_bore, rel=1e-4)
+
+
+def test_bodies_built_beside_the_checks_are_the_bodies(short_pair):
+    """``build_pair(..., bodies=True, workers=2)``: the same pair, and bodies
+    (built in a thread) of the same volume, faces and bounds as built after."""
+    ahead = build_pair(short_pair.design, bodies=True, workers=2)
+    assert ahead.mesh.samples == short_pair.mesh.samples
+    assert ahead.check_record() == short_pair.check_record()
+    for early, late in zip(ahead.bodies(), short_pair.bodies()):
+        assert early.num_tri() == late.num_tri()
+        assert early.volume() == pytest.approx(late.volume(), rel=1e-12)
+        assert np.allclose(to_trimesh(early).bounds, to_trimesh(late).bounds, rtol=0, atol=1e-12)

@@ -359,3 +359,19 @@ def test_interfering_pair_is_not_said_to_lose_contact(pair):
     assert all(s.interference_m2 > report.area_tol_m2 for s in report.samples)
     assert not any("never touch" in reason or "contact is lost" in reason
                    for reason in report.reasons), report.reasons
+
+
+def test_forked_check_makes_the_same_samples_in_order(short_pair):
+    """``workers=2`` works every other sample in a forked process: the report
+    is the single process's, sample for sample, and progress counts each."""
+    built = short_pair
+    c = built.cutter
+    theta = np.array([s.theta_rad for s in built.mesh.samples[::3]])
+    ticks = []
+    forked = check_meshing(built.driving_outline, built.driven_outline, theta, built.phi_of(theta),
+                           built.r2_of(theta), built.pitch.centre_distance_m, c.module_m,
+                           built.mesh.expected_range_rad, backlash_m=c.backlash_m,
+                           pressure_angle_rad=c.pressure_angle_rad, addendum_m=c.addendum_m,
+                           progress=lambda: ticks.append(1), workers=2)
+    assert forked.samples == built.mesh.samples[::3]
+    assert len(ticks) == len(theta)

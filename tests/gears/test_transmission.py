@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gears.expression import expression_ratio
-from gears.transmission import linear_ratio, table_ratio
+from gears.transmission import cumulative_trapezoid, linear_ratio, table_ratio
 from geomtools.errors import InvalidDesign
 
 TWO_PI = 2 * math.pi
@@ -55,3 +55,15 @@ def test_a_table_integrates_to_the_linear_driven_angle():
     theta = np.linspace(0.0, math.pi, 2001)
     table = table_ratio(theta, 1.96 - 0.306 * theta)
     np.testing.assert_allclose(table.driven_angle(theta), 1.96 * theta - 0.306 * theta**2 / 2, atol=1e-6)
+
+
+def test_cumulative_trapezoid_is_scipys_to_the_bit():
+    from scipy.integrate import cumulative_trapezoid as scipy_cumulative
+
+    rng = np.random.default_rng(7)
+    x = np.cumsum(rng.uniform(0.001, 0.1, 500))
+    y = np.sin(x) + rng.normal(0.0, 0.1, x.size)
+    assert np.array_equal(cumulative_trapezoid(y, x, initial=0.0), scipy_cumulative(y, x, initial=0.0))
+    assert np.array_equal(cumulative_trapezoid(y, x), scipy_cumulative(y, x))
+    with pytest.raises(ValueError, match="one shape"):
+        cumulative_trapezoid(y, x[:-1])

@@ -18,6 +18,7 @@ import math
 import numpy as np
 import pytest
 import trimesh
+from manifold3d import CrossSection, Error, Manifold, Mesh64
 
 from geomtools import profiles
 from geomtools.errors import GeometryError
@@ -33,7 +34,9 @@ from geomtools.solids import (
     ring_solid,
     rod,
     rod_network,
+    stepped_prism,
     union,
+    without_slivers,
 )
 
 
@@ -277,3 +280,48 @@ def test_booleans_subtract_and_unite_exactly():
     assert both.body_count == 2
     with pytest.raises(GeometryError, match="empty"):
         difference(hole, extrude(profiles.rectangle(0.03, 0.03), -0.01, 0.02), "hole minus everything")
+
+
+def _square(half):
+    return CrossSection.square((2 * half, 2 * half), center=True)
+
+
+def test_stepped_prism_is_the_union_of_its_prisms():
+    """A stair of squares (growing then shrinking, as a chamfered slab): one
+    watertight body whose volume is the sum of the prisms', the same as the
+    boolean union of the overlapping prisms."""
+    halves = [8e-3, 9e-3, 10e-3, 9e-3]
+    z = [0.0, 1e-3, 2e-3, 5e-3, 6e-3]
+    sections = [_square(h) for h in halves]
+    solid = stepped_prism(sections, z, "stair")
+    expected = sum((2 * h) ** 2 * (z1 - z0) for h, z0, z1 in zip(halves, z[:-1], z[1:]))
+    assert solid.volume() == pytest.approx(expected, rel=1e-12)
+    union_ = union([Manifold.extrude(s, z1 - z0).translate((0.0, 0.0, z0))
+                    for s, z0, z1 in zip(sections, z[:-1], z[1:])], "stair by union")
+    assert solid.volume() == pytest.approx(union_.volume(), rel=1e-12)
+    assert solid.genus() == 0
+    report = check_mesh(to_trimesh(solid), "stair.stl")
+    assert report.watertight and report.bodies == 1
+
+
+def test_stepped_prism_refuses_sections_that_are_not_nested():
+    apart = CrossSection.square((2e-3, 2e-3)).translate((5e-3, 0.0))
+    assert stepped_prism([_square(4e-3), apart], [0.0, 1e-3, 2e-3], "crossed") is None
+    # Touching is not nested: the ring between them would have no width.
+    assert stepped_prism([_square(4e-3), _square(4e-3)], [0.0, 1e-3, 2e-3], "same") is None
+    with pytest.raises(ValueError, match="strictly increasing"):
+        stepped_prism([_square(4e-3)], [1e-3, 1e-3], "flat")
+
+
+def test_without_slivers_keeps_a_clean_solid_and_collapses_picometre_edges():
+    box = Manifold.cube((1e-2, 1e-2, 1e-2))
+    assert without_slivers(box, "box") is box
+    # A tetrahedron whose edge from (1, 0, 0) to (0, 1, 0) cm is split 2 pm from its end.
+    split = np.array([1e-2, 0.0, 0.0]) + 2e-12 * np.array([-1.0, 1.0, 0.0]) / math.sqrt(2.0)
+    vertices = np.vstack([[[0, 0, 0], [1e-2, 0, 0], [0, 1e-2, 0], [0, 0, 1e-2]], [split]])
+    faces = np.array([[0, 2, 4], [0, 4, 1], [0, 1, 3], [1, 4, 3], [4, 2, 3], [2, 0, 3]])
+    sliver = Manifold(Mesh64(vert_properties=vertices, tri_verts=faces.astype(np.uint64)))
+    assert sliver.status() == Error.NoError and sliver.num_tri() == 6
+    cleaned = without_slivers(sliver, "sliver")
+    assert cleaned.num_tri() < sliver.num_tri()
+    assert cleaned.volume() == pytest.approx(sliver.volume(), rel=1e-9)
