@@ -560,8 +560,13 @@ def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progre
     record = built.check_record()
     parts = {}
     if built.mesh.meshes:
-        for name, solid in zip(("driving", "driven"), bodies):
-            report = write_stl(to_trimesh(solid), out / f"{name}.stl", unit="mm")
+        names = ("driving", "driven")
+        # Both at once: much of the checks and the writing is numpy's, which
+        # lets go of the interpreter.
+        with ThreadPoolExecutor(max_workers=2, thread_name_prefix="gear-stl") as writing:
+            reports = list(writing.map(lambda name, solid: write_stl(to_trimesh(solid), out / f"{name}.stl",
+                                                                     unit="mm"), names, bodies))
+        for name, report in zip(names, reports):
             parts[name] = {"file": f"{name}.stl", "volume_m3": report.volume,
                            "watertight": report.watertight, "faces": report.faces}
             files[name] = f"{name}.stl"
