@@ -34,9 +34,10 @@ its clearance is a normal face offset, set to ``j cos(alpha) / (4 m)``
 After one untimed run of each (which compiles the bytecode), runs
 alternate (ours, [before,] ncgears, ours, ...), so the machine's load
 weighs on all; each time is the median of ``--repeat`` runs.  The stages of
-our pipeline are timed in process by ``benchmarks/bench_gears.py``'s worker
-(median of the same repeats), and the time before the first stage (Python
-and the imports) is the command's wall time minus their sum.
+our pipeline are timed in one process, one after another, by
+``benchmarks/bench_gears.py``'s worker (median of the same repeats), and
+the start-up (Python, the CLI and the gears modules imported) as the wall
+time of ``aerotail gears build --help``.
 """
 
 from __future__ import annotations
@@ -170,6 +171,15 @@ def time_ours(code_root: Path, scratch: Path, pictures: bool) -> float:
     return seconds
 
 
+def time_startup(code_root: Path, scratch: Path) -> float:
+    """Wall time of ``aerotail gears build --help``: Python, the CLI and the gears modules imported, s."""
+    env = dict(os.environ, PYTHONPATH=str(code_root))
+    start = time.perf_counter()
+    subprocess.run([*_console_command(), "gears", "build", "--help"], check=True, env=env, cwd=scratch,
+                   stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
 def time_peer(path: str | None, scratch: Path, arguments: dict) -> tuple[float, dict]:
     """Wall time of ncgears making the pair's outlines, s, and what it reports."""
     out = scratch / "ncgears"
@@ -229,8 +239,9 @@ def main() -> None:
             time_ours(code, tmp, args.pictures)
         time_peer(peer_path, tmp, arguments)
         times = {label: [] for label in (*codes, "ncgears")}
-        stage_runs, peer_report = [stages], None
+        stage_runs, peer_report, startup = [stages], None, []
         for k in range(args.repeat):
+            startup.append(time_startup(ROOT, tmp))
             for label, code in codes.items():
                 times[label].append(time_ours(code, tmp, args.pictures))
             seconds, peer_report = time_peer(peer_path, tmp, arguments)
@@ -254,14 +265,16 @@ def main() -> None:
                 "ncgears": "ncgears 2D outlines only"}[label]
         runs = ", ".join(f"{v:.2f}" for v in times[label])
         print(f"  {what:<44}{value:>8.2f}s{value / median['ncgears']:>18.3f}   {runs}")
-    print("\n  where the working tree's time goes (in process, median):")
+    print("\n  where the working tree's time goes (median):")
+    print(f"    {'start-up and imports':<28}{statistics.median(startup):>7.2f}s  (aerotail gears build --help)")
     total = 0.0
     for stage in STAGES:
         value = statistics.median(run["seconds"][stage] for run in stage_runs)
         total += value
         print(f"    {stage:<28}{value:>7.2f}s")
-    print(f"    {'start-up, imports, records':<28}{median['ours'] - total:>7.2f}s  (the command's wall "
-          f"time minus the stages)")
+    print(f"    {'sum of the stages':<28}{total:>7.2f}s  (in one process, one after another; the command "
+          f"cuts both gears at once, builds the bodies beside the checks, checks every other mesh "
+          f"sample in a second process and writes both STLs at once)")
 
 
 if __name__ == "__main__":
