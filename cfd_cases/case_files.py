@@ -11,6 +11,7 @@ list their own steps and entries and call these.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from importlib import metadata
 from pathlib import Path
 
@@ -22,9 +23,9 @@ from geomtools.errors import InvalidDesign
 from geomtools.outdir import OutputKind, claim_folder
 
 __all__ = ["MESH_QUALITY_CONTROLS", "SNAP_CONTROLS", "aerotail_version", "case_record", "claim_case_folder",
-           "layer_controls", "solve_steps", "vector", "write_block_mesh", "write_control", "write_decomposition",
-           "write_dictionary", "write_feature_extract", "write_fields", "write_numerics", "write_physics",
-           "write_scripts", "write_snappy"]
+           "layer_controls", "set_entries", "solve_steps", "vector", "write_block_mesh", "write_control",
+           "write_decomposition", "write_dictionary", "write_feature_extract", "write_fields", "write_numerics",
+           "write_physics", "write_scripts", "write_snappy"]
 
 #: ``snapControls`` of every snapped case.
 SNAP_CONTROLS = {"nSmoothPatch": 3, "tolerance": 2.0, "nSolveIter": 100, "nRelaxIter": 5,
@@ -96,11 +97,27 @@ def claim_case_folder(out_dir, kind: OutputKind, overwrite: bool, subfolders) ->
     return case
 
 
+def set_entries(file: FoamFile, keywords: tuple[str, ...], entries: Mapping) -> None:
+    """Set ``entries`` in ``file``'s (sub-)dictionary ``keywords``, one entry at a time, depth first.
+
+    The same steps, and so the same bytes, as ``file[keywords] = entries``:
+    foamlib sets a mapping as an empty dictionary and then each of its
+    entries under it, but first checks the whole mapping, at every level
+    again (each word of a dictionary three levels deep is parsed three
+    times); set here level by level, each entry is checked once.
+    """
+    for key, value in entries.items():
+        if isinstance(value, Mapping):
+            file[(*keywords, key)] = {}
+            set_entries(file, (*keywords, key), value)
+        else:
+            file[(*keywords, key)] = value
+
+
 def write_dictionary(path: Path, entries: dict) -> None:
     """A dictionary file at ``path`` holding ``entries`` in order; foamlib writes its FoamFile header."""
     with FoamFile(path) as d:
-        for key, value in entries.items():
-            d[key] = value
+        set_entries(d, (), entries)
 
 
 def write_block_mesh(case: Path, vertices: list, blocks: list, boundary: list, edges: list = ()) -> None:
@@ -269,7 +286,8 @@ def write_fields(case: Path, fields: dict, every_patch: dict | None = None) -> N
         with FoamFieldFile(case / "0" / name) as f:
             f["dimensions"] = FoamFile.DimensionSet(*dims)
             f["internalField"] = internal
-            f["boundaryField"] = {**boundary, **(every_patch or {})}
+            f["boundaryField"] = {}
+            set_entries(f, ("boundaryField",), {**boundary, **(every_patch or {})})
             f.class_ = class_name
 
 

@@ -150,6 +150,49 @@ def _mirror(points: np.ndarray, centre: np.ndarray, angle: float) -> np.ndarray:
     return points - 2.0 * offset[:, None] * normal
 
 
+class _NearestVertex:
+    """Distance of each of a moving set of points to its nearest vertex, the
+    same, to the bit, as ``cKDTree(vertices).query(points)[0]``.
+
+    Where a point stood when it was last looked up, the tree gave its
+    :attr:`KEPT` nearest vertices; the farthest of them was at ``d_far``,
+    and every other vertex farther.  Moved by ``m`` since, the point is
+    still farther than ``d_far - m`` from every vertex not kept, so when
+    the nearest of the kept ones is nearer than that, it is the nearest of
+    all: its distance is computed as the tree computes it (the root of the
+    squares summed x, y, z), and only the other points are looked up again.
+    """
+
+    #: Vertices kept per point.
+    KEPT = 2
+    #: Relative margin of the test, far above the rounding of its lengths.
+    MARGIN = 1e-9
+
+    def __init__(self, tree: cKDTree, count: int):
+        self.tree = tree
+        self.vertices = tree.data
+        self.kept = min(self.KEPT, len(self.vertices))
+        self.at = np.full((count, 3), np.inf)  # nowhere yet: every point is looked up first
+        self.near = np.zeros((count, self.kept), dtype=int)
+        self.far = np.zeros(count)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        step = points - self.at
+        moved = np.sqrt(step[:, 0] * step[:, 0] + step[:, 1] * step[:, 1] + step[:, 2] * step[:, 2])
+        gap = points[:, None, :] - self.vertices[self.near]
+        kept = np.sqrt(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1] + gap[..., 2] * gap[..., 2])
+        distance = kept.min(axis=1)
+        # Fewer vertices than kept: none is left out, nothing can be nearer.
+        bound = self.far if self.kept == self.KEPT else np.inf
+        again = ~(distance + moved < bound * (1.0 - self.MARGIN))
+        if again.any():
+            found, index = self.tree.query(points[again], k=self.kept)
+            found, index = found.reshape(-1, self.kept), index.reshape(-1, self.kept)
+            distance[again], self.far[again], self.near[again] = found[:, 0], found[:, -1], index
+            self.at[again] = points[again]
+        return distance
+
+
 def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, keep: int = 6) -> list[float]:
     """Normal directions (radians, 0 to pi) most likely to be mirror planes' normals.
 
@@ -175,7 +218,8 @@ def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, keep: int = 6) -
     angles = []
     for twice in order:
         direction = np.radians(twice / 2.0)
-        fit = minimize_scalar(lambda a: float(np.mean(tree.query(_mirror(vertices, centre, a))[0])),
+        nearest = _NearestVertex(tree, len(vertices))
+        fit = minimize_scalar(lambda a: float(np.mean(nearest(_mirror(vertices, centre, a)))),
                               bounds=(direction + np.pi / 2 - 0.02, direction + np.pi / 2 + 0.02), method="bounded",
                               options={"xatol": 1e-7})
         angles.append(float(np.mod(fit.x, np.pi)))

@@ -20,12 +20,13 @@ from drag_inducers.films import FilmDesign, frame_cup
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m, width_profile
 from drag_inducers.limits import MAX_ROD_SEGMENTS
-from drag_inducers.parts import TailDesign, di_placements, frame_solid, on_tail, socket_length_m, spinning_tail, tail_body
+from drag_inducers.parts import (TailDesign, bored_frame, di_placements, frame_solid, on_tail, socket_length_m,
+                                 spinning_tail, tail_body)
 from geomtools import profiles
 from geomtools.errors import InvalidDesign
-from geomtools.export import UNIT_SCALE, write_stl
+from geomtools.export import CheckedMesh, checked_mesh, write_stl
 from geomtools.materials import Material, get_material
-from geomtools.meshcheck import MeshReport, check_mesh, to_trimesh
+from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import write_record
 from geomtools.render import Shown, render_parts
@@ -102,6 +103,9 @@ class PartSet:
     design: DIDesign | ShapeDesign
     parts: dict[str, trimesh.Trimesh]
     record: dict
+    #: Each part's mesh check as its STL stores it, which the writing takes
+    #: instead of checking the part again (while the part is unchanged).
+    checks: dict[str, CheckedMesh] = field(default_factory=dict, compare=False, repr=False)
 
 
 def build_di_set(design: DIDesign) -> PartSet:
@@ -111,8 +115,8 @@ def build_di_set(design: DIDesign) -> PartSet:
     """
     frame, style, tail = design.frame, design.style, design.tail
     cup = frame_cup(frame, design.film)
-    frame_bored = frame_solid(frame, style, tail, bore=True, segments=design.segments)
     frame_plain = frame_solid(frame, style, tail, bore=False, segments=design.segments)
+    frame_bored = bored_frame(frame_plain, frame, style, tail, segments=design.segments)
     film = film_solid(cup)
     solids = {
         "frame": frame_bored,
@@ -122,7 +126,8 @@ def build_di_set(design: DIDesign) -> PartSet:
         "tail": tail_body(frame_plain, frame, style, tail, segments=design.segments),
         "rotor": spinning_tail(frame_plain, film, frame, style, tail, segments=design.segments),
     }
-    parts, reports = _checked_parts(solids)
+    parts, checks = _checked_parts(solids)
+    reports = {name: check.report for name, check in checks.items()}
 
     radius, chord = width_profile(frame, style, tail.tail_radius_m)
     inner, outer = radial_extent_m(frame, style, tail.tail_radius_m)
@@ -164,10 +169,10 @@ def build_di_set(design: DIDesign) -> PartSet:
                   "split_radius_m": tail.tail_radius_m - socket_length_m(frame, style, tail)},
         "tail_note": "tail.stl is the printed tail body: hub, rod and both frames (films are shrunk on afterwards)",
     }
-    return PartSet(design=design, parts=parts, record=record)
+    return PartSet(design=design, parts=parts, record=record, checks=checks)
 
 
-def _checked_parts(solids: dict) -> tuple[dict[str, trimesh.Trimesh], dict[str, MeshReport]]:
+def _checked_parts(solids: dict) -> tuple[dict[str, trimesh.Trimesh], dict[str, CheckedMesh]]:
     """Each solid as a mesh (metres), and its checks as its STL will store it.
 
     Raises
@@ -176,9 +181,8 @@ def _checked_parts(solids: dict) -> tuple[dict[str, trimesh.Trimesh], dict[str, 
         For a part that is not watertight, oriented and one body.
     """
     parts = {name: to_trimesh(solid) for name, solid in solids.items()}
-    reports = {name: check_mesh(mesh, PART_FILES[name], file_scale=UNIT_SCALE[STL_UNIT])
-               for name, mesh in parts.items()}
-    return parts, reports
+    checks = {name: checked_mesh(mesh, PART_FILES[name], unit=STL_UNIT) for name, mesh in parts.items()}
+    return parts, checks
 
 
 def _file_records(reports: dict) -> dict:
@@ -211,11 +215,10 @@ def write_di_set(di_set: PartSet, out_dir, preview: bool = True) -> Path:
     title = (f"n = {d.frame.n_ribs}, b = {d.frame.rim_m * 100:.3g} cm, {d.film.kind.value}"
              + (f" ({d.film.arch.value})" if d.film.kind.value == "semi-cylinder" else "")
              + f", style {int(d.style)}, A = {d.frame.frontal_area_m2 * 1e4:.2f} cm2")
-    return _write_set(di_set.parts, di_set.record, out_dir,
-                      (lambda: preview_parts(di_set)) if preview else None, title)
+    return _write_set(di_set, out_dir, (lambda: preview_parts(di_set)) if preview else None, title)
 
 
-def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
+def _write_set(part_set: PartSet, out_dir, shown, title: str) -> Path:
     """Write every part's STL (mm), then the preview, then ``design.json``.
 
     The set is written whole into a hidden folder beside ``out_dir`` and then
@@ -224,9 +227,9 @@ def _write_set(parts: dict, record: dict, out_dir, shown, title: str) -> Path:
     (or note of failure) does not survive beside this set.
     """
     with staged_folder(out_dir, DESIGN_OUTPUT) as out:
-        for name, mesh in parts.items():
-            write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT)
-        record = dict(record)
+        for name, mesh in part_set.parts.items():
+            write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT, checked=part_set.checks.get(name))
+        record = dict(part_set.record)
         if shown is not None:
             render_parts(shown(), out / "preview.png", title=title)
             record["preview"] = "preview.png"
@@ -291,7 +294,8 @@ def build_shape_set(design: ShapeDesign) -> PartSet:
         "mould": mould_solid(cup),
     }
     solids["di"] = solids["film"]
-    parts, reports = _checked_parts(solids)
+    parts, checks = _checked_parts(solids)
+    reports = {name: check.report for name, check in checks.items()}
     area = profiles.area(opening)
     record = {
         "schema": DESIGN_SCHEMA.tag,
@@ -314,7 +318,7 @@ def build_shape_set(design: ShapeDesign) -> PartSet:
         "di_note": "di.stl, the CFD body, is the film alone; frame.stl is a rim ring to hold it on a rig",
         "files": _file_records(reports),
     }
-    return PartSet(design=design, parts=parts, record=record)
+    return PartSet(design=design, parts=parts, record=record, checks=checks)
 
 
 def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True) -> Path:
@@ -327,4 +331,4 @@ def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True) -> Path:
         return [Shown(name, shape_set.parts[name], offset_m=(i * spacing, 0.0, 0.0))
                 for i, name in enumerate(("frame", "film", "mould"))]
 
-    return _write_set(shape_set.parts, shape_set.record, out_dir, shown if preview else None, title)
+    return _write_set(shape_set, out_dir, shown if preview else None, title)

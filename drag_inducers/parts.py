@@ -200,12 +200,21 @@ def frame_solid(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign, bo
     parts += [rod(direction * JOINT_INSET * outer_r, socket_end, outer_r, segments),
               ball(np.zeros(3), JOINT_BALL_SCALE * outer_r, segments)]
     body = union(parts, f"frame of {frame.n_ribs} ribs, a = {a * 1e3:.3g} mm")
-    if not bore:
-        return body
+    return bored_frame(body, frame, style, tail, segments) if bore else body
+
+
+def bored_frame(plain: Manifold, frame: FrameDesign, style: ConnectionStyle, tail: TailDesign,
+                segments: int = 24) -> Manifold:
+    """The frame without a bore (``frame_solid(..., bore=False)``) with the
+    socket bored for the tail rod: ``frame_solid(..., bore=True)`` without
+    building the frame again."""
+    direction = mount_direction(frame, style)
+    outer_r = tail.socket_outer_radius_m
+    socket_end = direction * socket_length_m(frame, style, tail)
     bore_r = tail.rod_diameter_m / 2 + tail.fit_clearance_m
     bore_depth = socket_length_m(frame, style, tail) - outer_r
     cutter = rod(socket_end - direction * bore_depth, socket_end + direction * outer_r, bore_r, segments)
-    return difference(body, cutter, "socket bore")
+    return difference(plain, cutter, "socket bore")
 
 
 def di_placements(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign):

@@ -5,6 +5,7 @@ Every writer checks the mesh first and refuses to write a broken one.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,8 @@ UNIT_SCALE = {"m": 1.0, "mm": 1000.0}
 MAX_STL_BYTES = 100_000_000
 
 
-def write_stl(mesh_m: trimesh.Trimesh, path, unit: str = "mm", single_body: bool = True) -> MeshReport:
+def write_stl(mesh_m: trimesh.Trimesh, path, unit: str = "mm", single_body: bool = True,
+              checked: CheckedMesh | None = None) -> MeshReport:
     """Check a mesh given in metres and write it as binary STL in ``unit``.
 
     Parameters
@@ -36,6 +38,12 @@ def write_stl(mesh_m: trimesh.Trimesh, path, unit: str = "mm", single_body: bool
     path : path-like
     unit : {"mm", "m"}
         Millimetres for printing, metres for OpenFOAM.
+    single_body : bool
+        Require one body (:func:`~geomtools.meshcheck.check_mesh`).
+    checked : CheckedMesh, optional
+        The same check made before (:func:`checked_mesh`): taken instead of
+        checking again when it was made under this file name, unit and
+        ``single_body`` on a mesh of the same content.
 
     Returns
     -------
@@ -44,11 +52,40 @@ def write_stl(mesh_m: trimesh.Trimesh, path, unit: str = "mm", single_body: bool
     """
     if unit not in UNIT_SCALE:
         raise ValueError(f"unit must be one of {sorted(UNIT_SCALE)}, got {unit!r}")
-    report = check_mesh(mesh_m, Path(path).name, single_body=single_body, file_scale=UNIT_SCALE[unit])
+    if checked is not None and checked.holds(mesh_m, Path(path).name, UNIT_SCALE[unit], single_body):
+        report = checked.report
+    else:
+        report = check_mesh(mesh_m, Path(path).name, single_body=single_body, file_scale=UNIT_SCALE[unit])
     scaled = mesh_m.copy()
     scaled.apply_scale(UNIT_SCALE[unit])
     atomic_write_bytes(Path(path), trimesh.exchange.stl.export_stl(scaled))
     return report
+
+
+@dataclass(frozen=True)
+class CheckedMesh:
+    """What :func:`~geomtools.meshcheck.check_mesh` found on a mesh, and on
+    what: the file name, scale and ``single_body`` it was checked for, and
+    the mesh's content hash (``hash(mesh)``, trimesh's, of its arrays)."""
+
+    report: MeshReport
+    name: str
+    file_scale: float
+    single_body: bool
+    content: int
+
+    def holds(self, mesh: trimesh.Trimesh, name: str, file_scale: float, single_body: bool) -> bool:
+        """The check is the one ``check_mesh(mesh, name, single_body, file_scale)`` would make now."""
+        return ((self.name, self.file_scale, self.single_body) == (name, file_scale, single_body)
+                and self.content == hash(mesh))
+
+
+def checked_mesh(mesh_m: trimesh.Trimesh, name: str, unit: str = "mm", single_body: bool = True) -> CheckedMesh:
+    """:func:`~geomtools.meshcheck.check_mesh` of a mesh as its STL in ``unit``
+    will store it, kept for :func:`write_stl`."""
+    scale = UNIT_SCALE[unit]
+    report = check_mesh(mesh_m, name, single_body=single_body, file_scale=scale)
+    return CheckedMesh(report, name, scale, single_body, hash(mesh_m))
 
 
 class StlFileError(InvalidDesign):

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ["Interrupted", "STALL_FLOOR_S", "STALL_PACE_FACTOR", "StallBound", "Supervised", "TERM_GRACE_S",
-           "check_interrupt", "end_all", "end_tree", "install_interrupt_handlers", "interrupt_signal",
-           "live_processes", "restore_interrupt_handlers", "session_processes"]
+           "check_interrupt", "end_all", "end_tree", "end_with_parent", "install_interrupt_handlers",
+           "interrupt_signal", "live_processes", "restore_interrupt_handlers", "session_processes"]
 
 #: No program is judged hung before it has been silent this long, seconds.
 STALL_FLOOR_S = 120.0
@@ -111,8 +111,9 @@ except (OSError, AttributeError):  # pragma: no cover - not Linux
     _prctl = None
 
 
-def _end_with_parent() -> None:
-    """In the child, before it runs its program: SIGTERM when aerotail dies."""
+def end_with_parent() -> None:
+    """In a child (before it runs its program, or a worker as it starts):
+    SIGTERM when the thread that started it dies."""
     if _prctl is not None:
         _prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
@@ -291,7 +292,7 @@ class Supervised:
             self.process = subprocess.Popen(self.command, cwd=cwd, env=env, stdout=out,
                                             stderr=err if self.error_log else subprocess.STDOUT,
                                             stdin=subprocess.DEVNULL, start_new_session=True,
-                                            preexec_fn=_end_with_parent)
+                                            preexec_fn=end_with_parent)
         with _lock:
             _live[self.process.pid] = self
         self._marker = self._progress()
