@@ -17,8 +17,9 @@ from pathlib import Path
 
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import write_case
-from drag_inducers.build import DIDesign, build_di_set, write_di_set
+from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
 from geomtools.errors import AerotailError
+from geomtools.outdir import claim_folder
 from geomtools.pool import map_ordered
 
 __all__ = ["BatchRow", "default_jobs", "write_designs"]
@@ -55,8 +56,9 @@ def default_jobs() -> int:
 def _write_one(job: _Job) -> BatchRow:
     """Build, write and case one design; an aerotail error or an OS error becomes the row's."""
     try:
+        folder = claim_folder(job.out / "designs" / job.name, DESIGN_OUTPUT)  # as di build, before any work
         built = build_di_set(job.design)
-        folder = write_di_set(built, job.out / "designs" / job.name, preview=False)
+        folder = write_di_set(built, folder, preview=False)
         record = built.record
         spec = CfdCaseSpec(job.name, record["reference_area_m2"], record["reference_length_m"],
                            mesh=preset(job.preset_name), preset_name=job.preset_name, n_procs=job.n_procs,
@@ -76,8 +78,9 @@ def write_designs(designs: Iterable[tuple[str, DIDesign]], out, preset_name: str
     designs : iterable of (str, DIDesign)
         The names are folder names (:func:`cfd_cases.spec.is_case_name`).
     out : path-like
-        Gets ``designs/NAME/`` and ``cases/NAME/``; a case of the same name
-        there is overwritten.
+        Gets ``designs/NAME/`` and ``cases/NAME/``, each under the
+        output-folder rule (:mod:`geomtools.outdir`); an earlier design or
+        case of the same name there is replaced.
     preset_name : str
         The cases' mesh preset (:func:`cfd_cases.spec.preset`).
     n_procs : int
