@@ -11,7 +11,7 @@ list their own steps and entries and call these.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from importlib import metadata
 from pathlib import Path
 
@@ -114,10 +114,57 @@ def set_entries(file: FoamFile, keywords: tuple[str, ...], entries: Mapping) -> 
             file[(*keywords, key)] = value
 
 
+#: foamlib's text of each new file written so far in this process, by what
+#: it was written from (:func:`_written_key`): the next case of a batch
+#: takes the same text for the same entries (fvSchemes, the fields of ``0/``
+#: ...) instead of foamlib's building it again, entry by entry.
+_TEXTS: dict[tuple, bytes] = {}
+#: Texts kept at most.
+_TEXTS_KEPT = 256
+
+
+def _plain(value) -> bool:
+    """``value`` holds only what ``repr`` tells apart exactly: str, bool, int,
+    float, None, DimensionSet, and lists, tuples and str-keyed dicts of them."""
+    if value is None or isinstance(value, (str, bool, int, float, FoamFile.DimensionSet)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return all(_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, str) and _plain(v) for k, v in value.items())
+    return False
+
+
+def _written_key(path: Path, *inputs) -> tuple | None:
+    """What a new file's text follows from: its name, its folder's name (the
+    header's ``location``) and ``inputs``; None when an input is not plain."""
+    if not _plain(inputs):
+        return None
+    return path.parent.name, path.name, repr(inputs)
+
+
+def _write_new(path: Path, key: tuple | None, write: Callable[[Path], None]) -> None:
+    """``write(path)`` (through foamlib), or, for a file not there yet, the
+    text it gave for the same ``key`` before."""
+    if key is None or path.exists():
+        write(path)
+        return
+    text = _TEXTS.get(key)
+    if text is not None:
+        path.write_bytes(text)
+        return
+    write(path)
+    if len(_TEXTS) < _TEXTS_KEPT:
+        _TEXTS[key] = path.read_bytes()
+
+
 def write_dictionary(path: Path, entries: dict) -> None:
     """A dictionary file at ``path`` holding ``entries`` in order; foamlib writes its FoamFile header."""
-    with FoamFile(path) as d:
-        set_entries(d, (), entries)
+    def write(target: Path) -> None:
+        with FoamFile(target) as d:
+            set_entries(d, (), entries)
+
+    _write_new(path, _written_key(path, "dictionary", entries), write)
 
 
 def write_block_mesh(case: Path, vertices: list, blocks: list, boundary: list, edges: list = ()) -> None:
@@ -283,12 +330,18 @@ def write_fields(case: Path, fields: dict, every_patch: dict | None = None) -> N
     ``every_patch`` (patch: entry) is added to each field's boundary.
     """
     for name, (class_name, dims, internal, boundary) in fields.items():
-        with FoamFieldFile(case / "0" / name) as f:
-            f["dimensions"] = FoamFile.DimensionSet(*dims)
-            f["internalField"] = internal
-            f["boundaryField"] = {}
-            set_entries(f, ("boundaryField",), {**boundary, **(every_patch or {})})
-            f.class_ = class_name
+        patches = {**boundary, **(every_patch or {})}
+
+        def write(target: Path) -> None:
+            with FoamFieldFile(target) as f:
+                f["dimensions"] = FoamFile.DimensionSet(*dims)
+                f["internalField"] = internal
+                f["boundaryField"] = {}
+                set_entries(f, ("boundaryField",), patches)
+                f.class_ = class_name
+
+        path = case / "0" / name
+        _write_new(path, _written_key(path, "field", class_name, list(dims), internal, patches), write)
 
 
 def write_scripts(case: Path, steps: list[tuple[str, list[str]]], what: str) -> None:

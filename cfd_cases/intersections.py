@@ -124,35 +124,48 @@ def _interval(tri: np.ndarray, dist: np.ndarray, line: np.ndarray, depth: float)
     return low, high
 
 
-def _triangles_cross(a: np.ndarray, b: np.ndarray, depth: float) -> np.ndarray:
+def _face_normals(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals ``(f, 3)`` of triangles ``(f, 3, 3)`` (zero for a degenerate one), and which are usable."""
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    size = np.linalg.norm(normal, axis=1)
+    usable = size > 0
+    return np.divide(normal, size[:, None], out=np.zeros_like(normal), where=usable[:, None]), usable
+
+
+def _triangles_cross(a: np.ndarray, b: np.ndarray, unit_a: np.ndarray, unit_b: np.ndarray,
+                     depth: float) -> np.ndarray:
     """Whether each pair of triangles ``a[k]``, ``b[k]`` ``(k, 3, 3)`` passes through each other.
 
     Each must reach more than ``depth`` to both sides of the other's plane,
     and the two segments in which they meet the line common to both planes
     must overlap by more than ``depth`` (Moeller's interval test).
-    Coplanar and degenerate triangles do not count.
+    Coplanar and degenerate triangles (a zero ``unit_a`` or ``unit_b``,
+    their :func:`_face_normals`) do not count.  Each test is made only on
+    the pairs that passed the ones before.
     """
-    normal_a = np.cross(a[:, 1] - a[:, 0], a[:, 2] - a[:, 0])
-    normal_b = np.cross(b[:, 1] - b[:, 0], b[:, 2] - b[:, 0])
-    size_a = np.linalg.norm(normal_a, axis=1)
-    size_b = np.linalg.norm(normal_b, axis=1)
-    usable = (size_a > 0) & (size_b > 0)
-    unit_a = np.divide(normal_a, size_a[:, None], out=np.zeros_like(normal_a), where=usable[:, None])
-    unit_b = np.divide(normal_b, size_b[:, None], out=np.zeros_like(normal_b), where=usable[:, None])
+    usable_a, usable_b = np.any(unit_a != 0, axis=1), np.any(unit_b != 0, axis=1)
+    result = np.zeros(len(a), dtype=bool)
+    pick = np.flatnonzero(usable_a & usable_b)
+    a, b, unit_a, unit_b = a[pick], b[pick], unit_a[pick], unit_b[pick]
     dist_a = np.einsum("kij,kj->ki", a - b[:, :1], unit_b)
+    keep = (dist_a.max(axis=1) > depth) & (dist_a.min(axis=1) < -depth)
+    pick, a, b, unit_a, unit_b, dist_a = pick[keep], a[keep], b[keep], unit_a[keep], unit_b[keep], dist_a[keep]
     dist_b = np.einsum("kij,kj->ki", b - a[:, :1], unit_a)
-    usable &= (dist_a.max(axis=1) > depth) & (dist_a.min(axis=1) < -depth)
-    usable &= (dist_b.max(axis=1) > depth) & (dist_b.min(axis=1) < -depth)
+    keep = (dist_b.max(axis=1) > depth) & (dist_b.min(axis=1) < -depth)
+    pick, a, b, unit_a, unit_b, dist_a, dist_b = (pick[keep], a[keep], b[keep], unit_a[keep], unit_b[keep],
+                                                  dist_a[keep], dist_b[keep])
     line = np.cross(unit_a, unit_b)
     length = np.linalg.norm(line, axis=1)
-    usable &= length > _PARALLEL
-    if not usable.any():
-        return usable
-    line = np.divide(line, length[:, None], out=np.zeros_like(line), where=usable[:, None])
+    keep = length > _PARALLEL
+    if not keep.any():
+        return result
+    pick, a, b, dist_a, dist_b = pick[keep], a[keep], b[keep], dist_a[keep], dist_b[keep]
+    line = line[keep] / length[keep][:, None]
     low_a, high_a = _interval(a, dist_a, line, depth)
     low_b, high_b = _interval(b, dist_b, line, depth)
     overlap = np.minimum(high_a, high_b) - np.maximum(low_a, low_b)
-    return usable & (overlap > depth)
+    result[pick] = overlap > depth
+    return result
 
 
 def crossing_faces(vertices, faces, depth: float | None = None, limit: int | None = None) -> np.ndarray:
@@ -190,11 +203,13 @@ def crossing_faces(vertices, faces, depth: float | None = None, limit: int | Non
     if len(pairs):
         shared = (faces[pairs[:, 0]][:, :, None] == faces[pairs[:, 1]][:, None, :]).sum(axis=(1, 2))
         pairs = pairs[shared < 2]
+    unit, _ = _face_normals(corners)
     found = []
     total = 0
     for begin in range(0, len(pairs), _CHUNK):
         chunk = pairs[begin:begin + _CHUNK]
-        hit = _triangles_cross(corners[chunk[:, 0]], corners[chunk[:, 1]], depth)
+        hit = _triangles_cross(corners[chunk[:, 0]], corners[chunk[:, 1]], unit[chunk[:, 0]], unit[chunk[:, 1]],
+                               depth)
         found.append(chunk[hit])
         total += int(hit.sum())
         if limit is not None and total >= limit:
