@@ -40,6 +40,7 @@ import argparse
 import filecmp
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -134,7 +135,7 @@ def write_designs_here(count: int, out: Path, jobs: int, serial_calls: bool) -> 
     from drag_inducers.build import build_di_set, write_di_set
 
     designs = batch_designs(count)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), cpu_seconds()
     errors = []
     if serial_calls:
         for name, design in designs:
@@ -148,7 +149,14 @@ def write_designs_here(count: int, out: Path, jobs: int, serial_calls: bool) -> 
         from aerotail.batch import write_designs
 
         errors = [f"{row.name}: {row.error}" for row in write_designs(designs, out, jobs=jobs) if not row.written]
-    return {"batch_s": time.perf_counter() - t0, "designs": len(designs), "errors": errors}
+    return {"batch_s": time.perf_counter() - t0, "cpu_s": cpu_seconds() - cpu0, "designs": len(designs),
+            "errors": errors}
+
+
+def cpu_seconds() -> float:
+    """Processor seconds (user and system) of this process and its ended children."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def time_designs(code: Path, count: int, out: Path, jobs: int, serial_calls: bool) -> dict:
@@ -202,17 +210,22 @@ def designs_benchmark(args) -> None:
                          time_designs(old, args.designs, trees / "before", 1, True)))
         rows.append((f"after: aerotail.batch.write_designs, --jobs {args.jobs}", "after",
                      time_designs(ROOT, args.designs, trees / "after", args.jobs, False)))
-        print(f"{'code':<52} {'batch s':>8} {'process s':>10} {'s/design':>9} {'goal 15 s/100':>14}")
+        print(f"{'code':<52} {'batch s':>8} {'process s':>10} {'cpu s':>8} {'s/design':>9} {'goal 15 s/100':>14}")
         for label, _, f in rows:
             scaled = f["batch_s"] * 100 / f["designs"]
-            print(f"{label:<52} {f['batch_s']:>8.2f} {f['process_s']:>10.2f} {f['batch_s'] / f['designs']:>9.3f} "
-                  f"{'met' if scaled <= DESIGNS_GOAL_S else 'missed'} ({scaled / DESIGNS_GOAL_S:.2f} x)")
+            print(f"{label:<52} {f['batch_s']:>8.2f} {f['process_s']:>10.2f} {f['cpu_s']:>8.2f} "
+                  f"{f['batch_s'] / f['designs']:>9.3f} {'met' if scaled <= DESIGNS_GOAL_S else 'missed'} "
+                  f"({scaled / DESIGNS_GOAL_S:.2f} x)")
             for error in f["errors"]:
                 print(f"    {error}")
+        load = os.getloadavg()[0]
+        print(f"(batch s: wall time of the batch; process s: with the interpreter's start and imports; cpu s: "
+              f"processor time of the batch, all workers; load average {load:.1f} at the end)")
         if len(rows) == 2:
             ratio = rows[1][2]["batch_s"] / rows[0][2]["batch_s"]
             print(f"after / before: {ratio:.3f} of the batch time ({1 / ratio:.2f} x as fast), "
-                  f"{rows[1][2]['process_s'] / rows[0][2]['process_s']:.3f} of the process time")
+                  f"{rows[1][2]['process_s'] / rows[0][2]['process_s']:.3f} of the process time, "
+                  f"{rows[1][2]['cpu_s'] / rows[0][2]['cpu_s']:.3f} of the processor time")
             if keep is not None:
                 differ = same_trees(keep / "before", keep / "after")
                 print(f"trees in {keep}: " + ("every file the same, byte for byte" if not differ else
