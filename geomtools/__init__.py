@@ -8,7 +8,8 @@ records with a schema, written atomically and read back checked),
 ``materials`` (the one materials table of the frame budget, the gears and the
 prints), ``outdir`` (the output-folder rule, staged runs swapped in whole),
 ``signals`` (SIGINT and SIGTERM held over a block that must not be cut
-short), ``validate`` (checks of single
+short), ``pool`` (one function over many items on worker processes, results
+in order), ``validate`` (checks of single
 parameters), ``lazy`` (package faces that load names on first use),
 ``tolerances`` (the kernel's own), ``errors``.
 """
