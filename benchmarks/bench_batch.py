@@ -9,9 +9,11 @@ each with ten frame lengths from 120 mm down by 2 % steps) to their STLs,
 ``--jobs`` worker processes, against the goal of 15 s for 100; with
 ``--before REV``, the same designs written by the code of git revision REV
 (its own calls, one design after another) in the same run, and the ratio.
-Each side runs in a fresh interpreter; its imports are timed apart.
-``--keep DIR`` keeps both trees (``DIR/after``, ``DIR/before``) and says
-whether every file is the same, byte for byte.  Without ``--designs``:
+Each side runs in a fresh interpreter; its imports are timed apart, and
+its processor seconds (every worker's) are printed beside the wall time, as
+a figure a loaded machine disturbs less.  ``--keep DIR`` keeps both trees
+(``DIR/after``, ``DIR/before``) and says whether every file is the same,
+byte for byte.  Without ``--designs``:
 
 Writes ``--count`` copies of one catalogue shape's ci case for each of
 each way of running them and times each batch from start to the last
