@@ -97,12 +97,12 @@ def run_study(spec: StudySpec, out_dir, preview: bool = True, progress: StudyPro
                "timing": {stage.label: times[stage.key].use.wall_s for stage in STAGES},
                "cores": {**meter.stop().to_record(),
                          "stages": {stage.label: times[stage.key].to_record() for stage in STAGES}}}
-    inputs.progress.stage("writing the report", 1)
+    bar = inputs.progress.stage("writing the report", 1)
     paths = write_report(summary, inputs.out)
     summary["report"] = {"html": str(paths["html"]), "markdown": str(paths["markdown"])}
     summary["out_dir"] = str(inputs.out)
     write_record(inputs.out / "study.json", STUDY_SCHEMA, summary)
-    inputs.progress.step(f"report written: {paths['html']}")
+    bar.step(f"report written: {paths['html']}")
     return summary
 
 

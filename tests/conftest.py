@@ -6,9 +6,39 @@ still define a fixture of the same name for its own use (``published`` in
 ``tests/gears/test_pitch.py`` is a pitch pair): the nearer one wins.
 """
 
+import json
 import math
+from pathlib import Path
 
 import pytest
+
+#: Each test file's seconds in a whole run (``scripts/test_durations.py`` writes it).
+DURATIONS = Path(__file__).with_name("durations.json")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Start the longest test files first, each file's tests in their own order.
+
+    Two workers then finish together (a long file started last would run on
+    alone), and a module's fixtures are still made once per worker.  A file
+    the durations do not know yet goes first: it may be long.
+    """
+    try:
+        seconds = json.loads(DURATIONS.read_text())
+    except (OSError, ValueError):
+        return
+    root = Path(str(config.rootpath))
+    first = float("inf")
+
+    def weight(item):
+        try:
+            path = Path(str(item.path)).relative_to(root).as_posix()
+        except ValueError:
+            return first
+        return seconds.get(path, first)
+
+    order = {id(item): index for index, item in enumerate(items)}
+    items.sort(key=lambda item: (-weight(item), str(item.path), order[id(item)]))
 
 
 @pytest.fixture(scope="session")

@@ -74,7 +74,7 @@ def test_ctrl_c_during_meshing_ends_the_run_at_once(tmp_path):
 @needs_openfoam
 def test_sigterm_during_a_parallel_solve_ends_mpirun_and_its_ranks(tmp_path):
     case = plate_case(tmp_path / "plate", 2, **LONG)
-    proc = _start(case)
+    proc = _start(case, "--np", "2")  # asked for: the rank rule would solve so small a case serial
     log = case / "log.simpleFoam"
     _wait_until(lambda: log.is_file() and re.search(r"^Time = 5$", log.read_text(), re.M), 180, proc)
     ranks = [pid for pid, name in processes_in(case) if name == "simpleFoam"]

@@ -51,7 +51,10 @@ def test_sigterm_to_the_study_ends_its_case_and_leaves_no_process(tmp_path):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < deadline, "the solver did not start"
         time.sleep(0.05)
-    assert len([pid for pid, name in processes_in(out) if name == "simpleFoam"]) == 2
+    # np = 2 is the most a case may take: its cells pay for one rank (cfd_cases.ranks).
+    assert len([pid for pid, name in processes_in(out) if name == "simpleFoam"]) == 1
+    status = json.loads((out / "cases" / "d2" / "status.json").read_text())
+    assert status["n_procs"] == 1 and status["ranks_reason"].startswith("1 core: ")
     os.kill(proc.pid, signal.SIGTERM)
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)

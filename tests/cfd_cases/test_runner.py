@@ -262,7 +262,8 @@ needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"),
 @pytest.mark.parametrize("n_procs", [1, 2])
 def test_runner_stops_the_solver_when_the_rule_is_met(tmp_path, n_procs):
     case = _plate(tmp_path / "plate", n_procs, **EARLY)
-    outcome = run_case(case)
+    # Asked for: the rank rule alone would solve so small a case serial.
+    outcome = run_case(case, n_procs=n_procs)
     assert outcome.status == CaseState.CONVERGED, outcome.reason
     status = json.loads((case / "status.json").read_text())
     assert status["stop_rule"] == "cd_settled"

@@ -121,7 +121,7 @@ def test_a_rank_that_stops_responding_is_ended_and_recorded_hung(tmp_path):
 
     thread = threading.Thread(target=freeze_a_rank, daemon=True)
     thread.start()
-    outcome = run_case(case, stall=bound)
+    outcome = run_case(case, n_procs=2, stall=bound)  # asked for: the rank rule would run it serial
     ended = time.monotonic()
     thread.join(timeout=5)
     assert len(stopped["pids"]) == 2
