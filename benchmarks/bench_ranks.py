@@ -7,8 +7,10 @@ cell sizes (``base_cells_per_length``; every refinement level kept, so the
 cell count grows about as the cube of it), meshed once, and its solver run
 for ``--iterations`` iterations serial and then on two ranks
 (``decomposePar`` and ``mpirun`` as the runner starts them).  The seconds
-per iteration are read from the solver's own ``ExecutionTime`` lines,
-from the tenth iteration on (start-up excluded).  Printed per size: cells,
+per iteration are read from the solver's own ``ExecutionTime`` lines (the
+master rank's processor time: Open MPI's ranks poll while they wait, so on
+an idle machine it follows the wall clock), from the tenth iteration on
+(start-up excluded).  Printed per size: cells,
 cells per rank, seconds per iteration on 1 and on 2 ranks, the speed-up
 and the parallel efficiency (speed-up / 2).  Run it on an otherwise idle
 machine: the two runs of one size follow each other, so their ratio holds

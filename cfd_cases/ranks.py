@@ -16,11 +16,14 @@ from geomtools.cores import CorePool
 __all__ = ["MIN_CELLS_PER_RANK", "CaseCores", "solver_ranks"]
 
 #: Cells each rank of a parallel solver must keep for a second rank to pay:
-#: at this size two ranks of simpleFoam ran an iteration at least 1.5 times
-#: faster than one (75 % parallel efficiency), on v1912's scotch-free
-#: hierarchical split with GAMG for p.  Measured by
-#: ``python benchmarks/bench_ranks.py`` (README, CFD: "Cases side by side").
-MIN_CELLS_PER_RANK = 40_000
+#: where two ranks run an iteration at least 1.5 times faster than one (a
+#: parallel efficiency of 0.75).  Measured on the hemisphere cup's ci case at
+#: three sizes, 60 iterations each, serial and on two ranks, on an idle
+#: 2-core machine (``python benchmarks/bench_ranks.py --sizes 2,2.8,3.5
+#: --iterations 60``): 7,324 cells a rank ran 1.36 times faster (efficiency
+#: 0.68), 16,765 cells 1.79 times (0.89), 34,970 cells 1.95 times (0.97);
+#: 0.75 lies at 10,500 cells a rank, by a straight line between the first two.
+MIN_CELLS_PER_RANK = 10_500
 
 
 def solver_ranks(cells: int | None, most: int) -> tuple[int, str]:
