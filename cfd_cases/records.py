@@ -401,7 +401,7 @@ class CaseStatus:
     step : str or None
         The step running, or the one that failed.
     reason : str or None
-        Why the case failed.
+        Why the case failed, or why it did not converge.
     log : str or None
         The failed step's log, relative to the case folder.
     iterations : int or None
@@ -416,6 +416,12 @@ class CaseStatus:
         the latest window's ``window``, ``tolerance``, ``mean_cd``, ``drift``,
         ``spread``, ``drift_bound`` and ``settled``; ``hold``, the windows in a
         row the rule needs, ``held``, those that met it, and ``met``).
+    residuals : dict or None
+        Field (``Ux``, ``p``, ``k``...) to its latest initial residual where
+        the run ended (at the rule's stop, or its last iteration); None for a
+        residual that is not a number.
+    residual_ceiling : float or None
+        The largest of those residuals the stopping rule accepts.
     n_procs : int or None
         Cores the run used.
     inputs_sha256 : str or None
@@ -441,6 +447,8 @@ class CaseStatus:
     stop_rule: StopRule | None = None
     stop_iteration: int | None = None
     stop_window: dict | None = None
+    residuals: dict | None = None
+    residual_ceiling: float | None = None
     n_procs: int | None = None
     inputs_sha256: str | None = None
     openfoam_version: str | None = None
@@ -473,7 +481,12 @@ class CaseStatus:
         objects = {key: None if status.get(key) is None else dict(check.mapping(status[key], key))
                    for key in ("step_seconds", "slurm", "stop_window")}
         rule = status.get("stop_rule")
-        return cls(state=state, log=check.file_name(status.get("log"), "log"),
+        residuals = None if status.get("residuals") is None else {
+            str(name): check.number(value, f"residuals.{name}", optional=True, nonnegative=True)
+            for name, value in check.mapping(status["residuals"], "residuals").items()}
+        return cls(state=state, residuals=residuals,
+                   residual_ceiling=check.number(status.get("residual_ceiling"), "residual_ceiling", optional=True,
+                                                 positive=True), log=check.file_name(status.get("log"), "log"),
                    iterations=check.whole(status.get("iterations"), "iterations", *ITERATIONS_RANGE, optional=True),
                    stop_rule=None if rule is None else StopRule(check.choice(rule, "stop_rule", StopRule)),
                    stop_iteration=check.whole(status.get("stop_iteration"), "stop_iteration", *ITERATIONS_RANGE,

@@ -10,7 +10,7 @@ import numpy as np
 
 from cfd_cases.tables import COMPONENTS, ForceFileError, Series, function_object_dir, read_function_object
 
-__all__ = ["read_residuals", "solver_log_residuals"]
+__all__ = ["LatestResiduals", "read_residuals", "solver_log_residuals"]
 
 #: Function object names tried by :func:`read_residuals` after the one asked for.
 RESIDUAL_OBJECTS = ("solverInfo", "residuals")
@@ -53,6 +53,69 @@ def _residual_values(text: str) -> list[float]:
     return [float(v) for v in text.strip("()").split()]
 
 
+def _solved(line: str) -> dict[str, float]:
+    """The initial residual of each field a ``Solving for`` line names (one per component), or {}."""
+    match = _LOG_SOLVE.search(line)
+    if not match:
+        return {}
+    name, values = match.group(1), _residual_values(match.group(2))
+    if len(values) == 1:
+        return {name: values[0]}
+    suffixes = COMPONENTS.get(len(values), tuple(str(k) for k in range(len(values))))
+    return {name + s: v for s, v in zip(suffixes, values)}
+
+
+class LatestResiduals:
+    """The latest initial residual of each field of a solver log, read as the log grows.
+
+    Only complete lines are read (the solver may be half-way through one).
+    A field solved several times in a step (pressure correctors) counts by
+    its first solve there, as in :func:`solver_log_residuals`; a field keeps
+    its value from the last step that solved it.
+
+    Attributes
+    ----------
+    latest : dict of str to float
+        Field (``Ux``, ``p``, ``k``...) to its latest initial residual, in
+        the order the fields first appear.
+    steps : int
+        ``Time =`` lines read.
+    """
+
+    def __init__(self, log_path):
+        self.path = Path(log_path)
+        self.latest: dict[str, float] = {}
+        self.steps = 0
+        self._offset = 0
+        self._partial = b""
+        self._seen: set[str] = set()
+
+    def read(self) -> dict[str, float]:
+        """Read what was added since the last call; :attr:`latest` (empty while the log is not there)."""
+        try:
+            with self.path.open("rb") as handle:
+                handle.seek(self._offset)
+                chunk = handle.read()
+        except OSError:
+            return self.latest
+        self._offset += len(chunk)
+        lines = (self._partial + chunk).split(b"\n")
+        self._partial = lines.pop()
+        for raw in lines:
+            line = raw.decode(errors="replace")
+            if _LOG_TIME.match(line):
+                self.steps += 1
+                self._seen = set()
+                continue
+            if not self.steps:
+                continue
+            for key, value in _solved(line).items():
+                if key not in self._seen:
+                    self._seen.add(key)
+                    self.latest[key] = value
+        return self.latest
+
+
 def solver_log_residuals(log_path) -> dict[str, np.ndarray]:
     """Initial residuals per field from a solver log, one value per ``Time =`` step.
 
@@ -89,16 +152,7 @@ def solver_log_residuals(log_path) -> dict[str, np.ndarray]:
             continue
         if not steps:
             continue
-        match = _LOG_SOLVE.search(line)
-        if not match:
-            continue
-        name, values = match.group(1), _residual_values(match.group(2))
-        if len(values) == 1:
-            named = {name: values[0]}
-        else:
-            suffixes = COMPONENTS.get(len(values), tuple(str(k) for k in range(len(values))))
-            named = {name + s: v for s, v in zip(suffixes, values)}
-        for key, value in named.items():
+        for key, value in _solved(line).items():
             fields.setdefault(key)
             steps[-1].setdefault(key, value)
     if not times:

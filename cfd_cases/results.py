@@ -34,6 +34,18 @@ def mesh_summary(case: Path) -> dict:
             "mesh_ok": "Mesh OK." in text and not (failed and int(failed.group(1)) > 0)}
 
 
+def status_figures(status: CaseStatus) -> dict:
+    """What a result takes from the status beside its figures: why it failed
+    or did not converge (``reason``), and the latest initial residuals with
+    their ceiling where the run recorded them."""
+    figures = {}
+    if status.state in (CaseState.FAILED, CaseState.NOT_CONVERGED):
+        figures["reason"] = status.reason
+    if status.residuals is not None:
+        figures.update(residuals=dict(status.residuals), residual_ceiling=status.residual_ceiling)
+    return figures
+
+
 def case_result(case_dir) -> dict:
     """The figures of one case, SI with the unit in each key.
 
@@ -73,8 +85,8 @@ def case_result(case_dir) -> dict:
               "preset": record.preset, "iterations": status.iterations, "wall_time_s": status.wall_time_s,
               "openfoam_time_s": status.openfoam_time_s, "openfoam_version": status.openfoam_version,
               "n_procs": status.n_procs, **mesh_summary(case)}
+    result.update(status_figures(status))
     if state is CaseState.FAILED:
-        result["reason"] = status.reason
         result["log"] = str(case / status.log) if status.log else None
     if state.finished:
         result.update(_drag(case, record, state))
@@ -189,12 +201,27 @@ SUMMARY_FIGURES = (("cd", "C_d {:.4g}"), ("torque_Nm", "torque {:.4g} N m"), ("i
                    ("wall_time_s", "{:.0f} s"))
 
 
+def largest_residual(result: dict) -> str | None:
+    """The largest latest initial residual of a result and its field (``Ux 2.1e-05``), or None."""
+    residuals = {k: v for k, v in (result.get("residuals") or {}).items() if v is not None}
+    if not residuals:
+        return None
+    name = max(residuals, key=residuals.get)
+    return f"{name} {residuals[name]:.2g}"
+
+
 def summary_line(result: dict, label: str) -> str:
     """One line on a finished case (a :func:`case_result` or the study's entry):
-    ``label`` (such as ``case a.1``), its status, C_d, iterations, cells and
-    seconds, or why it failed."""
+    ``label`` (such as ``case a.1``), its status, C_d, iterations, cells,
+    seconds and largest residual, then why it did not converge; or why it failed."""
     status = str(result.get("status")).replace("_", " ")
     if result.get("status") == CaseState.FAILED:
         return f"{label} failed: {result.get('reason') or 'no reason recorded'}"
     parts = [form.format(result[key]) for key, form in SUMMARY_FIGURES if result.get(key) is not None]
-    return f"{label} {status}" + (f": {', '.join(parts)}" if parts else "")
+    residual = largest_residual(result)
+    if residual is not None:
+        parts.append(f"largest residual {residual}")
+    line = f"{label} {status}" + (f": {', '.join(parts)}" if parts else "")
+    if result.get("status") == CaseState.NOT_CONVERGED and result.get("reason"):
+        line += f" ({result['reason']})"
+    return line

@@ -17,7 +17,7 @@ import numpy as np
 
 from cfd_cases.forces import window_stats
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, read_case_record
-from cfd_cases.results import case_result, mesh_summary
+from cfd_cases.results import case_result, mesh_summary, status_figures
 from cfd_cases.tables import ColumnNotFound, ForceFileError, Series, function_object_dir, read_function_object
 from cfd_cases.wall import y_plus
 from geomtools.records import RecordFileError
@@ -98,8 +98,8 @@ def rotor_result(case_dir) -> dict:
     for key in ("expected_torque_Nm",):
         if key in record.rotor:
             result[key] = record.rotor[key]
+    result.update(status_figures(status))
     if state is CaseState.FAILED:
-        result["reason"] = status.reason
         result["log"] = str(case / status.log) if status.log else None
     if not state.finished:
         result.update(torque_Nm=None, torque_uncertainty_Nm=None, torque_uncertainty_source=None)

@@ -8,12 +8,14 @@ every moment which step runs and, at the end, how the case ended:
   from the preset's ``cd_rule_start`` on, the runner judges the latest
   windows of ``cd_window`` values of the solver's coefficient file at every
   look (the drift of each within ``cd_tolerance``, several windows in a row)
-  and, when the rule is met, sends the solver :data:`~cfd_cases.writer.STOP_SIGNAL`,
-  on which it writes its last time and ends; a last window that meets the
-  rule at the cap counts too, and so does a steady run that reached its
-  residual targets;
-- ``not_converged``: the solver reached the iteration cap and its last window
-  does not meet the rule;
+  and the latest initial residual of every field in the solver's log (each
+  at most ``residual_ceiling``) and, when the rule is met, sends the solver
+  :data:`~cfd_cases.writer.STOP_SIGNAL`, on which it writes its last time and
+  ends; a last window and residuals that meet the rule at the cap count too,
+  and so does a steady run that reached its residual targets;
+- ``not_converged``: the solver reached the iteration cap (or ended before
+  it) without meeting the rule, with the reason saying what was not met
+  (C_d not settled, or the residuals above the ceiling with their levels);
 - ``failed``: a step failed (its exit status, a FOAM FATAL ERROR, a floating
   point exception, checkMesh's failed checks) or the solver diverged (C_d not
   finite, or beyond ``CD_LIMIT``), with the reason and the log.
@@ -22,7 +24,8 @@ every moment which step runs and, at the end, how the case ended:
 :class:`~cfd_cases.records.StopRule`), the iteration at which the rule was
 met or last judged (``stop_iteration``) and the rule's figures there
 (``stop_window``: the latest window's drift, spread and drift bound as
-fractions of C_d, and the windows in a row that met it).
+fractions of C_d, and the windows in a row that met it), and the latest
+initial residuals with the ceiling (``residuals``, ``residual_ceiling``).
 
 The solver is whichever step of the case is neither a meshing step nor
 ``decomposePar`` / ``reconstructPar``, so the steady and the transient
@@ -45,13 +48,15 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import NamedTuple
 
 from foamlib import FoamFile
 
 from cfd_cases.plots import convergence_plot
 from cfd_cases.records import CaseState, CaseStatus, RotorRecord, StopRule, read_case_record
 from cfd_cases.spec import SOLVERS, decomposition
-from cfd_cases.stopping import RuleVerdict, rule_verdict
+from cfd_cases.residuals import LatestResiduals
+from cfd_cases.stopping import ResidualLevels, RuleVerdict, rule_verdict, unmet
 from cfd_cases.case_files import solve_steps
 from cfd_cases.writer import (COEFFS, FORCES, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT, TUNNEL_MESH_STEPS,
                               case_steps)
@@ -92,7 +97,7 @@ class RunOutcome:
     status : CaseState
         Converged, not converged or failed.
     reason : str or None
-        Why it failed.
+        Why it failed or did not converge.
     skipped : bool
         It had finished from the same inputs and was not run again.
     wall_time_s : float
@@ -484,17 +489,18 @@ def run_case(case_dir, n_procs: int | None = None, force: bool = False,
     iterations = len(tail.values)
     openfoam_seconds = sum(step_seconds.values())
     try:
-        state, rule, window, at = _ending(tail.values, record.mesh, watch.met, watch.met_at, solver_log)
+        ending = _ending(tail.values, record.mesh, watch.met, watch.met_at, solver_log, watch.levels, tail.what)
     except ValueError as exc:
         name = solver_log.name.removeprefix("log.") if solver_log else None
         return failed(name, f"the stopping rule cannot judge the last window: {exc}",
                       solver_log.name if solver_log else None)
     plot = _convergence_plot(case, record.mesh.cd_window, tail.values if rotor else None)
     wall = time.time() - started
-    replace(base, state=state, iterations=iterations, stop_rule=rule, stop_iteration=at,
-            stop_window=window.to_record() if window else None, wall_time_s=wall,
+    replace(base, state=ending.state, iterations=iterations, stop_rule=ending.rule, stop_iteration=ending.at,
+            stop_window=ending.window.to_record() if ending.window else None, reason=ending.reason,
+            **ending.levels.to_record(), wall_time_s=wall,
             openfoam_time_s=openfoam_seconds, plot=plot, step_seconds=step_seconds).write(case)
-    return RunOutcome(case, state, None, False, wall)
+    return RunOutcome(case, ending.state, ending.reason, False, wall)
 
 
 def signal_name(signum: int) -> str:
@@ -507,8 +513,9 @@ def signal_name(signum: int) -> str:
 
 class _SolverWatch:
     """Follows the solver to its end: C_d (or the torque) read at every look;
-    divergence ends it; the stopping rule met asks it to stop (once, by the
-    request file); a solver deaf to the request for
+    divergence ends it; the stopping rule met (the windows of C_d, and the
+    latest initial residuals of its log under the ceiling) asks it to stop
+    (once, by the request file); a solver deaf to the request for
     :data:`STOP_GRACE_ITERATIONS` is ended.
 
     Attributes
@@ -517,17 +524,21 @@ class _SolverWatch:
         The rule's figures when it was met.
     met_at : int or None
         The iteration it was met at.
+    levels : ResidualLevels or None
+        The residuals when it was met.
     """
 
     def __init__(self, tail: _CdTail, mesh, limit: float):
         self.tail, self.mesh, self.limit = tail, mesh, limit
         self.met: RuleVerdict | None = None
         self.met_at: int | None = None
+        self.levels: ResidualLevels | None = None
 
     def follow(self, proc: Supervised, case: Path, name: str, on_progress) -> str | None:
         """Why the solver failed (None when it did not): divergence, a
         coefficient file the rule cannot follow, a stop request not taken."""
         tail, checked = self.tail, 0
+        residuals = LatestResiduals(case / f"log.{name}")
         while True:
             code = proc.poll()
             ended = code is not None
@@ -540,8 +551,10 @@ class _SolverWatch:
                 if reason is None and added and self.met is None and not ended:
                     verdict = _judge(tail.values, self.mesh)
                     if verdict is not None and verdict.met:
-                        self.met, self.met_at = verdict, len(tail.values)
-                        request_stop(case)
+                        levels = ResidualLevels(dict(residuals.read()), self.mesh.residual_ceiling)
+                        if levels.under:
+                            self.met, self.met_at, self.levels = verdict, len(tail.values), levels
+                            request_stop(case)
                 if (reason is None and not ended and self.met_at is not None
                         and len(tail.values) > self.met_at + STOP_GRACE_ITERATIONS):
                     reason = (f"the solver ran {len(tail.values) - self.met_at} iterations past the stop "
@@ -557,14 +570,36 @@ class _SolverWatch:
                 return None
 
 
-def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | None,
-            solver_log: Path | None) -> tuple[CaseState, StopRule, RuleVerdict | None, int | None]:
-    """How a solver run that did not fail ended: state, stop rule, the rule's
-    figures and the iteration they are of.
+class Ending(NamedTuple):
+    """How a solver run that did not fail ended (:func:`_ending`)."""
 
-    Converged when the rule was met while the solver ran, or its last window
-    meets it, or a steady run ended before the cap on its residual targets;
-    otherwise not converged (at the cap, or ended early for no known reason).
+    state: CaseState
+    rule: StopRule
+    #: The rule's figures on C_d and the iteration they are of.
+    window: RuleVerdict | None
+    at: int | None
+    #: Why it did not converge (None when it did).
+    reason: str | None
+    levels: ResidualLevels
+
+
+def _log_levels(solver_log: Path | None, ceiling: float) -> ResidualLevels:
+    """The latest initial residuals of a whole solver log (none without one)."""
+    latest = LatestResiduals(solver_log).read() if solver_log is not None else {}
+    return ResidualLevels(dict(latest), ceiling)
+
+
+def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | None,
+            solver_log: Path | None, levels: ResidualLevels | None = None, what: str = "C_d") -> Ending:
+    """How a solver run that did not fail ended: state, stop rule, the rule's
+    figures and the iteration they are of, why it did not converge, and the
+    residuals (``levels`` where the rule was met while the solver ran, else
+    the last of ``solver_log``).
+
+    Converged when the rule was met while the solver ran, or its last windows
+    and the latest residuals meet it, or a steady run ended before the cap on
+    its residual targets; otherwise not converged (at the cap, or ended early
+    for no known reason), with a reason that says what was not met.
 
     Raises
     ------
@@ -572,17 +607,23 @@ def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | No
         When the last windows cannot be judged (:func:`cfd_cases.stopping.rule_verdict`).
     """
     if met is not None:
-        return CaseState.CONVERGED, StopRule.CD_SETTLED, met, met_at
+        return Ending(CaseState.CONVERGED, StopRule.CD_SETTLED, met, met_at, None,
+                      levels or _log_levels(solver_log, mesh.residual_ceiling))
     last = _judge(values, mesh)
     at = len(values) if last is not None else None
-    if last is not None and last.met:
-        return CaseState.CONVERGED, StopRule.CD_SETTLED, last, at
-    if len(values) < mesh.max_iterations:
+    levels = _log_levels(solver_log, mesh.residual_ceiling)
+    if last is not None and last.met and levels.under:
+        return Ending(CaseState.CONVERGED, StopRule.CD_SETTLED, last, at, None, levels)
+    cap = mesh.max_iterations
+    why = unmet(last, levels, what, mesh.cd_rule_start)
+    if len(values) < cap:
         text = solver_log.read_text(errors="replace") if solver_log and solver_log.is_file() else ""
         if values and _RESIDUALS_MET.search(text):
-            return CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, last, at
-        return CaseState.NOT_CONVERGED, StopRule.SOLVER_END, last, at
-    return CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, last, at
+            return Ending(CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, last, at, None, levels)
+        return Ending(CaseState.NOT_CONVERGED, StopRule.SOLVER_END, last, at,
+                      f"the solver ended at iteration {len(values)}, before the cap of {cap}: {why}", levels)
+    return Ending(CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, last, at,
+                  f"stopped at the iteration cap of {cap}: {why}", levels)
 
 
 def _step_failure(name: str, cmd: list[str], log: Path, returncode: int) -> str | None:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+from cfd_cases.stopping import RESIDUAL_CEILING
 from cfd_cases.symmetry import SYMMETRY_SETTINGS
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.errors import InvalidDesign
@@ -66,6 +67,7 @@ SETTING_RANGES = {
     "cd_window": (3, 10_000),
     "cd_tolerance": (1e-15, 1.0),
     "cd_rule_start": (0, 100_000),
+    "residual_ceiling": (1e-15, 1.0),
     "wake_upstream": (0.0, 50.0),
     "wake_downstream": (0.0, 50.0),
     "wake_half_width": (0.0, 50.0),
@@ -121,6 +123,10 @@ class MeshPreset:
     #: ``cd_rule_start + cd_window``): earlier, while the flow sets up, C_d
     #: can turn through a flat stretch that a window would call settled.
     cd_rule_start: int = 200
+    #: The rule is met only while the latest initial residual of every solved
+    #: field is at most this (:data:`cfd_cases.stopping.RESIDUAL_CEILING`,
+    #: measured on the ``ci`` cases).
+    residual_ceiling: float = RESIDUAL_CEILING
     #: Wake box: from ``wake_upstream`` D before the body to ``wake_downstream``
     #: D behind it, ``wake_half_width`` D to each side of its centre.
     wake_upstream: float = 0.4

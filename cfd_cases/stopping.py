@@ -67,17 +67,27 @@ run goes on); one much faster than the window is treated as independent
 scatter, and a steady run whose C_d keeps oscillating (a stalled unsteady
 solution) meets the rule only if its spread is below about the tolerance.
 The rule is applied only from ``cd_rule_start`` on, after the flow has set up.
+
+The residuals too
+-----------------
+A flat C_d does not show that the equations are solved: a run whose
+solution wanders between nearby states can hold C_d within the tolerance
+while its momentum residuals stall.  The rule is therefore met only when,
+besides the windows of C_d, the latest initial residual of every field the
+solver solves (each component of U, p, k, epsilon or omega) is at most the
+preset's ``residual_ceiling`` (:data:`RESIDUAL_CEILING`, :class:`ResidualLevels`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CONFIDENCE_FACTOR", "HOLD_FRACTION", "MIN_WINDOW", "RuleVerdict", "Settling", "hold_length",
-           "rule_verdict", "settling"]
+__all__ = ["CONFIDENCE_FACTOR", "HOLD_FRACTION", "MIN_WINDOW", "RESIDUAL_CEILING", "ResidualLevels", "RuleVerdict",
+           "Settling", "hold_length", "rule_verdict", "settling", "unmet"]
 
 #: Standard errors of the drift added to it in the drift bound.
 CONFIDENCE_FACTOR = 2.0
@@ -85,6 +95,23 @@ CONFIDENCE_FACTOR = 2.0
 MIN_WINDOW = 3
 #: Windows in a row the rule needs, as a fraction of the window length.
 HOLD_FRACTION = 0.2
+#: Largest latest initial residual of any solved field of a converged run.
+#: Measured where the window rule on C_d was met, ``ci`` preset, serial,
+#: v1912 (latest initial residuals; the largest over the last window of 50):
+#:
+#: - 2 x 2 cm plate, quarter tunnel, iteration 543: Ux, Uy 2.3e-5 (4.8e-5),
+#:   p 3.9e-6, k and epsilon under 3e-6;
+#: - 12 cm cup, quarter tunnel, iteration 425: Ux, Uy 2.8e-5 (1.2e-4), p 5.1e-6;
+#: - T-frame tail (``di build --ribs 2 --rim 3.5cm --style 2``, 150 rad/s),
+#:   iteration 335: Uy 7.6e-4 (7.6e-4), Ux and Uz 5.5e-4, k 4.1e-4, p 1.9e-4;
+#: - the cup's whole tunnel (``symmetry off``), iteration 434, its C_d flat
+#:   to the rule (1.405, window std 0.0011) while its momentum stalled:
+#:   Ux 5.8e-2 and Uy 5.4e-2 (8.6e-2, 8.8e-2), Uz 7.5e-3, p 6.9e-3,
+#:   epsilon 4.3e-3, k 3.8e-3.
+#:
+#: 3e-3 is four times the tail's largest and under every field of the
+#: stalled whole tunnel.
+RESIDUAL_CEILING = 3e-3
 
 
 @dataclass(frozen=True)
@@ -249,3 +276,73 @@ def rule_verdict(cd, window: int, tolerance: float, start: int = 0) -> RuleVerdi
             break
         held += 1
     return RuleVerdict(met=held == hold, hold=hold, held=held, last=last)
+
+
+@dataclass(frozen=True)
+class ResidualLevels:
+    """The latest initial residual of every field a solver solves, against a ceiling.
+
+    Attributes
+    ----------
+    latest : mapping of str to float
+        Field (``Ux``, ``p``, ``k``...) to its latest initial residual.
+    ceiling : float
+        Largest residual the stopping rule accepts (``residual_ceiling``).
+    """
+
+    latest: Mapping[str, float] = field(default_factory=dict)
+    ceiling: float = RESIDUAL_CEILING
+
+    @property
+    def above(self) -> dict[str, float]:
+        """The fields over the ceiling (a residual that is not a number counts as over)."""
+        return {name: value for name, value in self.latest.items() if not value <= self.ceiling}
+
+    @property
+    def under(self) -> bool:
+        """Some field is known and every one is at most the ceiling."""
+        return bool(self.latest) and not self.above
+
+    @property
+    def largest(self) -> tuple[str, float] | None:
+        """The field with the largest residual and that residual (None when none is known)."""
+        if not self.latest:
+            return None
+        name = max(self.latest, key=lambda k: self.latest[k] if self.latest[k] == self.latest[k] else math.inf)
+        return name, self.latest[name]
+
+    def describe(self) -> str:
+        """Why the residuals do not meet the rule, or that they do, as a phrase."""
+        if not self.latest:
+            return "no initial residuals in the solver log"
+        if self.under:
+            return f"initial residuals at most {self.ceiling:.1e} (largest {self.largest[0]} {self.largest[1]:.2g})"
+        over = ", ".join(f"{name} {value:.2g}" for name, value in self.above.items())
+        return f"initial residuals above the ceiling {self.ceiling:.1e}: {over}"
+
+    def to_record(self) -> dict:
+        """``residuals`` and ``residual_ceiling`` as ``status.json`` keeps them."""
+        return {"residuals": {name: float(value) if math.isfinite(value) else None
+                              for name, value in self.latest.items()},
+                "residual_ceiling": float(self.ceiling)}
+
+
+def unmet(verdict: RuleVerdict | None, levels: ResidualLevels, what: str = "C_d", start: int = 0) -> str:
+    """What of the rule a run's end did not meet, as a phrase (``C_d not settled: ...``).
+
+    ``verdict`` is the rule on the last windows of ``what`` (None when no
+    window lay past ``start``), ``levels`` the residuals there.
+    """
+    parts = []
+    if verdict is None:
+        parts.append(f"no window of {what} past iteration {start} to judge")
+    elif not verdict.met:
+        last = verdict.last
+        parts.append(f"{what} not settled (drift bound {last.drift_bound:.2%} of {what} over the last "
+                     f"{last.window} iterations against the tolerance {last.tolerance:.2%}, "
+                     f"{verdict.held} of {verdict.hold} windows in a row)")
+    else:
+        parts.append(f"{what} settled")
+    if not levels.under:
+        parts.append(levels.describe())
+    return (" but " if verdict is not None and verdict.met else "; ").join(parts)

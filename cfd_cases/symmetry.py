@@ -18,6 +18,16 @@ surface, and every vertex on the mirrored surface, within :data:`MIRROR_TOL`
 of the body's size: the triangulation need not mirror (a boolean's triangles
 seldom do), only the surface it describes.  Both ways round, so a bump on one
 side only is caught whichever side carries its vertices.
+
+The same planes are found on a body in memory and on the body read back from
+its STL, whose coordinates are float32: the search for candidate directions
+treats distances under :data:`ROUNDING_TOL` of the body's size as none (an
+outline point that close to the edge of a degree bin, two directions whose
+outline signatures differ by less), breaks the ties that leaves towards the
+x and y axes, and tries the plane at right angles to every plane it finds.
+A body with many planes (a cup of 64 segments has 64) once kept whichever six
+directions rounding ranked first: the cup read from its STL got no pair at
+right angles and a half tunnel where the body in memory got a quarter.
 """
 
 from __future__ import annotations
@@ -29,13 +39,22 @@ import trimesh
 from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
-__all__ = ["MIRROR_TOL", "SYMMETRY_SETTINGS", "Symmetry", "mirror_planes", "symmetry_of", "turned"]
+__all__ = ["MIRROR_TOL", "ROUNDING_TOL", "SYMMETRY_SETTINGS", "Symmetry", "mirror_planes", "symmetry_of", "turned"]
 
 #: Largest distance, relative to the body's diagonal, of a mirrored vertex
 #: from the surface: 1e-3 of a 6 cm body is 60 um, room for the chords of two
 #: triangulations of one curved surface (tens of um on the rig's domes) and
 #: under a tenth of the finest body cell of any preset.
 MIRROR_TOL = 1e-3
+#: Distance, relative to the body's diagonal, under which the candidate search
+#: takes two outline radii, or a point and a bin edge, as the same.  A float32
+#: STL rounds each coordinate to 2**-24 (6e-8) of its magnitude, 6e-8 of the
+#: diagonal for a body drawn about its origin and still under 1e-5 for one
+#: drawn 100 of its sizes away; 1e-5 of a 6 cm body is 0.6 um, a hundredth of
+#: :data:`MIRROR_TOL` and 60 times under the signature of the nearest
+#: direction that is no plane on the catalogue's 12 cm cup (35 um, between
+#: two of its 64 planes).
+ROUNDING_TOL = 1e-5
 #: Values of the ``symmetry`` setting: ``auto`` cuts the tunnel at every
 #: mirror plane found, ``off`` never cuts it.
 SYMMETRY_SETTINGS = ("off", "auto")
@@ -150,7 +169,7 @@ def _mirror(points: np.ndarray, centre: np.ndarray, angle: float) -> np.ndarray:
     return points - 2.0 * offset[:, None] * normal
 
 
-def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, keep: int = 6) -> list[float]:
+def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, same: float, keep: int = 6) -> list[float]:
     """Normal directions (radians, 0 to pi) most likely to be mirror planes' normals.
 
     The body's outline as seen along the flow is summed up by the largest
@@ -158,10 +177,23 @@ def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, keep: int = 6) -
     makes that signature even about the plane's direction.  The ``keep``
     directions where it is most nearly even are then set exactly, each by
     the turn that best maps the vertices onto vertices.
+
+    ``same`` (metres) is the distance taken as none: a point within it of a
+    bin's lower edge counts in that bin (a point built on a whole degree
+    stays in its bin whichever way rounding moves it), a point within about
+    100 of it of the axis is left out (rounding turns it by more than half a
+    bin), signatures within it of even are ties, broken towards the x and y
+    axes, and a fitted turn within it of the bin's direction (at the body's
+    outermost point) is that direction.
     """
     xy = vertices[:, :2] - centre[:2]
     radius = np.linalg.norm(xy, axis=1)
-    bins = np.mod(np.floor(np.degrees(np.arctan2(xy[:, 1], xy[:, 0]))).astype(int), 360)
+    # The angle ``same`` turns each point by; a point it turns by more than
+    # half a bin (one near the axis) has no direction and is left out.
+    room = np.degrees(same / np.maximum(radius, same))
+    directed = room <= 0.5
+    xy, radius, room = xy[directed], radius[directed], room[directed]
+    bins = np.mod(np.floor(np.degrees(np.arctan2(xy[:, 1], xy[:, 0])) + room).astype(int), 360)
     signature = np.full(360, np.nan)
     for b in np.unique(bins):
         signature[b] = radius[bins == b].max()
@@ -170,21 +202,48 @@ def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, keep: int = 6) -
         mirrored = np.mod(twice - 1 - np.arange(360), 360)  # bin i mirrors onto bin (2a - 1 - i)
         diff = np.abs(signature - signature[mirrored])
         scores.append(np.nanmean(diff) if np.isfinite(diff).any() else np.inf)
-    order = np.argsort(scores)[:keep]
+    scores = np.where(np.asarray(scores) <= same, 0.0, scores)
+    halves = np.arange(360) / 2.0
+    off_axes = np.abs(((halves + 45.0) % 90.0) - 45.0)  # degrees from the nearest of x and y
+    order = np.lexsort((off_axes, scores))[:keep]
     tree = cKDTree(vertices)
+    reach = float(radius.max()) or 1.0
     angles = []
     for twice in order:
         direction = np.radians(twice / 2.0)
+        normal = direction + np.pi / 2
         fit = minimize_scalar(lambda a: float(np.mean(tree.query(_mirror(vertices, centre, a))[0])),
-                              bounds=(direction + np.pi / 2 - 0.02, direction + np.pi / 2 + 0.02), method="bounded",
-                              options={"xatol": 1e-7})
-        angles.append(float(np.mod(fit.x, np.pi)))
+                              bounds=(normal - 0.02, normal + 0.02), method="bounded", options={"xatol": 1e-7})
+        # A turn of d moves the outermost point's image by 2 reach d.
+        angle = normal if 2.0 * reach * abs(float(fit.x) - normal) <= same else float(fit.x)
+        angles.append(float(np.mod(angle, np.pi)))
     return angles
 
 
-def mirror_planes(mesh_m: trimesh.Trimesh, tol: float = MIRROR_TOL) -> tuple[list[float], np.ndarray]:
+def _is_plane(vertices: np.ndarray, faces: np.ndarray, centre: np.ndarray, angle: float, limit: float) -> bool:
+    """Whether the plane through ``centre`` with its normal at ``angle`` mirrors
+    the surface onto itself within ``limit`` (metres), both ways round."""
+    mirrored = _mirror(vertices, centre, angle)
+    return (_off_surface(mirrored, vertices, faces, limit) <= limit
+            and _off_surface(vertices, mirrored, faces, limit) <= limit)
+
+
+def _apart(a: float, b: float) -> float:
+    """Angle between two normals (radians, 0 to pi/2)."""
+    d = abs(a - b) % np.pi
+    return min(d, np.pi - d)
+
+
+def mirror_planes(mesh_m: trimesh.Trimesh, tol: float = MIRROR_TOL,
+                  rounding: float = ROUNDING_TOL) -> tuple[list[float], np.ndarray]:
     """Normal angles (radians from x, 0 to pi) of the body's mirror planes
-    holding the flow axis through its centroid, and that centroid (metres)."""
+    holding the flow axis through its centroid, and that centroid (metres).
+
+    ``tol`` bounds a mirrored vertex's distance from the surface and
+    ``rounding`` the distances the candidate search takes as none, both as
+    fractions of the body's diagonal (:data:`MIRROR_TOL`, :data:`ROUNDING_TOL`).
+    The plane at right angles to each plane found is tried too.
+    """
     vertices = np.asarray(mesh_m.vertices, dtype=float)
     faces = np.asarray(mesh_m.faces, dtype=int)
     bounds = np.asarray(mesh_m.bounds, dtype=float)
@@ -192,13 +251,16 @@ def mirror_planes(mesh_m: trimesh.Trimesh, tol: float = MIRROR_TOL) -> tuple[lis
     centre = np.asarray(mesh_m.center_mass, dtype=float)
     limit = tol * size
     found: list[float] = []
-    for angle in _candidate_angles(vertices, centre):
-        if any(min(abs(angle - a), np.pi - abs(angle - a)) < 1e-3 for a in found):
+    tried: list[float] = []
+    candidates = _candidate_angles(vertices, centre, rounding * size)
+    while candidates:
+        angle = candidates.pop(0)
+        if any(_apart(angle, a) < 1e-3 for a in tried):
             continue
-        mirrored = _mirror(vertices, centre, angle)
-        if (_off_surface(mirrored, vertices, faces, limit) <= limit
-                and _off_surface(vertices, mirrored, faces, limit) <= limit):
-            found.append(float(angle))
+        tried.append(angle)
+        if _is_plane(vertices, faces, centre, angle, limit):
+            found.append(angle)
+            candidates.append(float(np.mod(angle + np.pi / 2, np.pi)))
     return sorted(found), centre
 
 

@@ -8,8 +8,9 @@ from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
 
 #: A coarse plate whose rule is met at its first window: C_d moves by a few
-#: percent per iteration at iteration 20, well inside a 100 % tolerance.
-EARLY = {"max_iterations": 300, "cd_rule_start": 20, "cd_window": 5, "cd_tolerance": 1.0,
+#: percent per iteration at iteration 20, well inside a 100 % tolerance, and
+#: its residuals, far from settled there, under a ceiling of 1.
+EARLY = {"max_iterations": 300, "cd_rule_start": 20, "cd_window": 5, "cd_tolerance": 1.0, "residual_ceiling": 1.0,
          "surface_level": 2, "wake_level": 2}
 
 

@@ -46,16 +46,17 @@ from aerotail.cli.cfd_batch import collect_command, status_command, submit_comma
 from aerotail.cli.cfd_design import read_design
 from aerotail.cli.cfd_rotor import rotor_case_command, tail_case_command
 from aerotail.cli.cfd_options import (PathText, case_folder, count_help, count_type, parse_settings, path_kind,
-                                      record_errors)
+                                      preset_default, record_errors)
 from cfd_cases.mesh_study import RATIO_RANGE, level_cases, run_mesh_study
 from cfd_cases.pictures import rotor_pictures
 from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.rotor_results import any_case_result
-from cfd_cases.results import summary_line
+from cfd_cases.results import largest_residual, summary_line
 from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment,
                               run_case)
 from geomtools.processes import StallBound
 from cfd_cases.spec import CfdCaseSpec, is_case_name
+from cfd_cases.symmetry import SYMMETRY_SETTINGS
 from cfd_cases.spec import preset as make_preset
 from cfd_cases.writer import write_case
 from geomtools.errors import AerotailError, MeshDefect
@@ -103,9 +104,9 @@ def cfd_group():
                    "cells_between_levels 1 to 10, relaxation_u and relaxation_turbulence below 2, "
                    "turbulence_intensity up to 1, cd_tolerance (relative) up to 1; turbulence_model kOmegaSST with "
                    "wall_layers 0 to 10, solver pimpleFoam with courant up to 20.")
-@click.option("--symmetry", type=click.Choice(["auto", "off"]), default=None,
+@click.option("--symmetry", type=click.Choice(sorted(SYMMETRY_SETTINGS)), default=None,
               help="auto: cut the tunnel at the body's mirror planes through the flow axis (half or a quarter "
-                   "of the cells); off: the whole tunnel (default: the preset's, off).")
+                   f"of the cells); off: the whole tunnel (default: {preset_default('symmetry')}).")
 @click.option("--np", "n_procs", type=count_type("--np"), default=1, show_default=True,
               help=count_help("--np", "Cores of the solver run."))
 @click.option("--name", default=None,
@@ -176,7 +177,8 @@ def _draw_rotor(case) -> str:
 
 def _render_results(console: Console, record: dict) -> None:
     table = Table(title="CFD cases")
-    for col in ("case", "status", "C_d", "std", "drag N", "torque mN m", "iterations", "cells", "wall s", "note"):
+    for col in ("case", "status", "C_d", "std", "drag N", "torque mN m", "iterations", "cells", "wall s",
+                "largest residual", "note"):
         table.add_column(col)
     for r in record["cases"]:
         table.add_row(r["name"], r["status"], f"{r['cd']:.4f}" if r.get("cd") is not None else "-",
@@ -185,6 +187,7 @@ def _render_results(console: Console, record: dict) -> None:
                       f"{r['torque_Nm'] * 1e3:.4g}" if r.get("torque_Nm") is not None else "-",
                       str(r.get("iterations") or "-"), str(r.get("cells") or "-"),
                       f"{r['wall_time_s']:.0f}" if r.get("wall_time_s") else "-",
+                      largest_residual(r) or "-",
                       r.get("reason") or ("" if not r.get("skipped") else "unchanged, not rerun"))
     console.print(table)
 

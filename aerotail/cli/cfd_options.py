@@ -20,12 +20,12 @@ from cfd_cases.mesh_study import LEVELS_RANGE
 from cfd_cases.records import CASE_FILE
 from cfd_cases.slurm import BATCH_FILE
 from cfd_cases.slurm import COUNT_RANGES as SLURM_RANGES
-from cfd_cases.spec import N_PROCS_RANGE, parse_setting
+from cfd_cases.spec import N_PROCS_RANGE, PRESETS, parse_setting
 from geomtools.export import StlFileError
 from geomtools.records import RecordFileError
 
 __all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder", "count_help", "count_type",
-           "output_file", "parse_settings", "path_kind", "record_errors"]
+           "output_file", "parse_settings", "path_kind", "preset_default", "record_errors"]
 
 #: Ranges of the count options, ends included.  Cores of a case: the
 #: decomposition's limit (``cfd_cases.spec.N_PROCS_RANGE``); cases at once:
@@ -35,6 +35,15 @@ __all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder
 COUNT_RANGES = {"--np": N_PROCS_RANGE, "--jobs": N_PROCS_RANGE, "--levels": LEVELS_RANGE,
                 "--ntasks-per-case": SLURM_RANGES["ntasks_per_case"],
                 "--max-parallel": SLURM_RANGES["max_parallel"]}
+
+
+def preset_default(setting: str) -> str:
+    """What the presets (:data:`cfd_cases.spec.PRESETS`) set ``setting`` to, for an option's help:
+    ``the preset's, auto`` when they agree, else each preset's value."""
+    values = {name: getattr(mesh, setting) for name, mesh in PRESETS.items()}
+    if len(set(values.values())) == 1:
+        return f"the preset's, {next(iter(values.values()))}"
+    return "the preset's: " + ", ".join(f"{value} for {name}" for name, value in values.items())
 
 
 class CountType(click.types.IntParamType):

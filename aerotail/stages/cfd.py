@@ -99,9 +99,11 @@ class CaseEntry:
             return (f"{kind} {self.design} is {self.status} on Slurm and {gives} yet: run the study again "
                     f"when the batch has finished")
         if self.status == CaseEntryStatus.NOT_CONVERGED:
+            used = ("its torque is the mean of the last window" if tail else "its C_d is used, labelled as such")
+            if self.reason:
+                return f"{kind} {self.design} did not converge ({self.reason}); {used}"
             return (f"{kind} {self.design} stopped at the iteration cap without meeting the "
-                    + ("torque rule; its torque is the mean of the last window" if tail else
-                       "C_d rule; its C_d is used, labelled as such"))
+                    + ("torque rule; " if tail else "C_d rule; ") + used)
         return None
 
 
@@ -242,6 +244,14 @@ def _write_study_case(spec: StudySpec, row: DesignRow, case: Path) -> None:
         write_stamp(stamp, {"inputs_sha256": digest})
 
 
+def _add_ending(entry: dict, result: dict) -> None:
+    """Why a case failed or did not converge, and its latest residuals, into its study entry."""
+    if result["status"] in (CaseState.FAILED, CaseState.NOT_CONVERGED):
+        entry["reason"] = result.get("reason")
+    if result.get("residuals") is not None:
+        entry.update(residuals=result["residuals"], residual_ceiling=result.get("residual_ceiling"))
+
+
 def _case_entry(name: str, case: Path, out: Path) -> dict:
     """The study's record of one case, from its own files."""
     result = case_result(case)
@@ -251,8 +261,8 @@ def _case_entry(name: str, case: Path, out: Path) -> dict:
              "cd_uncertainty_source": result.get("cd_uncertainty_source"),
              "iterations": result.get("iterations"), "cells": result.get("cells"),
              "y_plus": result.get("y_plus"), "wall_time_s": result.get("wall_time_s"), "convergence_plot": None}
+    _add_ending(entry, result)
     if result["status"] == CaseState.FAILED:
-        entry["reason"] = result.get("reason")
         if result.get("log"):
             entry["log"] = os.path.relpath(result["log"], out)
     plot = case / "plots" / "convergence.png"
@@ -315,8 +325,8 @@ def _tail_entry(name: str, case: Path, out: Path, progress: StudyProgress | None
              "iterations": result.get("iterations"), "cells": result.get("cells"),
              "y_plus": result.get("y_plus"), "wall_time_s": result.get("wall_time_s"),
              "convergence_plot": None, "pictures": []}
+    _add_ending(entry, result)
     if result["status"] == CaseState.FAILED:
-        entry["reason"] = result.get("reason")
         if result.get("log"):
             entry["log"] = os.path.relpath(result["log"], out)
     if (case / "plots" / "convergence.png").is_file():

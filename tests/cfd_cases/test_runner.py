@@ -16,19 +16,20 @@ import math
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from foamlib import FoamFile
 
-from cd_histories import PLATE_CD, TOL, WINDOW
+from cd_histories import LOG_FIELDS, PLATE_CD, TOL, WINDOW, falling, solver_log, stalled
 from cd_histories import plate_like as _plate_like
 from cfd_cases.records import CaseState, CaseStatus, StopRule
 from cfd_cases.results import case_result
 from cfd_cases.runner import _CdTail, _ending, is_solver_step, openfoam_available, openfoam_environment, run_case
 from cfd_cases.spec import PRESET_CD_UNCERTAINTY, preset
-from cfd_cases.stopping import rule_verdict
+from cfd_cases.stopping import RESIDUAL_CEILING, rule_verdict
 from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE, TUNNEL_MESH_STEPS
 from geomtools.errors import MissingComponent
 from plate_cases import EARLY
@@ -214,8 +215,9 @@ RULE = preset("ci", max_iterations=400, cd_rule_start=100, cd_window=WINDOW, cd_
     (140, "\nSIMPLE solution converged in 140 iterations\n", (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL)),
 ])
 def test_ending_of_a_settled_history(tmp_path, length, log, expected):
-    (tmp_path / "log.simpleFoam").write_text(log)
-    state, rule, window, at = _ending(list(_plate_like(1, length)), RULE, None, None, tmp_path / "log.simpleFoam")
+    # Residuals that fall as a healthy run's do: the rule on C_d decides.
+    (tmp_path / "log.simpleFoam").write_text(solver_log(falling(length)) + log)
+    state, rule, window, at = _ending(list(_plate_like(1, length)), RULE, None, None, tmp_path / "log.simpleFoam")[:4]
     assert (state, rule) == expected
     judged = length >= RULE.cd_rule_start + RULE.cd_window
     assert (window is not None and window.last.settled and at == length) if judged else (window is None and at is None)
@@ -226,17 +228,58 @@ def test_ending_of_a_settled_history(tmp_path, length, log, expected):
 def test_ending_of_a_drifting_history(tmp_path):
     (tmp_path / "log.simpleFoam").write_text("")
     drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
-    state, rule, window, at = _ending(drifting, RULE, None, None, tmp_path / "log.simpleFoam")
+    state, rule, window, at = _ending(drifting, RULE, None, None, tmp_path / "log.simpleFoam")[:4]
     assert (state, rule, at) == (CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, 400)
     assert not window.met and not window.last.settled and window.held == 0
     # Residual targets met before any window lies past the rule's start.
     (tmp_path / "log.simpleFoam").write_text("SIMPLE solution converged in 120 iterations\n")
-    state, rule, window, at = _ending(drifting[:120], RULE, None, None, tmp_path / "log.simpleFoam")
+    state, rule, window, at = _ending(drifting[:120], RULE, None, None, tmp_path / "log.simpleFoam")[:4]
     assert (state, rule, window, at) == (CaseState.CONVERGED, StopRule.RESIDUAL_CONTROL, None, None)
     # The rule met while the solver ran is what ended it, whatever came after.
     met = rule_verdict(_plate_like(2), WINDOW, TOL, start=100)
     assert met.met
-    assert _ending(drifting, RULE, met, 260, None) == (CaseState.CONVERGED, StopRule.CD_SETTLED, met, 260)
+    assert _ending(drifting, RULE, met, 260, None)[:4] == (CaseState.CONVERGED, StopRule.CD_SETTLED, met, 260)
+
+
+def test_a_flat_cd_with_stalled_residuals_is_not_converged(tmp_path):
+    log = tmp_path / "log.simpleFoam"
+    flat = list(_plate_like(1, 400))
+    log.write_text(solver_log(stalled(400)))
+    ending = _ending(flat, RULE, None, None, log)
+    assert ending.window.met  # C_d alone would have called it converged
+    assert (ending.state, ending.rule, ending.at) == (CaseState.NOT_CONVERGED, StopRule.ITERATION_CAP, 400)
+    last = stalled(400)[-1]
+    assert ending.levels.latest == {name: pytest.approx(last) for name in LOG_FIELDS}
+    assert ending.levels.ceiling == RULE.residual_ceiling == RESIDUAL_CEILING
+    assert ending.reason == (f"stopped at the iteration cap of 400: C_d settled but initial residuals above the "
+                             f"ceiling 3.0e-03: " + ", ".join(f"{name} {last:.2g}" for name in LOG_FIELDS))
+    # The same C_d with residuals that fall: converged, with no reason.
+    log.write_text(solver_log(falling(400)))
+    ending = _ending(flat, RULE, None, None, log)
+    assert (ending.state, ending.rule, ending.reason) == (CaseState.CONVERGED, StopRule.CD_SETTLED, None)
+    assert max(ending.levels.latest.values()) == pytest.approx(falling(400)[-1]) and ending.levels.under
+    # Falling, but not yet under a ceiling ten times lower: the rule is not met.
+    strict = replace(RULE, residual_ceiling=falling(400)[-1] / 10)
+    assert _ending(flat, strict, None, None, log).state is CaseState.NOT_CONVERGED
+
+
+def test_a_run_that_is_not_converged_says_why(tmp_path):
+    log = tmp_path / "log.simpleFoam"
+    drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
+    log.write_text(solver_log(stalled(400)))
+    ending = _ending(drifting, RULE, None, None, log, what="C_d")
+    assert ending.reason.startswith("stopped at the iteration cap of 400: C_d not settled (drift bound ")
+    assert "0 of 10 windows in a row); initial residuals above the ceiling 3.0e-03: Ux " in ending.reason
+    # A solver that ended early, its residuals fine, its C_d short of the rule's ten windows.
+    log.write_text(solver_log(falling(155)))
+    ending = _ending(list(_plate_like(1, 155)), RULE, None, None, log, what="torque")
+    assert ending.rule is StopRule.SOLVER_END
+    assert ending.reason.startswith("the solver ended at iteration 155, before the cap of 400: torque not settled")
+    # No residual in the log: nothing shows the equations solved.
+    log.write_text("")
+    ending = _ending(list(_plate_like(1, 400)), RULE, None, None, log)
+    assert ending.state is CaseState.NOT_CONVERGED
+    assert ending.reason == "stopped at the iteration cap of 400: C_d settled but no initial residuals in the solver log"
 
 
 # --------------------------------------------------------------------------- the runner stops the solver

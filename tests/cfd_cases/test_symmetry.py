@@ -6,7 +6,7 @@ import trimesh
 from foamlib import FoamFile
 
 from cfd_cases.spec import CfdCaseSpec, preset
-from cfd_cases.symmetry import mirror_planes, point_triangle_distance, symmetry_of, turned
+from cfd_cases.symmetry import MIRROR_TOL, ROUNDING_TOL, mirror_planes, point_triangle_distance, symmetry_of, turned
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_di_set, build_shape_set
 from drag_inducers.optimise import optimise_frames
@@ -112,3 +112,55 @@ def test_quarter_tunnel_case(tmp_path):
 def test_symmetry_setting_is_checked():
     with pytest.raises(InvalidDesign, match="symmetry must be one of off, auto, got 'half'"):
         preset("ci", symmetry="half")
+
+
+# --------------------------------------------------------------------------- the tolerance
+
+
+def _planes(body):
+    symmetry = symmetry_of(body, "auto")
+    return symmetry.planes, symmetry.normal_deg
+
+
+def _moved(body, vertices):
+    copy = body.copy()
+    copy.vertices = vertices
+    return copy
+
+
+@pytest.mark.parametrize("name, perimeter", [("hemisphere", 0.12), ("plate", 0.08)])
+def test_float32_rounding_of_the_stl_keeps_the_planes(name, perimeter):
+    body = _shape(name, perimeter).parts["di"]
+    # What an STL in mm holds: each coordinate rounded to float32.
+    stored = (np.asarray(body.vertices) * 1e3).astype(np.float32).astype(float) / 1e3
+    # And a jitter of 1e-7 of the body's size on every coordinate.
+    size = float(np.linalg.norm(body.extents))
+    jitter = np.random.default_rng(5).uniform(-1e-7, 1e-7, body.vertices.shape) * size
+    for vertices in (stored, np.asarray(body.vertices) + jitter):
+        assert _planes(_moved(body, vertices)) == _planes(body) == (("x", "y"), 0.0)
+
+
+def _sheared_plate(shift_of_tol):
+    """A 20 x 10 x 1 mm plate sheared along x so that its mirror in x = 0 misses
+    it by ``shift_of_tol`` times MIRROR_TOL of its diagonal at its corners."""
+    plate = trimesh.creation.box(extents=(0.02, 0.01, 0.001))
+    size = float(np.linalg.norm(plate.extents))
+    miss = shift_of_tol * MIRROR_TOL * size
+    vertices = np.asarray(plate.vertices).copy()
+    # x += s y moves the corners at y = +-5 mm by s 5 mm; the mirror of one misses its partner by twice that.
+    vertices[:, 0] += (miss / 2) / 0.005 * vertices[:, 1]
+    return _moved(plate, vertices)
+
+
+def test_a_body_off_symmetry_by_more_than_the_tolerance_has_no_plane():
+    angles, _ = mirror_planes(_sheared_plate(3.0))
+    assert angles == []
+    assert symmetry_of(_sheared_plate(3.0), "auto").planes == ()
+    # Within the tolerance the rectangle's two planes stand.
+    assert symmetry_of(_sheared_plate(0.3), "auto").planes == ("x", "y")
+
+
+def test_the_rounding_tolerance_is_far_under_the_mirror_tolerance():
+    # Rounding a float32 coordinate is 6e-8 of it; the search's tolerance covers a body
+    # 100 sizes from its origin and stays a hundredth of what a plane may miss by.
+    assert 2.0 ** -24 * 100 < ROUNDING_TOL <= MIRROR_TOL / 100
