@@ -223,5 +223,5 @@ def summary_line(result: dict, label: str) -> str:
         parts.append(f"largest residual {residual}")
     line = f"{label} {status}" + (f": {', '.join(parts)}" if parts else "")
     if result.get("status") == CaseState.NOT_CONVERGED and result.get("reason"):
-        line += f" ({result['reason']})"
+        line += f"; {result['reason']}"
     return line

@@ -179,8 +179,8 @@ def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, same: float, kee
     the turn that best maps the vertices onto vertices.
 
     ``same`` (metres) is the distance taken as none: a point within it of a
-    bin's lower edge counts in that bin (a point built on a whole degree
-    stays in its bin whichever way rounding moves it), a point within about
+    bin's edge counts in both bins (a point built on a whole degree is
+    binned alike whichever way rounding moves it), a point within about
     100 of it of the axis is left out (rounding turns it by more than half a
     bin), signatures within it of even are ties, broken towards the x and y
     axes, and a fitted turn within it of the bin's direction (at the body's
@@ -193,10 +193,13 @@ def _candidate_angles(vertices: np.ndarray, centre: np.ndarray, same: float, kee
     room = np.degrees(same / np.maximum(radius, same))
     directed = room <= 0.5
     xy, radius, room = xy[directed], radius[directed], room[directed]
-    bins = np.mod(np.floor(np.degrees(np.arctan2(xy[:, 1], xy[:, 0])) + room).astype(int), 360)
-    signature = np.full(360, np.nan)
-    for b in np.unique(bins):
-        signature[b] = radius[bins == b].max()
+    degrees = np.degrees(np.arctan2(xy[:, 1], xy[:, 0]))
+    signature = np.full(360, -np.inf)
+    # A point within ``same`` of a bin edge counts in both bins: mirrored, an
+    # edge is an edge again, so the signature of a mirror-image body is even.
+    for shift in (-room, room):
+        np.maximum.at(signature, np.mod(np.floor(degrees + shift).astype(int), 360), radius)
+    signature[np.isinf(signature)] = np.nan
     scores = []
     for twice in range(360):  # plane direction at twice / 2 degrees
         mirrored = np.mod(twice - 1 - np.arange(360), 360)  # bin i mirrors onto bin (2a - 1 - i)

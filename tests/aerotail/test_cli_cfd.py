@@ -6,8 +6,13 @@ import subprocess
 import sys
 
 import pytest
+from foamlib import FoamFile
 
-from cfd_cases.spec import PRESET_CD_UNCERTAINTY
+from cfd_cases.results import largest_residual
+from cfd_cases.spec import PRESET_CD_UNCERTAINTY, PRESETS, CfdCaseSpec, preset
+from cfd_cases.symmetry import symmetry_of
+from cfd_cases.writer import write_case
+from drag_inducers.build import ShapeDesign, build_shape_set
 
 # A short run whose stopping rule cannot be met: the iteration cap ends it.
 QUICK = ["--set", "max_iterations=40", "--set", "cd_rule_start=5", "--set", "cd_window=10",
@@ -59,9 +64,46 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     assert logged.returncode == 0, logged.stderr
     (line,) = logged.stderr.splitlines()
     assert line.startswith("aerotail: [")
+    # With its largest residual and why it did not converge.
+    assert result["reason"].startswith("stopped at the iteration cap of 40: C_d not settled (drift bound ")
     assert line.endswith(f"] case plate-case not converged: C_d {result['cd']:.4g}, 40 iterations, "
-                         f"{result['cells']:,} cells, {result['wall_time_s']:.0f} s "
+                         f"{result['cells']:,} cells, {result['wall_time_s']:.0f} s, "
+                         f"largest residual {largest_residual(result)}; {result['reason']} "
                          f"(finished before with the same inputs, not rerun)")
+
+
+def test_help_states_the_presets_symmetry_default():
+    shown = aerotail("cfd", "case", "--help")
+    assert shown.returncode == 0, shown.stderr
+    text = " ".join(shown.stdout.split())
+    (default,) = {mesh.symmetry for mesh in PRESETS.values()}
+    assert f"(default: the preset's, {default})." in text and default == "auto"
+
+
+@pytest.mark.parametrize("shape, perimeter", [("hemisphere", "12cm"), ("plate", "8cm")])
+def test_the_cli_builds_the_case_the_body_in_memory_gives(tmp_path, shape, perimeter):
+    """di shape, then cfd case --design (the body read back from its STL): the same
+    mirror planes, cut, Aref and factor as the case written from the body in memory."""
+    made = aerotail("di", "shape", shape, "--perimeter", perimeter, "--out", tmp_path / "d", "--no-preview")
+    assert made.returncode == 0, made.stderr
+    case = aerotail("cfd", "case", "--design", tmp_path / "d" / "design.json", "--out", tmp_path / "c")
+    assert case.returncode == 0, case.stderr
+    built = build_shape_set(ShapeDesign(shape, perimeter_m=float(perimeter.removesuffix("cm")) / 100))
+    record = built.record
+    memory = write_case(CfdCaseSpec(shape, record["frontal_area_m2"], record["reference_length_m"], mesh=preset("ci"),
+                                    design=record), built.parts["di"], tmp_path / "m")
+    symmetry = symmetry_of(built.parts["di"], "auto")
+    assert symmetry.planes == ("x", "y") and symmetry.factor == 4
+    cli, mem = (json.loads((folder / "case.json").read_text()) for folder in (tmp_path / "c", memory))
+    cut = {name: {k: v for k, v in case["symmetry"].items() if k != "centre_m"} for name, case in
+           (("cli", cli), ("mem", mem))}
+    assert cut["cli"] == cut["mem"] == {"planes": ["x", "y"], "factor": 4, "body_turned_deg": 0.0}
+    # The centroids differ by the STL's rounding only (float32 in mm).
+    assert cli["symmetry"]["centre_m"] == pytest.approx(mem["symmetry"]["centre_m"], abs=1e-9)
+    assert cli["tunnel"]["cells"] == mem["tunnel"]["cells"]
+    arefs = [FoamFile(folder / "system" / "controlDict")["functions"]["forceCoeffs"]["Aref"]
+             for folder in (tmp_path / "c", memory)]
+    assert arefs == pytest.approx([record["frontal_area_m2"] / 4] * 2, rel=1e-9)
 
 
 def test_case_from_an_stl_checks_units(plate_design, tmp_path):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cfd_cases.residuals import read_residuals, solver_log_residuals
+from cfd_cases.residuals import LatestResiduals, read_residuals, solver_log_residuals
 from cfd_cases.tables import ForceFileError
 from foam_output import DATA, REAL
 from foam_output import write_text as _write
@@ -70,3 +70,28 @@ def test_solver_log_residuals_first_solve_per_step(tmp_path):
     assert np.isnan(found["alpha.water"][0])
     with pytest.raises(ForceFileError, match="not a solver log"):
         solver_log_residuals(_write(tmp_path / "log.blockMesh", "Creating block mesh\nEnd\n"))
+
+
+def test_latest_residuals_of_the_real_log_read_whole_and_as_it_grows(tmp_path):
+    log = solver_log_residuals(REAL / "log.simpleFoam")
+    whole = LatestResiduals(REAL / "log.simpleFoam").read()
+    assert list(whole) == ["Ux", "Uy", "Uz", "p", "epsilon", "k"]
+    assert whole == {name: log[name][-1] for name in whole}
+    # The solver half-way through a line: only complete lines count.
+    text = (REAL / "log.simpleFoam").read_bytes()
+    growing = tmp_path / "log.simpleFoam"
+    reader = LatestResiduals(growing)
+    assert reader.read() == {}  # no log yet
+    cut = text.rindex(b"Solving for k") + 20
+    growing.write_bytes(text[:cut])
+    partial = dict(reader.read())
+    assert partial["k"] == log["k"][-2] and partial["Ux"] == log["Ux"][-1]
+    growing.write_bytes(text)
+    assert reader.read() == whole and reader.steps == len(log["Time"])
+
+
+def test_latest_residuals_keep_a_steps_first_solve(tmp_path):
+    path = tmp_path / "log.pimpleFoam"
+    path.write_text(LOG)
+    # p's first solve of the last step (0.8, not a corrector's), U's components from the vector line.
+    assert LatestResiduals(path).read() == {"Ux": 0.3, "p": 0.8, "Uy": 0.2, "Uz": 0.1, "alpha.water": 0.01}

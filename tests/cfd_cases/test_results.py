@@ -179,3 +179,23 @@ def test_an_unfinished_case_has_no_uncertainty(plate, tmp_path):
     result = case_result(case)
     assert result["status"] == "pending"
     assert result["cd_uncertainty"] is None and result["cd_uncertainty_source"] is None
+
+
+def test_a_case_that_did_not_converge_carries_why_and_its_residuals(plate, tmp_path):
+    case = finished_case(plate, tmp_path / "case")
+    reason = ("stopped at the iteration cap of 600: C_d settled but initial residuals above the ceiling "
+              "3.0e-03: Ux 0.058, Uy 0.054")
+    CaseStatus(CaseState.NOT_CONVERGED, iterations=6, reason=reason, residuals={"Ux": 0.058, "Uy": 0.054, "p": 6.9e-3},
+               residual_ceiling=3e-3).write(case)
+    result = case_result(case)
+    assert result["reason"] == reason
+    assert result["residuals"] == {"Ux": 0.058, "Uy": 0.054, "p": 6.9e-3} and result["residual_ceiling"] == 3e-3
+    line = results.summary_line(result, "case e.2")
+    assert line.startswith(f"case e.2 not converged: C_d {result['cd']:.4g}, 6 iterations")
+    assert line.endswith(f", largest residual Ux 0.058; {reason}")
+    # A converged case shows its largest residual and no reason.
+    CaseStatus(CaseState.CONVERGED, iterations=6, residuals={"Ux": 2.3e-5, "p": 3.9e-6},
+               residual_ceiling=3e-3).write(case)
+    result = case_result(case)
+    assert "reason" not in result
+    assert results.summary_line(result, "case a.1").endswith(", largest residual Ux 2.3e-05")

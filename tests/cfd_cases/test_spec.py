@@ -2,7 +2,7 @@
 
 import pytest
 
-from cfd_cases.spec import CfdCaseSpec, decomposition, preset
+from cfd_cases.spec import PRESETS, CfdCaseSpec, decomposition, preset
 from cfd_cases.stopping import MIN_WINDOW
 from geomtools.errors import InvalidDesign
 
@@ -42,3 +42,15 @@ def test_preset_window_and_tolerance_ranges():
     assert preset("ci", cd_window=MIN_WINDOW).cd_window == MIN_WINDOW
     with pytest.raises(InvalidDesign, match="cd_window"):
         preset("ci", cd_window=MIN_WINDOW - 1)
+
+
+def test_the_residual_ceiling_is_a_checked_setting():
+    from cfd_cases.stopping import RESIDUAL_CEILING
+    from geomtools.errors import InvalidDesign
+
+    assert all(mesh.residual_ceiling == RESIDUAL_CEILING for mesh in PRESETS.values())
+    assert preset("ci", residual_ceiling=1e-4).residual_ceiling == 1e-4
+    for bad in (0.0, -1e-3, 2.0):
+        with pytest.raises(InvalidDesign) as err:
+            preset("ci", residual_ceiling=bad)
+        assert err.value.field == "residual_ceiling"

@@ -13,7 +13,8 @@ from foamlib import FoamFile
 from cd_histories import PLATE_CD, PLATE_STD, TOL, WINDOW
 from cd_histories import plate_like as _plate_like
 from cfd_cases.records import CaseState, CaseStatus, StopRule
-from cfd_cases.stopping import CONFIDENCE_FACTOR, MIN_WINDOW, hold_length, rule_verdict, settling
+from cfd_cases.stopping import (CONFIDENCE_FACTOR, MIN_WINDOW, RESIDUAL_CEILING, ResidualLevels, hold_length,
+                                rule_verdict, settling, unmet)
 from cfd_cases.writer import STOP_REQUEST, STOP_REQUEST_FILE
 from geomtools.records import RecordFileError
 from plate_cases import EARLY, plate_case
@@ -210,3 +211,54 @@ def test_written_control_dict_carries_the_stop_request_and_no_openfoam_rule(tmp_
     assert control["endTime"] == EARLY["max_iterations"]
 
 
+
+
+# --------------------------------------------------------------------------
+# the residuals
+# --------------------------------------------------------------------------
+
+def test_residuals_meet_the_rule_only_all_under_the_ceiling():
+    under = ResidualLevels({"Ux": 2.3e-5, "Uy": 2.2e-5, "p": 3.9e-6}, RESIDUAL_CEILING)
+    assert under.under and under.above == {} and under.largest == ("Ux", 2.3e-5)
+    # The cup's whole tunnel where its C_d met the window rule.
+    stalled = ResidualLevels({"Ux": 5.8e-2, "Uy": 5.4e-2, "Uz": 7.5e-3, "p": 6.9e-3, "k": 3.8e-3}, 3e-3)
+    assert not stalled.under and list(stalled.above) == ["Ux", "Uy", "Uz", "p", "k"]
+    assert stalled.describe() == ("initial residuals above the ceiling 3.0e-03: Ux 0.058, Uy 0.054, Uz 0.0075, "
+                                  "p 0.0069, k 0.0038")
+    one = ResidualLevels({"Ux": 2.3e-5, "k": 4e-3}, 3e-3)
+    assert not one.under and one.above == {"k": 4e-3}
+    # Nothing known, or a residual that is no number, shows nothing solved.
+    assert not ResidualLevels({}, 3e-3).under
+    broken = ResidualLevels({"Ux": float("nan")}, 3e-3)
+    assert not broken.under and broken.to_record() == {"residuals": {"Ux": None}, "residual_ceiling": 3e-3}
+
+
+def test_the_ceiling_lies_between_the_measured_healthy_and_stalled_runs():
+    # Largest latest residual where the C_d rule was met (stopping.RESIDUAL_CEILING's notes):
+    # the quarter-tunnel plate and cup, the tail; the cup's whole tunnel, every field.
+    healthy = {"plate": 2.3e-5, "cup": 2.8e-5, "tail": 7.6e-4}
+    stalled_fields = {"Ux": 5.8e-2, "Uy": 5.4e-2, "Uz": 7.5e-3, "p": 6.9e-3, "epsilon": 4.3e-3, "k": 3.8e-3}
+    assert all(level <= RESIDUAL_CEILING / 3 for level in healthy.values())
+    assert all(level > RESIDUAL_CEILING for level in stalled_fields.values())
+
+
+def test_unmet_names_what_the_end_missed():
+    settled = rule_verdict(_plate_like(0), WINDOW, TOL, start=200)
+    high = ResidualLevels({"Ux": 2e-2}, 3e-3)
+    assert unmet(settled, high) == "C_d settled but initial residuals above the ceiling 3.0e-03: Ux 0.02"
+    assert unmet(None, high, "torque", 200) == ("no window of torque past iteration 200 to judge; initial residuals "
+                                               "above the ceiling 3.0e-03: Ux 0.02")
+
+
+def test_status_records_the_residuals_and_their_ceiling(tmp_path):
+    levels = ResidualLevels({"Ux": 5.8e-2, "p": 6.9e-3}, 3e-3)
+    CaseStatus(CaseState.NOT_CONVERGED, iterations=600, stop_rule=StopRule.ITERATION_CAP,
+               reason="stopped at the iteration cap of 600: C_d settled but " + levels.describe(),
+               **levels.to_record()).write(tmp_path)
+    status = CaseStatus.from_record(tmp_path)
+    assert status.residuals == {"Ux": 5.8e-2, "p": 6.9e-3} and status.residual_ceiling == 3e-3
+    assert status.reason.endswith("Ux 0.058, p 0.0069")
+    record = json.loads((tmp_path / "status.json").read_text())
+    (tmp_path / "status.json").write_text(json.dumps({**record, "residuals": {"Ux": -1.0}}))
+    with pytest.raises(RecordFileError, match="residuals.Ux"):
+        CaseStatus.from_record(tmp_path)
