@@ -102,7 +102,8 @@ def cfd_group():
                    "Ranges: max_iterations up to 100000 and above cd_rule_start + cd_window, cd_window "
                    "3 to 10000, surface_level 0 to 7, wake_level 0 to 6, base_cells_per_length 0.25 to 64, "
                    "cells_between_levels 1 to 10, relaxation_u and relaxation_turbulence below 2, "
-                   "turbulence_intensity up to 1, cd_tolerance (relative) up to 1; turbulence_model kOmegaSST with "
+                   "turbulence_intensity up to 1, cd_tolerance (relative) up to 1, residual_ceiling (the largest latest "
+                   "initial residual of a converged run) up to 1; turbulence_model kOmegaSST with "
                    "wall_layers 0 to 10, solver pimpleFoam with courant up to 20.")
 @click.option("--symmetry", type=click.Choice(sorted(SYMMETRY_SETTINGS)), default=None,
               help="auto: cut the tunnel at the body's mirror planes through the flow axis (half or a quarter "
