@@ -45,6 +45,10 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     (result,) = json.loads(ran.stdout)["cases"]
     assert result["status"] == "not_converged"
     assert result["iterations"] == 40 and result["cells"] > 1000 and result["mesh_ok"]
+    # The latest initial residual of every solved field, and the ceiling they were held to.
+    assert set(result["residuals"]) == {"Ux", "Uy", "Uz", "p", "k", "epsilon"}
+    assert all(0 < level < 1 for level in result["residuals"].values())
+    assert result["residual_ceiling"] == PRESETS["ci"].residual_ceiling
     forces = json.loads(aerotail("cfd", "forces", case, "--json").stdout)
     assert forces["cd"] == pytest.approx(result["cd"])
     # The ci preset's band and the window scatter, in quadrature; the case overrides the
