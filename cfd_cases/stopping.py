@@ -338,9 +338,9 @@ def unmet(verdict: RuleVerdict | None, levels: ResidualLevels, what: str = "C_d"
         parts.append(f"no window of {what} past iteration {start} to judge")
     elif not verdict.met:
         last = verdict.last
-        parts.append(f"{what} not settled (drift bound {last.drift_bound:.2%} of {what} over the last "
-                     f"{last.window} iterations against the tolerance {last.tolerance:.2%}, "
-                     f"{verdict.held} of {verdict.hold} windows in a row)")
+        parts.append(f"{what} not settled ({verdict.held} of {verdict.hold} windows in a row within the "
+                     f"tolerance {last.tolerance * 100:.2g} %; the latest drift bound "
+                     f"{last.drift_bound * 100:.2g} % of {what} over {last.window} iterations)")
     else:
         parts.append(f"{what} settled")
     if not levels.under:

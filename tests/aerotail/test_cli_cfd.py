@@ -69,7 +69,8 @@ def test_case_run_and_forces_from_a_design(plate_design, tmp_path):
     (line,) = logged.stderr.splitlines()
     assert line.startswith("aerotail: [")
     # With its largest residual and why it did not converge.
-    assert result["reason"].startswith("stopped at the iteration cap of 40: C_d not settled (drift bound ")
+    assert result["reason"].startswith("stopped at the iteration cap of 40: C_d not settled (0 of 2 windows in a "
+                                       "row within the tolerance ")
     assert line.endswith(f"] case plate-case not converged: C_d {result['cd']:.4g}, 40 iterations, "
                          f"{result['cells']:,} cells, {result['wall_time_s']:.0f} s, "
                          f"largest residual {largest_residual(result)}; {result['reason']} "

@@ -268,8 +268,9 @@ def test_a_run_that_is_not_converged_says_why(tmp_path):
     drifting = list(PLATE_CD * (1 + 0.005 * np.arange(400) / 30))
     log.write_text(solver_log(stalled(400)))
     ending = _ending(drifting, RULE, None, None, log, what="C_d")
-    assert ending.reason.startswith("stopped at the iteration cap of 400: C_d not settled (drift bound ")
-    assert "0 of 10 windows in a row); initial residuals above the ceiling 3.0e-03: Ux " in ending.reason
+    assert ending.reason.startswith("stopped at the iteration cap of 400: C_d not settled (0 of 10 windows in a "
+                                    "row within the tolerance 0.1 %; the latest drift bound ")
+    assert " % of C_d over 50 iterations); initial residuals above the ceiling 3.0e-03: Ux " in ending.reason
     # A solver that ended early, its residuals fine, its C_d short of the rule's ten windows.
     log.write_text(solver_log(falling(155)))
     ending = _ending(list(_plate_like(1, 155)), RULE, None, None, log, what="torque")
