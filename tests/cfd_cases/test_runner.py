@@ -38,6 +38,8 @@ from plate_cases import plate_case as _plate
 #: C_d of the ci level of each body's three-level study on the default set-up
 #: (``benchmarks/cfd_candidates.py --symmetry auto``, README's CFD section).
 STUDY_CD = {"hemisphere": 1.3118, "plate": 1.1106}
+#: The plate square to the whole tunnel, ci, serial v1912 (69 k cells, test_orientation).
+WHOLE_PLATE_CD = 1.1664
 
 
 # --------------------------------------------------------------------------- real OpenFOAM runs
@@ -95,16 +97,19 @@ def test_rerun_of_a_finished_case_is_skipped(hemisphere_run):
 def test_plate_reproduces_its_mesh_study(tmp_path, shape_case):
     case, _ = shape_case("plate", 0.08, tmp_path / "plate")
     outcome = run_case(case)
-    # Its C_d falls slowly after its rise (1.125 at iteration 294, 1.1065 at
-    # 1000, serial v1912); the rule stops it at 545, serial, and 518 on two
-    # cores, C_d 1.1075.  Before the rule it read not_converged at the cap.
+    # The rule stops it at 519 on two cores (residuals at most 1.6e-5), C_d
+    # 1.1650 on 17,322 cells.  Before the rule it read not_converged at the cap.
     assert outcome.status == "converged", outcome.reason
     status = _assert_stop_recorded(case, outcome, preset("ci").max_iterations)
     assert status.stop_rule == "cd_settled"
     cd = case_result(case)["cd"]
-    # The ci level of the plate's mesh study read 1.1106 (README, CFD).
-    assert cd == pytest.approx(STUDY_CD["plate"], rel=PRESET_CD_UNCERTAINTY["ci"])
-    # Wind tunnel 1.17 to 1.20: the set-up reads 3 to 6 % low (README).
+    # The quarter of the whole tunnel's mesh (69 k cells): it reads the whole
+    # tunnel's C_d.  The mesh study's ci level (1.1106, 21,903 cells, README)
+    # meshed the plate turned by a fitted 1.9e-6 degrees, its centre lines
+    # just off the symmetry planes; a fitted turn within rounding of a
+    # plane's direction is now that direction, and the plate is not turned.
+    assert cd == pytest.approx(WHOLE_PLATE_CD, rel=PRESET_CD_UNCERTAINTY["ci"])
+    # Wind tunnel 1.17 to 1.20 (README).
     assert abs(cd / 1.17 - 1) < 0.10
 
 
