@@ -110,7 +110,9 @@ HOLD_FRACTION = 0.2
 #:   epsilon 4.3e-3, k 3.8e-3.
 #:
 #: 3e-3 is four times the tail's largest and under every field of the
-#: stalled whole tunnel.
+#: stalled whole tunnel.  The plate square to the whole tunnel (on two
+#: cores) ends at the cap with its C_d settled and Ux 8.7e-3, Uy 6.9e-3
+#: (the other fields 1.6e-4 to 5.2e-4): not converged either.
 RESIDUAL_CEILING = 3e-3
 
 
