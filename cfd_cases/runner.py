@@ -58,6 +58,7 @@ from cfd_cases.records import CaseState, CaseStatus, RotorRecord, StopRule, read
 from cfd_cases.results import mesh_summary
 from cfd_cases.spec import SOLVERS, decomposition
 from cfd_cases.residuals import LatestResiduals
+from cfd_cases.step_failures import step_failure
 from cfd_cases.stopping import ResidualLevels, RuleVerdict, rule_verdict, unmet
 from cfd_cases.case_files import solve_steps
 from cfd_cases.writer import (COEFFS, FORCES, STOP_REQUEST, STOP_REQUEST_FILE, STOP_REQUEST_TEXT, TUNNEL_MESH_STEPS,
@@ -196,32 +197,6 @@ def mpi_command(cmd: list[str]) -> list[str]:
     if os.geteuid() == 0:
         extra.insert(0, "--allow-run-as-root")
     return ["mpirun", *extra, *cmd[1:]]
-
-
-#: Signs of a crash in a log.  The banner every utility prints ("Floating
-#: point exception trapping enabled", "sigFpe : Enabling ...") is no crash.
-_FATAL = re.compile(r"FOAM FATAL (IO )?ERROR|Floating point exception(?! trapping)|"
-                    r"Foam::sigFpe::sigHandler|Segmentation fault|MPI_ABORT")
-
-
-def _log_failure(log: Path) -> str | None:
-    """The first sign of a crash in a log, as a short reason, or None."""
-    text = log.read_text(errors="replace") if log.is_file() else ""
-    match = _FATAL.search(text)
-    if not match:
-        return None
-    times = re.findall(r"^Time = (\S+)", text[:match.start()], re.M)
-    where = f" at iteration {times[-1]}" if times else ""
-    found = match.group(0)
-    if "FATAL" in found:
-        lines = [line.strip() for line in text[match.end():match.end() + 600].splitlines() if line.strip()]
-        detail = " ".join(line for line in lines[:3] if not line.startswith(("From ", "in file")))
-        return f"FOAM FATAL ERROR{where}: {detail[:240]}"
-    if "sigFpe" in found or "Floating point" in found:
-        return f"floating point exception{where}: the solution diverged"
-    if "Segmentation" in found:
-        return f"segmentation fault{where}"
-    return f"MPI abort{where}"
 
 
 class _CdTail:
@@ -513,7 +488,7 @@ def _run(case: Path, record, env: dict, digest: str, n_procs: int | None, most: 
             reason = (f"hung: no progress for {proc.hung_after_s:.1f} s {where} (its log did not grow; "
                       f"bound {stall.seconds(proc.longest_silence_s):.1f} s = {stall.describe()}); "
                       "every process of the step was ended")
-        reason = reason or _step_failure(name, cmd, log, proc.process.returncode)
+        reason = reason or step_failure(name, cmd, log, proc.process.returncode)
         if reason is not None:
             return failed(name, reason, log.name)
     iterations = len(tail.values)
@@ -656,29 +631,6 @@ def _ending(values: list[float], mesh, met: RuleVerdict | None, met_at: int | No
                   f"stopped at the iteration cap of {cap}: {why}", levels)
 
 
-def _step_failure(name: str, cmd: list[str], log: Path, returncode: int) -> str | None:
-    """Why a step that ended failed (its exit status, a crash in its log, failed
-    mesh checks, unfinished meshing), or None when it did not."""
-    reason = _log_failure(log)
-    if returncode != 0 and reason is None:
-        reason = f"{' '.join(cmd)} exited with status {returncode}"
-    if reason is not None:
-        return f"{name} failed: {reason}"
-    if name == "checkMesh":
-        text = log.read_text(errors="replace")
-        failed = re.search(r"Failed (\d+) mesh checks", text)
-        if failed and int(failed.group(1)) > 0:
-            # checkMesh marks each failed check's line with "***" ("***Max
-            # skewness = 7.66, 1 highly skew faces detected ..."): quote them.
-            flagged = [line.strip().lstrip("*").strip() for line in text.splitlines()
-                       if line.lstrip().startswith("***")]
-            detail = f": {'; '.join(flagged[:3])}" if flagged else ""
-            return f"checkMesh failed {failed.group(1)} mesh checks{detail} (see {log.name})"
-    if name == "snappyHexMesh":
-        return _check_snappy(log)
-    return None
-
-
 def _convergence_plot(case: Path, window: int, torque: list[float] | None = None) -> str:
     """Residuals and C_d (or a rotor's torque) against iteration, in ``plots/convergence.png``."""
     out = case / "plots" / "convergence.png"
@@ -702,12 +654,3 @@ def meshing_steps(record) -> list[tuple[str, list[str]]]:
     are neither the solver nor :data:`PARALLEL_STEPS`)."""
     return [(name, cmd) for name, cmd in steps_of(record, 1) if not is_solver_step(name)
             and name not in PARALLEL_STEPS]
-
-
-def _check_snappy(log: Path) -> str | None:
-    text = log.read_text(errors="replace")
-    if "Finished meshing without any errors" in text:
-        return None
-    if "Finished meshing" in text:
-        return "snappyHexMesh finished with mesh errors (see log.snappyHexMesh)"
-    return "snappyHexMesh did not finish meshing"

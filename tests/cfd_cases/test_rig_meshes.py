@@ -21,7 +21,8 @@ import subprocess
 import pytest
 
 from cfd_cases.results import mesh_summary
-from cfd_cases.runner import _step_failure, openfoam_available, openfoam_environment
+from cfd_cases.runner import openfoam_available, openfoam_environment
+from cfd_cases.step_failures import step_failure
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import TUNNEL_MESH_STEPS, write_case
 from drag_inducers.build import build_di_set, write_di_set
@@ -68,7 +69,7 @@ def test_rig_design_meshes_and_passes_checkmesh(rig_cases, name):
         with log.open("w") as out:
             done = subprocess.run(cmd, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,
                                   timeout=STEP_TIMEOUT_S)
-        reason = _step_failure(step, cmd, log, done.returncode)
+        reason = step_failure(step, cmd, log, done.returncode)
         assert reason is None, f"design {name}: {reason}"
     text = (case / "log.checkMesh").read_text()
     assert "Mesh OK." in text and not re.search(r"Failed [1-9]\d* mesh checks", text), text[-2000:]
@@ -92,9 +93,9 @@ def test_failed_checkmesh_is_reported_with_the_check_it_failed(tmp_path):
                    "  <<Writing 1 skew faces to set skewFaces\n"
                    "    Coupled point location match (average 0) OK.\n\n"
                    "Failed 1 mesh checks.\n\nEnd\n")
-    reason = _step_failure("checkMesh", ["checkMesh"], log, 0)
+    reason = step_failure("checkMesh", ["checkMesh"], log, 0)
     assert reason.startswith("checkMesh failed 1 mesh checks")
     assert "Max skewness = 7.6635013, 1 highly skew faces" in reason and "log.checkMesh" in reason
     log.write_text("    Max skewness = 3.4968652 OK.\n    Coupled point location match (average 0) OK.\n\n"
                    "Mesh OK.\n\nEnd\n")
-    assert _step_failure("checkMesh", ["checkMesh"], log, 0) is None
+    assert step_failure("checkMesh", ["checkMesh"], log, 0) is None
