@@ -98,7 +98,7 @@ def test_quarter_tunnel_case(tmp_path):
     boundary = dict(FoamFile(case / "system" / "blockMeshDict")["boundary"])
     assert boundary["symmetry"]["type"] == "symmetry"
     assert len(boundary["symmetry"]["faces"]) == 2 and len(boundary["sides"]["faces"]) == 2
-    for field in ("U", "p", "k", "epsilon", "nut"):
+    for field in ("U", "p", "k", "omega", "nut"):  # the presets' k-omega SST
         assert FoamFile(case / "0" / field)["boundaryField"]["symmetry"]["type"] == "symmetry"
     vertices = np.asarray(FoamFile(case / "system" / "blockMeshDict")["vertices"], dtype=float)
     assert vertices[:, 0].min() == pytest.approx(0.0, abs=1e-12)

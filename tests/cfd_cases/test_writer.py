@@ -19,7 +19,7 @@ def test_case_folder_is_complete(hemisphere_case):
     for name in ("system/controlDict", "system/blockMeshDict", "system/snappyHexMeshDict",
                  "system/surfaceFeatureExtractDict", "system/fvSchemes", "system/fvSolution",
                  "system/decomposeParDict", "constant/transportProperties", "constant/turbulenceProperties",
-                 "constant/triSurface/body.stl", "0/U", "0/p", "0/k", "0/epsilon", "0/nut",
+                 "constant/triSurface/body.stl", "0/U", "0/p", "0/k", "0/omega", "0/nut",  # the presets' SST
                  "Allrun", "Allclean", "case.json"):
         assert (case / name).is_file(), name
     assert os.access(case / "Allrun", os.X_OK) and os.access(case / "Allclean", os.X_OK)
