@@ -4,18 +4,18 @@ The tunnel and the physics follow the published case (spec, cfd.md): a
 rectangular tunnel with side walls 150 mm from the body, inlet 100 mm
 upstream and outlet 200 mm downstream, air at 16 m/s, steady RANS.
 
-Every preset solves k-omega SST with three near-wall cell layers on the
-body and Spalding's wall law (valid from the viscous sublayer to the log
-layer, so at any y+): of the candidate set-ups measured on the same meshes
-(``benchmarks/cfd_candidates.py --symmetry auto``, the README's CFD
-section), it is the one nearest the wind tunnel on both validation bodies
-at the ``ci`` sizes (hemisphere cup 1.4614 against 1.42, +2.9 %; plate
-1.2119 against 1.17 to 1.20, 1.0 % above the range), and, second, the one
-whose cup C_d converged with the smallest GCI (1.55 %).  Realizable
-k-epsilon with wall functions, the earlier default, read the cup 7.6 % and
-the plate 5 % low there; ``turbulence_model`` still selects it, the
-standard or the RNG k-epsilon model (their layers then go: their wall
-functions assume the first cell in the log layer).  Cells are sized
+Every preset solves k-omega SST with Spalding's wall law on the body's
+first cell (valid from the viscous sublayer to the log layer, so at any
+y+): of the set-ups run on the same ``ci`` meshes of the two validation
+bodies (the README's CFD section), it is the one whose larger gap to the
+wind tunnel is the smallest: hemisphere cup 1.4681 against 1.42 (+3.4 %),
+2 x 2 cm plate 1.2592 against 1.17 to 1.20 (4.9 % above the range).  With
+three near-wall layers SST read the plate 7.3 % above the range; realizable
+k-epsilon with wall functions, the earlier default, read the cup 7.4 % low
+(the plate inside 0.4 % of 1.17).  ``turbulence_model`` still selects the
+realizable, standard or RNG k-epsilon model, and ``wall_layers`` adds
+near-wall layers to SST (a k-epsilon model takes none: its wall functions
+assume the first cell in the log layer).  Cells are sized
 relative to the body's reference length D, which the mesh study behind the
 presets showed to matter: the same absolute sizes gave a 2 x 2 cm plate 9 %
 more drag than sizes relative to its own width.
@@ -235,15 +235,15 @@ class MeshPreset:
 #: D/64 in the wake (the wake matters more than the body surface).
 #:
 #: Every preset cuts the tunnel at the body's mirror planes (``symmetry
-#: auto``) and solves k-omega SST with three near-wall layers (module notes:
-#: the set-up nearest the wind tunnel of the README's candidates).
+#: auto``) and solves k-omega SST on Spalding's wall law (module notes: the
+#: set-up nearest the wind tunnel on both validation bodies).
 PRESETS = {
     "ci": MeshPreset(base_cells_per_length=2.0, surface_level=3, wake_level=3, max_iterations=600,
-                     symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
+                     symmetry="auto", turbulence_model="kOmegaSST"),
     "standard": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=3, max_iterations=1000,
-                           symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
+                           symmetry="auto", turbulence_model="kOmegaSST"),
     "accurate": MeshPreset(base_cells_per_length=4.0, surface_level=3, wake_level=4, max_iterations=1500,
-                           symmetry="auto", turbulence_model="kOmegaSST", wall_layers=3),
+                           symmetry="auto", turbulence_model="kOmegaSST"),
 }
 
 
@@ -396,37 +396,40 @@ def decomposition(n_procs: int) -> tuple[int, int, int]:
 #: fraction of C_d: the band a case carries when no mesh study of its own
 #: gives it a grid convergence index (:func:`cfd_cases.results.case_result`).
 #: Measured by ``python benchmarks/cfd_candidates.py --symmetry auto`` (the
-#: README's CFD section) for the presets' set-up (k-omega SST, three wall
-#: layers): the studies' levels are D/2.6, D/2 (the ci mesh) and D/1.54
-#: base cells, and a level's band is the safety factor 1.25 times its
-#: distance from the Richardson extrapolate where the study converged
-#: monotonically (hemisphere cup: 1.4614 against 1.5069, 3.77 % for ci;
-#: 1.55 % for D/1.54), and 1.25 times half the range of the three levels
-#: where it oscillated (plate: 1.2367, 1.2119, 1.2654, so 2.76 % of the ci
-#: level and 2.70 % of the finest).  ``ci`` takes the larger of its two;
-#: ``standard`` and ``accurate`` are finer than any level measured and take
-#: the finest level's larger band, 2.70 %, not a band of their own.
+#: README's CFD section) for the presets' set-up (k-omega SST, Spalding's
+#: law): the studies' levels are D/2.6, D/2 (the ci mesh) and D/1.54 base
+#: cells, and a level's band is the safety factor 1.25 times its distance
+#: from the Richardson extrapolate where the study converged monotonically
+#: (hemisphere cup: 1.4635 against 1.5172, 4.42 % for ci; 1.98 % for
+#: D/1.54), and 1.25 times half the range of the three levels where it
+#: oscillated (plate: 1.2162, 1.1908, 1.2327, so 2.20 % of the ci level and
+#: 2.15 % of the finest; that study meshed the plate turned by a fitted
+#: 2e-6 degrees, before the mirror-plane search kept it square, and was not
+#: run again).  ``ci`` takes the larger of its two; ``standard`` and
+#: ``accurate`` are finer than any level measured and take the finest
+#: level's larger band, 2.15 %, not a band of their own.
 PRESET_CD_UNCERTAINTY = {
-    "ci": 0.038,
-    "standard": 0.027,
-    "accurate": 0.027,
+    "ci": 0.044,
+    "standard": 0.022,
+    "accurate": 0.022,
 }
 
 #: Error of each set-up's C_d against the wind tunnel on the validation
-#: bodies, as a fraction of C_d, at the ``ci`` sizes (the README's candidate
-#: table): the larger of the hemisphere cup's gap to its 1.42 and the 2 x 2
-#: cm plate's gap to the nearer end of its 1.17 to 1.20.  Keyed by model
-#: and whether near-wall layers are added.  k-omega SST with three layers:
-#: cup 1.4614 (+2.9 %), plate 1.2119 (+1.0 %); without layers (Spalding's
-#: law on the first cell): cup 1.4635 (+3.1 %), plate 1.1908 (inside the
-#: range); realizable k-epsilon: cup 1.3118 (-7.6 %), plate 1.1106 (-5.1 %).
-#: The presets were chosen by this figure, so on these two bodies it is no
-#: independent test; it is the model's part of every C_d and torque
-#: uncertainty.  The standard and RNG k-epsilon models were not measured.
+#: bodies, as a fraction of C_d, at the ``ci`` sizes: the larger of the
+#: hemisphere cup's gap to its 1.42 and the 2 x 2 cm plate's gap to the
+#: nearer end of its 1.17 to 1.20.  Keyed by model and whether near-wall
+#: layers are added.  Measured on this code's ci meshes, serial, v1912 (the
+#: README's CFD section): k-omega SST on Spalding's law, cup 1.4681
+#: (+3.4 %), plate 1.2592 (+4.9 %); with three layers, cup 1.4660 (+3.2 %),
+#: plate 1.2873 (+7.3 %); realizable k-epsilon, cup 1.3150 (-7.4 %), plate
+#: 1.1653 (-0.4 %).  The presets were chosen by this figure, so on these two
+#: bodies it is no independent test; it is the model's part of every C_d and
+#: torque uncertainty.  The standard and RNG k-epsilon models were not
+#: measured.
 MODEL_CD_ERROR = {
-    ("kOmegaSST", True): 0.029,
-    ("kOmegaSST", False): 0.031,
-    ("realizableKE", False): 0.076,
+    ("kOmegaSST", False): 0.049,
+    ("kOmegaSST", True): 0.073,
+    ("realizableKE", False): 0.074,
 }
 
 

@@ -181,18 +181,19 @@ def test_a_preset_without_a_band_gives_no_uncertainty_and_says_so(plate, tmp_pat
 def test_a_model_whose_error_was_not_measured_says_so_and_adds_none(plate, tmp_path):
     result = case_result(finished_case(plate, tmp_path / "case", turbulence_model="RNGkEpsilon"))
     assert result["cd_uncertainty_source"] == (
-        "preset ci (the case overrides turbulence_model, wall_layers); model RNGkEpsilon (no wall layers): "
+        "preset ci (the case overrides turbulence_model); model RNGkEpsilon (no wall layers): "
         "its error is not measured and not included; the window spread")
     assert result["cd_uncertainty"] == pytest.approx(math.hypot(BAND * result["cd"], result["cd_window_std"]))
 
 
 def test_the_presets_model_error_is_the_measured_one_of_their_set_up():
-    # k-omega SST with three wall layers: the cup's +2.9 % at the ci sizes (README, CFD).
-    assert all(p.turbulence_model == "kOmegaSST" and p.wall_layers == 3 for p in PRESETS.values())
-    assert MODEL == 0.029
-    # A k-epsilon model given by name drops the preset's layers, which its wall functions cannot take.
+    # k-omega SST on Spalding's law: the plate's 4.9 % above its range at the ci sizes (README, CFD).
+    assert all(p.turbulence_model == "kOmegaSST" and p.wall_layers == 0 for p in PRESETS.values())
+    assert MODEL == 0.049
+    assert model_cd_error(preset("ci", wall_layers=3)) == 0.073
+    # A k-epsilon model given by name takes no layers, which its wall functions cannot take.
     assert preset("ci", turbulence_model="realizableKE").wall_layers == 0
-    assert model_cd_error(preset("ci", turbulence_model="realizableKE")) == 0.076
+    assert model_cd_error(preset("ci", turbulence_model="realizableKE")) == 0.074
 
 
 def test_an_unfinished_case_has_no_uncertainty(plate, tmp_path):
