@@ -72,13 +72,15 @@ def render_parts(parts: Sequence[Shown], path, title: str = "", size_px=(1200, 8
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     try:
         # VTK's modules do not survive an interrupt while they load (a
-        # segmentation fault, or an ImportError): it is delivered after.
+        # segmentation fault, or an ImportError), nor a plotter half made
+        # (its renderer, half built, fails when it is collected): the
+        # interrupt is delivered after.
         with held_signals():
             import pyvista as pv
             import pyvista.plotting  # noqa: F401  (loaded by pv.Plotter otherwise)
+            plotter = pv.Plotter(off_screen=True, window_size=list(size_px))
     except ImportError as exc:
         raise MissingComponent(f"rendering needs pyvista ({exc}); install aerotail's dependencies") from exc
-    plotter = pv.Plotter(off_screen=True, window_size=list(size_px))
     with off_screen(plotter):
         plotter.set_background("white")
         anchors, names, sizes = [], [], []

@@ -118,8 +118,8 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     wall_samples, wall_percentile
         Of the wall estimate (:func:`prints.walls.wall_thickness`).
     pool : CorePool, optional
-        Cores to check and slice parts on side by side, one part a core
-        (shared with other work); one part after another without.
+        Cores to slice parts on side by side, one slicer run a core (shared
+        with other work); one part after another without.
 
     Returns
     -------
@@ -166,9 +166,11 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     def one(item):
         part, profile = item
         config_rel, config_sha = configs[(profile.name, part.material.name)]
-        with pool.held(1) if pool is not None else nullcontext():
-            return _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
-                               slice, binary, version, timeout_s, wall_samples, wall_percentile)
+        # A core is held for the slicer alone: the checks before it are this
+        # process's Python work, which holds no core of its own.
+        return _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
+                           slice, binary, version, timeout_s, wall_samples, wall_percentile,
+                           held=(lambda: pool.held(1)) if pool is not None else nullcontext)
 
     done = side_by_side(list(zip(parts, profiles)), one, workers=pool.cores if pool is not None else 1,
                         on_done=None if progress is None else (lambda item, ended: progress(part_summary(ended[0]))))
@@ -232,7 +234,7 @@ def _totals(entries: list[dict]) -> dict:
 
 def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel: str, config_sha: str,
                 before: dict | None, slice: bool, binary, version, timeout_s: float, wall_samples: int,
-                wall_percentile: float) -> tuple[dict, bool]:
+                wall_percentile: float, held=nullcontext) -> tuple[dict, bool]:
     """One part's manifest entry, and whether the slicer ran for it."""
     mesh, turn, shift = place_on_bed(part.mesh, np.eye(3), profile.bed_size_m)
     file_rel = f"{part.name}.stl"
@@ -273,8 +275,9 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
             suffix = ".gcode" if profile.technology == "fff" else ".sl1"
             output_rel = f"gcode/{part.name}{suffix}"
             try:
-                result = slice_stl(out / file_rel, out / config_rel, out / output_rel, profile.technology,
-                                   part.material.density_g_per_cm3, slicer=binary, timeout_s=timeout_s)
+                with held():
+                    result = slice_stl(out / file_rel, out / config_rel, out / output_rel, profile.technology,
+                                       part.material.density_g_per_cm3, slicer=binary, timeout_s=timeout_s)
                 sliced = True
             except SliceFailed as exc:
                 problems.append(f"{part.name}: {exc}")

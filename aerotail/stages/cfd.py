@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import sys
-import threading
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from enum import StrEnum
@@ -102,8 +101,8 @@ class CaseEntry:
                     f"when the batch has finished")
         if self.status == CaseEntryStatus.NOT_CONVERGED:
             used = ("its torque is the mean of the last window" if tail else "its C_d is used, labelled as such")
-            if self.reason:
-                return f"{kind} {self.design} did not converge ({self.reason}); {used}"
+            if self.reason:  # "stopped at the iteration cap of 600: ..."
+                return f"{kind} {self.design} {self.reason}; {used}"
             return (f"{kind} {self.design} stopped at the iteration cap without meeting the "
                     + ("torque rule; " if tail else "C_d rule; ") + used)
         return None
@@ -203,10 +202,6 @@ def _cfd_section(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, progr
     if tails:
         section["tail_cases"] = [entry for (_, tail), entry in zip(jobs, entries) if tail]
     return section
-
-
-#: One tail case's velocity slices are drawn at a time (the renderer is not thread-safe).
-_DRAWING = threading.Lock()
 
 
 def _run_study_case(spec: StudySpec, out: Path, row: DesignRow, tail: bool, bar: StageProgress,
@@ -312,8 +307,7 @@ def _pictures(case: Path, progress: StageProgress | None) -> tuple[list[Path], s
     if progress is not None:
         progress.detail(f"{case.name}: drawing the velocity slices")
     try:
-        with _DRAWING:
-            return rotor_pictures(case), None
+        return rotor_pictures(case), None  # drawn one at a time (cfd_cases.pictures)
     except (AerotailError, OSError) as exc:
         return [p for p in wanted if p.is_file()], f"the velocity slices cannot be drawn: {exc}"
 
