@@ -17,11 +17,13 @@ DURATIONS = Path(__file__).with_name("durations.json")
 
 
 def pytest_collection_modifyitems(session, config, items):
-    """Start the longest test files first, each file's tests in their own order.
+    """Order the test files longest first, each file's tests in their own order.
 
-    Two workers then finish together (a long file started last would run on
-    alone), and a module's fixtures are still made once per worker.  A file
-    the durations do not know yet goes first: it may be long.
+    Run alone, the suite starts its longest files first.  Under ``-n`` with
+    ``--dist loadfile``, xdist hands out the files with the most tests
+    first unless given ``--no-loadscope-reorder`` (pyproject.toml says why
+    it is not).  A file the durations do not know yet goes first: it may be
+    long.
     """
     try:
         seconds = json.loads(DURATIONS.read_text())
