@@ -10,7 +10,6 @@ byte, as those of the three calls made one design after another.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import write_case
 from drag_inducers.build import DESIGN_OUTPUT, DIDesign, build_di_set, write_di_set
+from geomtools.cores import machine_cores
 from geomtools.errors import AerotailError
 from geomtools.outdir import claim_folder
 from geomtools.pool import map_ordered
@@ -50,7 +50,7 @@ class _Job:
 
 def default_jobs() -> int:
     """Worker processes by default: the cores this process may use."""
-    return len(os.sched_getaffinity(0))
+    return machine_cores()
 
 
 def _write_one(job: _Job) -> BatchRow:

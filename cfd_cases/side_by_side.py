@@ -59,5 +59,4 @@ def run_cases(cases: Sequence[Path], pool: CorePool | None = None, n_procs: int 
         return run_case(case, n_procs=n_procs, force=force, on_progress=None if on_progress is None else told,
                         stall=stall, pool=pool)
 
-    return side_by_side([Path(c) for c in cases], one, workers=pool.cores,
-                        on_done=None if on_done is None else (lambda case, outcome: on_done(case, outcome)))
+    return side_by_side([Path(c) for c in cases], one, workers=pool.cores, on_done=on_done)
