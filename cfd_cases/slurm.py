@@ -56,7 +56,8 @@ from dataclasses import asdict, dataclass, replace
 from enum import StrEnum
 from pathlib import Path
 
-from cfd_cases.records import CASE_FILE, BatchRecord, CaseState, CaseStatus, RotorRecord, read_case_record
+from cfd_cases.records import (CASE_FILE, STATUS_FILE, BatchRecord, CaseState, CaseStatus, RotorRecord,
+                              read_case_record)
 from cfd_cases.rotor_results import any_case_result
 from cfd_cases.runner import inputs_hash
 from cfd_cases.spec import N_PROCS_RANGE
@@ -92,6 +93,14 @@ ALIVE = frozenset({"PENDING", "CONFIGURING", "RUNNING", "COMPLETING", "SUSPENDED
                    "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SIGNALING", "STAGE_OUT", "STOPPED"})
 #: Lines of a log shown for a failed case.
 LOG_TAIL_LINES = 12
+#: Ends of a task by a signal Slurm sent (scancel, the time limit, a
+#: preemption): its trap then records the stop in the case's status file.
+SLURM_STOPS = frozenset({"CANCELLED", "TIMEOUT", "PREEMPTED"})
+#: Seconds a stopped task's trap is given to record the stop, after the
+#: runner recorded its own interrupt.  Slurm reports the task ended as soon
+#: as it sends the signal, while the trap may still be writing; past this the
+#: runner's words are the case's reason.
+STOP_RECORD_GRACE_S = 30.0
 INSTALL_HINT = ("Slurm's commands are not installed: on Debian, `apt-get install slurm-client` "
                 "(or slurm-wlm for a whole single-node cluster; scripts/setup.sh installs it)")
 
@@ -494,8 +503,27 @@ def _tail(path: Path, lines: int = LOG_TAIL_LINES) -> list[str]:
     return [line.rstrip() for line in text.splitlines() if line.strip()][-lines:]
 
 
-def _case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | None, batch_dir: Path) -> dict:
-    """One case of a batch: its :class:`BatchState` and why."""
+def _stop_unrecorded(case: Path, status: CaseStatus, slurm: dict | None) -> bool:
+    """Whether Slurm stopped the case's task, the runner recorded its interrupt
+    and the task's trap has not yet recorded the stop (within
+    :data:`STOP_RECORD_GRACE_S` of the runner's record)."""
+    if slurm is None or slurm["state"] not in SLURM_STOPS:
+        return False
+    if not (status.reason or "").startswith("interrupted by ") or (status.slurm or {}).get("signal"):
+        return False
+    try:
+        age_s = time.time() - (case / STATUS_FILE).stat().st_mtime
+    except OSError:
+        return False
+    return age_s < STOP_RECORD_GRACE_S
+
+
+def case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | None, batch_dir: Path) -> dict:
+    """One case of a batch: its :class:`BatchState` and why.
+
+    ``task`` is the case's latest array task (job id, task index, Slurm log
+    relative to ``batch_dir``) or ``None``; ``queue`` is :func:`queue_states`.
+    """
     status = CaseStatus.from_record(case)
     file_state = status.state
     key = f"{task[0]}_{task[1]}" if task else None
@@ -526,6 +554,10 @@ def _case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | Non
             entry["reason"] = other_inputs
         elif file_state is CaseState.RUNNING:
             entry["reason"] = "by its status file; squeue does not answer, so whether its task lives is unknown"
+    elif file_state is CaseState.FAILED and _stop_unrecorded(case, status, slurm):
+        entry["state"] = BatchState.RUNNING
+        entry["reason"] = (f"stopping: Slurm ended task {key} ({slurm['state']}) and its trap has yet to "
+                           f"record the stop ({status.reason})")
     elif file_state is CaseState.FAILED:
         entry["state"] = BatchState.FAILED
         entry["reason"] = status.reason
@@ -576,7 +608,7 @@ def batch_status(batch_dir) -> dict:
     latest = record.latest_tasks()
     jobs = [str(s["job_id"]) for s in record.submissions]
     queue = queue_states(jobs)
-    cases = [_case_state(Path(c), latest.get(c), queue, batch_dir) for c in record.cases]
+    cases = [case_state(Path(c), latest.get(c), queue, batch_dir) for c in record.cases]
     counts = {str(state): sum(1 for c in cases if c["state"] is state) for state in BatchState}
     return {"batch_dir": str(batch_dir), "scheduler": "slurm" if queue is not None else "files",
             "jobs": jobs, "counts": counts, "cases": cases,

@@ -211,9 +211,7 @@ def _run_study_case(spec: StudySpec, out: Path, row: DesignRow, tail: bool, bar:
     if tail:
         case, entry = out / TAIL_CASES / name, _failed_tail_entry(name)
     else:
-        case = out / "cases" / name
-        entry = {"design": name, "case": f"cases/{name}", "status": CaseEntryStatus.FAILED, "cd": None,
-                 "convergence_plot": None}
+        case, entry = out / "cases" / name, _failed_case_entry(name)
     try:
         (_write_study_tail if tail else _write_study_case)(spec, row, case)
         run_case(case, on_progress=_told(bar, f"{name} (tail)" if tail else name), pool=cores)
@@ -291,7 +289,14 @@ def _write_study_tail(spec: StudySpec, row: DesignRow, case: Path) -> None:
         write_stamp(stamp, {"inputs_sha256": digest})
 
 
+def _failed_case_entry(name: str) -> dict:
+    """A uniform-flow case's study entry before (or without) a result."""
+    return {"design": name, "case": f"cases/{name}", "status": CaseEntryStatus.FAILED, "cd": None,
+            "convergence_plot": None}
+
+
 def _failed_tail_entry(name: str) -> dict:
+    """A tail case's study entry before (or without) a result."""
     return {"design": name, "case": f"{TAIL_CASES}/{name}", "status": CaseEntryStatus.FAILED, "torque_Nm": None,
             "convergence_plot": None, "pictures": []}
 
@@ -386,9 +391,7 @@ def _slurm_cfd_stage(spec: StudySpec, built: tuple[DesignRow, ...], out: Path, s
             _write_study_case(spec, row, case)
             cases.append((row.name, case))
         except (AerotailError, OSError) as exc:
-            section["cases"].append({"design": row.name, "case": f"cases/{row.name}",
-                                     "status": CaseEntryStatus.FAILED, "cd": None, "convergence_plot": None,
-                                     "reason": f"{type(exc).__name__}: {exc}"})
+            section["cases"].append({**_failed_case_entry(row.name), "reason": f"{type(exc).__name__}: {exc}"})
     for row in built if spec.cfd.mode.tails else []:
         case = out / TAIL_CASES / row.name
         try:
