@@ -19,11 +19,10 @@ DURATIONS = Path(__file__).with_name("durations.json")
 def pytest_collection_modifyitems(session, config, items):
     """Order the test files longest first, each file's tests in their own order.
 
-    Run alone, the suite starts its longest files first.  Under ``-n`` with
-    ``--dist loadfile``, xdist hands out the files with the most tests
-    first unless given ``--no-loadscope-reorder`` (pyproject.toml says why
-    it is not).  A file the durations do not know yet goes first: it may be
-    long.
+    Run alone, the suite starts its longest files first; under ``-n`` with
+    ``--dist loadfile --no-loadscope-reorder`` (pyproject.toml), xdist hands
+    the files out in this order.  A file the durations do not know yet goes
+    first: it may be long.
     """
     try:
         seconds = json.loads(DURATIONS.read_text())
