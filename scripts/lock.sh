@@ -38,6 +38,8 @@ trap 'rm -rf "$scratch"' EXIT
 old="$scratch/old.txt"
 if [ -f "$lock" ]; then grep -E '^[A-Za-z0-9._-]+==' "$lock" | sed 's/ .*//' | sort > "$old"; else : > "$old"; fi
 
+# uv keeps the pins it finds in its output file unless told to upgrade them.
+if [ -f "$lock" ]; then cp "$lock" "$scratch/new.lock"; fi
 "$scratch/venv/bin/uv" pip compile pyproject.toml scripts/build-tools.in --extra test \
     --python-version 3.11 --python-platform x86_64-manylinux_2_28 \
     --generate-hashes --no-header --quiet ${mode[@]+"${mode[@]}"} -o "$scratch/new.lock"
