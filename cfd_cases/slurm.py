@@ -56,10 +56,9 @@ from dataclasses import asdict, dataclass, replace
 from enum import StrEnum
 from pathlib import Path
 
-from cfd_cases.records import (CASE_FILE, STATUS_FILE, BatchRecord, CaseState, CaseStatus, RotorRecord,
-                              read_case_record)
+from cfd_cases.records import CASE_FILE, BatchRecord, CaseState, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.rotor_results import any_case_result
-from cfd_cases.runner import inputs_hash
+from cfd_cases.slurm_states import ALIVE, BatchState, case_state, finished_from_inputs
 from cfd_cases.spec import N_PROCS_RANGE
 from geomtools.errors import AerotailError, InvalidDesign, MissingComponent
 from geomtools.atomic import atomic_write_text
@@ -88,34 +87,12 @@ __all__ = [
 BATCH_FILE = "batch.json"
 SCRIPT_FILE = "submit.sbatch"
 LOG_DIR = "slurm-logs"
-#: Slurm job states in which a task may still run or write its case's status.
-ALIVE = frozenset({"PENDING", "CONFIGURING", "RUNNING", "COMPLETING", "SUSPENDED", "REQUEUED",
-                   "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SIGNALING", "STAGE_OUT", "STOPPED"})
-#: Lines of a log shown for a failed case.
-LOG_TAIL_LINES = 12
-#: Ends of a task by a signal Slurm sent (scancel, the time limit, a
-#: preemption): its trap then records the stop in the case's status file.
-SLURM_STOPS = frozenset({"CANCELLED", "TIMEOUT", "PREEMPTED"})
-#: Seconds a stopped task's trap is given to record the stop, after the
-#: runner recorded its own interrupt.  Slurm reports the task ended as soon
-#: as it sends the signal, while the trap may still be writing; past this the
-#: runner's words are the case's reason.
-STOP_RECORD_GRACE_S = 30.0
 INSTALL_HINT = ("Slurm's commands are not installed: on Debian, `apt-get install slurm-client` "
                 "(or slurm-wlm for a whole single-node cluster; scripts/setup.sh installs it)")
 
 
 class SlurmError(AerotailError, RuntimeError):
     """A Slurm command refused or failed; the message quotes its error line."""
-
-
-class BatchState(StrEnum):
-    """Where a case of a batch is, from Slurm and its status file together."""
-
-    PENDING = "pending"
-    RUNNING = "running"
-    DONE = "done"
-    FAILED = "failed"
 
 
 # ---------------------------------------------------------------------------
@@ -265,18 +242,6 @@ def batch_cases(batch_dir) -> list[Path]:
     return [Path(c) for c in _read_batch(batch_dir).cases]
 
 
-def _finished(case: Path) -> bool:
-    """The case finished from its current inputs (the runner would skip it).
-
-    A case folder without ``case.json`` has not; a broken ``case.json`` or
-    ``status.json`` raises :class:`~geomtools.records.RecordFileError`.
-    """
-    if not (case / CASE_FILE).is_file():
-        return False
-    status = CaseStatus.from_record(case)
-    return status.state.finished and status.inputs_sha256 == inputs_hash(case)
-
-
 # ---------------------------------------------------------------------------
 # Slurm's commands
 
@@ -358,7 +323,7 @@ def plan_submission(batch_dir, cases: Sequence[Path], queue: dict[str, dict] | N
         task = latest.get(str(case))
         alive = (queue is not None and task is not None
                  and queue.get(f"{task[0]}_{task[1]}", {}).get("state") in ALIVE)
-        if _finished(case):
+        if finished_from_inputs(case):
             finished.append(case)
         elif alive:
             in_flight.append(case)
@@ -493,100 +458,6 @@ def submit(batch_dir, cases: Sequence[Path], options: BatchOptions, run_command:
 # Status and read-back
 
 
-def _tail(path: Path, lines: int = LOG_TAIL_LINES) -> list[str]:
-    if not path.is_file():
-        return []
-    with path.open("rb") as handle:
-        handle.seek(0, os.SEEK_END)
-        handle.seek(max(0, handle.tell() - 16384))
-        text = handle.read().decode(errors="replace")
-    return [line.rstrip() for line in text.splitlines() if line.strip()][-lines:]
-
-
-def _stop_unrecorded(case: Path, status: CaseStatus, slurm: dict | None) -> bool:
-    """Whether Slurm stopped the case's task, the runner recorded its interrupt
-    and the task's trap has not yet recorded the stop (within
-    :data:`STOP_RECORD_GRACE_S` of the runner's record)."""
-    if slurm is None or slurm["state"] not in SLURM_STOPS:
-        return False
-    if not (status.reason or "").startswith("interrupted by ") or (status.slurm or {}).get("signal"):
-        return False
-    try:
-        age_s = time.time() - (case / STATUS_FILE).stat().st_mtime
-    except OSError:
-        return False
-    return age_s < STOP_RECORD_GRACE_S
-
-
-def case_state(case: Path, task: tuple[str, int, str] | None, queue: dict | None, batch_dir: Path) -> dict:
-    """One case of a batch: its :class:`BatchState` and why.
-
-    ``task`` is the case's latest array task (job id, task index, Slurm log
-    relative to ``batch_dir``) or ``None``; ``queue`` is :func:`queue_states`.
-    """
-    status = CaseStatus.from_record(case)
-    file_state = status.state
-    key = f"{task[0]}_{task[1]}" if task else None
-    slurm = queue.get(key) if (queue is not None and key) else None
-    slurm_log = batch_dir / task[2] if task else None
-    entry = {"case": str(case), "name": case.name, "status": file_state, "step": status.step,
-             "slurm_task": key, "slurm_state": slurm["state"] if slurm else None,
-             "slurm_log": str(slurm_log) if slurm_log else None, "reason": None, "log": None, "log_tail": []}
-    gone = not (case / CASE_FILE).is_file()
-    if not gone:
-        entry["name"] = read_case_record(case).name
-    alive = slurm is not None and slurm["state"] in ALIVE
-    other_inputs = "finished from other inputs: the case changed since its run"
-    if gone and not alive:
-        entry["state"] = BatchState.FAILED
-        entry["reason"] = f"{case} holds no {CASE_FILE}: the case folder was moved or deleted"
-    elif _finished(case):
-        entry["state"] = BatchState.DONE
-    elif alive and slurm["state"] == "PENDING":
-        entry["state"] = BatchState.PENDING
-        entry["reason"] = f"queued in Slurm ({slurm['reason']})"
-    elif alive:
-        entry["state"] = BatchState.RUNNING
-    elif queue is None:
-        # No scheduler to ask: the status file is all there is.
-        entry["state"] = BatchState.PENDING if file_state.finished else BatchState(file_state)
-        if file_state.finished:
-            entry["reason"] = other_inputs
-        elif file_state is CaseState.RUNNING:
-            entry["reason"] = "by its status file; squeue does not answer, so whether its task lives is unknown"
-    elif file_state is CaseState.FAILED and _stop_unrecorded(case, status, slurm):
-        entry["state"] = BatchState.RUNNING
-        entry["reason"] = (f"stopping: Slurm ended task {key} ({slurm['state']}) and its trap has yet to "
-                           f"record the stop ({status.reason})")
-    elif file_state is CaseState.FAILED:
-        entry["state"] = BatchState.FAILED
-        entry["reason"] = status.reason
-    elif file_state is CaseState.RUNNING:
-        entry["state"] = BatchState.FAILED
-        lost = f"its Slurm task {key} is no longer alive ({slurm['state'] if slurm else 'unknown to Slurm'})"
-        entry["reason"] = (f"the status says running (step {status.step}) but {lost}" if key else
-                           "the status says running but no Slurm task of this batch runs it")
-    elif key is not None and file_state is CaseState.PENDING:
-        entry["state"] = BatchState.FAILED
-        entry["reason"] = (f"its Slurm task {key} ended ({slurm['state'] if slurm else 'unknown to Slurm'}) "
-                           "before the case started")
-    else:
-        entry["state"] = BatchState.PENDING
-        entry["reason"] = other_inputs if file_state.finished else "not submitted"
-    if entry["state"] is BatchState.FAILED:
-        entry["reason"] = entry["reason"] or status.reason
-        # The failed step's log; for a task lost while running, the log of the step it ran.
-        name = status.log or (f"log.{status.step}" if status.step else None)
-        log = case / name if name else None
-        if log is not None and log.is_file():
-            entry["log"] = str(log)
-            entry["log_tail"] = _tail(log)
-        elif slurm_log is not None:
-            entry["log"] = str(slurm_log)
-            entry["log_tail"] = _tail(slurm_log)
-    return entry
-
-
 def batch_status(batch_dir) -> dict:
     """Each case of a batch: pending, running, done or failed, from ``squeue``
     (``sacct`` where accounting is on) and the cases' status files.
@@ -669,7 +540,7 @@ def _mark(case: Path, event: TaskEvent, task: str | None, exit_status: int | Non
     status = CaseStatus.from_record(case)
     slurm = {"task": task, "node": os.uname().nodename}
     if event is TaskEvent.START:
-        if _finished(case):
+        if finished_from_inputs(case):
             return 0  # the runner will skip it; its results stay as they are
         CaseStatus(CaseState.RUNNING, step="starting", started=_now(), slurm=slurm).write(case)
         return 0

@@ -65,6 +65,10 @@ FilmKind.FIELD = "film"
 Arch.FIELD = "arch"
 
 
+#: Smallest and largest arch depth over half-width of a semi-cylinder film:
+#: from a third of a half circle's depth (a shallow arch still well above
+#: twice the film's thickness on the rig's frames) to one and a half.
+ARCH_DEPTH_RATIO_RANGE = (0.35, 1.5)
 #: Fewest and most facets of a half circle (arch) or rings of a dome a film may have.
 MIN_FILM_SEGMENTS = 8
 MAX_FILM_SEGMENTS = 512
@@ -85,6 +89,10 @@ class FilmDesign:
         Dome only; None for sqrt(A / pi).
     segments : int
         Facets of a half circle (arches) or rings of a dome.
+    arch_depth_ratio : float
+        Semi-cylinder only: the arch's depth over its half-width, 1 for a
+        half circle (the published films), below 1 a flatter and above 1 a
+        deeper half ellipse; from :data:`ARCH_DEPTH_RATIO_RANGE`.
     """
 
     kind: FilmKind
@@ -92,6 +100,7 @@ class FilmDesign:
     thickness_m: float = 0.001
     dome_depth_m: float | None = None
     segments: int = 48
+    arch_depth_ratio: float = 1.0
 
     def __post_init__(self):
         object.__setattr__(self, "kind", FilmKind.parse(self.kind))
@@ -104,6 +113,15 @@ class FilmDesign:
             require_positive("dome_depth_m", self.dome_depth_m, "dome depth", "m")
         object.__setattr__(self, "segments", require_count("segments", self.segments, "segments",
                                                            MIN_FILM_SEGMENTS, MAX_FILM_SEGMENTS))
+        ratio = require_positive("arch_depth_ratio", self.arch_depth_ratio, "arch depth ratio", "")
+        object.__setattr__(self, "arch_depth_ratio", ratio)
+        if ratio != 1.0 and self.kind is not FilmKind.SEMI_CYLINDER:
+            raise InvalidDesign("arch_depth_ratio", f"an arch depth ratio applies to a semi-cylinder film only, "
+                                                    f"not to a {self.kind.value} film (got {ratio:g})")
+        low, high = ARCH_DEPTH_RATIO_RANGE
+        if not low <= ratio <= high:
+            raise InvalidDesign("arch_depth_ratio", f"arch depth ratio must be from {low:g} to {high:g} "
+                                                    f"(depth over half-width), got {ratio:g}")
 
     def check_frame(self, frame: FrameDesign) -> None:
         """Cross-field rules between a film and the frame it covers."""
@@ -123,13 +141,22 @@ class FilmDesign:
                 self.dome_depth_m > frame.frame_length_m:
             raise InvalidDesign("dome_depth_m", f"dome depth {self.dome_depth_m * 1e3:.4g} mm is deeper than "
                                 f"the frame is long ({frame.frame_length_m * 1e3:.4g} mm)")
+        if self.kind is FilmKind.SEMI_CYLINDER:
+            half_width = frame.rim_m / 2 if self.arch is Arch.SHORT else frame.rib_m
+            if self.arch_depth_ratio * half_width <= 2 * self.thickness_m:
+                raise InvalidDesign("arch_depth_ratio", f"an arch {self.arch_depth_ratio * half_width * 1e3:.3g} mm "
+                                    f"deep (ratio {self.arch_depth_ratio:g} of its {half_width * 1e3:.3g} mm "
+                                    f"half-width) must exceed twice the film thickness {self.thickness_m * 1e3:.3g} mm")
         if self.kind is FilmKind.DOME and self.dome_depth_m is not None and self.dome_depth_m <= 2 * self.thickness_m:
             raise InvalidDesign("dome_depth_m", f"dome depth {self.dome_depth_m * 1e3:.3g} mm must exceed twice "
                                 f"the film thickness {self.thickness_m * 1e3:.3g} mm")
 
     def to_record(self) -> dict:
-        return {"kind": self.kind.value, "arch": self.arch.value if self.kind is FilmKind.SEMI_CYLINDER else None,
-                "thickness_m": self.thickness_m, "dome_depth_m": self.dome_depth_m, "segments": self.segments}
+        record = {"kind": self.kind.value, "arch": self.arch.value if self.kind is FilmKind.SEMI_CYLINDER else None,
+                  "thickness_m": self.thickness_m, "dome_depth_m": self.dome_depth_m, "segments": self.segments}
+        if self.arch_depth_ratio != 1.0:
+            record["arch_depth_ratio"] = self.arch_depth_ratio
+        return record
 
 
 def semi_cylinder_cup(length_m: float, diameter_m: float, thickness_m: float, segments: int,
@@ -175,8 +202,8 @@ def frame_cup(frame: FrameDesign, film: FilmDesign) -> Cup:
     if film.kind is FilmKind.SEMI_CYLINDER:
         a, b = frame.rib_m, frame.rim_m
         if film.arch is Arch.SHORT:
-            return semi_cylinder_cup(2 * a, b, film.thickness_m, film.segments)
-        cup = semi_cylinder_cup(b, 2 * a, film.thickness_m, film.segments)
+            return semi_cylinder_cup(2 * a, b, film.thickness_m, film.segments, depth_scale=film.arch_depth_ratio)
+        cup = semi_cylinder_cup(b, 2 * a, film.thickness_m, film.segments, depth_scale=film.arch_depth_ratio)
         turn = rotation_z(np.pi / 2)
         return Cup(outer=placed(cup.outer, turn, np.zeros(3), "long-arch film"),
                    inner=placed(cup.inner, turn, np.zeros(3), "long-arch film"),

@@ -119,6 +119,7 @@ __all__ = [
     "area_coefficients",
     "constraint_rows",
     "optimise_frames",
+    "rim_interval",
 ]
 
 #: Largest rib count a limit set may ask to enumerate.
@@ -449,6 +450,20 @@ def constraint_rows(n_ribs: int, limits: FrameLimits) -> list[tuple[str, float, 
         seen.add(key)
         kept.append((name, g, h))
     return kept
+
+
+def rim_interval(n_ribs: int, limits: FrameLimits) -> tuple[float, float] | None:
+    """The rim lengths ``(lowest, highest)`` in metres that every limit allows
+    a frame of ``n_ribs`` ribs, or ``None`` when none does.
+
+    Every rim in the interval is a frame the limits accept (the rows of
+    :func:`constraint_rows` are linear in the rim), so a search over frames
+    may take any point of it; the largest-area frame is one of them.
+    """
+    interval = _interval(constraint_rows(n_ribs, limits))
+    if interval.empty:
+        return None
+    return float(interval.lo), float(interval.hi)
 
 
 def _describe(name: str, limits: FrameLimits) -> str:

@@ -41,11 +41,12 @@ def _imported_modules(package: str) -> set[str]:
 
 
 @pytest.mark.parametrize("package, forbidden", [
-    ("geomtools", {"aerotail", "drag_inducers", "gears", "cfd_cases", "prints"}),
-    ("drag_inducers", {"aerotail", "cfd_cases", "prints"}),
-    ("gears", {"aerotail", "cfd_cases", "prints", "drag_inducers"}),
-    ("cfd_cases", {"aerotail"}),
-    ("prints", {"aerotail"}),
+    ("geomtools", {"aerotail", "drag_inducers", "gears", "cfd_cases", "prints", "design_search"}),
+    ("drag_inducers", {"aerotail", "cfd_cases", "prints", "design_search"}),
+    ("gears", {"aerotail", "cfd_cases", "prints", "drag_inducers", "design_search"}),
+    ("cfd_cases", {"aerotail", "design_search"}),
+    ("prints", {"aerotail", "design_search"}),
+    ("design_search", {"aerotail"}),
 ])
 def test_domain_packages_import_only_downwards(package, forbidden):
     imported = _imported_modules(package)
@@ -53,7 +54,7 @@ def test_domain_packages_import_only_downwards(package, forbidden):
 
 
 def test_every_module_imports():
-    for package in ("geomtools", "drag_inducers", "gears", "cfd_cases", "aerotail"):
+    for package in ("geomtools", "drag_inducers", "gears", "cfd_cases", "design_search", "aerotail"):
         for path in (ROOT / package).rglob("*.py"):
             module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
             if module.endswith("__main__"):

@@ -10,6 +10,7 @@ from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, progress
 from aerotail.cli._common import quantity_option
+from aerotail.cli.di_search import search_command
 from aerotail.cli.di_torque import frame_options, torque_command
 from drag_inducers.budget import required_speed_m_per_s
 from drag_inducers.build import (
@@ -66,6 +67,7 @@ def di_group():
 
 
 di_group.add_command(torque_command)
+di_group.add_command(search_command)
 
 
 #: The film shell thickness, an option of both a T-frame DI and a catalogue shape.

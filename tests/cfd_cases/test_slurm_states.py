@@ -12,7 +12,7 @@ import time
 import pytest
 
 from cfd_cases.records import STATUS_FILE, CaseState, CaseStatus
-from cfd_cases.slurm import STOP_RECORD_GRACE_S, BatchState, case_state
+from cfd_cases.slurm_states import STOP_RECORD_GRACE_S, BatchState, case_state
 from cfd_cases.spec import CfdCaseSpec, preset
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set

@@ -1,0 +1,171 @@
+"""``aerotail di search``: the drag inducer that makes the most torque on the spinning tail.
+
+A thin layer over :mod:`design_search`: it reads the options, opens (or
+resumes) the search in ``--out``, runs the trials, and prints the best.
+Run the same command on the same folder again to carry on, or with a larger
+``--trials`` to go further.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+import click
+
+from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors, emit, fail, json_option, progress,
+                                  quantity_option)
+from aerotail.cli.cfd_options import parse_settings
+from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, evaluate, open_search
+from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace
+from design_search.optimiser import Sampler, SearchError
+from design_search.outputs import write_outputs
+from drag_inducers.rig import PUBLISHED_LIMITS
+from geomtools.cores import machine_cores
+from geomtools.units import UnitError, parse_quantity
+
+__all__ = ["search_command"]
+
+FIELD_TO_OPTION = {"frame_length_m": "--frame-length", "max_width_m": "--max-width", "max_reach_m": "--max-reach",
+                   "omega_rad_per_s": "--omega", "screen": "--screen", "preset": "--preset", "out": "--out",
+                   "limits": "the limits", **{name: f"--set {name}" for name in VARIABLES}}
+#: How ``--set`` reads each variable's numbers: (quantity kind, default unit) or int/float.
+_NUMBER = {"n_ribs": int, "rim_m": ("length", "mm"), "dome_depth_ratio": float, "arch_depth_ratio": float}
+_SET_HELP = ("A variable's range or choices, NAME=LOW:HIGH or NAME=A,B (n_ribs=2:5, rim_m=5mm:20mm, "
+             "dome_depth_ratio=0.8:1.2, film=dome,flat, arch=short, style=2), or a mesh number of the tail "
+             "cases as for cfd tail-case (max_iterations=400). Variables: " + ", ".join(VARIABLES) + ".")
+
+
+def _number(name: str, text: str, item: str):
+    kind = _NUMBER[name]
+    try:
+        if kind is int:
+            return int(text)
+        if kind is float:
+            return float(text)
+        return parse_quantity(text, *kind)
+    except (ValueError, UnitError) as exc:
+        fail("--set", item, f"{name} takes {'whole numbers' if kind is int else 'numbers'} LOW:HIGH ({exc})")
+
+
+def _split_settings(settings) -> tuple[dict, dict, dict]:
+    """``--set`` items as (choices, ranges, mesh overrides)."""
+    choices, ranges, mesh = {}, {}, []
+    for item in settings:
+        name, sep, text = item.partition("=")
+        name = name.strip().replace("-", "_")
+        if not sep or not name:
+            fail("--set", item, "expected NAME=LOW:HIGH, NAME=A,B or NAME=VALUE")
+        if name in CHOICES:
+            values = [v.strip() for v in text.split(",") if v.strip()]
+            if name == "style":
+                try:
+                    values = [int(v) for v in values]
+                except ValueError:
+                    fail("--set", item, "style takes 1, 2 or 1,2")
+            choices[name] = tuple(values)
+        elif name in DEFAULT_RANGES:
+            low, colon, high = text.partition(":")
+            if not colon:
+                high = low  # one value: the variable held there
+            ranges[name] = (_number(name, low.strip(), item), _number(name, high.strip(), item))
+        else:
+            mesh.append(item)
+    return choices, ranges, parse_settings(mesh)
+
+
+@click.command("search")
+@click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
+              help="Search folder: new, empty, or this search's own folder (to resume it).")
+@click.option("--trials", type=click.IntRange(1, 10000), default=40, show_default=True,
+              help="Budget: trials that finish (complete, pruned or failed for a reason of their own); "
+                   "interrupted trials run again and are not counted.")
+@click.option("--set", "settings", multiple=True, metavar="NAME=RANGE", help=_SET_HELP)
+@quantity_option("--frame-length", "frame_length_m", kind="length", unit="cm", positive=True, default=None,
+                 help=f"Frame centre-line length (default {PUBLISHED_LIMITS.frame_length_m * 100:g} cm).")
+@quantity_option("--max-width", "max_width_m", kind="length", unit="cm", positive=True, default=None,
+                 help=f"Largest frame width (default {PUBLISHED_LIMITS.max_width_m * 100:g} cm).")
+@quantity_option("--max-reach", "max_reach_m", kind="length", unit="cm", positive=True, default=None,
+                 help=f"Largest frame reach (default {PUBLISHED_LIMITS.max_reach_m * 100:g} cm).")
+@quantity_option("--omega", "omega_rad_per_s", kind="angular_speed", unit="rad/s", default="150rad/s",
+                 show_default=True, help="The tail's spin at the operating point.")
+@click.option("--fidelity", type=click.Choice([str(f) for f in Fidelity]), default="cfd", show_default=True,
+              help="cfd: each trial's tail case decides; model: the mass-averaged-velocity torque with the "
+                   "catalogue C_d (instant, blind to the film's depth).")
+@click.option("--preset", default="ci", show_default=True, help="Mesh preset of the tail cases: ci, standard or accurate.")
+@click.option("--screen", type=click.Choice([str(s) for s in Screen]), default="none", show_default=True,
+              help="model: prune the trials whose model torque is in the lower half before their tail case runs.")
+@click.option("--objectives", type=click.Choice(["torque", "torque,mass"]), default="torque", show_default=True,
+              help="torque,mass also minimises the DI pair's mass (a Pareto front).")
+@click.option("--sampler", type=click.Choice([str(s) for s in Sampler]), default=None,
+              help="Optuna's sampler (default: tpe with one objective, nsga2 with two; gp needs PyTorch).")
+@click.option("--seed", type=int, default=None, help="The sampler's seed.")
+@click.option("--jobs", type=click.IntRange(1, 256), default=None,
+              help="Trials at once, each on one core (default: the machine's cores).")
+@click.option("--storage", default=None, metavar="URL",
+              help="A database URL (sqlite:///FILE, postgresql://...) in place of the journal in --out.")
+@click.option("--no-a2", "no_a2", is_flag=True, help="Do not run the rig's a.2 as the first trial (the reference).")
+@click.option("--overwrite", is_flag=True, help="Start the search in --out afresh (its trials are removed).")
+@json_option
+def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_reach_m, omega_rad_per_s, fidelity,
+                   preset, screen, objectives, sampler, seed, jobs, storage, no_a2, overwrite, json_out):
+    """Search the drag inducer's design space for the most torque on the spinning tail (Optuna, CFD in the loop)."""
+    choices, ranges, mesh = _split_settings(settings)
+    given = {k: v for k, v in (("frame_length_m", frame_length_m), ("max_width_m", max_width_m),
+                               ("max_reach_m", max_reach_m)) if v is not None}
+    with design_errors({**FIELD_TO_OPTION, **{k: f"--set {k}" for k in mesh}}):
+        limits = dataclasses.replace(PUBLISHED_LIMITS, **given)
+        space = DISpace(limits=limits, choices={**CHOICES, **choices}, ranges={**DEFAULT_RANGES, **ranges})
+        search = DISearch(space=space, fidelity=fidelity, preset=preset, settings=mesh,
+                          omega_rad_per_s=omega_rad_per_s, screen=screen, mass=objectives == "torque,mass",
+                          sampler=sampler, seed=seed, start_from_a2=not no_a2)
+    out = claim_out(out_dir, SEARCH_OUTPUT, overwrite=overwrite)
+    try:
+        found = open_search(search, out, storage=storage)
+    except SearchError as exc:
+        fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
+    workers = jobs or (1 if fidelity == "model" else machine_cores())
+    log = ItemLog(json_out)
+    lock = threading.Lock()
+    with progress(json_out) as bar:
+        task = bar.add_task(f"search: {found.counted()} of {trials} trials", total=trials, completed=found.counted())
+
+        def done(trial) -> None:
+            attrs = trial.user_attrs
+            with lock:
+                write_outputs(search, found, trials, out, pictures=False)
+                counted = found.counted()
+            bar.update(task, completed=counted, description=f"search: {counted} of {trials} trials")
+            log(_trial_line(trial, attrs))
+
+        try:
+            found.run(trials, lambda trial: evaluate(search, out, trial), jobs=workers, on_done=done)
+        finally:
+            with lock:
+                record = write_outputs(search, found, trials, out, pictures=True)
+    emit(_summary(record, out), json_out, title=f"search {out}")
+
+
+def _trial_line(trial, attrs: dict) -> str:
+    state = trial.state.name.lower()
+    what = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in trial.params.items())
+    if trial.values:
+        result = f"{trial.values[0] * 1e3:.3f} mN m"
+        band = attrs.get("torque_uncertainty_Nm")
+        if band:
+            result += f" +- {band * 1e3:.3f}"
+    else:
+        result = attrs.get("reason") or ("pruned at the screen" if state == "pruned" else state)
+    seconds = attrs.get("seconds")
+    return f"trial {trial.number} {state}: {result} ({what})" + (f", {seconds:.0f} s" if seconds else "")
+
+
+def _summary(record: dict, out) -> dict:
+    best = record.get("best") or {}
+    reference = record.get("reference_a2") or {}
+    return {"search": str(out), "trials": record["trials"], "counted": record["counted"], "budget": record["budget"],
+            "best_trial": best.get("trial"), "best_torque_Nm": record.get("best_torque_Nm"),
+            "best_torque_uncertainty_Nm": best.get("torque_uncertainty_Nm"), "best_fidelity": record.get("best_fidelity"),
+            "best_params": best.get("params"), "a2_torque_Nm": reference.get("torque_Nm"),
+            "gain_over_a2": record.get("gain_over_a2"), "best_folder": record.get("best_folder"),
+            "pictures": record.get("pictures")}
