@@ -32,7 +32,7 @@ def _csv(rows: list[dict]) -> str:
     writer = csv.DictWriter(buffer, fieldnames=["trial", *VARIABLES, *RESULT_COLUMNS], lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: ("" if v is None else (f"{v:.6g}" if isinstance(v, float) else v)) for k, v in row.items()})
+        writer.writerow({k: ("" if v is None else (f"{v:.10g}" if isinstance(v, float) else v)) for k, v in row.items()})
     return buffer.getvalue()
 
 
