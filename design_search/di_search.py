@@ -62,7 +62,7 @@ TRIALS_DIR = "trials"
 #: What a search folder holds (:mod:`geomtools.outdir`): it is resumed, not
 #: staged, so the trials of a killed search stay where they are.
 SEARCH_OUTPUT = OutputKind("search folder", ("search.journal", "search.json"),
-                           (TRIALS_DIR, "best", ".best.tmp", "pictures", "trials.csv", "search.json",
+                           (TRIALS_DIR, "best", ".best.tmp", "pictures", "confirm", "trials.csv", "search.json",
                             "search.journal", "search.journal.lock", "search.lock"))
 
 

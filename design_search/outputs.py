@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 from pathlib import Path
 
@@ -20,7 +21,11 @@ from design_search.optimiser import Search, TrialRecord
 from geomtools.atomic import atomic_write_text
 from geomtools.records import write_record
 
-__all__ = ["PICTURES", "search_record", "write_outputs", "write_pictures"]
+__all__ = ["CONFIRMATION_FILE", "PICTURES", "read_confirmation", "search_record", "write_confirmation",
+           "write_outputs", "write_pictures"]
+
+#: The confirmation of the best design (:mod:`design_search.confirm`).
+CONFIRMATION_FILE = "confirm/confirmation.json"
 
 #: The pictures of a search, in ``pictures/``.
 PICTURES = {"history": "history.png", "importance": "importance.png", "pareto": "pareto.png",
@@ -57,8 +62,26 @@ def _importance(found: Search) -> dict | None:
         return None
 
 
+def read_confirmation(out: Path, best: TrialRecord | None) -> dict | None:
+    """The confirmation of the current best (``confirm/confirmation.json``), or None.
+
+    A confirmation of another trial (the best has changed since) is not the
+    best's: None.
+    """
+    path = out / CONFIRMATION_FILE
+    if best is None or not path.is_file():
+        return None
+    record = json.loads(path.read_text())
+    return record if record.get("best_trial") == best.number else None
+
+
+def write_confirmation(out: Path, record: dict) -> None:
+    (out / CONFIRMATION_FILE).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / CONFIRMATION_FILE, json.dumps(record, indent=1, allow_nan=False))
+
+
 def search_record(search: DISearch, found: Search, budget: int, records: list[TrialRecord],
-                  pictures: dict) -> dict:
+                  pictures: dict, out: Path) -> dict:
     """The contents of ``search.json``."""
     counts: dict[str, int] = {}
     for r in records:
@@ -71,6 +94,7 @@ def search_record(search: DISearch, found: Search, budget: int, records: list[Tr
     front = []
     if len(found.directions) > 1:
         front = sorted(t.number for t in found.study.best_trials)
+    confirmation = read_confirmation(out, best)
     return {"schema": SEARCH_SCHEMA.tag, "signature": found.signature, "budget": budget,
             "counted": sum(1 for r in records if r.counted), "trials": counts,
             "storage": found.storage_url or "search.journal", "objectives": list(search.objectives),
@@ -78,7 +102,8 @@ def search_record(search: DISearch, found: Search, budget: int, records: list[Tr
             "best_fidelity": best.attrs.get("fidelity") if best else None,
             "reference_a2": _summary(reference), "gain_over_a2": gain, "pareto_trials": front,
             "importance": _importance(found), "pictures": pictures,
-            "best_folder": "best" if best is not None and best.attrs.get("folder") else None}
+            "best_folder": "best" if best is not None and best.attrs.get("folder") else None,
+            "confirmation": confirmation}
 
 
 def write_outputs(search: DISearch, found: Search, budget: int, out: Path, pictures: bool = True) -> dict:
@@ -87,7 +112,7 @@ def write_outputs(search: DISearch, found: Search, budget: int, out: Path, pictu
     atomic_write_text(out / "trials.csv", _csv(trial_table(records)))
     copy_best(out, best_trial(records))
     drawn = write_pictures(search, found, records, out) if pictures else {}
-    record = search_record(search, found, budget, records, drawn)
+    record = search_record(search, found, budget, records, drawn, out)
     write_record(out / "search.json", SEARCH_SCHEMA, record)
     return record
 

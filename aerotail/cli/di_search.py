@@ -16,10 +16,11 @@ import click
 from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors, emit, fail, json_option, progress,
                                   quantity_option)
 from aerotail.cli.cfd_options import parse_settings
-from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, evaluate, open_search
+from design_search.confirm import confirm
+from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, best_trial, evaluate, open_search
 from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace
 from design_search.optimiser import Sampler, SearchError
-from design_search.outputs import write_outputs
+from design_search.outputs import write_confirmation, write_outputs
 from drag_inducers.rig import PUBLISHED_LIMITS
 from geomtools.cores import machine_cores
 from geomtools.units import UnitError, parse_quantity
@@ -105,10 +106,13 @@ def _split_settings(settings) -> tuple[dict, dict, dict]:
 @click.option("--storage", default=None, metavar="URL",
               help="A database URL (sqlite:///FILE, postgresql://...) in place of the journal in --out.")
 @click.option("--no-a2", "no_a2", is_flag=True, help="Do not run the rig's a.2 as the first trial (the reference).")
+@click.option("--confirm/--no-confirm", default=True, show_default=True,
+              help="With --fidelity cfd: run the best design and a.2 again on a mesh 1.5 times finer and with the "
+                   "other turbulence model, and claim a gain only where it exceeds the summed bands in all three.")
 @click.option("--overwrite", is_flag=True, help="Start the search in --out afresh (its trials are removed).")
 @json_option
 def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_reach_m, omega_rad_per_s, fidelity,
-                   preset, screen, objectives, sampler, seed, jobs, storage, no_a2, overwrite, json_out):
+                   preset, screen, objectives, sampler, seed, jobs, storage, no_a2, confirm, overwrite, json_out):
     """Search the drag inducer's design space for the most torque on the spinning tail (Optuna, CFD in the loop)."""
     choices, ranges, mesh = _split_settings(settings)
     given = {k: v for k, v in (("frame_length_m", frame_length_m), ("max_width_m", max_width_m),
@@ -143,7 +147,34 @@ def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_r
         finally:
             with lock:
                 record = write_outputs(search, found, trials, out, pictures=True)
+        if confirm and search.fidelity is Fidelity.CFD and record.get("confirmation") is None:
+            confirmation = _confirm(search, found, out, workers, log, bar)
+            if confirmation is not None:
+                write_confirmation(out, confirmation)
+                record = write_outputs(search, found, trials, out, pictures=True)
     emit(_summary(record, out), json_out, title=f"search {out}")
+
+
+def _confirm(search, found, out, workers, log, bar) -> dict | None:
+    """The best and a.2 on the finer mesh and with the other model (:mod:`design_search.confirm`)."""
+    records = found.records()
+    best = best_trial(records)
+    a2 = next((r for r in records if r.attrs.get("reference") == "a.2" and r.status == "complete"), None)
+    if best is None or a2 is None:
+        log("confirmation skipped: " + ("no complete trial" if best is None else "a.2 has no complete trial"))
+        return None
+    if best.number == a2.number:
+        log("confirmation skipped: the best trial is a.2 itself")
+        return {"best_trial": best.number, "a2_trial": a2.number, "claimed": False,
+                "skipped": "the best trial is a.2 itself: no gain to confirm"}
+    task = bar.add_task("confirming the best against a.2", total=4)
+
+    def done(case, outcome) -> None:
+        bar.advance(task)
+        log(f"confirm {case.parent.name} {case.name}: {outcome.status}"
+            + (f" ({outcome.reason})" if outcome.reason else ""))
+
+    return confirm(search, out, best, a2, jobs=workers, on_done=done)
 
 
 def _trial_line(trial, attrs: dict) -> str:
@@ -168,4 +199,4 @@ def _summary(record: dict, out) -> dict:
             "best_torque_uncertainty_Nm": best.get("torque_uncertainty_Nm"), "best_fidelity": record.get("best_fidelity"),
             "best_params": best.get("params"), "a2_torque_Nm": reference.get("torque_Nm"),
             "gain_over_a2": record.get("gain_over_a2"), "best_folder": record.get("best_folder"),
-            "pictures": record.get("pictures")}
+            "gain_claimed": (record.get("confirmation") or {}).get("claimed"), "pictures": record.get("pictures")}

@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 from optuna.trial import FixedTrial
 
+from cfd_cases.rotor_results import rotor_result
 from cfd_cases.runner import openfoam_available
 from cli_helpers import ROOT, run, run_error
+from design_search.confirm import confirm
 from design_search.di_search import DISearch, evaluate, open_search
 from design_search.di_space import DISpace
 from geomtools.errors import InvalidDesign
@@ -180,3 +182,24 @@ def test_a_cfd_search_killed_mid_trial_resumes_to_the_budget(tmp_path):
     assert (best / "design.json").is_file() and (best / "rotor.stl").is_file()
     assert (best / "tail-case" / "case.json").is_file()
     assert not processes_in(out)
+
+    # The confirmation of one complete trial against a.2 (trial 0), as the
+    # command runs it for a best that is not a.2 itself.
+    search = DISearch(settings={k: float(v) if "." in v else int(v) for k, v in
+                                (item.split("=") for item in TINY[1::2])}, seed=5)
+    found = open_search(search, out)
+    records = {r.number: r for r in found.records()}
+    other = next(r for r in records.values() if r.status == "complete" and r.number != 0)
+    record = confirm(search, out, other, records[0], jobs=2)
+    assert set(record["set_ups"]) == {"search", "finer", "other model"}
+    finer, model = record["set_ups"]["finer"], record["set_ups"]["other model"]
+    assert finer["mesh"]["base_cells_per_length"] == pytest.approx(1.8)
+    assert model["mesh"]["turbulence_model"] == "realizableKE"
+    for entry in (finer, model):
+        for label in ("best", "a.2"):
+            assert entry[label]["status"] in ("converged", "not_converged"), entry[label]
+            assert entry[label]["torque_Nm"] > 0
+        assert entry["gain_Nm"] == pytest.approx(entry["best"]["torque_Nm"] - entry["a.2"]["torque_Nm"])
+        assert entry["beyond_bands"] == (entry["gain_Nm"] > entry["bands_Nm"])
+    assert finer["best"]["cells"] > 1.5 * rotor_result(out / other.attrs["folder"] / "tail-case")["cells"]
+    assert record["claimed"] == all(e["beyond_bands"] for e in record["set_ups"].values())
