@@ -80,6 +80,7 @@ __all__ = [
     "plan_submission",
     "queue_states",
     "require_slurm",
+    "sbatch",
     "submit",
     "write_script",
 ]
@@ -388,6 +389,23 @@ def write_script(batch_dir, cases: Sequence[Path], options: BatchOptions, run_co
     return script
 
 
+def sbatch(script: Path) -> str:
+    """Submit ``script`` with ``sbatch``; the job id.
+
+    Raises
+    ------
+    SlurmError
+        When ``sbatch`` refuses (quoting its error line) or answers no job id.
+    """
+    done = _run(["sbatch", "--parsable", str(script)])
+    if done.returncode != 0:
+        raise SlurmError(f"sbatch refused {script}: {_first_error_line(done)}")
+    job_id = done.stdout.strip().split(";")[0]
+    if not job_id.isdigit():
+        raise SlurmError(f"sbatch answered {done.stdout.strip()!r}, not a job id")
+    return job_id
+
+
 def submit(batch_dir, cases: Sequence[Path], options: BatchOptions, run_command: Sequence[str],
            dry_run: bool = False) -> dict:
     """Submit the cases of ``cases`` that need a run as one job array.
@@ -440,12 +458,7 @@ def submit(batch_dir, cases: Sequence[Path], options: BatchOptions, run_command:
     if dry_run:
         return result
     (batch_dir / LOG_DIR).mkdir(exist_ok=True)
-    done = _run(["sbatch", "--parsable", str(script)])
-    if done.returncode != 0:
-        raise SlurmError(f"sbatch refused {script}: {_first_error_line(done)}")
-    job_id = done.stdout.strip().split(";")[0]
-    if not job_id.isdigit():
-        raise SlurmError(f"sbatch answered {done.stdout.strip()!r}, not a job id")
+    job_id = sbatch(script)
     submission = {"job_id": job_id, "submitted": _now(), "script": SCRIPT_FILE, "options": asdict(options),
                   "run_command": list(run_command), "cases": [str(c) for c in plan.submit],
                   "log_pattern": f"{LOG_DIR}/%A_%a.out"}

@@ -21,8 +21,11 @@ from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, b
 from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace
 from design_search.optimiser import Sampler, SearchError
 from design_search.outputs import write_confirmation, write_outputs
+from design_search.slurm_workers import MAX_WORKERS, submit_workers
+from cfd_cases.slurm import TIME_FORMS, BatchOptions, SlurmError, parse_time_limit
 from drag_inducers.rig import PUBLISHED_LIMITS
 from geomtools.cores import machine_cores
+from geomtools.errors import MissingComponent
 from geomtools.units import UnitError, parse_quantity
 
 __all__ = ["search_command"]
@@ -109,10 +112,19 @@ def _split_settings(settings) -> tuple[dict, dict, dict]:
 @click.option("--confirm/--no-confirm", default=True, show_default=True,
               help="With --fidelity cfd: run the best design and a.2 again on a mesh 1.5 times finer and with the "
                    "other turbulence model, and claim a gain only where it exceeds the summed bands in all three.")
+@click.option("--executor", type=click.Choice(["local", "slurm"]), default="local", show_default=True,
+              help="slurm: submit --workers search workers as a job array that shares the storage, and return; "
+                   "run the command again without it to read back (and confirm) what they did.")
+@click.option("--workers", type=click.IntRange(1, MAX_WORKERS), default=2, show_default=True,
+              help="With --executor slurm: array tasks, each running one trial at a time.")
+@click.option("--partition", default=None, help="With --executor slurm: the Slurm partition.")
+@click.option("--time-limit", "time_limit", default="1-00:00:00", show_default=True,
+              help="With --executor slurm: each worker's wall-time limit (" + TIME_FORMS + ").")
 @click.option("--overwrite", is_flag=True, help="Start the search in --out afresh (its trials are removed).")
 @json_option
 def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_reach_m, omega_rad_per_s, fidelity,
-                   preset, screen, objectives, sampler, seed, jobs, storage, no_a2, confirm, overwrite, json_out):
+                   preset, screen, objectives, sampler, seed, jobs, storage, no_a2, confirm, executor, workers,
+                   partition, time_limit, overwrite, json_out):
     """Search the drag inducer's design space for the most torque on the spinning tail (Optuna, CFD in the loop)."""
     choices, ranges, mesh = _split_settings(settings)
     given = {k: v for k, v in (("frame_length_m", frame_length_m), ("max_width_m", max_width_m),
@@ -128,6 +140,25 @@ def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_r
         found = open_search(search, out, storage=storage)
     except SearchError as exc:
         fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
+    if executor == "slurm":
+        command = ["-m", "aerotail.cli", "di", "search", "--out", str(out.resolve()), "--trials", str(trials),
+                   "--jobs", "1", "--no-confirm", "--fidelity", fidelity, "--preset", preset, "--screen", screen,
+                   "--objectives", objectives, "--omega", f"{omega_rad_per_s!r}rad/s",
+                   *[part for item in settings for part in ("--set", item)],
+                   *[part for key, value in given.items() for part in (FIELD_TO_OPTION[key], f"{value!r}m")],
+                   *(["--sampler", sampler] if sampler else []), *(["--seed", str(seed)] if seed is not None else []),
+                   *(["--storage", storage] if storage else []), *(["--no-a2"] if no_a2 else [])]
+        with design_errors({"time_limit_s": "--time-limit", "partition": "--partition", "workers": "--workers"}):
+            options = BatchOptions(time_limit_s=parse_time_limit(time_limit), partition=partition,
+                                   job_name="aerotail-search")
+        try:
+            submitted = submit_workers(out, command, workers, options)
+        except (MissingComponent, SlurmError) as exc:
+            fail("--executor", "slurm", str(exc))
+        emit({"search": str(out), **submitted, "counted": found.counted(), "budget": trials,
+              "next": "when the workers have ended: the same command without --executor slurm"}, json_out,
+             title=f"search {out} on Slurm")
+        return
     workers = jobs or (1 if fidelity == "model" else machine_cores())
     log = ItemLog(json_out)
     lock = threading.Lock()

@@ -23,15 +23,10 @@ from design_search.di_search import DISearch, evaluate, open_search
 from design_search.di_space import DISpace
 from geomtools.errors import InvalidDesign
 from process_table import processes_in
+from search_cases import TINY, tiny_settings
 
 _available, _note = openfoam_available(1)
 needs_openfoam = pytest.mark.skipif(not _available and not os.environ.get("CI"), reason=_note)
-
-#: The smallest tail case that still meshes, solves and reports a torque
-#: (about 7 s a trial here): what the search's mechanics need, not a
-#: converged torque.
-TINY = ["--set", "base_cells_per_length=1.2", "--set", "surface_level=2", "--set", "wake_level=2",
-        "--set", "max_iterations=40", "--set", "cd_rule_start=20", "--set", "cd_window=10"]
 
 #: The grid's space: two films, three rib counts, both styles; the rim in
 #: 21 steps.  The model's torque does not see the dome's depth, held at 1.
@@ -185,8 +180,7 @@ def test_a_cfd_search_killed_mid_trial_resumes_to_the_budget(tmp_path):
 
     # The confirmation of one complete trial against a.2 (trial 0), as the
     # command runs it for a best that is not a.2 itself.
-    search = DISearch(settings={k: float(v) if "." in v else int(v) for k, v in
-                                (item.split("=") for item in TINY[1::2])}, seed=5)
+    search = DISearch(settings=tiny_settings(), seed=5)
     found = open_search(search, out)
     records = {r.number: r for r in found.records()}
     other = next(r for r in records.values() if r.status == "complete" and r.number != 0)
