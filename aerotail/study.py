@@ -13,7 +13,10 @@ A study (:mod:`aerotail.studyfile`) runs these stages into one folder:
    tail cases' CFD torque beside them (or ranking, by ``tau_cfd``);
 5. the gear pair and its checks (``gears/``);
 6. the print parts and their slicer checks (``prints/manifest.json``);
-7. ``study.json`` and the report (``report.html``, ``report.md``).
+7. with a ``[search]`` table, the design search of the drag inducer and its
+   confirmation (``search/``, :mod:`aerotail.stages.search`), last: it uses
+   every core;
+8. ``study.json`` and the report (``report.html``, ``report.md``).
 
 The gear pair and the prints run alongside the CFD (:mod:`aerotail.stages.graph`),
 and the CFD cases side by side on the machine's cores
@@ -42,6 +45,7 @@ from aerotail.stages.gears import gear_stage
 from aerotail.stages.graph import run_stages
 from aerotail.stages.prints import prints_stage
 from aerotail.stages.ranking import rank_stage
+from aerotail.stages.search import search_stage
 from aerotail.study_spec import StudySpec
 from geomtools.cores import CpuMeter
 from geomtools.outdir import OutputKind, claim_folder
@@ -65,6 +69,7 @@ STAGES = (
     Stage("ranking", "ranking", rank_stage, needs=("designs", "cfd")),
     Stage("gears", "gears", gear_stage, alongside=True, after=("designs",)),
     Stage("prints", "prints", prints_stage, needs=("designs", "gears"), alongside=True),
+    Stage("search", "design search", search_stage),
 )
 
 #: The sections of ``study.json``, each an object.
@@ -76,7 +81,7 @@ STUDY_SECTIONS = ("study", "frame_optimisation", "cfd", "ranking", "gears", "pri
 STUDY_OUTPUT = OutputKind(
     "study folder", ("study.json", "frame_optimisation.json"),
     ("study.json", "frame_optimisation.json", "report.html", "report.md", "ranking.csv",
-     "ranking.json", "ranking.png", "designs", "cases", "tail-cases", "gears", "prints"))
+     "ranking.json", "ranking.png", "designs", "cases", "tail-cases", "gears", "prints", "search"))
 
 
 def run_study(spec: StudySpec, out_dir, preview: bool = True, progress: StudyProgress | None = None) -> dict:

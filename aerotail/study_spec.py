@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
+from design_search.di_search import DISearch
 from geomtools.units import UnitError, parse_quantity
 from drag_inducers.optimise import FrameLimits
 from drag_inducers.ranking.rows import DEFAULT_METRIC
@@ -25,7 +26,7 @@ from geomtools.errors import InvalidDesign
 from geomtools.materials import Material, get_material
 
 __all__ = ["LIMIT_FIELDS", "CfdMode", "CfdSettings", "DesignEntry", "Executor", "GearSettings", "Operating",
-           "PrintSettings", "StudySpec", "limits_record"]
+           "PrintSettings", "SearchSettings", "StudySpec", "limits_record"]
 
 #: The fields of :class:`~drag_inducers.optimise.FrameLimits` a study file sets.
 LIMIT_FIELDS = ("frame_length_m", "max_width_m", "max_reach_m", "min_rim_m", "max_ribs")
@@ -189,6 +190,18 @@ class PrintSettings:
 
 
 @dataclass(frozen=True)
+class SearchSettings:
+    """The study's design search of the drag inducer (``[search]``, ``aerotail di search``)."""
+
+    search: DISearch
+    trials: int = 40
+    confirm: bool = True
+
+    def to_record(self) -> dict:
+        return {"trials": self.trials, "confirm": self.confirm, "search": self.search.signature()}
+
+
+@dataclass(frozen=True)
 class StudySpec:
     """A whole study, checked (see :mod:`aerotail.studyfile` for the file format)."""
 
@@ -202,6 +215,7 @@ class StudySpec:
     measured_Nm: tuple[tuple[str, float], ...]
     gears: GearSettings | None
     prints: PrintSettings
+    search: SearchSettings | None = None
     raw: dict = field(repr=False, default_factory=dict)
 
     def to_record(self) -> dict:
@@ -217,4 +231,5 @@ class StudySpec:
             "measured_torques_Nm": dict(self.measured_Nm),
             "gears": None if self.gears is None else self.gears.to_record(),
             "prints": self.prints.to_record(),
+            "search": None if self.search is None else self.search.to_record(),
         }

@@ -69,6 +69,17 @@ that a misspelt key never silently falls back to a default::
     material = "pla"              # pla, petg, abs or tough-2000 (any case)
     slice = true
     pinion = { teeth = 12, module = "1.5mm", rack_teeth = 20 }   # optional
+
+    [search]                      # a CFD-in-the-loop search of the DI (aerotail di search),
+    trials = 40                   # under [limits], at [operating] omega; in search/
+    fidelity = "cfd"              # "cfd" (tail cases) or "model" (instant, catalogue C_d)
+    preset = "ci"                 # the tail cases' mesh (default: [cfd] preset)
+    set = { max_iterations = 600 }
+    vary = { n_ribs = "2:5", rim_m = "5mm:20mm", film = ["dome", "flat"], style = [2] }
+    objectives = "torque"         # or "torque,mass" (a Pareto front)
+    screen = "none"               # "model": prune the lower half by the model torque
+    seed = 1
+    confirm = true                # the best against a.2, finer and with the other model
 """
 
 from __future__ import annotations
@@ -81,7 +92,10 @@ from pathlib import Path
 from typing import Any
 
 from aerotail.study_spec import (CfdMode, CfdSettings, DesignEntry, Executor, GearSettings, Operating,
-                                 PrintSettings, StudySpec)
+                                 PrintSettings, SearchSettings, StudySpec)
+from design_search.di_search import DISearch, Fidelity, Screen
+from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace, read_variable
+from design_search.optimiser import Sampler
 from geomtools.units import KINDS, UnitError, parse_quantity
 from cfd_cases.slurm import TIME_LIMIT_RANGE_S, format_time_limit
 from cfd_cases.spec import preset as make_preset
@@ -492,10 +506,50 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
                            pinion_module_m=None if pinion is None else pinion[1],
                            rack_teeth=None if pinion is None else pinion[2])
     prints_reader.done()
+    search = _search(top.table_of("search"), limits, operating, preset) if "search" in top.table else None
     top.done()
     return StudySpec(name=name, source=source, limits=limits, rig_designs=rig,
                      designs=tuple(designs), operating=operating, cfd=cfd,
-                     measured_Nm=tuple(measured), gears=gears, prints=prints, raw=dict(data))
+                     measured_Nm=tuple(measured), gears=gears, prints=prints, search=search, raw=dict(data))
+
+
+def _search(reader: _Reader, limits: FrameLimits, operating: Operating, cfd_preset: str) -> SearchSettings | None:
+    """``[search]``: the design search of the drag inducer (``aerotail di search``'s options)."""
+    run = reader.flag("run", True)
+    trials = reader.integer("trials", 40, low=1, high=10_000)
+    fidelity = reader.text("fidelity", "cfd", tuple(f.value for f in Fidelity))
+    preset = reader.text("preset", cfd_preset, ("ci", "standard", "accurate"))
+    screen = reader.text("screen", "none", tuple(s.value for s in Screen))
+    objectives = reader.text("objectives", "torque", ("torque", "torque,mass"))
+    sampler = reader.text("sampler", None, tuple(s.value for s in Sampler), allow_none=True)
+    seed = reader.take("seed", None)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise reader.error(f"expected a whole number, got {_shown(seed)}", "seed")
+    confirm = reader.flag("confirm", True)
+    a2 = reader.flag("a2", True)
+    raw_set = reader.take("set", {})
+    if not isinstance(raw_set, dict) or any(isinstance(v, bool) or not isinstance(v, (int, float, str))
+                                            for v in raw_set.values()):
+        raise reader.error(f"expected a table of preset numbers, got {_shown(raw_set)}", "set")
+    raw_vary = reader.take("vary", {})
+    if not isinstance(raw_vary, dict):
+        raise reader.error(f"expected a table of variable = \"LOW:HIGH\" or [choices], got {_shown(raw_vary)}",
+                           "vary")
+    choices, ranges = {}, {}
+    try:
+        for key, value in raw_vary.items():
+            kind, values = read_variable(key, value)
+            (choices if kind == "choices" else ranges)[key] = values
+        space = DISpace(limits=limits, choices={**CHOICES, **choices}, ranges={**DEFAULT_RANGES, **ranges},
+                        tail_radius_m=operating.tail_radius_m)
+        search = DISearch(space=space, fidelity=fidelity, preset=preset, settings=dict(raw_set),
+                          omega_rad_per_s=operating.omega_rad_per_s, screen=screen,
+                          mass=objectives == "torque,mass", sampler=sampler, seed=seed, start_from_a2=a2)
+    except InvalidDesign as exc:
+        raise reader.error(str(exc), "vary" if exc.field in VARIABLES or exc.field == "limits" else "set") \
+            from None
+    reader.done()
+    return SearchSettings(search=search, trials=trials, confirm=confirm) if run else None
 
 
 def load_study(path) -> StudySpec:

@@ -34,7 +34,7 @@ from drag_inducers.build import build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
 from geomtools.cores import side_by_side
 
-__all__ = ["CONFIRM_DIR", "FINER_RATIO", "OTHER_MODEL", "confirm", "set_ups"]
+__all__ = ["CONFIRM_DIR", "FINER_RATIO", "OTHER_MODEL", "confirm", "confirm_search", "set_ups"]
 
 CONFIRM_DIR = "confirm"
 #: Cell-size ratio of the finer level (:func:`cfd_cases.mesh_study.level_cases`'s default).
@@ -116,3 +116,26 @@ def confirm(search: DISearch, out: Path, best: TrialRecord, a2: TrialRecord, job
         entry.update(_verdict(entry["best"], entry["a.2"]))
     record["claimed"] = all(entry["beyond_bands"] for entry in record["set_ups"].values())
     return record
+
+
+def confirm_search(search: DISearch, found, out: Path, jobs: int = 1, on_done=None, say=None) -> dict | None:
+    """Confirm a finished search's best against its a.2 trial (:func:`confirm`), or say why not.
+
+    Returns the record (a skipped one when the best is a.2 itself), or None
+    when there is nothing to confirm (no complete best, no complete a.2);
+    ``say(text)`` is told why it skipped.
+    """
+    records = found.records()
+    complete = [r for r in records if r.status == "complete" and r.values]
+    best = max(complete, key=lambda r: r.values[0]) if complete else None
+    a2 = next((r for r in complete if r.attrs.get("reference") == "a.2"), None)
+    if best is None or a2 is None:
+        if say is not None:
+            say("confirmation skipped: " + ("no complete trial" if best is None else "a.2 has no complete trial"))
+        return None
+    if best.number == a2.number:
+        if say is not None:
+            say("confirmation skipped: the best trial is a.2 itself")
+        return {"best_trial": best.number, "a2_trial": a2.number, "claimed": False,
+                "skipped": "the best trial is a.2 itself: no gain to confirm"}
+    return confirm(search, out, best, a2, jobs=jobs, on_done=on_done)

@@ -44,6 +44,7 @@ from drag_inducers.build import build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
 from drag_inducers.rig import CATALOGUE_CD, RIG_OMEGA_RAD_PER_S
 from drag_inducers.ranking.torque import tail_torques
+from geomtools.cores import CorePool
 from geomtools.errors import InvalidDesign
 from geomtools.outdir import OutputKind
 from geomtools.records import Schema
@@ -165,8 +166,11 @@ def _derived(design) -> dict:
             "frontal_area_m2": design.frame.frontal_area_m2}
 
 
-def evaluate(search: DISearch, folder: Path, trial: optuna.Trial) -> TrialOutcome:
-    """One trial: draw, build, screen, measure (see the module notes)."""
+def evaluate(search: DISearch, folder: Path, trial: optuna.Trial, pool: CorePool | None = None) -> TrialOutcome:
+    """One trial: draw, build, screen, measure (see the module notes).
+
+    ``pool``: the cores shared with other work; the tail case waits for one.
+    """
     design = search.space.suggest(trial)
     attrs = _derived(design)
     for key, value in attrs.items():
@@ -191,7 +195,7 @@ def evaluate(search: DISearch, folder: Path, trial: optuna.Trial) -> TrialOutcom
     options = {"name": f"trial-{trial.number:04d}", "omega_rad_per_s": search.omega_rad_per_s, "mesh": search.mesh(),
                "preset_name": search.preset, "n_procs": 1}
     case = write_tail_case(record, options, trial_dir / "tail-case", overwrite=True)
-    outcome = run_case(case, n_procs=1)
+    outcome = run_case(case, n_procs=1, pool=pool)
     attrs.update(folder=f"{TRIALS_DIR}/{trial.number:04d}", case_status=str(outcome.status),
                  fidelity=f"cfd ({search.preset})")
     if outcome.status is CaseState.FAILED:

@@ -41,8 +41,9 @@ from drag_inducers.parts import TailDesign
 from drag_inducers.rig import PUBLISHED_LIMITS, RIG_TAIL_RADIUS_M
 from geomtools.errors import InvalidDesign
 from geomtools.materials import get_material
+from geomtools.units import UnitError, parse_quantity
 
-__all__ = ["CHOICES", "DEFAULT_RANGES", "DISpace", "SECTION_DIAMETER_M", "VARIABLES", "a2_params"]
+__all__ = ["CHOICES", "DEFAULT_RANGES", "DISpace", "SECTION_DIAMETER_M", "VARIABLES", "a2_params", "read_variable"]
 
 #: The frame's round section, metres (the rig's 2 mm).
 SECTION_DIAMETER_M = 0.002
@@ -247,3 +248,46 @@ def a2_params(space: DISpace) -> dict | None:
         return None
     fraction = 0.0 if rims[1] == rims[0] else (best.rim_m - rims[0]) / (rims[1] - rims[0])
     return {"film": "semi-cylinder", "arch": "short", "arch_depth_ratio": 1.0, "rim_fraction": fraction, "style": 2}
+
+
+def read_variable(name: str, value, length_unit: str = "m") -> tuple[str, tuple]:
+    """A variable's allowed values as a user writes them: ``("choices", values)`` or ``("range", (low, high))``.
+
+    Choices are a list or comma-separated text (``"dome,flat"``, styles as
+    numbers); a range is ``"LOW:HIGH"`` (or one value, held there), a rim
+    with a unit (``"5mm:20mm"``; a bare number in ``length_unit``).
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``name``: an unknown variable, or values that do not read.
+    """
+    if name in CHOICES:
+        items = value if isinstance(value, (list, tuple)) else [v for v in str(value).split(",")]
+        items = [v.strip() if isinstance(v, str) else v for v in items]
+        items = [v for v in items if v != ""]
+        if name == "style":
+            try:
+                items = [int(v) for v in items]
+            except (TypeError, ValueError):
+                raise InvalidDesign(name, f"style takes 1, 2 or both, got {value!r}") from None
+        return "choices", tuple(items)
+    if name not in DEFAULT_RANGES:
+        raise InvalidDesign(name, f"{name!r} is no variable of the search; variables: {', '.join(VARIABLES)}")
+    text = str(value)
+    low, colon, high = text.partition(":")
+    if not colon:
+        high = low
+
+    def number(part: str):
+        try:
+            if name == "n_ribs":
+                return int(part)
+            if name == "rim_m":
+                return parse_quantity(part, "length", length_unit)
+            return float(part)
+        except (ValueError, UnitError) as exc:
+            raise InvalidDesign(name, f"{name} takes {'whole numbers' if name == 'n_ribs' else 'numbers'} "
+                                      f"LOW:HIGH, got {text!r} ({exc})") from None
+
+    return "range", (number(low.strip()), number(high.strip()))

@@ -24,6 +24,9 @@ from geomtools.records import write_record
 __all__ = ["CONFIRMATION_FILE", "PICTURES", "read_confirmation", "search_record", "write_confirmation",
            "write_outputs", "write_pictures"]
 
+#: Complete trials before the variables' importance is estimated: fewer
+#: give fANOVA's forest too little to split on.
+IMPORTANCE_FROM = 10
 #: The confirmation of the best design (:mod:`design_search.confirm`).
 CONFIRMATION_FILE = "confirm/confirmation.json"
 
@@ -53,7 +56,7 @@ def _summary(row: TrialRecord | None) -> dict | None:
 
 def _importance(found: Search) -> dict | None:
     complete = [t for t in found.trials() if t.state is optuna.trial.TrialState.COMPLETE]
-    if len(complete) < 4:
+    if len(complete) < IMPORTANCE_FROM:
         return None
     try:
         return {k: float(v) for k, v in optuna.importance.get_param_importances(found.study, target=(

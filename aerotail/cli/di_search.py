@@ -16,9 +16,9 @@ import click
 from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors, emit, fail, json_option, progress,
                                   quantity_option)
 from aerotail.cli.cfd_options import parse_settings
-from design_search.confirm import confirm
-from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, best_trial, evaluate, open_search
-from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace
+from design_search.confirm import confirm_search
+from design_search.di_search import SEARCH_OUTPUT, DISearch, Fidelity, Screen, evaluate, open_search
+from design_search.di_space import CHOICES, DEFAULT_RANGES, VARIABLES, DISpace, read_variable
 from design_search.optimiser import Sampler, SearchError
 from design_search.outputs import write_confirmation, write_outputs
 from design_search.slurm_workers import MAX_WORKERS, submit_workers
@@ -26,30 +26,15 @@ from cfd_cases.slurm import TIME_FORMS, BatchOptions, SlurmError, parse_time_lim
 from drag_inducers.rig import PUBLISHED_LIMITS
 from geomtools.cores import machine_cores
 from geomtools.errors import MissingComponent
-from geomtools.units import UnitError, parse_quantity
 
 __all__ = ["search_command"]
 
 FIELD_TO_OPTION = {"frame_length_m": "--frame-length", "max_width_m": "--max-width", "max_reach_m": "--max-reach",
                    "omega_rad_per_s": "--omega", "screen": "--screen", "preset": "--preset", "out": "--out",
                    "limits": "the limits", **{name: f"--set {name}" for name in VARIABLES}}
-#: How ``--set`` reads each variable's numbers: (quantity kind, default unit) or int/float.
-_NUMBER = {"n_ribs": int, "rim_m": ("length", "mm"), "dome_depth_ratio": float, "arch_depth_ratio": float}
 _SET_HELP = ("A variable's range or choices, NAME=LOW:HIGH or NAME=A,B (n_ribs=2:5, rim_m=5mm:20mm, "
              "dome_depth_ratio=0.8:1.2, film=dome,flat, arch=short, style=2), or a mesh number of the tail "
              "cases as for cfd tail-case (max_iterations=400). Variables: " + ", ".join(VARIABLES) + ".")
-
-
-def _number(name: str, text: str, item: str):
-    kind = _NUMBER[name]
-    try:
-        if kind is int:
-            return int(text)
-        if kind is float:
-            return float(text)
-        return parse_quantity(text, *kind)
-    except (ValueError, UnitError) as exc:
-        fail("--set", item, f"{name} takes {'whole numbers' if kind is int else 'numbers'} LOW:HIGH ({exc})")
 
 
 def _split_settings(settings) -> tuple[dict, dict, dict]:
@@ -60,19 +45,10 @@ def _split_settings(settings) -> tuple[dict, dict, dict]:
         name = name.strip().replace("-", "_")
         if not sep or not name:
             fail("--set", item, "expected NAME=LOW:HIGH, NAME=A,B or NAME=VALUE")
-        if name in CHOICES:
-            values = [v.strip() for v in text.split(",") if v.strip()]
-            if name == "style":
-                try:
-                    values = [int(v) for v in values]
-                except ValueError:
-                    fail("--set", item, "style takes 1, 2 or 1,2")
-            choices[name] = tuple(values)
-        elif name in DEFAULT_RANGES:
-            low, colon, high = text.partition(":")
-            if not colon:
-                high = low  # one value: the variable held there
-            ranges[name] = (_number(name, low.strip(), item), _number(name, high.strip(), item))
+        if name in VARIABLES:
+            with design_errors({name: f"--set {name}"}):
+                kind, values = read_variable(name, text, length_unit="mm")
+            (choices if kind == "choices" else ranges)[name] = values
         else:
             mesh.append(item)
     return choices, ranges, parse_settings(mesh)
@@ -188,16 +164,6 @@ def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_r
 
 def _confirm(search, found, out, workers, log, bar) -> dict | None:
     """The best and a.2 on the finer mesh and with the other model (:mod:`design_search.confirm`)."""
-    records = found.records()
-    best = best_trial(records)
-    a2 = next((r for r in records if r.attrs.get("reference") == "a.2" and r.status == "complete"), None)
-    if best is None or a2 is None:
-        log("confirmation skipped: " + ("no complete trial" if best is None else "a.2 has no complete trial"))
-        return None
-    if best.number == a2.number:
-        log("confirmation skipped: the best trial is a.2 itself")
-        return {"best_trial": best.number, "a2_trial": a2.number, "claimed": False,
-                "skipped": "the best trial is a.2 itself: no gain to confirm"}
     task = bar.add_task("confirming the best against a.2", total=4)
 
     def done(case, outcome) -> None:
@@ -205,7 +171,7 @@ def _confirm(search, found, out, workers, log, bar) -> dict | None:
         log(f"confirm {case.parent.name} {case.name}: {outcome.status}"
             + (f" ({outcome.reason})" if outcome.reason else ""))
 
-    return confirm(search, out, best, a2, jobs=workers, on_done=done)
+    return confirm_search(search, found, out, jobs=workers, on_done=done, say=log)
 
 
 def _trial_line(trial, attrs: dict) -> str:

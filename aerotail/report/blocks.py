@@ -15,6 +15,7 @@ SECTIONS = (
     ("cfd", "CFD"),
     ("ranking", "Ranking"),
     ("comparison", "Comparison with the published ranking"),
+    ("search", "Design search"),
     ("gears", "Gear pair"),
     ("prints", "Slicer figures"),
     ("warnings", "Warnings"),

@@ -75,7 +75,7 @@ def test_the_model_optimum_of_the_search_is_the_grids_within_its_resolution(tmp_
     (["--set", "film=cone"], "--set film: film may be semi-cylinder, dome, flat; got 'cone'"),
     (["--set", "film="], "--set film: film needs at least one of semi-cylinder, dome, flat"),
     (["--set", "dome_depth_ratio=0.1:1"], "dome_depth_ratio range 0.1:1 must lie within 0.25:3"),
-    (["--set", "rim_m=2cm:zz"], "--set 'rim_m=2cm:zz': rim_m takes numbers LOW:HIGH"),
+    (["--set", "rim_m=2cm:zz"], "--set rim_m: rim_m takes numbers LOW:HIGH, got '2cm:zz'"),
     (["--max-width", "5mm"], "no design meets n_ribs 2:8"),
     (["--set", "n_ribs=3:4", "--set", "film=semi-cylinder"], "no design meets n_ribs 3:4, films semi-cylinder"),
     (["--set", "no_such=1"], "--set no_such"),

@@ -19,6 +19,7 @@ from aerotail.report.sections.gears import gears_section
 from aerotail.report.sections.inputs import inputs_section
 from aerotail.report.sections.prints import prints_section
 from aerotail.report.sections.ranking import ranking_section
+from aerotail.report.sections.search import search_section
 from aerotail.report.sections.summary import summary_section
 from aerotail.report.sections.timing import timing_section
 from aerotail.report.sections.warnings import warnings_section
@@ -46,6 +47,7 @@ def report_blocks(summary: dict, out_dir) -> list[Block]:
         "cfd": lambda: cfd_section(summary, files),
         "ranking": lambda: ranking_section(summary, files),
         "comparison": lambda: comparison_section(summary),
+        "search": lambda: search_section(summary, files),
         "gears": lambda: gears_section(summary, files),
         "prints": lambda: prints_section(summary, files),
         "warnings": lambda: warnings_section(summary, files),
