@@ -267,6 +267,8 @@ def copy_best(out: Path, best: TrialRecord | None) -> Path | None:
     shutil.copytree(source / "design", staging)
     if (source / "tail-case").is_dir():
         shutil.copytree(source / "tail-case", staging / "tail-case", symlinks=True)
+    if (source / "preview.png").is_file():  # drawn for the search's pictures
+        shutil.copy2(source / "preview.png", staging / "preview.png")
     shutil.rmtree(target, ignore_errors=True)
     staging.rename(target)
     return target

@@ -47,6 +47,9 @@ __all__ = ["CHOICES", "DEFAULT_RANGES", "DISpace", "SECTION_DIAMETER_M", "VARIAB
 
 #: The frame's round section, metres (the rig's 2 mm).
 SECTION_DIAMETER_M = 0.002
+#: Room beyond the socket a style-1 tail keeps between two rim tips, metres:
+#: the rim interval's end is a solver's point, not an exact one.
+STYLE1_MARGIN_M = 1e-5
 
 #: The choice variables and every value each may take.
 CHOICES = {
@@ -151,9 +154,19 @@ class DISpace:
 
     # ------------------------------------------------------------ the frames
 
-    def rim_range(self, n_ribs: int) -> tuple[float, float] | None:
-        """The rims, metres, both the limits and the asked range allow for ``n_ribs``; None for none."""
-        allowed = rim_interval(n_ribs, self.limits)
+    def rim_range(self, n_ribs: int, style: int = 2) -> tuple[float, float] | None:
+        """The rims, metres, both the limits and the asked range allow for ``n_ribs`` in ``style``; None for none.
+
+        Style 1 runs the tail's socket between two rim tips (more than two
+        ribs): the tips must leave the socket room (``TailDesign.check_frame``),
+        which shortens the longest rim.
+        """
+        limits = self.limits
+        if int(style) == 1 and n_ribs > 2:
+            tail = TailDesign(tail_radius_m=self.tail_radius_m)
+            need = SECTION_DIAMETER_M + 2 * tail.socket_outer_radius_m + STYLE1_MARGIN_M
+            limits = replace(limits, min_tip_gap_m=max(limits.min_tip_gap_m, need))
+        allowed = rim_interval(n_ribs, limits)
         if allowed is None:
             return None
         low, high = allowed
@@ -167,9 +180,11 @@ class DISpace:
         return tuple(f for f in self.choices["film"] if f != "semi-cylinder" or n_ribs == 2)
 
     def rib_counts(self) -> tuple[int, ...]:
-        """The rib counts in range with an allowed rim and an allowed film."""
+        """The rib counts in range with an allowed rim (in some allowed style) and an allowed film."""
         low, high = self.ranges["n_ribs"]
-        return tuple(n for n in range(low, high + 1) if self.rim_range(n) is not None and self.films_for(n))
+        return tuple(n for n in range(low, high + 1)
+                     if any(self.rim_range(n, style) is not None for style in self.choices["style"])
+                     and self.films_for(n))
 
     def _no_design(self) -> str:
         low, high = self.ranges["n_ribs"]
@@ -209,12 +224,12 @@ class DISpace:
             if n_ribs not in counts:
                 raise InvalidDesign("n_ribs", f"{n_ribs} ribs leave no rim within the limits")
             film_design = None
-        rims = self.rim_range(n_ribs)
+        style = trial.suggest_categorical("style", list(self.choices["style"]))
+        rims = self.rim_range(n_ribs, style)
         if rims is None:
-            raise InvalidDesign("n_ribs", f"{n_ribs} ribs leave no rim within the limits")
+            raise InvalidDesign("style", f"{n_ribs} ribs in style {style} leave no rim within the limits")
         fraction = trial.suggest_float("rim_fraction", 0.0, 1.0)
         rim = rims[0] + fraction * (rims[1] - rims[0])
-        style = trial.suggest_categorical("style", list(self.choices["style"]))
         frame = FrameDesign(n_ribs=n_ribs, rim_m=rim, frame_length_m=self.limits.frame_length_m,
                             section_diameter_m=SECTION_DIAMETER_M)
         if film == "dome":
@@ -239,7 +254,7 @@ def a2_params(space: DISpace) -> dict | None:
     if "semi-cylinder" not in space.choices["film"] or "short" not in space.choices["arch"] \
             or 2 not in space.choices["style"]:
         return None
-    rims = space.rim_range(2)
+    rims = space.rim_range(2, 2)
     low, high = space.ranges["arch_depth_ratio"]
     if rims is None or not low <= 1.0 <= high:
         return None

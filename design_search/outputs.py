@@ -113,8 +113,8 @@ def write_outputs(search: DISearch, found: Search, budget: int, out: Path, pictu
     """Rewrite ``trials.csv``, ``search.json`` (and ``best/`` and the pictures); the record."""
     records = found.records()
     atomic_write_text(out / "trials.csv", _csv(trial_table(records)))
-    copy_best(out, best_trial(records))
     drawn = write_pictures(search, found, records, out) if pictures else {}
+    copy_best(out, best_trial(records))
     record = search_record(search, found, budget, records, drawn, out)
     write_record(out / "search.json", SEARCH_SCHEMA, record)
     return record
