@@ -61,9 +61,9 @@ def from_folder(folder: Path) -> dict:
     starts, ends = [], []
     for line in (folder / "search.journal").read_text().splitlines():
         record = json.loads(line)
-        if "datetime_start" in record:
+        if record.get("datetime_start"):
             starts.append(record["datetime_start"])
-        if "datetime_complete" in record:
+        if record.get("datetime_complete"):
             ends.append(record["datetime_complete"])
     from datetime import datetime
     span = (datetime.fromisoformat(max(ends)) - datetime.fromisoformat(min(starts))).total_seconds()
