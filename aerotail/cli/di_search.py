@@ -159,7 +159,35 @@ def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_r
             if confirmation is not None:
                 write_confirmation(out, confirmation)
                 record = write_outputs(search, found, trials, out, pictures=True)
-    emit(_summary(record, out), json_out, title=f"search {out}")
+    emit(_summary(record, out), json_out, render=_render)
+
+
+def _render(console, summary: dict) -> None:
+    """The search's result for a person: the best beside a.2, the trials, the folder."""
+    from rich.table import Table
+
+    def mN(value) -> str:
+        return "-" if value is None else f"{value * 1e3:.3f}"
+
+    table = Table(title=f"design search {summary['search']}")
+    table.add_column("")
+    table.add_column("value", justify="right")
+    counts = ", ".join(f"{n} {state}" for state, n in sorted(summary["trials"].items()))
+    table.add_row("trials", f"{summary['counted']} of {summary['budget']} counted ({counts})")
+    band = summary.get("best_torque_uncertainty_Nm")
+    table.add_row("best", f"trial {summary['best_trial']}: {mN(summary['best_torque_Nm'])}"
+                  + (f" +- {mN(band)}" if band is not None else "") + f" mN m ({summary.get('best_fidelity')})")
+    params = summary.get("best_params") or {}
+    table.add_row("best design", ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}"
+                                           for k, v in params.items()) or "-")
+    table.add_row("a.2", f"{mN(summary.get('a2_torque_Nm'))} mN m")
+    gain = summary.get("gain_over_a2")
+    table.add_row("gain over a.2", "-" if gain is None else f"{gain * 100:+.1f} %")
+    claimed = summary.get("gain_claimed")
+    table.add_row("gain confirmed", "not confirmed" if claimed is None else
+                  ("yes: beyond the bands, finer and with the other model" if claimed else "no"))
+    table.add_row("best design's files", str(summary.get("best_folder") or "-"))
+    console.print(table)
 
 
 def _confirm(search, found, out, workers, log, bar) -> dict | None:
