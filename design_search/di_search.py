@@ -60,6 +60,8 @@ FILM_SHEET_KG_PER_M2 = 50e-6 * 1380.0
 #: Trials the pruner lets through before it judges a screen.
 SCREEN_STARTUP = 4
 TRIALS_DIR = "trials"
+#: The file in ``best/`` naming the trial it is a copy of.
+BEST_MARKER = "trial.txt"
 #: What a search folder holds (:mod:`geomtools.outdir`): it is resumed, not
 #: staged, so the trials of a killed search stay where they are.
 SEARCH_OUTPUT = OutputKind("search folder", ("search.journal", "search.json"),
@@ -262,6 +264,10 @@ def copy_best(out: Path, best: TrialRecord | None) -> Path | None:
         return None
     source = out / best.attrs["folder"]
     target = out / "best"
+    marker = target / BEST_MARKER
+    if marker.is_file() and marker.read_text().strip() == str(best.number) and \
+            ((target / "preview.png").is_file() or not (source / "preview.png").is_file()):
+        return target  # already this trial's, preview and all
     staging = out / ".best.tmp"
     shutil.rmtree(staging, ignore_errors=True)
     shutil.copytree(source / "design", staging)
@@ -269,6 +275,7 @@ def copy_best(out: Path, best: TrialRecord | None) -> Path | None:
         shutil.copytree(source / "tail-case", staging / "tail-case", symlinks=True)
     if (source / "preview.png").is_file():  # drawn for the search's pictures
         shutil.copy2(source / "preview.png", staging / "preview.png")
+    (staging / BEST_MARKER).write_text(f"{best.number}\n")
     shutil.rmtree(target, ignore_errors=True)
     staging.rename(target)
     return target
