@@ -2,6 +2,7 @@
 
 Run: .venv/bin/python benchmarks/bench_search.py [--trials 30] [--cfd-trials 4] [--jobs 2] [--out DIR]
      .venv/bin/python benchmarks/bench_search.py --from SEARCH_DIR
+     .venv/bin/python benchmarks/bench_search.py --screens SEARCH_DIR [--jobs 2]
 
 Runs, each in a fresh folder and through the real command:
 
@@ -19,6 +20,11 @@ say): its trials an hour from the first trial's start to the last one's end
 in the journal, and, over its complete trials, the Spearman rank correlation
 of the model torque each trial also recorded with its CFD torque, the
 measure by which the model screen (``--screen model``) is chosen or not.
+With ``--screens DIR``, also runs the coarse screen's tail case
+(``--screen coarse``) of every complete trial's design and prints both
+screens' rank correlations with the search's CFD torque, whether a screen
+keeping the upper half would keep the CFD's best, and the coarse case's
+time against the trials'.
 """
 
 from __future__ import annotations
@@ -80,6 +86,40 @@ def from_folder(folder: Path) -> dict:
             "best_kept_by_a_half_screen": bool(best is not None and best in set(kept.tolist()))}
 
 
+def screens(folder: Path, jobs: int) -> None:
+    """Both screens of a finished search's designs against its CFD (see the module notes)."""
+    from design_search.di_search import DISearch, coarse_mesh, run_tail_case
+    from drag_inducers.design_record import DesignRecord
+    from geomtools.cores import side_by_side
+
+    record = json.loads((folder / "search.json").read_text())
+    signature = record["signature"]
+    search = DISearch(preset=signature["preset"], omega_rad_per_s=signature["omega_rad_per_s"])
+    rows = [r for r in csv.DictReader((folder / "trials.csv").open()) if r["status"] == "complete" and r["folder"]]
+    mesh = coarse_mesh(search.mesh())
+
+    def coarse(row):
+        t0 = time.monotonic()
+        design = DesignRecord.from_record(folder / row["folder"] / "design" / "design.json")
+        torque = run_tail_case(search, design, folder / row["folder"] / "screen-check", mesh, f"screen-{row['trial']}")
+        return torque, time.monotonic() - t0
+
+    results = side_by_side(rows, coarse, jobs)
+    kept = [(r, t) for r, (t, _) in zip(rows, results) if t is not None]
+    cfd = np.array([float(r["torque_Nm"]) for r, _ in kept])
+    best = int(np.argmax(cfd))
+    for name, values in (("model", np.array([float(r["model_torque_Nm"]) for r, _ in kept])),
+                         ("coarse", np.array([t for _, t in kept]))):
+        rho, p = spearmanr(values, cfd)
+        upper = set(np.argsort(-values)[: max(1, len(values) // 2)].tolist())
+        print(f"{name:>6} screen: Spearman {rho:+.3f} (p {p:.2g}) over {len(kept)} designs; the upper half by it "
+              f"{'keeps' if best in upper else 'drops'} the CFD's best (trial {kept[best][0]['trial']})")
+    seconds = [s_ for _, s_ in results]
+    trial_seconds = [float(r["seconds"]) for r in rows]
+    print(f"coarse case: median {statistics.median(seconds):.1f} s against the trials' {statistics.median(trial_seconds):.1f} s "
+          f"({len(rows) - len(kept)} failed)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=30, help="trials of the model search")
@@ -88,7 +128,11 @@ def main() -> None:
     parser.add_argument("--skip-ci", action="store_true")
     parser.add_argument("--out", type=Path, default=None, help="keep the searches here")
     parser.add_argument("--from", dest="source", type=Path, default=None, help="read a finished search")
+    parser.add_argument("--screens", type=Path, default=None, help="measure both screens on a finished search")
     args = parser.parse_args()
+    if args.screens is not None:
+        screens(args.screens, args.jobs)
+        return
     if args.source is not None:
         figures = from_folder(args.source)
         print(f"search {args.source}: {figures['trials']} trials ({figures['counted']} counted) in "

@@ -12,9 +12,11 @@ construction), and measures it at the search's fidelity:
   film's depth does, which is why it screens and does not decide).
 
 With ``screen = "model"`` a ``cfd`` trial first reports its model torque
-(step 0) and Optuna's percentile pruner stops the trials whose screen falls
-in the lower half of those already measured; they are kept as ``pruned``
-with their screen value.  With a second objective, ``mass``, the search
+(step 0), with ``screen = "coarse"`` the torque of a coarse tail case
+(:data:`COARSE_SCREEN`), and Optuna's percentile pruner stops the trials
+whose screen falls in the lower half of those already measured; they are
+kept as ``pruned`` with their screen value.  Which screen pays is measured
+by ``benchmarks/bench_search.py --screens`` (README, di search).  With a second objective, ``mass``, the search
 also minimises the printed mass of the DI pair (frames and films) and keeps
 a Pareto front.
 
@@ -27,7 +29,7 @@ from __future__ import annotations
 
 import math
 import shutil
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 
@@ -50,7 +52,7 @@ from geomtools.outdir import OutputKind
 from geomtools.records import Schema
 
 __all__ = ["FILM_SHEET_KG_PER_M2", "RESULT_COLUMNS", "SEARCH_OUTPUT", "SEARCH_SCHEMA", "DISearch", "Fidelity",
-           "Screen", "best_trial", "copy_best", "evaluate", "open_search", "pair_mass_kg", "trial_table"]
+           "Screen", "best_trial", "coarse_mesh", "copy_best", "evaluate", "open_search", "pair_mass_kg", "run_tail_case", "trial_table"]
 
 SEARCH_SCHEMA = Schema("aerotail-search", 1)
 #: Areal mass of the film, kg/m^2: a 50 um heat-shrink PVC sheet at
@@ -77,6 +79,33 @@ class Fidelity(StrEnum):
 class Screen(StrEnum):
     NONE = "none"
     MODEL = "model"
+    COARSE = "coarse"
+
+
+#: The coarse tail case of ``screen = "coarse"``: the search's mesh with
+#: cells 1 / 0.6 times larger, one refinement level less at the body and the
+#: wake, and at most 150 iterations (the window 25 from iteration 100), about
+#: a tenth of a ci tail case's time.
+COARSE_SCREEN = {"base_factor": 0.6, "levels_less": 1, "max_iterations": 150, "cd_rule_start": 100,
+                 "cd_window": 25}
+
+
+#: The rotating zone's reach past the rotor, in D, of a tail case (``cfd tail-case --zone-gap``).
+DEFAULT_ZONE_GAP = 0.5
+#: The coarsest refinement level of a screen: the rotating zone needs two
+#: wake cells past the rotor's ends, which its default gap gives from level 2.
+MIN_SCREEN_LEVEL = 2
+
+
+def coarse_mesh(mesh):
+    """The screen's mesh made from the search's (:data:`COARSE_SCREEN`)."""
+    c = COARSE_SCREEN
+    return replace(mesh, base_cells_per_length=mesh.base_cells_per_length * c["base_factor"],
+                   surface_level=max(MIN_SCREEN_LEVEL, mesh.surface_level - c["levels_less"]),
+                   wake_level=max(MIN_SCREEN_LEVEL, mesh.wake_level - c["levels_less"]),
+                   max_iterations=min(mesh.max_iterations, c["max_iterations"]),
+                   cd_rule_start=min(mesh.cd_rule_start, c["cd_rule_start"]),
+                   cd_window=min(mesh.cd_window, c["cd_window"]))
 
 
 @dataclass(frozen=True)
@@ -120,8 +149,9 @@ class DISearch:
         object.__setattr__(self, "screen", Screen(self.screen))
         if self.sampler is not None:
             object.__setattr__(self, "sampler", Sampler(self.sampler))
-        if self.screen is Screen.MODEL and self.fidelity is Fidelity.MODEL:
-            raise InvalidDesign("screen", "a model screen before model trials screens nothing: use --screen none")
+        if self.screen is not Screen.NONE and self.fidelity is Fidelity.MODEL:
+            raise InvalidDesign("screen", f"a {self.screen} screen before model trials screens nothing: "
+                                          "use --screen none")
         if not (math.isfinite(self.omega_rad_per_s) and 0.01 <= abs(self.omega_rad_per_s) <= 5000):
             raise InvalidDesign("omega_rad_per_s", f"|omega| must be 0.01 to 5000 rad/s, got {self.omega_rad_per_s:g}")
         self.mesh()  # the preset and its overrides, checked now
@@ -194,6 +224,15 @@ def evaluate(search: DISearch, folder: Path, trial: optuna.Trial, pool: CorePool
     trial_dir = folder / TRIALS_DIR / f"{trial.number:04d}"
     write_di_set(built, trial_dir / "design", preview=False)
     record = DesignRecord.from_record(trial_dir / "design" / "design.json")
+    if search.screen is Screen.COARSE:
+        screened = run_tail_case(search, record, trial_dir / "screen-case", coarse_mesh(search.mesh()),
+                                 f"trial-{trial.number:04d}-screen", pool)
+        attrs["screen_torque_Nm"] = screened
+        if screened is None:
+            return TrialOutcome(None, reason="the coarse screen's tail case failed", attrs=attrs)
+        trial.report(screened, 0)
+        if trial.should_prune():
+            return TrialOutcome(None, pruned=True, attrs={**attrs, "fidelity": "screen (coarse tail case)"})
     options = {"name": f"trial-{trial.number:04d}", "omega_rad_per_s": search.omega_rad_per_s, "mesh": search.mesh(),
                "preset_name": search.preset, "n_procs": 1}
     case = write_tail_case(record, options, trial_dir / "tail-case", overwrite=True)
@@ -211,10 +250,24 @@ def evaluate(search: DISearch, folder: Path, trial: optuna.Trial, pool: CorePool
     return TrialOutcome((torque, mass) if search.mass else (torque,), attrs=attrs)
 
 
+def run_tail_case(search: DISearch, record: DesignRecord, folder: Path, mesh, name: str,
+                  pool: CorePool | None = None) -> float | None:
+    """Write and run a tail case of a built design on ``mesh``; its torque, or None if it failed."""
+    # The rotating zone reaches two wake cells past the rotor's ends (the
+    # writer's rule): on a coarse mesh that is more than the default half D.
+    wake_cell_D = 1.0 / (mesh.base_cells_per_length * 2 ** mesh.wake_level)
+    options = {"name": name, "omega_rad_per_s": search.omega_rad_per_s, "mesh": mesh, "preset_name": search.preset,
+               "n_procs": 1, "zone_gap_factor": max(DEFAULT_ZONE_GAP, 2.0 * wake_cell_D * 1.01)}
+    case = write_tail_case(record, options, folder, overwrite=True)
+    if run_case(case, n_procs=1, pool=pool).status is CaseState.FAILED:
+        return None
+    return rotor_result(case)["torque_Nm"]
+
+
 def open_search(search: DISearch, out, storage: str | None = None) -> Search:
     """The search in ``out`` (new or resumed), with a.2 queued first on a new one."""
     pruner = (optuna.pruners.PercentilePruner(50.0, n_startup_trials=SCREEN_STARTUP, n_warmup_steps=0)
-              if search.screen is Screen.MODEL else None)
+              if search.screen is not Screen.NONE else None)
     opened = Search(out, search.signature(), search.directions, sampler=search.chosen_sampler(), seed=search.seed,
                     storage=storage, pruner=pruner)
     if search.start_from_a2 and not opened.trials():
@@ -227,7 +280,8 @@ def open_search(search: DISearch, out, storage: str | None = None) -> Search:
 # --------------------------------------------------------------------------- outputs
 
 #: Columns of ``trials.csv`` after the variables.
-RESULT_COLUMNS = ("rim_fraction", "torque_Nm", "torque_uncertainty_Nm", "mass_kg", "model_torque_Nm", "fidelity",
+RESULT_COLUMNS = ("rim_fraction", "torque_Nm", "torque_uncertainty_Nm", "mass_kg", "model_torque_Nm",
+                  "screen_torque_Nm", "fidelity",
                   "status", "counted", "case_status", "reason", "seconds", "retry_of", "reference", "folder")
 
 

@@ -74,7 +74,8 @@ def _split_settings(settings) -> tuple[dict, dict, dict]:
                    "catalogue C_d (instant, blind to the film's depth).")
 @click.option("--preset", default="ci", show_default=True, help="Mesh preset of the tail cases: ci, standard or accurate.")
 @click.option("--screen", type=click.Choice([str(s) for s in Screen]), default="none", show_default=True,
-              help="model: prune the trials whose model torque is in the lower half before their tail case runs.")
+              help="model: prune the trials whose model torque, coarse: whose coarse tail case's torque (a tenth "
+                   "of the time), is in the lower half of those measured before their tail case runs.")
 @click.option("--objectives", type=click.Choice(["torque", "torque,mass"]), default="torque", show_default=True,
               help="torque,mass also minimises the DI pair's mass (a Pareto front).")
 @click.option("--sampler", type=click.Choice([str(s) for s in Sampler]), default=None,

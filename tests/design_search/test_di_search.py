@@ -197,3 +197,25 @@ def test_a_cfd_search_killed_mid_trial_resumes_to_the_budget(tmp_path):
         assert entry["beyond_bands"] == (entry["gain_Nm"] > entry["bands_Nm"])
     assert finer["best"]["cells"] > 1.5 * rotor_result(out / other.attrs["folder"] / "tail-case")["cells"]
     assert record["claimed"] == all(e["beyond_bands"] for e in record["set_ups"].values())
+
+
+@pytest.mark.parametrize("preset_name", ["ci", "standard", "accurate"])
+def test_the_coarse_screens_mesh_is_a_valid_coarser_mesh_of_every_preset(preset_name):
+    from cfd_cases.spec import preset
+    from design_search.di_search import coarse_mesh
+    mesh = preset(preset_name)
+    coarse = coarse_mesh(mesh)
+    assert coarse.base_cells_per_length < mesh.base_cells_per_length
+    assert coarse.surface_level == max(2, mesh.surface_level - 1) and coarse.max_iterations <= 150
+    assert coarse.turbulence_model == mesh.turbulence_model and coarse.symmetry == mesh.symmetry
+
+
+@needs_openfoam
+def test_a_coarse_screen_runs_its_own_smaller_tail_case_before_the_trials(tmp_path):
+    search = DISearch(settings=tiny_settings(), screen="coarse", seed=2)
+    found = open_search(search, tmp_path)
+    found.run(1, lambda trial: evaluate(search, tmp_path, trial))
+    (row,) = found.records()
+    assert row.status == "complete" and row.attrs["screen_torque_Nm"] > 0, row.attrs
+    screen, full = (rotor_result(tmp_path / "trials" / "0000" / name) for name in ("screen-case", "tail-case"))
+    assert screen["cells"] < full["cells"] and screen["torque_Nm"] == row.attrs["screen_torque_Nm"]
