@@ -106,6 +106,9 @@ POISON = {
                           ("--centre-distance", ["0", "-3cm", "nan", "inf", "12kg"])],
     ("cfd", "run"): [("--jobs", ["0", "-1", "x"])],
     ("cfd", "mesh-study"): [("--levels", ["0", "2", "x"])],
+    # Every search invocation refused (an accepted one would start real tail
+    # cases), by a --set that a later drawn --set cannot undo.
+    ("di", "search"): [("--set", ["n_ribs=5:3", "film=cone", "dome_depth_ratio=9:10", "style=3"])],
 }
 
 #: Paths a command may write into, by option; the study's default folder.
@@ -119,7 +122,7 @@ EXAMPLES = {
     ("cfd", "run"): 40, ("cfd", "forces"): 40, ("cfd", "mesh-study"): 40, ("cfd", "submit"): 40,
     ("cfd", "status"): 30, ("cfd", "collect"): 30, ("cfd", "tail-case"): 30, ("cfd", "rotor-case"): 30, ("gears", "design"): 100,
     ("gears", "simulate"): 50, ("gears", "spur"): 30, ("gears", "build"): 50, ("gears", "strength"): 30,
-    ("gears", "choose"): 20, ("rank",): 50,
+    ("gears", "choose"): 20, ("rank",): 50, ("di", "search"): 30,
 }
 
 

@@ -32,11 +32,15 @@ from cfd_cases.runner import openfoam_available, run_case
 from cfd_cases.spec import CfdCaseSpec, preset, preset_cd_uncertainty
 from cfd_cases.writer import write_case
 from drag_inducers.build import ShapeDesign, build_shape_set
+from geomtools.cores import side_by_side
 
-#: Both runs on two cores where the process may use two: serial, the two
-#: solves took 6.5 min of CPU here (1,030 iterations at about 0.38 s).
+#: The two runs side by side, each serial (1,030 iterations at about 0.38 s,
+#: 6.5 min of CPU in all): not one after the other on two MPI ranks each,
+#: whose waiting rank spins on a core the suite's other worker needs (a whole
+#: run beside the search tests took 427 s so, against 147 s beside lighter
+#: ones).
 CORES = min(2, len(os.sched_getaffinity(0)))
-_AVAILABLE, _NOTE = openfoam_available(CORES)
+_AVAILABLE, _NOTE = openfoam_available(1)
 #: Without OpenFOAM the test is skipped, except in CI (which installs it).
 needs_openfoam = pytest.mark.skipif(not _AVAILABLE and not os.environ.get("CI"), reason=_NOTE)
 
@@ -64,7 +68,7 @@ def _plate_case(out, turn_deg: float):
     body = built.parts["di"].copy()
     body.apply_transform(_turn(turn_deg))
     spec = CfdCaseSpec(f"plate-{turn_deg:g}deg", record["frontal_area_m2"], record["reference_length_m"],
-                       mesh=preset(PRESET, symmetry="off"), preset_name=PRESET, n_procs=CORES, design=record)
+                       mesh=preset(PRESET, symmetry="off"), preset_name=PRESET, n_procs=1, design=record)
     return write_case(spec, body, out)
 
 
@@ -72,11 +76,10 @@ def _plate_case(out, turn_deg: float):
 def turned_plates(tmp_path_factory):
     """Turn (degrees) -> (run outcome, case result) of the plate."""
     root = tmp_path_factory.mktemp("orientation")
-    runs = {}
-    for turn in (0.0, TURN_DEG):
-        case = _plate_case(root / f"plate-{turn:g}deg", turn)
-        runs[turn] = (run_case(case), case_result(case))
-    return runs
+    turns = (0.0, TURN_DEG)
+    cases = [_plate_case(root / f"plate-{turn:g}deg", turn) for turn in turns]
+    outcomes = side_by_side(cases, run_case, CORES)
+    return {turn: (outcome, case_result(case)) for turn, case, outcome in zip(turns, cases, outcomes)}
 
 
 def test_the_case_body_is_the_plate_turned_about_the_flow_axis(tmp_path):
