@@ -244,7 +244,12 @@ def test_di_build_honours_ctrl_c_at_every_moment(di_runs, tmp_path):
     out.parent.mkdir()
     # From 0.2 s to 80 % of an uninterrupted build (some 3 s on an idle machine, the start-up
     # included): module imports, geometry, the STLs, VTK's loading and the preview, the swap.
-    span = 0.8 * di_runs.new_seconds
+    # The build is timed again here, beside the sweep: the module's first one runs cold (its
+    # imports not yet in the page cache) and under whatever the other worker was doing then,
+    # and once took 7.4 s where the sweep's builds ended within 5.3 s.
+    lay_out_old(next(iter(di_runs.values())), out)
+    _, seconds = build_reference(DI_NEW, out)
+    span = 0.8 * seconds
     delays = [round(0.2 + (span - 0.2) * i / 9, 2) for i in range(10)]
     during, after = {}, {}
     for delay in delays:
