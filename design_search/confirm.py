@@ -28,7 +28,7 @@ from cfd_cases.records import CaseState
 from cfd_cases.rotor import write_tail_case
 from cfd_cases.rotor_results import rotor_result
 from cfd_cases.runner import run_case
-from design_search.di_search import DISearch
+from design_search.di_search import DISearch, best_trial, reference_trial
 from design_search.optimiser import TrialRecord
 from drag_inducers.build import build_di_set, write_di_set
 from drag_inducers.design_record import DesignRecord
@@ -126,9 +126,7 @@ def confirm_search(search: DISearch, found, out: Path, jobs: int = 1, on_done=No
     ``say(text)`` is told why it skipped.
     """
     records = found.records()
-    complete = [r for r in records if r.status == "complete" and r.values]
-    best = max(complete, key=lambda r: r.values[0]) if complete else None
-    a2 = next((r for r in complete if r.attrs.get("reference") == "a.2"), None)
+    best, a2 = best_trial(records), reference_trial(records)
     if best is None or a2 is None:
         if say is not None:
             say("confirmation skipped: " + ("no complete trial" if best is None else "a.2 has no complete trial"))

@@ -52,7 +52,7 @@ from geomtools.outdir import OutputKind
 from geomtools.records import Schema
 
 __all__ = ["FILM_SHEET_KG_PER_M2", "RESULT_COLUMNS", "SEARCH_OUTPUT", "SEARCH_SCHEMA", "DISearch", "Fidelity",
-           "Screen", "best_trial", "coarse_mesh", "copy_best", "evaluate", "open_search", "pair_mass_kg", "run_tail_case", "trial_table"]
+           "Screen", "best_trial", "coarse_mesh", "copy_best", "evaluate", "open_search", "pair_mass_kg", "reference_trial", "run_tail_case", "trial_table"]
 
 SEARCH_SCHEMA = Schema("aerotail-search", 1)
 #: Areal mass of the film, kg/m^2: a 50 um heat-shrink PVC sheet at
@@ -304,6 +304,12 @@ def _value(row: TrialRecord, key: str):
 def trial_table(records: list[TrialRecord]) -> list[dict]:
     """One row a trial: ``trial``, every variable, the results (see :data:`RESULT_COLUMNS`)."""
     return [{"trial": r.number, **{key: _value(r, key) for key in (*VARIABLES, *RESULT_COLUMNS)}} for r in records]
+
+
+def reference_trial(records: list[TrialRecord]) -> TrialRecord | None:
+    """The complete trial of the rig's a.2 (the reference trial 0 of :func:`open_search`), or None."""
+    return next((r for r in records if r.attrs.get("reference") == "a.2" and r.status == "complete" and r.values),
+                None)
 
 
 def best_trial(records: list[TrialRecord]) -> TrialRecord | None:

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import optuna
 
-from design_search.di_search import RESULT_COLUMNS, SEARCH_SCHEMA, DISearch, best_trial, copy_best, trial_table
+from design_search.di_search import (RESULT_COLUMNS, SEARCH_SCHEMA, DISearch, best_trial, copy_best, reference_trial,
+                                     trial_table)
 from design_search.di_space import VARIABLES
 from design_search.optimiser import Search, TrialRecord
 from geomtools.atomic import atomic_write_text
@@ -84,13 +85,13 @@ def write_confirmation(out: Path, record: dict) -> None:
 
 
 def search_record(search: DISearch, found: Search, budget: int, records: list[TrialRecord],
-                  pictures: dict, out: Path) -> dict:
+                  pictures: dict, out: Path, importance: dict | None) -> dict:
     """The contents of ``search.json``."""
     counts: dict[str, int] = {}
     for r in records:
         counts[r.status] = counts.get(r.status, 0) + 1
     best = best_trial(records)
-    reference = next((r for r in records if r.attrs.get("reference") == "a.2" and r.status == "complete"), None)
+    reference = reference_trial(records)
     gain = None
     if best is not None and reference is not None and reference.values and reference.values[0] > 0:
         gain = best.values[0] / reference.values[0] - 1.0
@@ -104,7 +105,7 @@ def search_record(search: DISearch, found: Search, budget: int, records: list[Tr
             "best": _summary(best), "best_torque_Nm": best.values[0] if best else None,
             "best_fidelity": best.attrs.get("fidelity") if best else None,
             "reference_a2": _summary(reference), "gain_over_a2": gain, "pareto_trials": front,
-            "importance": _importance(found), "pictures": pictures,
+            "importance": importance, "pictures": pictures,
             "best_folder": "best" if best is not None and best.attrs.get("folder") else None,
             "confirmation": confirmation}
 
@@ -113,9 +114,10 @@ def write_outputs(search: DISearch, found: Search, budget: int, out: Path, pictu
     """Rewrite ``trials.csv``, ``search.json`` (and ``best/`` and the pictures); the record."""
     records = found.records()
     atomic_write_text(out / "trials.csv", _csv(trial_table(records)))
-    drawn = write_pictures(search, found, records, out) if pictures else {}
+    importance = _importance(found)
+    drawn = write_pictures(search, found, records, out, importance) if pictures else {}
     copy_best(out, best_trial(records))
-    record = search_record(search, found, budget, records, drawn, out)
+    record = search_record(search, found, budget, records, drawn, out, importance)
     write_record(out / "search.json", SEARCH_SCHEMA, record)
     return record
 
@@ -123,7 +125,8 @@ def write_outputs(search: DISearch, found: Search, budget: int, out: Path, pictu
 # --------------------------------------------------------------------------- pictures
 
 
-def write_pictures(search: DISearch, found: Search, records: list[TrialRecord], out: Path) -> dict:
+def write_pictures(search: DISearch, found: Search, records: list[TrialRecord], out: Path,
+                   importance: dict | None) -> dict:
     """The history, the variables' importance, the Pareto front (two objectives) and the best beside a.2."""
     import matplotlib
     matplotlib.use("Agg")
@@ -155,7 +158,6 @@ def write_pictures(search: DISearch, found: Search, records: list[TrialRecord], 
         fig.savefig(folder / PICTURES["history"])
         plt.close(fig)
         drawn["history"] = f"pictures/{PICTURES['history']}"
-    importance = _importance(found)
     if importance:
         fig, ax = plt.subplots(figsize=(6, 3.2), dpi=110)
         names = list(importance)[::-1]
@@ -181,7 +183,7 @@ def write_pictures(search: DISearch, found: Search, records: list[TrialRecord], 
         plt.close(fig)
         drawn["pareto"] = f"pictures/{PICTURES['pareto']}"
     best = best_trial(records)
-    reference = next((r for r in records if r.attrs.get("reference") == "a.2" and r.status == "complete"), None)
+    reference = reference_trial(records)
     if best is not None and best.attrs.get("folder"):
         drawn.update(_best_beside_a2(out, search, best, reference, plt))
     return drawn
