@@ -22,7 +22,7 @@ from cfd_cases.spec import OMEGA_MODELS, decomposition
 from geomtools.errors import InvalidDesign
 from geomtools.outdir import OutputKind, claim_folder
 
-__all__ = ["MESH_QUALITY_CONTROLS", "SNAP_CONTROLS", "aerotail_version", "case_record", "claim_case_folder",
+__all__ = ["MESH_QUALITY_CONTROLS", "PARAVIEW_FILE", "SNAP_CONTROLS", "aerotail_version", "case_record", "claim_case_folder",
            "layer_controls", "set_entries", "solve_steps", "vector", "write_block_mesh", "write_control",
            "write_decomposition", "write_dictionary", "write_feature_extract", "write_fields", "write_numerics",
            "write_physics", "write_scripts", "write_snappy"]
@@ -344,9 +344,16 @@ def write_fields(case: Path, fields: dict, every_patch: dict | None = None) -> N
         _write_new(path, _written_key(path, "field", class_name, list(dims), internal, patches), write)
 
 
+#: The empty file ParaView's OpenFOAM reader opens a case by (File > Open,
+#: or ``paraview case.foam``); every case folder holds one.
+PARAVIEW_FILE = "case.foam"
+
+
 def write_scripts(case: Path, steps: list[tuple[str, list[str]]], what: str) -> None:
     """``Allrun`` (``steps`` with plain OpenFOAM, each logged to ``log.<step>``,
-    stopping at the first failure; ``what`` says what they do) and ``Allclean``."""
+    stopping at the first failure; ``what`` says what they do), ``Allclean``,
+    and the empty :data:`PARAVIEW_FILE` by which ParaView opens the case."""
+    (case / PARAVIEW_FILE).write_bytes(b"")
     lines = [
         "#!/usr/bin/env bash",
         f"# Runs this case with plain OpenFOAM: {what}.",

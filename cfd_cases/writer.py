@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from cfd_cases.case_files import (case_record, claim_case_folder, solve_steps, vector, write_block_mesh,
-                                  write_control, write_decomposition, write_feature_extract, write_fields,
+from cfd_cases.case_files import (PARAVIEW_FILE, case_record, claim_case_folder, solve_steps, vector,
+                                  write_block_mesh, write_control, write_decomposition, write_feature_extract, write_fields,
                                   write_numerics, write_physics, write_scripts, write_snappy)
 from cfd_cases.intersections import crossing_faces
 from cfd_cases.symmetry import AXES, Symmetry, symmetry_of, turned
@@ -75,7 +75,7 @@ def case_steps(n_procs: int, solver: str = "simpleFoam") -> list[tuple[str, list
 
 
 #: What :func:`write_case` writes at the top of a case folder.
-WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", CASE_FILE)
+WRITTEN = ("0", "constant", "system", "Allrun", "Allclean", PARAVIEW_FILE, CASE_FILE)
 #: Logs of every step a case can run (``log.<step>``).
 STEP_LOGS = tuple(dict.fromkeys(f"log.{name}" for solver in SOLVERS
                                  for name, _ in case_steps(2, solver) + solve_steps(1, solver)))

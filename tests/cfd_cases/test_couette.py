@@ -46,6 +46,7 @@ def couette_runs(tmp_path_factory):
 def test_couette_torque_matches_the_exact_solution(couette_runs):
     spec, case, outcome = couette_runs[1.0]
     assert outcome.status == "converged", outcome.reason
+    assert (case / "case.foam").is_file()  # kept by the run, for ParaView
     result = rotor_result(case)
     expected = spec.expected_torque_Nm
     assert result["expected_torque_Nm"] == pytest.approx(expected)

@@ -94,6 +94,7 @@ def test_written_rotor_case(tmp_path):
     case = write_rotor_case(_spec(omega_rad_per_s=-120.0), bar, tmp_path / "case", parts=parts)
     record = json.loads((case / "case.json").read_text())
     assert record["kind"] == "aerotail-cfd-rotor-case"
+    assert (case / "case.foam").is_file() and (case / "case.foam").stat().st_size == 0
     assert record["rotor"]["tip_radius_m"] == pytest.approx(tip_radius_m(bar, "y"))
     assert record["rotor"]["zone"]["radius_m"] == pytest.approx(1.3 * tip_radius_m(bar, "y"))
     assert set(record["rotor"]["parts"]) == {"hub", "blades"}
@@ -152,6 +153,7 @@ def tail_runs(tail_design, tmp_path_factory):
 def test_coarse_tail_runs_and_its_torque_splits_by_part(tail_runs):
     case, outcome = tail_runs[150.0]
     assert outcome.status in ("converged", "not_converged"), outcome.reason
+    assert (case / "case.foam").is_file()  # the tail case opens in ParaView
     result = rotor_result(case)
     assert result["mesh_ok"] is True
     torque = result["torque_Nm"]

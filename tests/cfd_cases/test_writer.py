@@ -23,6 +23,7 @@ def test_case_folder_is_complete(hemisphere_case):
                  "Allrun", "Allclean", "case.json"):
         assert (case / name).is_file(), name
     assert os.access(case / "Allrun", os.X_OK) and os.access(case / "Allclean", os.X_OK)
+    assert (case / "case.foam").is_file() and (case / "case.foam").stat().st_size == 0  # ParaView's reader
 
 
 def test_dictionaries_carry_the_design(hemisphere_case, cores):
