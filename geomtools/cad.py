@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import io
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -127,13 +128,20 @@ def _require_sound(report: SolidReport) -> None:
         raise GeometryError(f"{report.what}: the solid's volume is {report.volume_m3:.3g} m^3")
 
 
+#: The ids OCCT's STEP writer gives the placements of an assembly's parts
+#: come from a counter that runs on through the process; they are numbered
+#: again from 1 in each file, so one shape writes the same bytes every time.
+_USAGE_ID = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'")
+
+
 def step_bytes(shape_mm) -> bytes:
     """The STEP file (AP214, millimetres, :data:`STEP_TIMESTAMP`) of a shape."""
     b = b3d()
     buffer = io.BytesIO()
     if not b.export_step(shape_mm, buffer, unit=b.Unit.MM, timestamp=STEP_TIMESTAMP):
         raise GeometryError("OCCT's STEP writer refused the shape")
-    return buffer.getvalue()
+    count = iter(range(1, 1 << 30))
+    return _USAGE_ID.sub(lambda _: b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('%d'" % next(count), buffer.getvalue())
 
 
 def write_step(shape_mm, path, what: str) -> SolidReport:

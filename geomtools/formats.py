@@ -53,7 +53,8 @@ def parse_formats(value, allowed: Iterable[FileFormat], field: str = "formats") 
     allowed : iterable of FileFormat
         What the caller can write (STL among them).
     field : str
-        Named in the error (``--formats``, ``prints.formats``).
+        The error's field (``formats``); its message names the value and
+        what the caller writes, not the field.
 
     Raises
     ------
@@ -68,25 +69,24 @@ def parse_formats(value, allowed: Iterable[FileFormat], field: str = "formats") 
     elif isinstance(value, str):
         names = [part.strip() for part in value.split(",")]
         if value.strip() and any(not name for name in names):
-            raise InvalidDesign(field, f"{field} {value!r} has an empty name between commas; "
-                                       f"this writes {can}")
+            raise InvalidDesign(field, f"{value!r} has an empty name between commas (formats: {can})")
         names = [name for name in names if name]
     elif isinstance(value, Iterable):
         names = list(value)
     else:
-        raise InvalidDesign(field, f"{field} must be a comma-separated list such as 'stl,step', got {value!r}")
+        raise InvalidDesign(field, f"expected a comma-separated list such as 'stl,step', got {value!r}")
     chosen = {FileFormat.STL}
     for name in names:
         text = name.value if isinstance(name, FileFormat) else name
         if not isinstance(text, str):
-            raise InvalidDesign(field, f"{field}: {name!r} is not a format name; this writes {can}")
+            raise InvalidDesign(field, f"{name!r} is not a format name (formats: {can})")
         try:
             fmt = FileFormat(text.strip().lower().lstrip("."))
         except ValueError:
             known = formats_text(FileFormat)
-            raise InvalidDesign(field, f"{field}: {text!r} is not a format (known: {known}); this writes "
+            raise InvalidDesign(field, f"{text!r} is not a file format (known: {known}); this writes "
                                        f"{can}") from None
         if fmt not in allowed:
-            raise InvalidDesign(field, f"{field}: this cannot write {fmt.value}; it writes {can}")
+            raise InvalidDesign(field, f"this cannot write {fmt.value}; it writes {can}")
         chosen.add(fmt)
     return tuple(f for f in FileFormat if f in chosen)
