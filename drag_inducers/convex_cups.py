@@ -20,7 +20,7 @@ from manifold3d import Manifold
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection
 
-from drag_inducers.cups import Cup
+from drag_inducers.cups import Cup, HullForm
 from drag_inducers.films import dome_cup, semi_cylinder_cup
 from geomtools import profiles
 from geomtools.errors import GeometryError, InvalidDesign
@@ -153,7 +153,8 @@ def convex_cup(opening: np.ndarray, top_points: np.ndarray, thickness_m: float,
     footprint = _on_grid(foot)
     inner_points = np.vstack([np.column_stack([footprint, np.zeros(len(footprint))]), corners[~on_base]])
     inner = checked(Manifold.hull_points(np.ascontiguousarray(inner_points)), "cavity hull of a cup")
-    return Cup(outer=outer, inner=inner, opening=opening, inner_footprint=footprint, depth_m=depth)
+    return Cup(outer=outer, inner=inner, opening=opening, inner_footprint=footprint, depth_m=depth,
+               form=HullForm(points=points, inner_points=inner_points))
 
 
 def lifted(polygon: np.ndarray, z_m: float, scale: float = 1.0, shift_x_m: float = 0.0) -> np.ndarray:

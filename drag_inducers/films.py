@@ -24,12 +24,12 @@ bulging to +z):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 
 import numpy as np
 
-from drag_inducers.cups import Cup, half_disc_yz
+from drag_inducers.cups import ArchForm, Cup, DomeForm, PlateForm, half_disc_yz
 from drag_inducers.frame import FrameDesign
 from geomtools import profiles
 from geomtools.errors import InvalidDesign
@@ -172,8 +172,10 @@ def semi_cylinder_cup(length_m: float, diameter_m: float, thickness_m: float, se
     inner_scale = (depth_scale * r - t) / inner_r
     reach = length_m / 2 - t if closed_ends else length_m / 2 + t
     inner = extrude_along_x(half_disc_yz(inner_r, segments, inner_scale), -reach, reach)
+    form = ArchForm(half_length_m=length_m / 2, radius_m=r, depth_m=depth_scale * r, inner_radius_m=inner_r,
+                    inner_depth_m=inner_scale * inner_r, inner_half_length_m=reach, facets=segments)
     return Cup(outer=outer, inner=inner, opening=profiles.rectangle(length_m, diameter_m),
-               inner_footprint=profiles.rectangle(2 * reach, 2 * inner_r), depth_m=depth_scale * r)
+               inner_footprint=profiles.rectangle(2 * reach, 2 * inner_r), depth_m=depth_scale * r, form=form)
 
 
 def dome_cup(polygon, depth_m: float, thickness_m: float, rings: int) -> Cup:
@@ -185,7 +187,9 @@ def dome_cup(polygon, depth_m: float, thickness_m: float, rings: int) -> Cup:
     outer = ring_solid(poly, scale, depth_m * np.sin(phi))
     inner_poly = offset_polygon(poly, -thickness_m)
     inner = ring_solid(inner_poly, scale, (depth_m - thickness_m) * np.sin(phi))
-    return Cup(outer=outer, inner=inner, opening=poly, inner_footprint=inner_poly, depth_m=depth_m)
+    form = DomeForm(polygon=poly, inner_polygon=inner_poly, depth_m=depth_m, inner_depth_m=depth_m - thickness_m,
+                    rings=rings)
+    return Cup(outer=outer, inner=inner, opening=poly, inner_footprint=inner_poly, depth_m=depth_m, form=form)
 
 
 def flat_cup(polygon, thickness_m: float) -> Cup:
@@ -193,7 +197,8 @@ def flat_cup(polygon, thickness_m: float) -> Cup:
     z = 0 (the frame's centre plane, so the film is stretched across the rims)."""
     poly = profiles.as_polygon(polygon)
     return Cup(outer=extrude(poly, -thickness_m / 2, thickness_m / 2), inner=None, opening=poly,
-               inner_footprint=None, depth_m=thickness_m / 2)
+               inner_footprint=None, depth_m=thickness_m / 2,
+               form=PlateForm(polygon=poly, z0_m=-thickness_m / 2, z1_m=thickness_m / 2))
 
 
 def frame_cup(frame: FrameDesign, film: FilmDesign) -> Cup:
@@ -208,7 +213,7 @@ def frame_cup(frame: FrameDesign, film: FilmDesign) -> Cup:
         return Cup(outer=placed(cup.outer, turn, np.zeros(3), "long-arch film"),
                    inner=placed(cup.inner, turn, np.zeros(3), "long-arch film"),
                    opening=cup.opening @ turn[:2, :2].T, inner_footprint=cup.inner_footprint @ turn[:2, :2].T,
-                   depth_m=cup.depth_m)
+                   depth_m=cup.depth_m, form=replace(cup.form, turn_rad=np.pi / 2))
     if film.kind is FilmKind.DOME:
         depth = film.dome_depth_m if film.dome_depth_m is not None else math.sqrt(frame.frontal_area_m2 / math.pi)
         return dome_cup(frame.polygon(), depth, film.thickness_m, film.segments // 2)

@@ -158,21 +158,24 @@ def socket_length_m(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign
     return tail.socket_length_m
 
 
-def frame_solid(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign, bore: bool,
-                segments: int = 24) -> Manifold:
-    """The T frame with its mount socket, in the DI's frame.
+def frame_network(frame: FrameDesign) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """The joints and rods of a T frame's centre lines, in the DI's frame.
 
-    Ribs and rims are round rods of the section diameter, joined by balls so
-    every joint is smooth and closed.  The socket is a tube along the tail,
-    from the centre towards the axis; with ``bore`` it takes the tail rod (a
-    separately printed frame), without it the socket is solid (a frame printed
-    in one piece with the tail, or the CFD body).
+    Joint 0 is the centre, then per rib its tip, P(-) and P(+); rim tips
+    that fuse in print (:func:`rim_tips_fused`) are bridged by a rod, or
+    moved onto their midpoint when too close for one.  Joints that coincide
+    (to :data:`JOINT_TOL`) are one.
+
+    Returns
+    -------
+    points : (p, 3) float, metres
+        In z = 0.
+    edges : list of (int, int)
+        Pairs of joint indices, one per rod.
     """
     r = frame.section_diameter_m / 2
-    a = frame.rib_m
     ends = frame.rim_endpoints()
     n = frame.n_ribs
-    # Joints: 0 the centre, then per rib its tip, P(-) and P(+).
     joints = [np.zeros(2)]
     edges = []
     for k in range(n):
@@ -192,14 +195,67 @@ def frame_solid(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign, bo
             edges.append((plus, minus))
     points = np.column_stack([joints, np.zeros(len(joints))])
     points, inverse = np.unique(np.round(points, JOINT_TOL.merge_decimals), axis=0, return_inverse=True)
-    edges = [(int(inverse[i]), int(inverse[j])) for i, j in edges]
-    parts = [rod_network(points, edges, r, segments, f"T frame of {n} ribs")]
+    return points, [(int(inverse[i]), int(inverse[j])) for i, j in edges]
+
+
+@dataclass(frozen=True)
+class Socket:
+    """The mount socket at a frame's centre, in the DI's frame (metres).
+
+    Attributes
+    ----------
+    direction : (3,) float
+        Unit vector from the DI centre towards the rotation axis.
+    start, end : (3,) float
+        The socket tube's axis: it starts inset in the centre ball and ends
+        where the tail leaves the frame.
+    radius_m, ball_radius_m : float
+        The tube's outer radius and that of the ball at the centre.
+    bore_start, bore_end : (3,) float
+        The bore's axis (separately printed frames): it runs out through
+        the socket's end.
+    bore_radius_m : float
+    """
+
+    direction: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    radius_m: float
+    ball_radius_m: float
+    bore_start: np.ndarray
+    bore_end: np.ndarray
+    bore_radius_m: float
+
+
+def socket(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign) -> Socket:
+    """The mount socket of a frame on ``tail`` (see :func:`socket_length_m`)."""
     direction = mount_direction(frame, style)
     outer_r = tail.socket_outer_radius_m
-    socket_end = direction * socket_length_m(frame, style, tail)
-    parts += [rod(direction * JOINT_INSET * outer_r, socket_end, outer_r, segments),
-              ball(np.zeros(3), JOINT_BALL_SCALE * outer_r, segments)]
-    body = union(parts, f"frame of {frame.n_ribs} ribs, a = {a * 1e3:.3g} mm")
+    length = socket_length_m(frame, style, tail)
+    end = direction * length
+    bore_depth = length - outer_r
+    return Socket(direction=direction, start=direction * JOINT_INSET * outer_r, end=end, radius_m=outer_r,
+                  ball_radius_m=JOINT_BALL_SCALE * outer_r, bore_start=end - direction * bore_depth,
+                  bore_end=end + direction * outer_r, bore_radius_m=tail.rod_diameter_m / 2 + tail.fit_clearance_m)
+
+
+def frame_solid(frame: FrameDesign, style: ConnectionStyle, tail: TailDesign, bore: bool,
+                segments: int = 24) -> Manifold:
+    """The T frame with its mount socket, in the DI's frame.
+
+    Ribs and rims are round rods of the section diameter, joined by balls so
+    every joint is smooth and closed (:func:`frame_network`).  The socket is
+    a tube along the tail, from the centre towards the axis; with ``bore`` it
+    takes the tail rod (a separately printed frame), without it the socket is
+    solid (a frame printed in one piece with the tail, or the CFD body).
+    """
+    r = frame.section_diameter_m / 2
+    points, edges = frame_network(frame)
+    parts = [rod_network(points, edges, r, segments, f"T frame of {frame.n_ribs} ribs")]
+    mount = socket(frame, style, tail)
+    parts += [rod(mount.start, mount.end, mount.radius_m, segments),
+              ball(np.zeros(3), mount.ball_radius_m, segments)]
+    body = union(parts, f"frame of {frame.n_ribs} ribs, a = {frame.rib_m * 1e3:.3g} mm")
     return bored_frame(body, frame, style, tail, segments) if bore else body
 
 
@@ -208,12 +264,8 @@ def bored_frame(plain: Manifold, frame: FrameDesign, style: ConnectionStyle, tai
     """The frame without a bore (``frame_solid(..., bore=False)``) with the
     socket bored for the tail rod: ``frame_solid(..., bore=True)`` without
     building the frame again."""
-    direction = mount_direction(frame, style)
-    outer_r = tail.socket_outer_radius_m
-    socket_end = direction * socket_length_m(frame, style, tail)
-    bore_r = tail.rod_diameter_m / 2 + tail.fit_clearance_m
-    bore_depth = socket_length_m(frame, style, tail) - outer_r
-    cutter = rod(socket_end - direction * bore_depth, socket_end + direction * outer_r, bore_r, segments)
+    mount = socket(frame, style, tail)
+    cutter = rod(mount.bore_start, mount.bore_end, mount.bore_radius_m, segments)
     return difference(plain, cutter, "socket bore")
 
 
