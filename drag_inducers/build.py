@@ -2,7 +2,9 @@
 
 ``DIDesign`` is plain data, validated at construction; ``build_di_set`` turns
 it into meshes (metres) and a record; ``write_di_set`` writes the STLs
-(millimetres, the print boundary), ``design.json`` and ``preview.png``.
+(millimetres, the print boundary), ``design.json`` and ``preview.png``, and,
+when asked for, a STEP solid beside every STL and a DXF drawing of the frame
+(:mod:`drag_inducers.cad_files`).
 """
 
 from __future__ import annotations
@@ -13,22 +15,24 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from drag_inducers.cad_files import DXF_FILE, STEP_FILES, write_cad_files
 from drag_inducers.catalogue import check_segments, get_shape, reference_length_m, shape_cup
 from drag_inducers.cups import film_solid, mould_solid
 from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind
 from drag_inducers.films import FilmDesign, frame_cup
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m, width_profile
-from drag_inducers.limits import MAX_ROD_SEGMENTS
+from drag_inducers.limits import MAX_ROD_SEGMENTS, RIM_RING_SEGMENTS
 from drag_inducers.parts import (TailDesign, bored_frame, di_placements, frame_solid, on_tail, socket_length_m,
                                  spinning_tail, tail_body)
 from geomtools import profiles
 from geomtools.errors import InvalidDesign
 from geomtools.export import CheckedMesh, checked_mesh, write_stl
+from geomtools.formats import DEFAULT_FORMATS, FileFormat, formats_text, parse_formats
 from geomtools.materials import Material, get_material
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
-from geomtools.records import write_record
+from geomtools.records import file_digest, write_record
 from geomtools.render import Shown, render_parts
 from geomtools.solids import swept_polyline, union
 from geomtools.validate import require_count, require_positive
@@ -49,10 +53,16 @@ PART_FILES = {
 }
 
 
+#: The formats :func:`write_di_set` and :func:`write_shape_set` write: STL
+#: always, STEP solids and the DXF drawing when asked for.
+DI_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
+SHAPE_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
+
 #: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
 #: is the study's note on a design that could not be built.
 DESIGN_OUTPUT = OutputKind("design folder", (DESIGN_FILE,),
-                           (*PART_FILES.values(), DESIGN_FILE, "preview.png", "error.txt"), staged=True)
+                           (*PART_FILES.values(), *(STEP_FILES[name] for name in PART_FILES), DXF_FILE,
+                            DESIGN_FILE, "preview.png", "error.txt"), staged=True)
 
 
 @dataclass(frozen=True)
@@ -209,27 +219,53 @@ def preview_parts(di_set: PartSet) -> list[Shown]:
     return shown
 
 
-def write_di_set(di_set: PartSet, out_dir, preview: bool = True) -> Path:
-    """Write the STLs (mm), ``design.json`` and ``preview.png`` into ``out_dir``."""
+def write_di_set(di_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS) -> Path:
+    """Write the STLs (mm), ``design.json`` and ``preview.png`` into ``out_dir``.
+
+    Parameters
+    ----------
+    formats : str or iterable of FileFormat or str
+        Among :data:`DI_SET_FORMATS` (:func:`geomtools.formats.parse_formats`):
+        with ``step``, ``NAME.step`` beside every ``NAME.stl``; with ``dxf``,
+        ``frame.dxf`` (:mod:`drag_inducers.cad_files`).  STL only by default.
+
+    Raises
+    ------
+    InvalidDesign
+        On field ``formats``, for a format this does not write.
+    GeometryError
+        When a part's STEP solid cannot be built or does not match its STL;
+        nothing is written then.
+    """
     d = di_set.design
     title = (f"n = {d.frame.n_ribs}, b = {d.frame.rim_m * 100:.3g} cm, {d.film.kind.value}"
              + (f" ({d.film.arch.value})" if d.film.kind.value == "semi-cylinder" else "")
              + f", style {int(d.style)}, A = {d.frame.frontal_area_m2 * 1e4:.2f} cm2")
-    return _write_set(di_set, out_dir, (lambda: preview_parts(di_set)) if preview else None, title)
+    return _write_set(di_set, out_dir, (lambda: preview_parts(di_set)) if preview else None, title,
+                      parse_formats(formats, DI_SET_FORMATS), catalogue=False)
 
 
-def _write_set(part_set: PartSet, out_dir, shown, title: str) -> Path:
-    """Write every part's STL (mm), then the preview, then ``design.json``.
+def _write_set(part_set: PartSet, out_dir, shown, title: str, formats: tuple[FileFormat, ...],
+               catalogue: bool) -> Path:
+    """Write every part's STL (mm), the CAD files ``formats`` ask for, then
+    the preview, then ``design.json``.
 
     The set is written whole into a hidden folder beside ``out_dir`` and then
     replaces it (:func:`geomtools.outdir.staged_folder`), so that the folder
     holds the earlier set or this one, never a mix; an earlier run's preview
-    (or note of failure) does not survive beside this set.
+    (or note of failure) does not survive beside this set.  Beyond STL only,
+    the record lists every file written (``part_files``: format, part, file,
+    SHA-256 and what was checked on it) and the formats (``formats``).
     """
     with staged_folder(out_dir, DESIGN_OUTPUT) as out:
         for name, mesh in part_set.parts.items():
             write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT, checked=part_set.checks.get(name))
         record = dict(part_set.record)
+        if formats != DEFAULT_FORMATS:
+            stls = [{"format": FileFormat.STL.value, "file": PART_FILES[name], "part": name,
+                     "sha256": file_digest(out / PART_FILES[name])} for name in part_set.parts]
+            record["formats"] = formats_text(formats).split(",")
+            record["part_files"] = stls + write_cad_files(part_set, out, formats, catalogue)
         if shown is not None:
             render_parts(shown(), out / "preview.png", title=title)
             record["preview"] = "preview.png"
@@ -289,7 +325,8 @@ def build_shape_set(design: ShapeDesign) -> PartSet:
     opening = np.asarray(cup.opening, float)
     ring_points = np.column_stack([opening, np.zeros(len(opening))])
     solids = {
-        "frame": swept_polyline(ring_points, design.section_diameter_m / 2, closed=True, segments=16),
+        "frame": swept_polyline(ring_points, design.section_diameter_m / 2, closed=True,
+                                segments=RIM_RING_SEGMENTS),
         "film": film_solid(cup),
         "mould": mould_solid(cup),
     }
@@ -321,8 +358,10 @@ def build_shape_set(design: ShapeDesign) -> PartSet:
     return PartSet(design=design, parts=parts, record=record, checks=checks)
 
 
-def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True) -> Path:
-    """Write a catalogue shape's STLs (mm), ``design.json`` and ``preview.png``."""
+def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS) -> Path:
+    """Write a catalogue shape's STLs (mm), ``design.json`` and ``preview.png``;
+    and the STEP solids and ``frame.dxf`` (the rim ring and the opening)
+    ``formats`` asks for, among :data:`SHAPE_SET_FORMATS` (see :func:`write_di_set`)."""
     d = shape_set.design
     title = f"{d.name}, perimeter {d.perimeter_m * 100:.3g} cm, A = {shape_set.record['frontal_area_m2'] * 1e4:.2f} cm2"
 
@@ -331,4 +370,5 @@ def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True) -> Path:
         return [Shown(name, shape_set.parts[name], offset_m=(i * spacing, 0.0, 0.0))
                 for i, name in enumerate(("frame", "film", "mould"))]
 
-    return _write_set(shape_set, out_dir, shown if preview else None, title)
+    return _write_set(shape_set, out_dir, shown if preview else None, title,
+                      parse_formats(formats, SHAPE_SET_FORMATS), catalogue=True)

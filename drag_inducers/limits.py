@@ -14,5 +14,8 @@ MIN_SHAPE_SEGMENTS = 16
 #: Most facets round a full circle of a catalogue shape.
 MAX_SHAPE_SEGMENTS = 512
 
+#: Facets round the rim ring of a catalogue shape's frame (its ``frame.stl``).
+RIM_RING_SEGMENTS = 16
+
 #: Most DIs a tail may carry in the torque models.
 MAX_DI_COUNT = 16
