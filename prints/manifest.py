@@ -4,6 +4,7 @@ Layout of ``out_dir`` after :func:`write_prints`::
 
     manifest.json                      the record (below), written last, atomically
     <part>.stl                         each part, millimetres, laid flat on the bed
+    <part>.step | .dxf | .3mf          beside it, when asked for (``formats``, :mod:`prints.part_files`)
     gcode/<part>.gcode | <part>.sl1    PrusaSlicer's output (FFF G-code or SLA archive)
     profiles/<printer>+<material>.ini  the PrusaSlicer configuration each part was sliced with
 
@@ -12,7 +13,9 @@ Layout of ``out_dir`` after :func:`write_prints`::
 (solid: volume times density), ``bbox_mm`` (extents as it lies on the bed,
 millimetres), ``watertight``, ``fits_bed``, ``min_wall_m`` (the estimated
 wall, :mod:`prints.walls`), ``required_wall_m``, ``thin_wall_ok``,
-``sliced``, ``print_time_s`` and ``filament_g`` (PrusaSlicer's estimates:
+``files`` (every file of the part: ``format``, ``file``, ``sha256`` and
+what its check measured; ``file_problems`` says why an asked-for format
+could not be written), ``sliced``, ``print_time_s`` and ``filament_g`` (PrusaSlicer's estimates:
 filament for FFF, resin for SLA, infill and supports as sliced; None when
 not sliced), ``printer_profile``, ``problems`` (sentences; empty when the
 part passed everything) and the provenance: hashes, slicer output and
@@ -42,9 +45,11 @@ from geomtools.atomic import atomic_write_bytes, json_ready
 from geomtools.cores import CorePool, side_by_side
 from geomtools.errors import InvalidDesign, MeshDefect
 from geomtools.export import write_stl
+from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats
 from geomtools.records import RecordFileError, Schema, file_digest, json_digest, read_record, write_record
 from prints.checks import check_printable
 from prints.orient import place_on_bed
+from prints.part_files import part_files
 from prints.partset import PrintPart
 from prints.printers import PrinterProfile, get_printer
 from prints.slicer import (
@@ -56,7 +61,10 @@ from prints.slicer import (
 )
 from prints.walls import WALL_PERCENTILE, WALL_SAMPLES
 
-__all__ = ["MANIFEST", "SCHEMA", "read_manifest", "write_prints"]
+__all__ = ["MANIFEST", "PRINT_FORMATS", "SCHEMA", "read_manifest", "write_prints"]
+
+#: What a print set can be written as (:mod:`prints.part_files`).
+PRINT_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF, FileFormat.THREEMF)
 
 #: File name of the record.
 MANIFEST = "manifest.json"
@@ -96,7 +104,8 @@ def _printer_for(part: PrintPart, printer) -> PrinterProfile:
 def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool = True,
                  progress: Callable[[str], None] | None = None, slicer=None,
                  timeout_s: float = SLICE_TIMEOUT_S, wall_samples: int = WALL_SAMPLES,
-                 wall_percentile: float = WALL_PERCENTILE, pool: CorePool | None = None) -> dict:
+                 wall_percentile: float = WALL_PERCENTILE, pool: CorePool | None = None,
+                 formats=DEFAULT_FORMATS) -> dict:
     """Write, check and slice every part; write and return ``manifest.json``.
 
     Parameters
@@ -117,6 +126,10 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         Per slice.
     wall_samples, wall_percentile
         Of the wall estimate (:func:`prints.walls.wall_thickness`).
+    formats : str or iterable of FileFormat
+        Of :data:`PRINT_FORMATS`: each part's STL always, and beside it its
+        STEP solid, DXF outline (gears and frames) and 3MF, when asked for
+        (:mod:`prints.part_files`).
     pool : CorePool, optional
         Cores to slice parts on side by side, one slicer run a core (shared
         with other work); one part after another without.
@@ -134,6 +147,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         For repeated part names, or a printer that does not print a part's
         material (an SLA printer for PLA).
     """
+    formats = parse_formats(formats, PRINT_FORMATS)
     parts = list(parts)
     for part in parts:
         if not isinstance(part, PrintPart):
@@ -169,7 +183,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
         # A core is held for the slicer alone: the checks before it are this
         # process's Python work, which holds no core of its own.
         return _part_entry(part, profile, out, config_rel, config_sha, earlier.get(part.name),
-                           slice, binary, version, timeout_s, wall_samples, wall_percentile,
+                           slice, binary, version, timeout_s, wall_samples, wall_percentile, formats,
                            held=(lambda: pool.held(1)) if pool is not None else nullcontext)
 
     done = side_by_side(list(zip(parts, profiles)), one, workers=pool.cores if pool is not None else 1,
@@ -189,7 +203,7 @@ def write_prints(parts: Sequence[PrintPart], out_dir, printer=None, slice: bool 
     single = next(iter(used.values())) if len(used) == 1 else None
     manifest = {
         "units": "SI (m, m^3, kg, s) except bbox_mm, bed_size_mm (millimetres) and filament_g (grams); "
-                 "STL files in millimetres",
+                 "STL, STEP, DXF and 3MF files in millimetres",
         "printer": None if single is None else {
             "name": single["name"], "technology": single["technology"], "bed_size_mm": single["bed_size_mm"],
             "config": next(iter(single["configs"].values()))["config"] if len(single["configs"]) == 1
@@ -234,7 +248,7 @@ def _totals(entries: list[dict]) -> dict:
 
 def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel: str, config_sha: str,
                 before: dict | None, slice: bool, binary, version, timeout_s: float, wall_samples: int,
-                wall_percentile: float, held=nullcontext) -> tuple[dict, bool]:
+                wall_percentile: float, formats, held=nullcontext) -> tuple[dict, bool]:
     """One part's manifest entry, and whether the slicer ran for it."""
     mesh, turn, shift = place_on_bed(part.mesh, np.eye(3), profile.bed_size_m)
     file_rel = f"{part.name}.stl"
@@ -251,6 +265,13 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
               "material": part.material.to_record(), "printer": profile.to_record(),
               "wall_samples": wall_samples, "wall_percentile": wall_percentile}
     inputs_sha = json_digest(_plain(inputs))
+    rotation = turn @ part.placement.rotation if part.placement is not None else turn
+    translation = (turn @ part.placement.translation + shift) if part.placement is not None else shift
+    files, file_problems = [], []
+    if stl_sha is not None:
+        others, file_problems = part_files(part, mesh, rotation, translation, out, formats, stl_sha, before,
+                                           float(mesh.volume))
+        files = [{"format": FileFormat.STL.value, "file": file_rel, "sha256": stl_sha}, *others]
 
     if before is not None and stl_sha is not None and before.get("inputs_sha256") == inputs_sha:
         output = before.get("slicer_output")
@@ -260,7 +281,10 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
         # any, still belongs to these very inputs); with slicing, only an
         # earlier successful slice by the same slicer does.
         if slice_kept or not slice:
-            return {**before, "reused": True}, False
+            earlier_file_problems = before.get("file_problems") or []
+            kept_problems = [p for p in before.get("problems") or [] if p not in earlier_file_problems]
+            return _plain({**before, "files": files, "file_problems": file_problems,
+                           "problems": kept_problems + file_problems, "reused": True}), False
 
     check = check_printable(mesh, part.name, part.material, profile, wall_samples=wall_samples,
                             wall_percentile=wall_percentile)
@@ -282,8 +306,7 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
             except SliceFailed as exc:
                 problems.append(f"{part.name}: {exc}")
                 output_rel = None
-    rotation = turn @ part.placement.rotation if part.placement is not None else turn
-    translation = (turn @ part.placement.translation + shift) if part.placement is not None else shift
+    problems += file_problems
     entry = {
         "part": part.name,
         "kind": part.kind,
@@ -310,6 +333,8 @@ def _part_entry(part: PrintPart, profile: PrinterProfile, out: Path, config_rel:
         "printer_profile": profile.name,
         "problems": problems,
         "stl_sha256": stl_sha,
+        "files": files,
+        "file_problems": file_problems,
         "config_sha256": config_sha,
         "inputs_sha256": inputs_sha,
         "orientation": {"rule": part.placement.rule if part.placement is not None else "as given",

@@ -27,8 +27,9 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import trimesh
 
@@ -43,6 +44,7 @@ from geomtools.materials import Material, get_material
 from geomtools.meshcheck import to_trimesh
 from geomtools.solids import checked, extrude, from_arrays
 from prints.orient import Placement, orient_flat
+from prints.part_files import PartSolid
 from prints.printers import get_printer
 
 __all__ = ["PART_NAME", "PART_TOL", "PartTolerances", "PrintPart", "di_design_for", "di_parts", "gear_design_for",
@@ -85,6 +87,13 @@ class PrintPart:
         translation, rule); None for a mesh given already placed.
     source : dict
         Plain data naming what it was made from (design name, record).
+    solid : callable or None
+        Makes the part's B-rep solid (:class:`prints.part_files.PartSolid`,
+        in the design's frame) for its STEP file; called only when STEP is
+        asked for.
+    outlines : callable or None
+        Makes its flat outlines (a list of (n, 2) loops, metres, in the
+        design's plane) for its DXF file; None for a part that has none.
     """
 
     name: str
@@ -93,6 +102,8 @@ class PrintPart:
     material: Material
     placement: Placement | None = None
     source: dict = field(default_factory=dict)
+    solid: Callable[[], object] | None = field(default=None, repr=False)
+    outlines: Callable[[], list] | None = field(default=None, repr=False)
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not PART_NAME.match(self.name):
@@ -120,7 +131,8 @@ def print_mesh(mesh: trimesh.Trimesh, what: str) -> trimesh.Trimesh:
     return to_trimesh(checked(solid.simplify(PART_TOL.edge_m), f"{what}: collapsing sub-micrometre edges"))
 
 
-def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dict | None = None) -> PrintPart:
+def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dict | None = None,
+              solid: Callable[[], object] | None = None, outlines: Callable[[], list] | None = None) -> PrintPart:
     """A part cleaned (:func:`print_mesh`), laid flat and centred on the bed
     of ``material``'s printer.
 
@@ -129,6 +141,8 @@ def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dic
     mesh : trimesh.Trimesh
         Metres, in the design's own frame; a closed, oriented solid.
     material : Material or str
+    solid, outlines : callable or None
+        See :class:`PrintPart`.
 
     Raises
     ------
@@ -138,7 +152,58 @@ def make_part(name: str, kind: str, mesh: trimesh.Trimesh, material, source: dic
     material = get_material(material)
     placement = orient_flat(print_mesh(mesh, f"part {name}"), get_printer(material.printer).bed_size_m)
     return PrintPart(name=name, kind=kind, mesh=placement.mesh, material=material, placement=placement,
-                     source=dict(source or {}))
+                     source=dict(source or {}), solid=solid, outlines=outlines)
+
+
+# -- the parts' solids and outlines (made only when a STEP or DXF is asked for) --
+def _di_solid(design, name: str) -> PartSolid:
+    from drag_inducers.cad import di_parts as cad_parts, expected_stl_volume_m3
+
+    part = cad_parts(design, [name])[name]
+    return PartSolid(part.shape_mm, None, expected_stl_volume_m3(part) / part.volume_m3)
+
+
+def _frame_loops(design) -> list:
+    from drag_inducers.cad import frame_outline_loops
+
+    return frame_outline_loops(design)
+
+
+def _gear_solid(built, which: str) -> PartSolid:
+    from gears.cad import pair_solids
+
+    shape, deviation = pair_solids(built)[which]
+    return PartSolid(shape, deviation)
+
+
+def _gear_loops(built, which: str) -> list:
+    from gears.cad import pair_dxf_layers
+
+    return [loop for _, loops in pair_dxf_layers(built)[which] for loop in loops]
+
+
+def _spur_solid(gear) -> PartSolid:
+    from gears.cad import spur_solid
+
+    return PartSolid(*spur_solid(gear))
+
+
+def _spur_loops(gear) -> list:
+    from gears.cad import spur_dxf_layers
+
+    return [loop for _, loops in spur_dxf_layers(gear) for loop in loops]
+
+
+def _rack_solid(cutter, teeth: int, thickness_m: float) -> PartSolid:
+    from gears.cad import rack_solid
+
+    return PartSolid(*rack_solid(cutter, teeth, thickness_m))
+
+
+def _rack_loops(cutter, teeth: int) -> list:
+    from gears.cad import rack_dxf_layers
+
+    return [loop for _, loops in rack_dxf_layers(cutter, teeth) for loop in loops]
 
 
 # -- drag inducers -------------------------------------------------------------
@@ -204,8 +269,11 @@ def di_parts(designs, material="pla", styles: Iterable | None = None) -> list[Pr
             source = {"design": name, "style": int(style), "inputs": built.record["inputs"]}
             frames.append(make_part(f"{name}-frame{suffix}", "di-frame", built.parts["frame"], material,
                                     {**source, "socket_bore_radius_m": styled.tail.rod_diameter_m / 2
-                                     + styled.tail.fit_clearance_m}))
-            tails.append(make_part(f"{name}-tail{suffix}", "di-tail", built.parts["tail"], material, source))
+                                     + styled.tail.fit_clearance_m},
+                                    solid=partial(_di_solid, styled, "frame"),
+                                    outlines=partial(_frame_loops, styled)))
+            tails.append(make_part(f"{name}-tail{suffix}", "di-tail", built.parts["tail"], material, source,
+                                   solid=partial(_di_solid, styled, "tail")))
             mould_mesh = built.parts["mould"]
         key = json.dumps([design.frame.to_record(), design.film.to_record()], sort_keys=True, default=str)
         parts += frames
@@ -213,7 +281,8 @@ def di_parts(designs, material="pla", styles: Iterable | None = None) -> list[Pr
             moulds[key].source["used_by"].append(name)
         else:
             mould = make_part(f"{name}-mould", "di-mould", mould_mesh, material,
-                              {"design": name, "used_by": [name], "film": design.film.to_record()})
+                              {"design": name, "used_by": [name], "film": design.film.to_record()},
+                              solid=partial(_di_solid, design, "mould"))
             moulds[key] = mould
             parts.append(mould)
         parts += tails
@@ -265,7 +334,8 @@ def gear_parts(built, material="pla", prefix: str = "gear", rebuild: bool = True
     parts = []
     for which, solid in zip(("driving", "driven"), built.bodies()):
         parts.append(make_part(f"{prefix}-{which}", f"gear-{which}", to_trimesh(solid), material,
-                               {"gear": which, "design": record}))
+                               {"gear": which, "design": record}, solid=partial(_gear_solid, built, which),
+                               outlines=partial(_gear_loops, built, which)))
     _unique(parts)
     return parts
 
@@ -298,10 +368,13 @@ def spur_rack_parts(teeth: int, module_m: float, pressure_angle_rad: float, thic
     source = {"teeth": int(teeth), "module_m": module_m, "pressure_angle_rad": pressure_angle_rad,
               "backlash_m": backlash_m, "thickness_m": thickness_m}
     parts = [make_part(f"{prefix}-pinion", "spur-pinion", to_trimesh(pinion.body()), material,
-                       {**source, "bore": spec.bore.describe(), "bore_clearance_m": spec.bore.clearance_m}),
+                       {**source, "bore": spec.bore.describe(), "bore_clearance_m": spec.bore.clearance_m},
+                       solid=partial(_spur_solid, pinion), outlines=partial(_spur_loops, pinion)),
              make_part(f"{prefix}-rack", "rack", to_trimesh(rack), material,
                        {**source, "rack_teeth": int(rack_teeth),
-                        "rack_length_m": float(rack_teeth * math.pi * module_m)})]
+                        "rack_length_m": float(rack_teeth * math.pi * module_m)},
+                       solid=partial(_rack_solid, cutter, rack_teeth, thickness_m),
+                       outlines=partial(_rack_loops, cutter, rack_teeth))]
     _unique(parts)
     return parts
 

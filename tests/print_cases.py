@@ -39,5 +39,14 @@ def thin_tube() -> trimesh.Trimesh:
     return trimesh.boolean.difference([outer, inner], engine="manifold")
 
 
+def c_design(style=2):
+    """Rig design "c": 3 ribs, rim 1.55 cm, 12 cm of frame, dome film."""
+    from drag_inducers.build import DIDesign
+    from drag_inducers.films import FilmDesign
+    from drag_inducers.frame import FrameDesign
+
+    return DIDesign(frame=FrameDesign(3, 0.0155, 0.12), film=FilmDesign("dome"), style=style)
+
+
 def entry(manifest: dict, name: str) -> dict:
     return next(e for e in manifest["parts"] if e["part"] == name)

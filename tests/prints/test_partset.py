@@ -14,18 +14,9 @@ import pytest
 from geomtools.errors import InvalidDesign
 from geomtools.materials import MATERIALS
 from geomtools.meshcheck import as_stored, inspect_mesh
-from print_cases import HAVE_SLICER, PLA, entry, needs_slicer
+from print_cases import HAVE_SLICER, PLA, c_design, entry, needs_slicer
 from prints.manifest import write_prints
 from prints.partset import di_design_for, di_parts, gear_design_for, gear_parts, print_mesh
-
-
-def c_design(style=2):
-    """Rig design "c": 3 ribs, rim 1.55 cm, 12 cm of frame, dome film."""
-    from drag_inducers.build import DIDesign
-    from drag_inducers.films import FilmDesign
-    from drag_inducers.frame import FrameDesign
-
-    return DIDesign(frame=FrameDesign(3, 0.0155, 0.12), film=FilmDesign("dome"), style=style)
 
 
 def test_a_di_design_takes_its_material_from_the_table():
