@@ -23,7 +23,9 @@ from gears.pair import GearPairDesign
 from gears.requirements import JumpRequirements
 from gears.tables import read_ratio_table
 from geomtools.errors import InvalidDesign
+from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats
 from geomtools.materials import Material, get_material
+from prints.manifest import PRINT_FORMATS
 
 __all__ = ["LIMIT_FIELDS", "CfdMode", "CfdSettings", "DesignEntry", "Executor", "GearSettings", "Operating",
            "PrintSettings", "SearchSettings", "StudySpec", "limits_record"]
@@ -179,12 +181,16 @@ class PrintSettings:
     pinion_teeth: int | None = None
     pinion_module_m: float | None = None
     rack_teeth: int | None = None
+    #: The files of every part (:data:`prints.manifest.PRINT_FORMATS`): STL always.
+    formats: tuple[FileFormat, ...] = DEFAULT_FORMATS
 
     def __post_init__(self):
         object.__setattr__(self, "material", get_material(self.material))
+        object.__setattr__(self, "formats", parse_formats(self.formats, PRINT_FORMATS))
 
     def to_record(self) -> dict:
         return {"material": self.material.name, "slice": self.slice, "run": self.run,
+                "formats": [f.value for f in self.formats],
                 "pinion_teeth": self.pinion_teeth, "pinion_module_m": self.pinion_module_m,
                 "rack_teeth": self.rack_teeth}
 

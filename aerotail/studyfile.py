@@ -68,6 +68,7 @@ that a misspelt key never silently falls back to a default::
     [prints]
     material = "pla"              # pla, petg, abs or tough-2000 (any case)
     slice = true
+    formats = ["stl"]             # beside each STL: "step" (solids), "dxf" (outlines), "3mf"
     pinion = { teeth = 12, module = "1.5mm", rack_teeth = 20 }   # optional
 
     [search]                      # a CFD-in-the-loop search of the DI (aerotail di search),
@@ -107,8 +108,10 @@ from drag_inducers.rig import RIG_TORQUE_NM
 from gears.limits import MAX_RACK_TEETH, MAX_SPUR_TEETH, MAX_TEETH, MIN_SPUR_TEETH
 from geomtools.errors import AerotailError, InvalidDesign
 from geomtools.files import FileRefused, read_regular_file
+from geomtools.formats import parse_formats
 from geomtools.validate import MAX_CD
 from geomtools.materials import get_material
+from prints.manifest import PRINT_FORMATS
 
 __all__ = ["StudyFileError", "default_study", "load_study", "parse_study"]
 
@@ -500,8 +503,18 @@ def parse_study(data: Any, source: str = "study file", base_dir: Path | None = N
         material = get_material(prints_reader.text("material", "pla"))
     except InvalidDesign as exc:
         raise prints_reader.error(str(exc), "material") from None
+    formats = prints_reader.take("formats", ["stl"])
+    if isinstance(formats, str):
+        formats = [formats]
+    if not isinstance(formats, list) or not all(isinstance(f, str) for f in formats):
+        raise prints_reader.error(f"expected a list of format names such as [\"stl\", \"step\"], got "
+                                  f"{_shown(formats)}", "formats")
+    try:
+        formats = parse_formats(formats, PRINT_FORMATS, "formats")
+    except InvalidDesign as exc:
+        raise prints_reader.error(str(exc), "formats") from None
     prints = PrintSettings(material=material, slice=prints_reader.flag("slice", True),
-                           run=prints_reader.flag("run", True),
+                           run=prints_reader.flag("run", True), formats=formats,
                            pinion_teeth=None if pinion is None else pinion[0],
                            pinion_module_m=None if pinion is None else pinion[1],
                            rack_teeth=None if pinion is None else pinion[2])

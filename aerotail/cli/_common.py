@@ -36,6 +36,7 @@ from rich.table import Table
 
 from geomtools.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
+from geomtools.formats import FileFormat, formats_text, parse_formats
 from geomtools.outdir import OutputKind, claim_folder
 
 __all__ = [
@@ -303,6 +304,31 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     text = click_kwargs.pop("help", None)
     click_kwargs["help"] = f"{text} {bracket}" if text else bracket
     return click.option(*param_decls, type=qtype, **click_kwargs)
+
+
+#: What each format adds, for the help of ``--formats``.
+FORMAT_WORDS = {FileFormat.STL: "meshes (always)", FileFormat.STEP: "B-rep solids CAD programs edit",
+                FileFormat.DXF: "flat outlines for laser cutting", FileFormat.THREEMF: "named meshes laid flat for a slicer"}
+
+
+def formats_option(allowed: tuple[FileFormat, ...], what: str) -> Callable:
+    """``--formats stl,step,...``: the files written beside each STL, of ``allowed``.
+
+    ``what`` says which parts get them (``every part``); the help lists
+    what this command can write, and a format it cannot is refused with
+    that list.
+    """
+    words = "; ".join(f"{f.value}: {FORMAT_WORDS[f]}" for f in allowed)
+
+    def parse(ctx, param, value):
+        try:
+            return parse_formats(value, allowed, "formats")
+        except InvalidDesign as exc:
+            fail("--formats", value, str(exc))
+
+    return click.option("--formats", default="stl", show_default=True, callback=parse, metavar="LIST",
+                        help=f"Files of {what}, comma-separated, of {formats_text(allowed)} ({words}), all "
+                             f"in millimetres.")
 
 
 def option_group(*decorators: Callable) -> Callable:

@@ -85,11 +85,13 @@ def prints_stage(inputs: StageInputs, designs: DesignsResult, gears: GearStageRe
     digest = json_digest({"designs": [(name, design.to_record()) for name, design in built],
                           "gears": gears.record.get("inputs_sha256") if gears.meshes else None,
                           "material": material.name, "slice": spec.prints.slice,
+                          "formats": [f.value for f in spec.prints.formats],
                           "pinion": [spec.prints.pinion_teeth, spec.prints.pinion_module_m,
                                      spec.prints.rack_teeth]})
     folder = out / "prints"
     stamp = folder / "stage.json"
-    section = {"enabled": True, "manifest": "prints/manifest.json", "material": material.name}
+    section = {"enabled": True, "manifest": "prints/manifest.json", "material": material.name,
+               "formats": [f.value for f in spec.prints.formats]}
     current = stage_current(stamp, digest)
     if current is None:
         try:
@@ -100,10 +102,11 @@ def prints_stage(inputs: StageInputs, designs: DesignsResult, gears: GearStageRe
         bar = progress.stage("print parts and slicer checks", len(parts))
         note = None
         try:
-            write_prints(parts, folder, slice=spec.prints.slice, progress=bar.step, pool=inputs.cores)
+            write_prints(parts, folder, slice=spec.prints.slice, progress=bar.step, pool=inputs.cores,
+                         formats=spec.prints.formats)
         except MissingComponent as exc:
             note = f"{exc}: the parts are written and checked but not sliced"
-            write_prints(parts, folder, slice=False)
+            write_prints(parts, folder, slice=False, formats=spec.prints.formats)
         except AerotailError as exc:
             return PrintStageResult(frozen({**section, "status": PrintStatus.FAILED, "reason": str(exc),
                                             "parts": []}))
@@ -111,5 +114,7 @@ def prints_stage(inputs: StageInputs, designs: DesignsResult, gears: GearStageRe
     manifest = read_json(folder / "manifest.json")
     section.update(status=PrintStatus.DONE, note=current.get("note"), printer=manifest.get("printers"),
                    slicer=manifest.get("slicer"),
-                   parts=[{**part, "file": f"prints/{part['file']}"} for part in manifest["parts"]])
+                   parts=[{**part, "file": f"prints/{part['file']}",
+                           "files": [{**f, "file": None if f.get("file") is None else f"prints/{f['file']}"}
+                                     for f in part.get("files") or []]} for part in manifest["parts"]])
     return PrintStageResult(frozen(section))

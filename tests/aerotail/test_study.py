@@ -489,3 +489,17 @@ def test_a_tail_study_runs_its_tail_case_ranks_by_it_and_reports_it(tmp_path):
     assert (case / "status.json").read_bytes() == status
     assert (case / "plots" / "velocity_across_di.png").stat().st_mtime_ns == drawn
     assert again["cfd"]["tail_cases"][0]["torque_Nm"] == entry["torque_Nm"]
+
+
+def test_a_study_writes_step_and_3mf_beside_its_stls_when_asked(tmp_path):
+    text = ("name = 'cad'\n[[design]]\nname = 'c2'\nribs = 3\nfilm = 'dome'\nstyle = 2\n"
+            "[cfd]\nrun = false\n[prints]\nslice = false\nformats = ['step', '3mf']\n")
+    summary = run_study(load_study(write_study(tmp_path, text)), tmp_path / "out", preview=False)
+    prints = summary["prints"]
+    assert prints["formats"] == ["stl", "step", "3mf"]
+    for part in prints["parts"]:
+        formats = [f["format"] for f in part["files"]]
+        assert formats == ["stl", "step", "3mf"], part["part"]
+        for f in part["files"]:
+            assert f["file"] == f"prints/{part['part']}.{f['format']}"
+            assert (tmp_path / "out" / f["file"]).stat().st_size > 0

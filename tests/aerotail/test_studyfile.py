@@ -301,3 +301,22 @@ def test_a_study_file_over_the_size_bound_is_refused(tmp_path):
     path.write_text("rig_designs = true\n" + "# padding\n" * 200_000)
     with pytest.raises(StudyFileError, match="bytes long, more than the 1,000,000 bytes"):
         load_study(path)
+
+
+def test_the_print_formats_are_read_and_stl_stays_first(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text("rig_designs = true\n[prints]\nformats = ['3mf', 'step']\n")
+    assert [f.value for f in load_study(path).prints.formats] == ["stl", "step", "3mf"]
+    assert [f.value for f in default_study().prints.formats] == ["stl"]
+
+
+@pytest.mark.parametrize("value, words", [("['iges']", ["[prints.formats]", "'iges' is not a file format",
+                                                        "stl,step,dxf,3mf"]),
+                                          ("3", ["[prints.formats]", "a list of format names"])])
+def test_a_bad_print_format_is_refused_naming_the_key(tmp_path, value, words):
+    path = tmp_path / "study.toml"
+    path.write_text(f"rig_designs = true\n[prints]\nformats = {value}\n")
+    with pytest.raises(StudyFileError) as info:
+        load_study(path)
+    for word in words:
+        assert word in str(info.value), str(info.value)
