@@ -28,7 +28,7 @@ from drag_inducers.parts import (TailDesign, bored_frame, di_placements, frame_s
 from geomtools import profiles
 from geomtools.errors import InvalidDesign
 from geomtools.export import CheckedMesh, checked_mesh, write_stl
-from geomtools.formats import DEFAULT_FORMATS, FileFormat, formats_text, parse_formats
+from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats
 from geomtools.materials import Material, get_material
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
@@ -264,7 +264,7 @@ def _write_set(part_set: PartSet, out_dir, shown, title: str, formats: tuple[Fil
         if formats != DEFAULT_FORMATS:
             stls = [{"format": FileFormat.STL.value, "file": PART_FILES[name], "part": name,
                      "sha256": file_digest(out / PART_FILES[name])} for name in part_set.parts]
-            record["formats"] = formats_text(formats).split(",")
+            record["formats"] = [f.value for f in formats]
             record["part_files"] = stls + write_cad_files(part_set, out, formats, catalogue)
         if shown is not None:
             render_parts(shown(), out / "preview.png", title=title)

@@ -22,24 +22,33 @@ same frame as its mesh and from the same figures, with true surfaces:
 
 The STEP solid against the STL
 ------------------------------
-The meshes are facetted with their vertices on the true surfaces, so each
-STL holds less than its solid by an amount the facet counts fix
-(:mod:`drag_inducers.cad_solids`, :func:`drag_inducers.cad_films.film_volume_ratio`):
-every :class:`CadPart` carries that deficit, ``stl_deficit_m3``, computed
-from its own B-rep (the rods', balls' and bores' surface left after the
-fuse; the film's volume), and the STEP's volume is checked against the
-STL's plus that deficit (:func:`expected_stl_volume_m3`), within
-:data:`geomtools.cad.STEP_VOLUME_TOL`.  A rod of 24 facets holds 1.14 % less
-than the true rod and a ball of 24 segments 3.9 % less, so without the
-deficit a frame's solid would be some 1.5 % larger than its STL.
+The meshes are facetted with their vertices on the true surfaces (rods are
+inscribed polygons of ``segments`` facets, balls manifold3d's spheres,
+arches inscribed half polygons, domes ring stacks on the dome), so each STL
+holds less than its solid by an amount the facet counts fix
+(:mod:`drag_inducers.cad_solids`, :func:`drag_inducers.cad_films.film_volume_ratio`).
+Every :class:`CadPart` carries that deficit, ``stl_deficit_m3``, computed
+from its own B-rep: the rods', balls' and bores' faces left after the fuse
+(for the DI body and the rotor, only those of the frames and the tail, the
+films' own faces being facetted otherwise) and the film's volume times its
+mesh's known share; the STEP's volume is then checked against the STL's
+plus that deficit (:func:`expected_stl_volume_m3`), within
+:data:`geomtools.cad.STEP_VOLUME_TOL` (0.5 %).  A rod of 24 facets holds
+1.14 % less than the true rod and a ball of 24 segments 3.9 % less, so
+without the deficit a frame's solid is some 1.5 % larger than its STL; with
+it, the two agree within about 0.1 % down to 8 facets (what remains is where two
+round faces meet: the meshes' seams are not the true ones).
 
 Outlines
 --------
 :func:`frame_outline_loops` is the frame's plan view in its plane z = 0
-(its shadow: the frame is symmetric about that plane, and the bore is
-inside it): every rod's centre line offset by the rod's radius with round
-ends, joined with the joint balls' discs and the socket's flat-ended tube
-and ball, unioned with manifold3d's CrossSection; loops wind
+(its shadow: the frame is symmetric about that plane, and the bore hides
+inside the socket's outline): every rod's centre line offset by the rod's
+radius with round ends, joined with the joint balls' discs and the
+socket's flat-ended tube and ball, unioned with manifold3d's CrossSection
+(a rod ends flat inside its balls, 0.3 r from the joint, where its corners
+lie 1.044 r from the joint, inside the ball's disc of 1.1 r, which also
+covers the round end); loops wind
 counter-clockwise round material, holes (the windows of a frame whose rim
 tips are joined) clockwise.  Circles are polygons within
 :data:`PLANFORM_TOL_M` of the true outline (vertices on it).
@@ -47,6 +56,7 @@ tips are joined) clockwise.  Circles are polygons within
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -140,17 +150,14 @@ class _DiBuild:
     def __init__(self, design):
         self.design = design
         self.segments = int(design.segments)
-        self._done: dict[str, object] = {}
 
-    def get(self, key: str):
-        if key not in self._done:
-            self._done[key] = getattr(self, "_" + key)()
-        return self._done[key]
-
-    def _cup(self):
+    @functools.cached_property
+    def cup(self):
         return frame_cup(self.design.frame, self.design.film)
 
-    def _frame_plain(self):
+    @functools.cached_property
+    def frame_plain(self):
+        """The frame without the bore (the DI body's, the tail's)."""
         frame, design = self.design.frame, self.design
         points, edges = frame_network(frame)
         mount = socket(frame, design.style, design.tail)
@@ -159,16 +166,18 @@ class _DiBuild:
                   sphere(np.zeros(3), mount.ball_radius_m, mount.direction)]
         return fused(parts, f"frame of {frame.n_ribs} ribs")
 
-    def _film(self):
-        return film_part(self.get("cup"))
+    @functools.cached_property
+    def film(self):
+        return film_part(self.cup)
 
-    def _tail_core(self):
+    @functools.cached_property
+    def tail_core(self):
+        """Tail rod, hub and both frames without bores, in the tail's frame."""
         tail, design = self.design.tail, self.design
         half = tail.tail_radius_m
         parts = [cylinder((-half, 0, 0), (half, 0, 0), tail.rod_diameter_m / 2),
                  cylinder((0, -tail.hub_length_m / 2, 0), (0, tail.hub_length_m / 2, 0), tail.hub_diameter_m / 2)]
-        plain = self.get("frame_plain")
-        parts += [placed(plain, rotation, offset) for rotation, offset in
+        parts += [placed(self.frame_plain, rotation, offset) for rotation, offset in
                   di_placements(design.frame, design.style, tail)]
         return fused(parts, "tail (hub, rod and both frames)")
 
@@ -177,29 +186,27 @@ class _DiBuild:
         if name == "frame":
             mount = socket(design.frame, design.style, design.tail)
             bore = cylinder(mount.bore_start, mount.bore_end, mount.bore_radius_m)
-            shape = cut(self.get("frame_plain"), [bore], "socket bore")
+            shape = cut(self.frame_plain, [bore], "socket bore")
             return CadPart(name, shape, round_facet_deficit_m3(shape, n))
         if name == "film":
-            film = self.get("film")
-            return CadPart(name, film.shape_mm, film.stl_deficit_m3)
+            return CadPart(name, self.film.shape_mm, self.film.stl_deficit_m3)
         if name == "mould":
-            mould = mould_part(self.get("cup"))
+            mould = mould_part(self.cup)
             return CadPart(name, mould.shape_mm, mould.stl_deficit_m3)
         if name == "di":
-            plain, film = self.get("frame_plain"), self.get("film")
-            shape = fused([plain, film.shape_mm], "DI body (frame and film)")
-            return CadPart(name, shape, round_facet_deficit_m3(shape, n, of=plain) + film.stl_deficit_m3)
+            shape = fused([self.frame_plain, self.film.shape_mm], "DI body (frame and film)")
+            deficit = round_facet_deficit_m3(shape, n, of=self.frame_plain) + self.film.stl_deficit_m3
+            return CadPart(name, shape, deficit)
         tail = design.tail
-        core = self.get("tail_core")
         if name == "tail":
             shaft = cylinder((0, -tail.hub_length_m, 0), (0, tail.hub_length_m, 0), tail.shaft_diameter_m / 2)
-            shape = cut(core, [shaft], "hub shaft bore")
+            shape = cut(self.tail_core, [shaft], "hub shaft bore")
             return CadPart(name, shape, round_facet_deficit_m3(shape, n))
-        film = self.get("film")
-        films = [placed(film.shape_mm, rotation, offset) for rotation, offset in
+        films = [placed(self.film.shape_mm, rotation, offset) for rotation, offset in
                  di_placements(design.frame, design.style, tail)]
-        shape = fused([core, *films], "spinning tail")
-        return CadPart(name, shape, round_facet_deficit_m3(shape, n, of=core) + 2 * film.stl_deficit_m3)
+        shape = fused([self.tail_core, *films], "spinning tail")
+        deficit = round_facet_deficit_m3(shape, n, of=self.tail_core) + 2 * self.film.stl_deficit_m3
+        return CadPart(name, shape, deficit)
 
 
 def di_parts(design, names: Iterable[str] | None = None) -> dict[str, CadPart]:

@@ -23,16 +23,18 @@ from drag_inducers.build import (DESIGN_OUTPUT, DI_SET_FORMATS, PART_FILES, SHAP
                                  build_di_set, build_shape_set, write_di_set, write_shape_set)
 from drag_inducers.cad import (DI_PARTS, PLANFORM_TOL_M, SHAPE_PARTS, di_parts, frame_outline_loops,
                                ring_outline_loops, shape_parts)
-from drag_inducers.cad_files import DXF_FILE, READ_BACK_TOL, STEP_FILES
+from drag_inducers.cad_files import DXF_FILE, READ_BACK_TOL, STEP_FILES, check_read_back
 from drag_inducers.cad_films import dome_share
-from drag_inducers.cad_solids import ball_volume_ratio, cylinder, facet_area_ratio, round_facet_deficit_m3, sphere
+from drag_inducers.cad_solids import (ball_volume_ratio, cylinder, facet_area_ratio, fused, round_facet_deficit_m3,
+                                     sphere)
 from drag_inducers.cups import MOULD_BASE_MARGIN_M
 from drag_inducers.films import FilmDesign, frame_cup
+from drag_inducers.design_record import DesignRecord
 from drag_inducers.frame import FrameDesign
 from drag_inducers.limits import RIM_RING_SEGMENTS
 from drag_inducers.parts import TIP_MERGE_SHARE, frame_network, rim_tips_fused, socket
 from geomtools import profiles
-from geomtools.cad import STEP_VOLUME_TOL, b3d, solid_report, step_bytes
+from geomtools.cad import STEP_VOLUME_TOL, b3d, solid_report, step_bytes, write_step
 from geomtools.dxf import DXF_TOL_M, read_dxf_loops
 from geomtools.errors import InvalidDesign
 from geomtools.export import read_stl
@@ -114,6 +116,21 @@ def test_the_facet_ratios_are_those_of_the_meshes_rods_and_balls(n):
     bored = block.cut(cylinder((0.005, 0.005, -0.001), (0.005, 0.005, 0.011), 0.002))
     assert round_facet_deficit_m3(bored, n) == pytest.approx(-math.pi * 4e-6 * 0.01 * (1 - facet_area_ratio(n)),
                                                              rel=1e-9)
+
+
+def test_a_joint_ball_reads_back_from_step_whole(tmp_path):
+    """Regression: a ball at a T joint 10 mm from the origin, its poles up and
+    down (on the fused solid's face), read back from its STEP file with the
+    area of its complement, 12 % of the joint's volume lost.  With its pole
+    inside a rod it reads back as written."""
+    centre = np.array([-0.005, -0.00866, 0.0])
+    rib, rim = np.array([0.5, 0.866025403784, 0.0]), np.array([0.866025403784, -0.5, 0.0])
+    r = 0.001
+    rods = [cylinder(centre + d * 0.3 * r, centre + d * 0.01, r) for d in (rib, rim, -rim)]
+    joint = fused([*rods, sphere(centre, JOINT_BALL_SCALE * r, pole_m=rim)], "T joint")
+    report = write_step(joint, tmp_path / "joint.step", "T joint")
+    assert abs(check_read_back(tmp_path / "joint.step", report)) <= READ_BACK_TOL
+    assert read_step_gmsh(tmp_path / "joint.step").volume_m3 == pytest.approx(report.volume_m3, rel=1e-9)
 
 
 # -- every STEP file -------------------------------------------------------------------------------
@@ -379,6 +396,9 @@ def test_the_record_names_every_file_with_its_digest(di_written):
     assert len(names) == 2 * len(DI_PARTS) + 1
     for entry in record["part_files"]:
         assert entry["sha256"] == file_digest(folder / entry["file"])
+    # The later stages read the record as before.
+    read = DesignRecord.from_record(folder)
+    assert read.body_path == folder / "di.stl" and read.record == record
     # A part built again writes the same bytes.
     again = step_bytes(di_parts(DESIGN, ["frame"])["frame"].shape_mm)
     assert hashlib.sha256(again).hexdigest() == _entries(record, "step")["frame"]["sha256"]
