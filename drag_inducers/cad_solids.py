@@ -25,6 +25,11 @@ sums that over the cylindrical and spherical faces of a fused solid, so
 that rods and balls buried in one another count only where their surface
 is left.  It is exact for whole rods and balls; where two round faces
 meet, the mesh's seam differs from the true one by second-order amounts.
+
+Booleans leave their inputs untouched (:func:`fused`, :func:`cut`), and a
+ball's poles go inside one of its rods (:func:`sphere`): both so that the
+STEP file of a part is the same bytes however it was built, and reads back
+as it was written.
 """
 
 from __future__ import annotations
@@ -39,11 +44,12 @@ from geomtools.cad import MM_PER_M, b3d
 from geomtools.errors import GeometryError
 from geomtools.solids import checked
 
-__all__ = ["ball_volume_ratio", "cylinder", "facet_area_ratio", "fused", "cut", "hull_solid", "placed",
+__all__ = ["ball_volume_ratio", "cut", "cylinder", "facet_area_ratio", "fused", "hull_solid", "placed",
            "polygon_face", "prism", "round_facet_deficit_m3", "sphere", "turned_z"]
 
-#: Points of a hull closer than this are one corner, and planes whose unit
-#: normals and offsets agree to this many decimals are one face (m).
+#: A hull face's point less than this off the line through its neighbours
+#: lies on an edge, not at a corner (m); the hull's triangles whose planes
+#: (unit normal, offset in m) agree to this many decimals make one face.
 HULL_MERGE_M = 1e-9
 HULL_PLANE_DECIMALS = 9
 
