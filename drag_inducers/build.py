@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from drag_inducers.cad_files import DXF_FILE, STEP_FILES, write_cad_files
+from drag_inducers.cad_files import DXF_FILE, STEP_FILES, THREEMF_FILES, write_cad_files
 from drag_inducers.catalogue import check_segments, get_shape, reference_length_m, shape_cup
 from drag_inducers.cups import film_solid, mould_solid
 from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind
@@ -54,14 +54,16 @@ PART_FILES = {
 
 
 #: The formats :func:`write_di_set` and :func:`write_shape_set` write: STL
-#: always, STEP solids and the DXF drawing when asked for.
-DI_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
-SHAPE_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
+#: always; STEP solids, the DXF drawing and the printed parts' 3MF files
+#: when asked for.
+DI_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF, FileFormat.THREEMF)
+SHAPE_SET_FORMATS = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF, FileFormat.THREEMF)
 
 #: What a design or shape folder holds (``geomtools.outdir``).  ``error.txt``
 #: is the study's note on a design that could not be built.
 DESIGN_OUTPUT = OutputKind("design folder", (DESIGN_FILE,),
-                           (*PART_FILES.values(), *(STEP_FILES[name] for name in PART_FILES), DXF_FILE,
+                           (*PART_FILES.values(), *(STEP_FILES[name] for name in PART_FILES), *THREEMF_FILES.values(),
+                            DXF_FILE,
                             DESIGN_FILE, "preview.png", "error.txt"), staged=True)
 
 
@@ -219,7 +221,8 @@ def preview_parts(di_set: PartSet) -> list[Shown]:
     return shown
 
 
-def write_di_set(di_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS) -> Path:
+def write_di_set(di_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS,
+                 lay_flat=None) -> Path:
     """Write the STLs (mm), ``design.json`` and ``preview.png`` into ``out_dir``.
 
     Parameters
@@ -227,7 +230,12 @@ def write_di_set(di_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT
     formats : str or iterable of FileFormat or str
         Among :data:`DI_SET_FORMATS` (:func:`geomtools.formats.parse_formats`):
         with ``step``, ``NAME.step`` beside every ``NAME.stl``; with ``dxf``,
-        ``frame.dxf`` (:mod:`drag_inducers.cad_files`).  STL only by default.
+        ``frame.dxf``; with ``3mf``, ``NAME.3mf`` of the frame, mould and
+        tail, laid flat by ``lay_flat`` (:mod:`drag_inducers.cad_files`).
+        STL only by default.
+    lay_flat : callable(trimesh.Trimesh, str) -> trimesh.Trimesh, optional
+        Lays a printed part flat on a bed (needed for 3MF; the command
+        passes the print package's rule).
 
     Raises
     ------
@@ -242,11 +250,11 @@ def write_di_set(di_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT
              + (f" ({d.film.arch.value})" if d.film.kind.value == "semi-cylinder" else "")
              + f", style {int(d.style)}, A = {d.frame.frontal_area_m2 * 1e4:.2f} cm2")
     return _write_set(di_set, out_dir, (lambda: preview_parts(di_set)) if preview else None, title,
-                      parse_formats(formats, DI_SET_FORMATS), catalogue=False)
+                      parse_formats(formats, DI_SET_FORMATS), catalogue=False, lay_flat=lay_flat)
 
 
 def _write_set(part_set: PartSet, out_dir, shown, title: str, formats: tuple[FileFormat, ...],
-               catalogue: bool) -> Path:
+               catalogue: bool, lay_flat=None) -> Path:
     """Write every part's STL (mm), the CAD files ``formats`` ask for, then
     the preview, then ``design.json``.
 
@@ -257,6 +265,9 @@ def _write_set(part_set: PartSet, out_dir, shown, title: str, formats: tuple[Fil
     the record lists every file written (``part_files``: format, part, file,
     SHA-256 and what was checked on it) and the formats (``formats``).
     """
+    if FileFormat.THREEMF in formats and lay_flat is None:
+        raise InvalidDesign("formats", "3mf needs the printed parts laid flat for a bed: pass lay_flat "
+                                       "(aerotail di build and di shape do)")
     with staged_folder(out_dir, DESIGN_OUTPUT) as out:
         for name, mesh in part_set.parts.items():
             write_stl(mesh, out / PART_FILES[name], unit=STL_UNIT, checked=part_set.checks.get(name))
@@ -265,7 +276,7 @@ def _write_set(part_set: PartSet, out_dir, shown, title: str, formats: tuple[Fil
             stls = [{"format": FileFormat.STL.value, "file": PART_FILES[name], "part": name,
                      "sha256": file_digest(out / PART_FILES[name])} for name in part_set.parts]
             record["formats"] = [f.value for f in formats]
-            record["part_files"] = stls + write_cad_files(part_set, out, formats, catalogue)
+            record["part_files"] = stls + write_cad_files(part_set, out, formats, catalogue, lay_flat)
         if shown is not None:
             render_parts(shown(), out / "preview.png", title=title)
             record["preview"] = "preview.png"
@@ -358,10 +369,12 @@ def build_shape_set(design: ShapeDesign) -> PartSet:
     return PartSet(design=design, parts=parts, record=record, checks=checks)
 
 
-def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS) -> Path:
+def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True, formats=DEFAULT_FORMATS,
+                    lay_flat=None) -> Path:
     """Write a catalogue shape's STLs (mm), ``design.json`` and ``preview.png``;
-    and the STEP solids and ``frame.dxf`` (the rim ring and the opening)
-    ``formats`` asks for, among :data:`SHAPE_SET_FORMATS` (see :func:`write_di_set`)."""
+    and the STEP solids, ``frame.dxf`` (the rim ring and the opening) and the
+    3MF files of its rim ring and mould that ``formats`` asks for, among
+    :data:`SHAPE_SET_FORMATS` (see :func:`write_di_set`)."""
     d = shape_set.design
     title = f"{d.name}, perimeter {d.perimeter_m * 100:.3g} cm, A = {shape_set.record['frontal_area_m2'] * 1e4:.2f} cm2"
 
@@ -371,4 +384,4 @@ def write_shape_set(shape_set: PartSet, out_dir, preview: bool = True, formats=D
                 for i, name in enumerate(("frame", "film", "mould"))]
 
     return _write_set(shape_set, out_dir, shown if preview else None, title,
-                      parse_formats(formats, SHAPE_SET_FORMATS), catalogue=True)
+                      parse_formats(formats, SHAPE_SET_FORMATS), catalogue=True, lay_flat=lay_flat)

@@ -10,6 +10,11 @@
   :data:`geomtools.cad.STEP_VOLUME_TOL` (0.5 %) of that; and the file is
   read back (OCCT's STEP reader, as a CAD program's import would) and must
   hold as many solids, of the same volume within :data:`READ_BACK_TOL`;
+- ``NAME.3mf`` beside the STL of every printed part (:data:`PRINTED_PARTS`:
+  the frame, the mould and the tail; the film is cast, the DI body and the
+  rotor are CFD bodies): the mesh laid flat by the caller's ``lay_flat``
+  (the print package's rule, which this package does not import), one
+  named object in millimetres (:mod:`geomtools.threemf`);
 - ``frame.dxf`` (:data:`DXF_FILE`): the frame's plan view on layer
   ``frame`` and the film's opening on layer ``film``
   (:func:`drag_inducers.cad.di_outlines`, :func:`~drag_inducers.cad.shape_outlines`),
@@ -27,14 +32,19 @@ from drag_inducers.cad import (DI_PARTS, PLANFORM_TOL_M, di_outlines, di_parts, 
                                shape_outlines, shape_parts)
 from geomtools.cad import MM_PER_M, STEP_VOLUME_TOL, SolidReport, b3d, check_volume, write_step
 from geomtools.dxf import DXF_TOL_M, write_dxf
-from geomtools.errors import GeometryError
+from geomtools.errors import GeometryError, InvalidDesign
 from geomtools.formats import FileFormat
 from geomtools.records import file_digest
 
-__all__ = ["DXF_FILE", "READ_BACK_TOL", "STEP_FILES", "check_read_back", "file_entry", "write_cad_files"]
+__all__ = ["DXF_FILE", "PRINTED_PARTS", "READ_BACK_TOL", "STEP_FILES", "THREEMF_FILES", "check_read_back",
+           "file_entry", "write_cad_files"]
 
 #: The STEP file of each part, beside its STL.
 STEP_FILES = {name: f"{name}{FileFormat.STEP.suffix}" for name in DI_PARTS}
+#: The parts a set prints, each with a 3MF file when asked for.
+PRINTED_PARTS = ("frame", "mould", "tail")
+#: The 3MF file of each printed part, beside its STL.
+THREEMF_FILES = {name: f"{name}{FileFormat.THREEMF.suffix}" for name in PRINTED_PARTS}
 #: The drawing of a set's frame and film opening.
 DXF_FILE = f"frame{FileFormat.DXF.suffix}"
 #: How far the volume of a STEP file as read back may stray from the solid
@@ -77,7 +87,7 @@ def file_entry(folder: Path, name: str, fmt: FileFormat, part: str | None, **che
     return entry
 
 
-def write_cad_files(part_set, folder: Path, formats, catalogue: bool) -> list[dict]:
+def write_cad_files(part_set, folder: Path, formats, catalogue: bool, lay_flat=None) -> list[dict]:
     """Write the STEP files and the drawing ``formats`` ask for into ``folder``.
 
     Parameters
@@ -88,6 +98,9 @@ def write_cad_files(part_set, folder: Path, formats, catalogue: bool) -> list[di
     formats : tuple of FileFormat
     catalogue : bool
         A catalogue shape's set (``build_shape_set``), not a T-frame one.
+    lay_flat : callable(trimesh.Trimesh, str) -> trimesh.Trimesh, optional
+        The mesh (metres) of a printed part, and its name, to the mesh laid
+        flat on a printer's bed; needed for 3MF.
 
     Returns
     -------
@@ -116,6 +129,18 @@ def write_cad_files(part_set, folder: Path, formats, catalogue: bool) -> list[di
                                       expected_stl_volume_m3=expected_stl_volume_m3(part),
                                       volume_gap=gap, volume_gap_to_stl=report.volume_m3 / stl_volume - 1.0,
                                       volume_tolerance=STEP_VOLUME_TOL, read_back_volume_gap=read_gap))
+    if FileFormat.THREEMF in formats:
+        if lay_flat is None:
+            raise InvalidDesign("formats", "3mf needs the parts laid flat for a printer: pass lay_flat "
+                                           "(aerotail di build and di shape do)")
+        from geomtools.threemf import write_3mf
+
+        for name in (n for n in PRINTED_PARTS if n in part_set.parts):
+            file = THREEMF_FILES[name]
+            flat = lay_flat(part_set.parts[name], name)
+            write_3mf([(name, flat)], folder / file, title=f"{name} of {part_set.record.get('name', 'a DI')}")
+            entries.append(file_entry(folder, file, FileFormat.THREEMF, name, unit="mm", objects=1,
+                                      volume_m3=float(flat.volume)))
     if FileFormat.DXF in formats:
         layers = shape_outlines(design) if catalogue else di_outlines(design)
         report = write_dxf(list(layers.items()), folder / DXF_FILE, DXF_TOL_M)

@@ -306,20 +306,13 @@ def quantity_option(*param_decls: str, kind: str, unit: str, positive: bool = Fa
     return click.option(*param_decls, type=qtype, **click_kwargs)
 
 
-#: What each format adds, for the help of ``--formats``.
-FORMAT_WORDS = {FileFormat.STL: "meshes (always)", FileFormat.STEP: "B-rep solids CAD programs edit",
-                FileFormat.DXF: "flat outlines for laser cutting", FileFormat.THREEMF: "named meshes laid flat for a slicer"}
-
-
 def formats_option(allowed: tuple[FileFormat, ...], what: str) -> Callable:
     """``--formats stl,step,...``: the files written beside each STL, of ``allowed``.
 
-    ``what`` says which parts get them (``every part``); the help lists
-    what this command can write, and a format it cannot is refused with
-    that list.
+    ``what`` says what each format writes (``step: every part; 3mf: ...``);
+    the help lists what this command can write, and a format it cannot is
+    refused with that list.
     """
-    words = "; ".join(f"{f.value}: {FORMAT_WORDS[f]}" for f in allowed)
-
     def parse(ctx, param, value):
         try:
             return parse_formats(value, allowed, "formats")
@@ -327,8 +320,8 @@ def formats_option(allowed: tuple[FileFormat, ...], what: str) -> Callable:
             fail("--formats", value, str(exc))
 
     return click.option("--formats", default="stl", show_default=True, callback=parse, metavar="LIST",
-                        help=f"Files of {what}, comma-separated, of {formats_text(allowed)} ({words}), all "
-                             f"in millimetres.")
+                        help=f"Files to write, comma-separated, of {formats_text(allowed)} (millimetres; the "
+                             f"STLs always): {what}.")
 
 
 def option_group(*decorators: Callable) -> Callable:

@@ -9,12 +9,14 @@ from rich.console import Console
 from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, progress
-from aerotail.cli._common import quantity_option
+from aerotail.cli._common import formats_option, quantity_option
 from aerotail.cli.di_search import search_command
 from aerotail.cli.di_torque import frame_options, torque_command
 from drag_inducers.budget import required_speed_m_per_s
 from drag_inducers.build import (
     DESIGN_OUTPUT,
+    DI_SET_FORMATS,
+    SHAPE_SET_FORMATS,
     DIDesign,
     ShapeDesign,
     build_di_set,
@@ -29,6 +31,7 @@ from drag_inducers.limits import MAX_ROD_SEGMENTS, MAX_SHAPE_SEGMENTS, MIN_SHAPE
 from drag_inducers.parts import TailDesign
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.materials import Material, get_material
+from geomtools.records import read_json
 from geomtools.validate import MAX_CD
 
 __all__ = ["di_group"]
@@ -84,6 +87,22 @@ def _material(material: str, density_kg_per_m3: float | None) -> Material:
     return dataclasses.replace(preset, name=f"{preset.name} (density given)", density_kg_per_m3=density_kg_per_m3)
 
 
+def _lay_flat(material):
+    """The print package's bed rule (``prints.make_part``) for a part's 3MF,
+    on the bed of ``material``'s printer."""
+    def lay(mesh, name):
+        from prints.partset import make_part
+
+        return make_part(name, "part", mesh, material).mesh
+    return lay
+
+
+def _written(out_dir, record: dict) -> dict:
+    """The record as written (``design.json``: with its ``part_files`` when
+    formats beyond STL were asked for)."""
+    return read_json(out_dir / "design.json") if "part_files" not in record else record
+
+
 def _render_set(console: Console, record: dict) -> None:
     design = record["design"]
     table = Table(title=f"DI part set in {record['out_dir']}")
@@ -110,6 +129,21 @@ def _render_set(console: Console, record: dict) -> None:
     for name, info in design["files"].items():
         files.add_row(name, info["file"], f"{info['volume_m3'] * 1e9:.1f}", str(info["faces"]))
     console.print(files)
+    others = [f for f in design.get("part_files", []) if f["format"] != "stl"]
+    if others:
+        extra = Table(title="files beside the STLs (mm)")
+        for column in ("file", "part", "format", "checked"):
+            extra.add_column(column)
+        for f in others:
+            if f["format"] == "step":
+                checked = (f"OCCT valid, {f['solids']} solid, volume {f['volume_gap'] * 100:+.3f} % of STL + "
+                           f"facet deficit")
+            elif f["format"] == "dxf":
+                checked = f"{f['points_out']} points within {f['tolerance_m'] * 1e6:g} um"
+            else:
+                checked = "laid flat, one named object"
+            extra.add_row(f["file"], f.get("part", ""), f["format"], checked)
+        console.print(extra)
 
 
 @di_group.command("build")
@@ -138,12 +172,14 @@ def _render_set(console: Console, record: dict) -> None:
 @click.option("--segments", type=int, default=24, show_default=True,
               help=f"Facets round a rod, 8 to {MAX_ROD_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
+@formats_option(DI_SET_FORMATS, "step, a B-rep solid of every part; dxf, frame.dxf (the frame's plan view "
+                                "and the film's opening); 3mf, the frame, mould and tail laid flat for a slicer")
 @click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
               help="Folder for the part set: new, empty, or an earlier part set's (its design.json).")
 @json_option
 def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch, film_thickness_m,
                   dome_depth_m, style, tail_radius_m, rod_diameter_m, shaft_diameter_m, material,
-                  density_kg_per_m3, segments, no_preview, out_dir, json_out):
+                  density_kg_per_m3, segments, no_preview, formats, out_dir, json_out):
     """Build a T-frame DI: frame, film, mould, CFD body, tail, spinning tail, design.json and preview.png."""
     if not 8 <= segments <= MAX_ROD_SEGMENTS:
         fail("--segments", segments, f"must be from 8 to {MAX_ROD_SEGMENTS}")
@@ -163,9 +199,9 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
     with progress(json_out) as bar:
         task = bar.add_task("building the DI part set", total=None)
         di_set = build_di_set(design)
-        bar.update(task, description="writing STLs and the preview")
-        write_di_set(di_set, out_dir, preview=not no_preview)
-    emit({"out_dir": str(out_dir), "design": di_set.record}, json_out, render=_render_set)
+        bar.update(task, description="writing " + ", ".join(f.value.upper() for f in formats) + " and the preview")
+        write_di_set(di_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat(design.material))
+    emit({"out_dir": str(out_dir), "design": _written(out_dir, di_set.record)}, json_out, render=_render_set)
 
 
 @di_group.command("shape")
@@ -180,12 +216,14 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
 @click.option("--segments", type=int, default=64, show_default=True,
               help=f"Facets of a full circle: a multiple of 4 from {MIN_SHAPE_SEGMENTS} to {MAX_SHAPE_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
+@formats_option(SHAPE_SET_FORMATS, "step, a B-rep solid of every part; dxf, frame.dxf (the rim ring and the "
+                                   "opening); 3mf, the rim ring and mould laid flat on a PLA printer's bed")
 @click.option("--out", "out_dir", type=OUT_FOLDER, default=None,
               help="Folder for the part set (required unless NAME is 'list'): new, empty, or an "
                    "earlier part set's.")
 @json_option
 def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, settings, segments,
-                  no_preview, out_dir, json_out):
+                  no_preview, formats, out_dir, json_out):
     """Build a shape of the exploratory catalogue (NAME 'list' lists them)."""
     if name == "list":
         shapes = [{"name": s.name, "description": s.description,
@@ -209,8 +247,8 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
         design = ShapeDesign(name, perimeter_m, film_thickness_m, section_diameter_m, params, segments)
         claim_out(out_dir, DESIGN_OUTPUT)
         shape_set = build_shape_set(design)
-    write_shape_set(shape_set, out_dir, preview=not no_preview)
-    emit({"out_dir": str(out_dir), "design": shape_set.record}, json_out, render=_render_set)
+    write_shape_set(shape_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat("pla"))
+    emit({"out_dir": str(out_dir), "design": _written(out_dir, shape_set.record)}, json_out, render=_render_set)
 
 
 def _render_shape_list(console: Console, record: dict) -> None:

@@ -9,6 +9,7 @@ through a module-scoped fixture.
 import json
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import matplotlib.image
@@ -274,3 +275,43 @@ def test_unknown_shape_is_one_line_naming_it(tmp_path):
     out = tmp_path / "set"
     assert_one_error_line(run("di", "shape", "banana", "--out", str(out)), "banana", "unknown shape")
     assert not out.exists()
+
+
+def test_di_build_writes_step_and_3mf_beside_its_stls(tmp_path):
+    from cad_readers import read_step_gmsh
+    from geomtools.threemf import read_3mf
+
+    out = tmp_path / "a2"
+    record, _ = run_json("di", "build", "--ribs", "2", "--rim", "3.5cm", "--frame-length", "12cm",
+                         "--film", "semi-cylinder", "--style", "2", "--formats", "step,3mf", "--no-preview",
+                         "--out", str(out))
+    design = record["design"]
+    assert design["formats"] == ["stl", "step", "3mf"]
+    files = {(f["format"], f["part"]): f for f in design["part_files"]}
+    for part in ("frame", "film", "mould", "di", "tail", "rotor"):
+        step = files[("step", part)]
+        seen = read_step_gmsh(out / step["file"])
+        assert seen.solids == 1 and seen.volume_m3 == pytest.approx(step["volume_m3"], rel=1e-6)
+        assert abs(step["volume_gap"]) <= 0.005
+    for part in ("frame", "mould", "tail"):
+        unit, objects = read_3mf(out / files[("3mf", part)]["file"])
+        assert unit == "millimeter" and objects[0][0] == part and objects[0][1].bounds[0][2] == pytest.approx(0.0)
+    assert not (out / "film.3mf").exists() and not (out / "frame.dxf").exists()
+
+
+def test_a_format_a_command_cannot_write_is_refused_with_what_it_writes(tmp_path):
+    proc = run("di", "shape", "hemisphere", "--formats", "stl,iges", "--out", str(tmp_path / "h"))
+    assert proc.returncode == 2 and not (tmp_path / "h").exists()
+    assert proc.stderr.strip() == ("aerotail: error: --formats 'stl,iges': 'iges' is not a file format (known: "
+                                   "stl,step,dxf,3mf); this writes stl,step,dxf,3mf")
+
+
+def test_the_commands_start_without_the_cad_libraries():
+    """Only a format that needs them loads build123d (OCCT) and ezdxf."""
+    code = ("import sys\nfrom aerotail.cli import main\n"
+            "for args in (['di', 'build', '--help'], ['gears', 'build', '--help'], ['study', 'run', '--help']):\n"
+            "    assert main(args) == 0\n"
+            "print(sorted(m for m in ('build123d', 'OCP', 'ezdxf', 'gmsh') if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "[]"

@@ -85,7 +85,7 @@ def test_the_design_joins_its_rim_tips_by_rods():
     frame = DESIGN.frame
     assert rim_tips_fused(frame) and frame.tip_gap_m > TIP_MERGE_SHARE * frame.section_diameter_m / 2
     assert DI_PARTS == tuple(PART_FILES) and set(SHAPE_PARTS) <= set(PART_FILES)
-    assert DI_SET_FORMATS == SHAPE_SET_FORMATS == (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
+    assert DI_SET_FORMATS == SHAPE_SET_FORMATS == (FileFormat.STL, FileFormat.STEP, FileFormat.DXF, FileFormat.THREEMF)
     assert {*STEP_FILES.values(), DXF_FILE} <= set(DESIGN_OUTPUT.owned)
 
 
@@ -418,6 +418,31 @@ def test_default_formats_write_what_they_wrote_before(di_written, tmp_path):
 
 def test_a_format_the_writers_cannot_write_is_refused_before_anything_is_written(di_written, tmp_path):
     _, part_set, _ = di_written
-    with pytest.raises(InvalidDesign, match="this cannot write 3mf; it writes stl,step,dxf") as caught:
+    with pytest.raises(InvalidDesign, match="'iges' is not a file format .* this writes stl,step,dxf,3mf") as caught:
+        write_di_set(part_set, tmp_path / "c", preview=False, formats="step,iges")
+    assert caught.value.field == "formats" and not (tmp_path / "c").exists()
+    with pytest.raises(InvalidDesign, match="3mf needs the printed parts laid flat") as caught:
         write_di_set(part_set, tmp_path / "c", preview=False, formats="step,3mf")
     assert caught.value.field == "formats" and not (tmp_path / "c").exists()
+
+
+def _on_bed(mesh, name):
+    """A bed rule of the test's own: lowest point to z = 0."""
+    flat = mesh.copy()
+    flat.apply_translation((0.0, 0.0, -flat.bounds[0][2]))
+    return flat
+
+
+def test_the_printed_parts_get_a_3mf_each_laid_as_told(di_written, tmp_path):
+    from geomtools.threemf import read_3mf
+
+    _, part_set, _ = di_written
+    write_di_set(part_set, tmp_path / "c", preview=False, formats="3mf", lay_flat=_on_bed)
+    record = json.loads((tmp_path / "c" / "design.json").read_text())
+    made = [(f["part"], f["file"]) for f in record["part_files"] if f["format"] == "3mf"]
+    assert made == [("frame", "frame.3mf"), ("mould", "mould.3mf"), ("tail", "tail.3mf")]
+    for part, file in made:
+        unit, objects = read_3mf(tmp_path / "c" / file)
+        assert unit == "millimeter" and objects[0][0] == part
+        assert objects[0][1].bounds[0][2] == pytest.approx(0.0, abs=1e-9)
+        assert objects[0][1].volume == pytest.approx(part_set.parts[part].volume, rel=1e-6)
