@@ -31,6 +31,7 @@ from drag_inducers.limits import MAX_ROD_SEGMENTS, MAX_SHAPE_SEGMENTS, MIN_SHAPE
 from drag_inducers.parts import TailDesign
 from geomtools.air import RHO_AIR_KG_PER_M3
 from geomtools.materials import Material, get_material
+from geomtools.formats import DEFAULT_FORMATS
 from geomtools.records import read_json
 from geomtools.validate import MAX_CD
 
@@ -97,10 +98,13 @@ def _lay_flat(material):
     return lay
 
 
-def _written(out_dir, record: dict) -> dict:
-    """The record as written (``design.json``: with its ``part_files`` when
-    formats beyond STL were asked for)."""
-    return read_json(out_dir / "design.json") if "part_files" not in record else record
+def _written(out_dir, record: dict, formats) -> dict:
+    """The set's record, with the files beside the STLs (``formats`` and
+    ``part_files``, as ``design.json`` has them) when any were asked for."""
+    if formats == DEFAULT_FORMATS:
+        return record
+    written = read_json(out_dir / "design.json")
+    return {**record, "formats": written["formats"], "part_files": written["part_files"]}
 
 
 def _render_set(console: Console, record: dict) -> None:
@@ -201,7 +205,7 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
         di_set = build_di_set(design)
         bar.update(task, description="writing " + ", ".join(f.value.upper() for f in formats) + " and the preview")
         write_di_set(di_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat(design.material))
-    emit({"out_dir": str(out_dir), "design": _written(out_dir, di_set.record)}, json_out, render=_render_set)
+    emit({"out_dir": str(out_dir), "design": _written(out_dir, di_set.record, formats)}, json_out, render=_render_set)
 
 
 @di_group.command("shape")
@@ -248,7 +252,7 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
         claim_out(out_dir, DESIGN_OUTPUT)
         shape_set = build_shape_set(design)
     write_shape_set(shape_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat("pla"))
-    emit({"out_dir": str(out_dir), "design": _written(out_dir, shape_set.record)}, json_out, render=_render_set)
+    emit({"out_dir": str(out_dir), "design": _written(out_dir, shape_set.record, formats)}, json_out, render=_render_set)
 
 
 def _render_shape_list(console: Console, record: dict) -> None:
