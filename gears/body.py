@@ -30,8 +30,9 @@ from geomtools.errors import InvalidDesign
 from geomtools.solids import checked, stepped_prism, without_slivers
 from geomtools.validate import require_positive
 
-__all__ = ["BODY_SIMPLIFY_M", "BORE_SIZE_RANGE_M", "MAX_BODY_LENGTH_M", "MAX_BORE_CLEARANCE_M",
-           "MIN_HUB_WALL_M", "MIN_THICKNESS_M", "BodySpec", "Bore", "BoreKind", "gear_body"]
+__all__ = ["BODY_SIMPLIFY_M", "BORE_SIZE_RANGE_M", "CIRCLE_SEGMENTS", "MAX_BODY_LENGTH_M",
+           "MAX_BORE_CLEARANCE_M", "MIN_HUB_WALL_M", "MIN_THICKNESS_M", "BodySpec", "Bore", "BoreKind",
+           "SlabLayer", "gear_body", "slab_layers"]
 
 #: Outline vertices closer than this to the line through their neighbours are
 #: dropped before a body is made, m.
@@ -39,6 +40,9 @@ BODY_SIMPLIFY_M = 1e-6
 #: The bore's prism reaches this far past both faces of the body, m, so the
 #: cut leaves no skin of rounding over the hole.
 BORE_OVERSHOOT_M = 1e-3
+#: Sides of the polygons that stand for the hub disk, the boss and a round
+#: bore (manifold3d's circles, a vertex at angle 0).
+CIRCLE_SEGMENTS = 96
 
 
 def _shown(length_m: float) -> str:
@@ -119,7 +123,7 @@ class Bore:
     def section(self) -> CrossSection:
         inradius = self.size_m / 2.0 + self.clearance_m
         if self.kind is BoreKind.ROUND:
-            return CrossSection.circle(inradius, 96)
+            return CrossSection.circle(inradius, CIRCLE_SEGMENTS)
         corners = [(self.circumradius_m * math.cos(math.pi / 3.0 * k),
                     self.circumradius_m * math.sin(math.pi / 3.0 * k)) for k in range(6)]
         return CrossSection([corners])
@@ -192,6 +196,65 @@ class BodySpec:
         return self.bore.circumradius_m + self.hub_wall_m
 
 
+@dataclass(frozen=True)
+class SlabLayer:
+    """One prism of a body's toothed slab.
+
+    Attributes
+    ----------
+    section : manifold3d.CrossSection
+        Metres: the simplified outline or one of its inward offsets.
+    z0_m, z1_m : float, m
+        The prism runs from ``z0_m`` up to ``z1_m`` (``z1_m = t - z0_m``).
+    """
+
+    section: CrossSection
+    z0_m: float
+    z1_m: float
+
+
+def slab_layers(outline: CrossSection, spec: BodySpec, what: str = "gear body") -> list[SlabLayer]:
+    """The prisms whose union is the toothed slab of :func:`gear_body`.
+
+    The outline is simplified to :data:`BODY_SIMPLIFY_M`; with a chamfer of
+    ``n`` steps, offset ``i`` of it (inset ``c (n - i) / n``, mitred) runs
+    from ``c i / n`` to ``t - c i / n`` for ``i = 0 .. n - 1``, and the
+    outline itself from ``c`` to ``t - c``: the union is the stair that
+    prints as the chamfer.  Without a chamfer, the outline from 0 to ``t``.
+    The B-rep solids (:mod:`gears.cad`) are built from the same layers.
+
+    Returns
+    -------
+    list of SlabLayer
+        The most inset first, the outline last.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``chamfer_m`` when an offset consumes the outline.
+    """
+    t = spec.thickness_m
+    c = spec.chamfer_m
+    # Facets of the generated flanks meet at tiny angles; merging vertices
+    # within a micrometre (far under any printer's resolution) keeps the
+    # mesh small.
+    outline = outline.simplify(BODY_SIMPLIFY_M)
+    if c <= 0.0:
+        return [SlabLayer(outline, 0.0, t)]
+    n = spec.chamfer_steps
+    layers = []
+    for i in range(n):
+        inset = c * (n - i) / n
+        section = outline.offset(-inset, JoinType.Miter, 2.0)
+        if section.is_empty():
+            raise InvalidDesign("chamfer_m", f"a chamfer of {c * 1e3:g} mm consumes the outline "
+                                             f"of the {what}")
+        z = c * i / n
+        layers.append(SlabLayer(section, z, t - z))
+    layers.append(SlabLayer(outline, c, t - c))
+    return layers
+
+
 def gear_body(outline: CrossSection, spec: BodySpec, what: str = "gear body") -> Manifold:
     """The 3D body of a gear whose 2D outline (hub disk included) is ``outline``.
 
@@ -201,41 +264,29 @@ def gear_body(outline: CrossSection, spec: BodySpec, what: str = "gear body") ->
         Metres, the gear axis on z, bottom face at z = 0.
     """
     t = spec.thickness_m
-    c = spec.chamfer_m
-    # Facets of the generated flanks meet at tiny angles; merging vertices
-    # within a micrometre (far under any printer's resolution) keeps the
-    # mesh small.
-    outline = outline.simplify(BODY_SIMPLIFY_M)
+    slab = slab_layers(outline, spec, what)
     layers = []
-    if c > 0.0:
-        n = spec.chamfer_steps
-        shrunk = []
-        for i in range(n):
-            inset = c * (n - i) / n
-            section = outline.offset(-inset, JoinType.Miter, 2.0)
-            if section.is_empty():
-                raise InvalidDesign("chamfer_m", f"a chamfer of {c * 1e3:g} mm consumes the outline "
-                                                 f"of the {what}")
-            shrunk.append(section)
-        # The union of the layers (offset i from z = c i / n to t - c i / n
-        # and the outline from c to t - c) is a stair: built as one mesh
-        # when each offset lies inside the next, else by the union.
-        steps = [c * i / n for i in range(n + 1)]
-        slab = stepped_prism([*shrunk, outline, *shrunk[::-1]],
-                             [*steps, *[t - z for z in steps[::-1]]], f"{what} slab")
-        if slab is not None:
-            layers.append(slab)
+    if len(slab) > 1:
+        # The union of the layers is a stair: built as one mesh when each
+        # offset lies inside the next, else by the union.
+        sections = [layer.section for layer in slab]
+        steps = [layer.z0_m for layer in slab]
+        stair = stepped_prism([*sections, *sections[-2::-1]],
+                              [*steps, *[t - z for z in steps[::-1]]], f"{what} slab")
+        if stair is not None:
+            layers.append(stair)
         else:
-            for i, section in enumerate(shrunk):
-                z = steps[i]
-                layer = checked(Manifold.extrude(section, t - 2.0 * z), f"{what} chamfer layer")
-                layers.append(layer.translate((0.0, 0.0, z)))
-            core = checked(Manifold.extrude(outline, t - 2.0 * c), f"{what} slab")
-            layers.append(core.translate((0.0, 0.0, c)))
+            for i, layer in enumerate(slab[:-1]):
+                z = layer.z0_m
+                prism = checked(Manifold.extrude(layer.section, t - 2.0 * z), f"{what} chamfer layer")
+                layers.append(prism.translate((0.0, 0.0, z)))
+            core = checked(Manifold.extrude(slab[-1].section, t - 2.0 * slab[-1].z0_m), f"{what} slab")
+            layers.append(core.translate((0.0, 0.0, slab[-1].z0_m)))
     else:
-        layers.append(checked(Manifold.extrude(outline, t), f"{what} slab"))
+        layers.append(checked(Manifold.extrude(slab[0].section, t), f"{what} slab"))
     if spec.hub_length_m > 0.0 and spec.bore is not None:
-        boss = Manifold.extrude(CrossSection.circle(spec.hub_radius_m, 96), spec.hub_length_m + t / 2.0)
+        boss = Manifold.extrude(CrossSection.circle(spec.hub_radius_m, CIRCLE_SEGMENTS),
+                                spec.hub_length_m + t / 2.0)
         layers.append(checked(boss, f"{what} hub").translate((0.0, 0.0, t / 2.0)))
     body = checked(Manifold.batch_boolean(layers, OpType.Add), f"{what} union")
     if spec.bore is not None:
@@ -244,4 +295,3 @@ def gear_body(outline: CrossSection, spec: BodySpec, what: str = "gear body") ->
                        f"{what} bore")
         body = checked(body - bore.translate((0.0, 0.0, -BORE_OVERSHOOT_M)), f"{what} bore cut")
     return without_slivers(body, what)
-

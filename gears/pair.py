@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 from manifold3d import CrossSection, OpType
 
-from gears.body import BodySpec, gear_body
+from gears.body import CIRCLE_SEGMENTS, BodySpec, gear_body
+from gears.cad_files import GEAR_FORMATS, dxf_entry, gear_formats, step_entry, stl_entry, wants_cad
 from gears.expression import expression_ratio
 from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M, PAIR_RESOLUTION_RANGES
 from gears.meshing import MeshingReport, check_meshing
@@ -45,11 +46,12 @@ from gears.toothcheck import ToothReport, check_teeth
 from gears.transmission import TWO_PI, RatioProfile, linear_ratio, table_ratio
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.export import write_stl
+from geomtools.formats import DEFAULT_FORMATS, FileFormat
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record
 
-__all__ = ["FRAME_CONVENTION", "MAX_TEETH", "MESH_CHECK_FILE", "MESH_CHECK_SCHEMA", "MIN_TEETH",
+__all__ = ["FRAME_CONVENTION", "GEAR_FORMATS", "MAX_TEETH", "MESH_CHECK_FILE", "MESH_CHECK_SCHEMA", "MIN_TEETH",
            "PAIR_OUTPUT", "PITCH_FILE", "GearPair", "GearPairDesign", "build_pair", "write_pair"]
 
 #: The record of a pair folder (the meshing verdict, the teeth, the design)
@@ -65,7 +67,8 @@ PAIR_OUTPUT = OutputKind(
     records=(MESH_CHECK_FILE,),
     owned=("driving.stl", "driven.stl", PITCH_FILE, "driving_profile.csv",
            "driven_profile.csv", MESH_CHECK_FILE, "pair.png", "ratio.png", "torque.png",
-           "animation.gif"),
+           "animation.gif", "driving.step", "driven.step", "pair.step", "driving.dxf", "driven.dxf",
+           "pair.dxf"),
     staged=True,
 )
 
@@ -460,7 +463,7 @@ def build_pair(design: GearPairDesign, progress=None, bodies: bool = False, work
             if progress:
                 progress(None, 1)
     driving, driven = profiles
-    hub = CrossSection.circle(design.body.hub_radius_m, 96)
+    hub = CrossSection.circle(design.body.hub_radius_m, CIRCLE_SEGMENTS)
     driving_outline = CrossSection.batch_boolean([driving.section, hub], OpType.Add)
     driven_outline = CrossSection.batch_boolean([driven.section, hub], OpType.Add)
     single_contour(driving_outline, "driving gear outline")
@@ -524,7 +527,8 @@ def build_pair(design: GearPairDesign, progress=None, bodies: bool = False, work
                     phi_of=phi_of, r2_of=r2_of, bodies_ahead=bodies_ahead)
 
 
-def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -> dict:
+def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None,
+               formats=DEFAULT_FORMATS) -> dict:
     """Write the pair's files into ``out_dir`` and return the record of ``mesh_check.json``.
 
     Always: ``pitch_curves.csv`` (``theta_rad,r1_m,r2_m,phi_rad``),
@@ -534,6 +538,16 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     :mod:`gears.pictures`.  ``driving.stl`` and ``driven.stl`` (millimetres)
     only when the pair meshes: a pair that does not is never written as parts.
 
+    ``formats`` (:data:`GEAR_FORMATS`, e.g. ``"stl,step,dxf"``) adds, for a
+    pair that meshes: with STEP, ``driving.step`` and ``driven.step`` (each
+    gear's B-rep solid in its STL's frame, :func:`gears.cad.pair_solids`) and
+    ``pair.step`` (both, placed as they mesh at ``theta = 0``,
+    :func:`gears.cad.pair_assembly`); with DXF, ``driving.dxf`` and
+    ``driven.dxf`` (each gear's cut outline and bore on a layer named after
+    it) and ``pair.dxf`` (both layers, posed as in ``pair.step``).  Every
+    STEP solid is held to its STL's volume.  The record then lists each part
+    file under ``part_files`` (:mod:`gears.cad_files`).
+
     ``mesh_check.json`` (schema :data:`MESH_CHECK_SCHEMA`, read back by
     :meth:`gears.pair_record.MeshingRecord.from_record`) is written
     last.  The files are written into a hidden folder beside ``out_dir``,
@@ -542,14 +556,34 @@ def write_pair(built: GearPair, out_dir, pictures: bool = True, progress=None) -
     of :data:`PAIR_OUTPUT` that this call did not write (the STLs of an
     earlier pair that meshed, the pictures of a run with pictures) survives;
     other files are carried over.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``formats`` for one a gear writer does not write.
+    GeometryError
+        When a STEP solid cannot be built, or fails OCCT's checks or its
+        STL's volume: nothing is written then.
     """
+    chosen = gear_formats(formats)
     # The bodies first: one the chamfer consumes is refused before a file is written.
     bodies = built.bodies() if built.mesh.meshes else ()
+    solids = None
+    if built.mesh.meshes and FileFormat.STEP in chosen:
+        # Deferred: the B-rep kernel loads only when STEP is asked for.
+        from gears.cad import pair_solids
+
+        if progress:
+            progress("building STEP solids", 1)
+        solids = pair_solids(built)
+        if progress:
+            progress(None, 1)
     with staged_folder(out_dir, PAIR_OUTPUT) as out:
-        return _write_pair_files(built, bodies, out, pictures, progress)
+        return _write_pair_files(built, bodies, out, pictures, progress, chosen, solids)
 
 
-def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progress) -> dict:
+def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progress,
+                      formats: tuple, solids) -> dict:
     """:func:`write_pair`'s files, into the (new, empty) folder ``out``."""
     files = {}
     write_pitch_csv(built.pitch, out / PITCH_FILE)
@@ -559,6 +593,7 @@ def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progre
         files[f"{name}_profile"] = f"{name}_profile.csv"
     record = built.check_record()
     parts = {}
+    part_files = []
     if built.mesh.meshes:
         names = ("driving", "driven")
         # Both at once: much of the checks and the writing is numpy's, which
@@ -570,7 +605,15 @@ def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progre
             parts[name] = {"file": f"{name}.stl", "volume_m3": report.volume,
                            "watertight": report.watertight, "faces": report.faces}
             files[name] = f"{name}.stl"
+            part_files.append(stl_entry(out / f"{name}.stl"))
+        if solids is not None:
+            part_files += _write_pair_steps(built, solids, reports, out, files)
+        if FileFormat.DXF in formats:
+            part_files += _write_pair_dxfs(built, out, files)
     record["parts"] = parts
+    if wants_cad(formats):
+        record["formats"] = [f.value for f in formats]
+        record["part_files"] = part_files
     if pictures:
         # Deferred: the pictures need matplotlib, which a run without them never loads.
         from gears.pictures import write_pictures
@@ -579,3 +622,35 @@ def _write_pair_files(built: GearPair, bodies, out: Path, pictures: bool, progre
     files["mesh_check"] = MESH_CHECK_FILE
     record["files"] = files
     return write_record(out / MESH_CHECK_FILE, MESH_CHECK_SCHEMA, record)
+
+
+def _write_pair_steps(built: GearPair, solids: dict, reports, out: Path, files: dict) -> list[dict]:
+    """``driving.step``, ``driven.step`` and ``pair.step``; their entries."""
+    from gears.cad import pair_assembly
+
+    entries = []
+    volumes = {}
+    for name, report in zip(("driving", "driven"), reports):
+        shape, deviation = solids[name]
+        entries.append(step_entry(shape, deviation, out / f"{name}.step", f"{name} gear", report.volume))
+        files[f"{name}_step"] = f"{name}.step"
+        volumes[name] = report.volume
+    deviation = max(dev for _, dev in solids.values())
+    entries.append(step_entry(pair_assembly(built, solids), deviation, out / "pair.step", "gear pair",
+                              sum(volumes.values()), solids=2,
+                              volume_m3=sum(entry["volume_m3"] for entry in entries)))
+    files["pair_step"] = "pair.step"
+    return entries
+
+
+def _write_pair_dxfs(built: GearPair, out: Path, files: dict) -> list[dict]:
+    """``driving.dxf``, ``driven.dxf`` and ``pair.dxf``; their entries."""
+    from gears.cad import pair_dxf_layers, posed_pair_dxf_layers
+
+    entries = []
+    for name, layers in pair_dxf_layers(built).items():
+        entries.append(dxf_entry(layers, out / f"{name}.dxf"))
+        files[f"{name}_dxf"] = f"{name}.dxf"
+    entries.append(dxf_entry(posed_pair_dxf_layers(built), out / "pair.dxf"))
+    files["pair_dxf"] = "pair.dxf"
+    return entries

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 from manifold3d import CrossSection, OpType
 
-from gears.body import BodySpec, gear_body
+from gears.body import CIRCLE_SEGMENTS, BodySpec, gear_body
+from gears.cad_files import GEAR_FORMATS, dxf_entry, gear_formats, step_entry, stl_entry, wants_cad
 from gears.limits import MAX_SPUR_DIAMETER_M, MAX_SPUR_TEETH, MIN_SPUR_TEETH, MODULE_RANGE_M
 from gears.rack import RackCutter
 from gears.toothform import lewis_form_factor
@@ -32,13 +33,14 @@ from gears.teeth import ToothedProfile, circle_curve, cut_teeth, single_contour
 from gears.toothcheck import TOOTH_TOL, ToothReport, check_teeth
 from geomtools.errors import InvalidDesign
 from geomtools.export import write_stl
+from geomtools.formats import DEFAULT_FORMATS, FileFormat
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record
 from geomtools.solids import extrude
 
-__all__ = ["MAX_SPUR_DIAMETER_M", "MAX_SPUR_TEETH", "MIN_SPUR_TEETH", "SPUR_OUTPUT", "SPUR_SCHEMA",
-           "SpurGear", "check_spur", "involute_thickness", "spur_gear", "write_spur"]
+__all__ = ["GEAR_FORMATS", "MAX_SPUR_DIAMETER_M", "MAX_SPUR_TEETH", "MIN_SPUR_TEETH", "SPUR_OUTPUT",
+           "SPUR_SCHEMA", "SpurGear", "check_spur", "involute_thickness", "spur_gear", "write_spur"]
 
 #: Schema of ``gear.json``.
 SPUR_SCHEMA = Schema("aerotail-spur-gear", 1)
@@ -47,7 +49,8 @@ SPUR_SCHEMA = Schema("aerotail-spur-gear", 1)
 SPUR_OUTPUT = OutputKind(
     what="spur gear folder",
     records=("gear.json",),
-    owned=("profile.csv", "gear.stl", "rack_profile.csv", "rack.stl", "gear.json"),
+    owned=("profile.csv", "gear.stl", "rack_profile.csv", "rack.stl", "gear.json", "gear.step", "gear.dxf",
+           "rack.step", "rack.dxf"),
     staged=True,
 )
 
@@ -169,13 +172,13 @@ def spur_gear(teeth: int, cutter: RackCutter, body: BodySpec | None = None,
                                         f"wall) reaches past the root circle ({root * 1e3:.4g} mm); "
                                         f"use a smaller bore or thinner hub wall")
         outline = CrossSection.batch_boolean(
-            [outline, CrossSection.circle(body.hub_radius_m, 96)], OpType.Add)
+            [outline, CrossSection.circle(body.hub_radius_m, CIRCLE_SEGMENTS)], OpType.Add)
     reports = check_teeth(profile, single_contour(outline, "spur gear outline"))
     return SpurGear(teeth=int(teeth), cutter=cutter, profile=profile, outline=outline,
                     tooth_reports=reports, body_spec=body)
 
 
-def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
+def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0, formats=DEFAULT_FORMATS) -> dict:
     """Write a spur gear (and its mating rack) into ``out_dir``; return its record.
 
     Parameters
@@ -187,13 +190,28 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     rack_teeth : int
         Also write the mating rack of this many teeth (0: none), as thick
         as the gear.
+    formats : str or iterable of str or FileFormat
+        Of :data:`GEAR_FORMATS`: STL always; with STEP ``gear.step`` (and
+        ``rack.step``), the B-rep solids of :func:`gears.cad.spur_solid` and
+        :func:`gears.cad.rack_solid`, each held to its STL's volume; with
+        DXF ``gear.dxf`` (layer ``gear``: the cut outline and the bore) and
+        ``rack.dxf`` (layer ``rack``).
 
     Returns
     -------
     dict
         The record as written to ``gear.json`` (``schema`` first):
         :meth:`SpurGear.to_record` with the body's ``volume_m3`` and
-        ``watertight``, and ``files`` (key to the path written).
+        ``watertight``, and ``files`` (key to the path written); with more
+        than STL, ``formats`` and ``part_files`` (:mod:`gears.cad_files`).
+
+    Raises
+    ------
+    InvalidDesign
+        On ``formats`` for one a gear writer does not write.
+    GeometryError
+        When a STEP solid cannot be built, or fails OCCT's checks or its
+        STL's volume: nothing is written then.
 
     Notes
     -----
@@ -207,23 +225,57 @@ def write_spur(gear: SpurGear, out_dir, rack_teeth: int = 0) -> dict:
     run) survives, and the folder never holds a mix of two runs.
     """
     out = Path(out_dir)
+    chosen = gear_formats(formats)
     # All the geometry first: a body the chamfer consumes is refused before
     # a file is written.
     outline = gear.outline_points()
     body = to_trimesh(gear.body())
     rack = gear.cutter.mating_rack_outline(rack_teeth) if rack_teeth else None
     rack_body = None if rack is None else to_trimesh(extrude(rack, 0.0, gear.body_spec.thickness_m))
+    solids = {}
+    if FileFormat.STEP in chosen:
+        # Deferred: the B-rep kernel loads only when STEP is asked for.
+        from gears.cad import rack_solid, spur_solid
+
+        solids["gear"] = spur_solid(gear)
+        if rack is not None:
+            solids["rack"] = rack_solid(gear.cutter, rack_teeth, gear.body_spec.thickness_m)
     record = gear.to_record()
     with staged_folder(out, SPUR_OUTPUT) as build:
         write_outline_csv(outline, build / "profile.csv")
         report = write_stl(body, build / "gear.stl", unit="mm")
         files = {"profile": "profile.csv", "gear": "gear.stl"}
+        volumes = {"gear": report.volume}
         record.update(volume_m3=report.volume, watertight=report.watertight)
         if rack is not None:
             write_outline_csv(rack, build / "rack_profile.csv")
-            write_stl(rack_body, build / "rack.stl", unit="mm")
+            volumes["rack"] = write_stl(rack_body, build / "rack.stl", unit="mm").volume
             files.update(rack_profile="rack_profile.csv", rack="rack.stl")
+        if wants_cad(chosen):
+            record["formats"] = [f.value for f in chosen]
+            record["part_files"] = _write_spur_cad(gear, rack_teeth if rack is not None else 0, chosen,
+                                                   solids, volumes, build, files)
         # The paths the files will have once the folder is in place.
         record["files"] = {key: str(out / name) for key, name in files.items()}
         written = write_record(build / "gear.json", SPUR_SCHEMA, record)
     return written
+
+
+def _write_spur_cad(gear: SpurGear, rack_teeth: int, formats: tuple, solids: dict, volumes: dict,
+                    build: Path, files: dict) -> list[dict]:
+    """The STLs' entries, and the STEP and DXF files asked for with theirs."""
+    entries = [stl_entry(build / f"{name}.stl") for name in volumes]
+    if FileFormat.STEP in formats:
+        for name, (shape, deviation) in solids.items():
+            entries.append(step_entry(shape, deviation, build / f"{name}.step",
+                                      "spur gear" if name == "gear" else "rack", volumes[name]))
+            files[f"{name}_step"] = f"{name}.step"
+    if FileFormat.DXF in formats:
+        from gears.cad import rack_dxf_layers, spur_dxf_layers
+
+        entries.append(dxf_entry(spur_dxf_layers(gear), build / "gear.dxf"))
+        files["gear_dxf"] = "gear.dxf"
+        if rack_teeth:
+            entries.append(dxf_entry(rack_dxf_layers(gear.cutter, rack_teeth), build / "rack.dxf"))
+            files["rack_dxf"] = "rack.dxf"
+    return entries

@@ -33,9 +33,9 @@ from geomtools.atomic import atomic_write_bytes
 from geomtools.errors import GeometryError
 from geomtools.signals import import_held
 
-__all__ = ["MM_PER_M", "SPLINE_TOL_M", "STEP_TIMESTAMP", "STEP_VOLUME_TOL", "Outline", "SolidReport",
-           "assembly", "b3d", "check_volume", "face_from_loops", "outline_wire", "prism", "solid_report",
-           "step_bytes", "write_step"]
+__all__ = ["MM_PER_M", "SPLINE_MAX_POINTS", "SPLINE_TOL_M", "STEP_TIMESTAMP", "STEP_VOLUME_TOL", "Outline",
+           "SolidReport", "assembly", "b3d", "check_volume", "face_from_loops", "outline_wire", "prism",
+           "solid_report", "step_bytes", "write_step"]
 
 #: Millimetres per metre: solids are built in the STEP file's unit.
 MM_PER_M = 1000.0
@@ -54,6 +54,9 @@ CORNER_RAD = math.radians(12.0)
 MERGE_M = 1e-8
 #: An outline is split at most this many times while its splines stray too far.
 MAX_SPLITS = 2000
+#: Points per spline at most for solids whose volume other programs measure
+#: (the ``max_points`` of :func:`outline_wire`).
+SPLINE_MAX_POINTS = 16
 
 
 def b3d():
@@ -264,7 +267,8 @@ def _run_edge(run_mm: np.ndarray, periodic: bool):
     return edge, _spline_deviation(edge, through, params), "spline"
 
 
-def outline_wire(points_m, tol_m: float = SPLINE_TOL_M, corner_rad: float = CORNER_RAD) -> Outline:
+def outline_wire(points_m, tol_m: float = SPLINE_TOL_M, corner_rad: float = CORNER_RAD,
+                 max_points: int | None = None, breaks: Sequence[int] = ()) -> Outline:
     """A closed wire of splines through a closed outline's points.
 
     Parameters
@@ -277,6 +281,18 @@ def outline_wire(points_m, tol_m: float = SPLINE_TOL_M, corner_rad: float = CORN
         both halves fitted again.
     corner_rad : float
         Turns sharper than this start a new spline.
+    max_points : int or None
+        At most this many points per spline (>= 3; None: no limit): a
+        longer run between corners is cut into equal pieces.  OCCT's
+        default mass properties (what ``Shape.volume`` and other readers
+        of the file use) integrate each face with a fixed number of Gauss
+        points, whatever the spline's spans: a prism of splines through a
+        hundred points each measured 0.4 % over its true volume, one of
+        splines through at most :data:`SPLINE_MAX_POINTS` within 1e-5.
+    breaks : sequence of int
+        Indices of points (of ``points_m`` as given, none of them merged
+        into a neighbour) where a spline ends and the next begins, besides
+        the corners: where a caller puts an edge of its own.
 
     Raises
     ------
@@ -285,11 +301,27 @@ def outline_wire(points_m, tol_m: float = SPLINE_TOL_M, corner_rad: float = CORN
     """
     b = b3d()
     pts = _clean_loop(points_m)
+    if len(breaks) and len(pts) != len(np.asarray(points_m)):
+        raise GeometryError(f"an outline with breaks at given points has points closer than "
+                            f"{MERGE_M * 1e9:g} nm, which would be merged")
     mm = _mm(pts)
     turns = _turns(pts)
-    breaks = sorted(int(i) for i in np.flatnonzero(turns > corner_rad))
+    breaks = sorted({int(i) for i in np.flatnonzero(turns > corner_rad)}
+                    | {int(i) % len(pts) for i in breaks})
     n = len(pts)
     tol_mm = tol_m * MM_PER_M
+    if max_points is not None:
+        if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 3:
+            raise ValueError(f"max_points must be a whole number >= 3 or None, got {max_points!r}")
+        if not breaks and n > max_points:
+            breaks = [0]
+        cut = []
+        for k, first in enumerate(breaks):
+            # Points first .. last (the next break), round the loop for the last run.
+            span = (breaks[(k + 1) % len(breaks)] - first) % n or n
+            pieces = math.ceil(span / (max_points - 1))
+            cut += [(first + round(j * span / pieces)) % n for j in range(pieces)]
+        breaks = sorted(set(cut))
     if not breaks:
         edge, dev, _ = _run_edge(mm, periodic=True)
         if dev <= tol_mm:
@@ -328,23 +360,26 @@ def _signed_area(pts: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
-def face_from_loops(loops_m, tol_m: float = SPLINE_TOL_M) -> tuple[object, float]:
+def face_from_loops(loops_m, tol_m: float = SPLINE_TOL_M,
+                    max_points: int | None = None) -> tuple[object, float]:
     """A planar face (mm, z = 0) bounded by the largest loop, with the others
-    as holes; and the most its splines stray from the loops' points, m."""
+    as holes; and the most its splines stray from the loops' points, m
+    (``max_points`` as in :func:`outline_wire`)."""
     b = b3d()
     loops = [_clean_loop(loop) for loop in loops_m]
     if not loops:
         raise GeometryError("a face needs at least one loop")
     loops.sort(key=lambda loop: -abs(_signed_area(loop)))
-    outlines = [outline_wire(loop, tol_m) for loop in loops]
+    outlines = [outline_wire(loop, tol_m, max_points=max_points) for loop in loops]
     face = b.Face(outlines[0].wire, [o.wire for o in outlines[1:]])
     return face, max(o.deviation_m for o in outlines)
 
 
-def prism(loops_m, z0_m: float, z1_m: float, tol_m: float = SPLINE_TOL_M) -> tuple[object, float]:
+def prism(loops_m, z0_m: float, z1_m: float, tol_m: float = SPLINE_TOL_M,
+          max_points: int | None = None) -> tuple[object, float]:
     """The loops' face (see :func:`face_from_loops`) extruded from ``z0_m`` to
     ``z1_m``: a solid in millimetres, and its outline deviation, m."""
     b = b3d()
-    face, deviation = face_from_loops(loops_m, tol_m)
+    face, deviation = face_from_loops(loops_m, tol_m, max_points)
     solid = b.Solid.extrude(face, b.Vector(0.0, 0.0, (z1_m - z0_m) * MM_PER_M))
     return solid.moved(b.Location((0.0, 0.0, z0_m * MM_PER_M))), deviation

@@ -1,0 +1,109 @@
+"""A gear part's STEP and DXF files beside its STL, and what the records say of them.
+
+The gear writers (:func:`gears.pair.write_pair`, :func:`gears.spur.write_spur`)
+take ``formats`` (:data:`GEAR_FORMATS`: STL always, STEP and DXF on
+request).  Each file written is listed in the writer's record as one entry
+of ``part_files``: its format, file name (in the record's folder) and
+SHA-256.  A STEP file's entry adds the deviation of its splined outlines
+from the STL's polylines, OCCT's checks of the solid, and its volume
+(integrated over each span of its faces, :func:`gears.cad.solid_volume_m3`)
+relative to the STL's, which :func:`geomtools.cad.check_volume` holds to
+:data:`~geomtools.cad.STEP_VOLUME_TOL` either way: a STEP file that is not
+the part is never left behind (the writers' folders are staged, and
+dropped on an error).  A DXF file's entry adds its chordal tolerance and
+the points before and after the reduction.  With STL alone the records
+are as they were, without ``part_files``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from gears.cad import solid_volume_m3
+from geomtools.cad import check_volume, write_step
+from geomtools.dxf import write_dxf
+from geomtools.errors import GeometryError
+from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats
+from geomtools.records import file_digest
+
+__all__ = ["GEAR_FORMATS", "dxf_entry", "gear_formats", "stl_entry", "step_entry", "wants_cad"]
+
+#: The formats the gear writers write (STL always); 3MF is the print sets'.
+GEAR_FORMATS: tuple[FileFormat, ...] = (FileFormat.STL, FileFormat.STEP, FileFormat.DXF)
+
+
+def gear_formats(formats) -> tuple[FileFormat, ...]:
+    """``formats`` as :func:`geomtools.formats.parse_formats` reads them,
+    of :data:`GEAR_FORMATS`.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``formats`` for a name that is no format or one a gear writer
+        does not write (3MF, which the print sets write).
+    """
+    return parse_formats(formats, GEAR_FORMATS)
+
+
+def wants_cad(formats: tuple[FileFormat, ...]) -> bool:
+    """More than the STL is asked for (the record then lists ``part_files``)."""
+    return tuple(formats) != DEFAULT_FORMATS
+
+
+def _entry(path: Path, fmt: FileFormat) -> dict:
+    return {"format": fmt.value, "file": path.name, "sha256": file_digest(path)}
+
+
+def stl_entry(path) -> dict:
+    """The ``part_files`` entry of an STL written at ``path``."""
+    return _entry(Path(path), FileFormat.STL)
+
+
+def step_entry(shape_mm, deviation_m: float, path, what: str, stl_volume_m3: float, solids: int = 1,
+               volume_m3: float | None = None) -> dict:
+    """Write ``shape_mm`` as a STEP file at ``path`` and return its entry.
+
+    Parameters
+    ----------
+    shape_mm : build123d shape
+        Millimetres, in the frame of the STL(s) it stands beside.
+    deviation_m : float, m
+        The most its outline curves stray from the STL's polylines.
+    what : str
+        Names it in errors.
+    stl_volume_m3 : float, m^3
+        The STL's volume (the sum of the STLs for an assembly).
+    solids : int
+        Solids it must hold.
+    volume_m3 : float or None, m^3
+        Its volume when known already (an assembly of solids measured
+        before it was placed); else :func:`gears.cad.solid_volume_m3`.
+
+    Raises
+    ------
+    GeometryError
+        When OCCT finds the shape invalid or open, it holds another count of
+        solids, or its volume is more than
+        :data:`~geomtools.cad.STEP_VOLUME_TOL` off the STL's.  The file may
+        then stand in the writer's staged folder, which is dropped.
+    """
+    path = Path(path)
+    report = write_step(shape_mm, path, what)
+    if report.solids != solids:
+        raise GeometryError(f"{what}: the STEP file holds {report.solids} solids, not {solids}")
+    # The volume integrated to its spans: OCCT's default, which the report
+    # and other programs show, strays by tenths of a percent on splines.
+    exact = replace(report, volume_m3=solid_volume_m3(shape_mm) if volume_m3 is None else float(volume_m3))
+    gap = check_volume(exact, stl_volume_m3)
+    return {**_entry(path, FileFormat.STEP), "deviation_m": float(deviation_m), "volume_gap": float(gap),
+            **exact.to_record(), "volume_m3_occt_default": report.volume_m3}
+
+
+def dxf_entry(layers, path) -> dict:
+    """Write ``layers`` (``[(name, [loop_m, ...]), ...]``) as a DXF drawing at
+    ``path`` (:func:`geomtools.dxf.write_dxf`) and return its entry."""
+    path = Path(path)
+    report = write_dxf(layers, path)
+    return {**_entry(path, FileFormat.DXF), **report.to_record()}
+
