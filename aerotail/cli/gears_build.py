@@ -23,6 +23,7 @@ from aerotail.cli._common import (
     emit,
     error_line,
     fail,
+    formats_option,
     json_option,
     option_given,
     option_group,
@@ -40,7 +41,7 @@ from aerotail.cli.gears_common import (
 )
 from gears import limits
 from gears.body import BodySpec
-from gears.pair import PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
+from gears.pair import GEAR_FORMATS, PAIR_OUTPUT, GearPairDesign, build_pair, write_pair
 from gears.rack import PRESSURE_ANGLE_RANGE_DEG, RackCutter
 from gears.spur import SPUR_OUTPUT, check_spur, spur_gear, write_spur
 from gears.tables import read_ratio_table
@@ -169,6 +170,30 @@ def _render_spur(console: Console, record: dict) -> None:
     table.add_row("pointed", "yes" if record["pointed"] else "no", "")
     console.print(table)
     console.print("files: " + ", ".join(record["files"].values()))
+    _render_part_files(console, record)
+
+
+def _render_part_files(console: Console, record: dict) -> None:
+    """The STEP and DXF files beside the STLs, and what was checked on each."""
+    others = [f for f in record.get("part_files", []) if f["format"] != "stl"]
+    if not others:
+        return
+    table = Table(title="files beside the STLs (mm)")
+    for column in ("file", "format", "checked"):
+        table.add_column(column)
+    for f in others:
+        if f["format"] == "step":
+            checked = (f"OCCT valid, {f['solids']} solid(s), volume {f['volume_gap'] * 100:+.3f} % of the STL's, "
+                       f"flanks within {f['deviation_m'] * 1e6:.2g} um of the cut points")
+        else:
+            checked = f"{f['points_out']} of {f['points_in']} points, within {f['tolerance_m'] * 1e6:g} um"
+        table.add_row(f["file"], f["format"], checked)
+    console.print(table)
+
+
+#: What ``--formats`` writes beside a gear's STL.
+GEAR_FORMATS_HELP = ("step, a B-rep solid of each gear (flanks as splines through the cut points), and of a "
+                     "pair also pair.step, both gears placed as they mesh; dxf, each gear's outline and bore")
 
 
 @click.command("spur")
@@ -184,10 +209,11 @@ def _render_spur(console: Console, record: dict) -> None:
                    f"{limits.MAX_RACK_TEETH}, the rack at most {help_length(limits.MAX_RACK_LENGTH_M)} "
                    f"long.")
 @tooth_options
+@formats_option(GEAR_FORMATS, GEAR_FORMATS_HELP)
 @json_option
 def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, addendum_coef,
                  clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
-                 hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
+                 hub_wall_m, hub_length_m, chamfer_m, out_dir, formats, json_out):
     """An involute spur gear cut by its rack: profile.csv, gear.stl (mm) and gear.json."""
     if rack_teeth < 0:
         fail("--rack-teeth", rack_teeth, "must not be negative")
@@ -202,7 +228,7 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
         with claimed(out_dir, SPUR_OUTPUT), progress(json_out) as bar:
             bar.add_task("cutting the gear", total=None)
             gear = spur_gear(teeth, cutter, body)
-            record = write_spur(gear, out_dir, rack_teeth=rack_teeth)
+            record = write_spur(gear, out_dir, rack_teeth=rack_teeth, formats=formats)
     emit(record, json_out, render=_render_spur)
 
 
@@ -251,6 +277,7 @@ def _render_build(console: Console, record: dict) -> None:
     for line in record["warnings"]:
         console.print(f"[yellow]warning:[/yellow] {line}")
     console.print("files: " + ", ".join(record["files"].values()))
+    _render_part_files(console, record)
 
 
 def _ratio_table(text: str | None):
@@ -291,11 +318,12 @@ def _ratio_table(text: str | None):
 @click.option("--pictures/--no-pictures", default=True, show_default=True,
               help="Write pair.png, ratio.png, torque.png and animation.gif.")
 @tooth_options
+@formats_option(GEAR_FORMATS, GEAR_FORMATS_HELP)
 @json_option
 def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expression,
                   centre_distance_m, teeth, pressure_angle_rad, backlash_m, pictures,
                   addendum_coef, clearance_coef, tip_radius_coef, thickness_m, bore_text,
-                  bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m, out_dir, json_out):
+                  bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m, out_dir, formats, json_out):
     """A checked non-circular gear pair: STLs (mm), profiles, pitch curves, mesh check, pictures.
 
     Exit status 0 when the pair meshes over its working range, 3 when it does
@@ -345,7 +373,7 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
             if "stage" in state:
                 log(f"{state.pop('stage')}: done")
             log(_pair_line(built))
-            record = write_pair(built, out_dir, pictures=pictures, progress=step)
+            record = write_pair(built, out_dir, pictures=pictures, progress=step, formats=formats)
             if "stage" in state:
                 log(f"{state.pop('stage')}: done")
             log(f"{len(record['files'])} files written in {out_dir}"
