@@ -9,7 +9,9 @@ rack rolled along each curve (``rack``, ``teeth``), tooth and meshing checks
 ``contact``), gear bodies (``body``), standard spur gears (``spur``), and the
 whole pair from its design record to files, its record ``mesh_check.json``
 and pictures (``pair``, ``pictures``), a built pair's folder and its record
-read back and held to its files (``pair_record``);
+read back and held to its files (``pair_record``), the parts as STEP
+solids and DXF outlines (``cad``, on ``cad_wires``, written by
+``cad_files``);
 then the teeth's strength (``toothform`` for Lewis' construction on one
 tooth, ``strength`` for the pair along its turn), the stroke through a built pair
 (``as_cut``) and the design search (``candidates`` for its grid, rows
@@ -71,6 +73,15 @@ _PUBLIC = {
     "GearPairDesign": "pair",
     "build_pair": "pair",
     "write_pair": "pair",
+    "GEAR_FORMATS": "cad_files",
+    "body_solid": "cad",
+    "pair_solids": "cad",
+    "pair_assembly": "cad",
+    "spur_solid": "cad",
+    "rack_solid": "cad",
+    "pair_dxf_layers": "cad",
+    "spur_dxf_layers": "cad",
+    "rack_dxf_layers": "cad",
 }
 
 __all__, __getattr__ = lazy_public(__name__, _PUBLIC)

@@ -1,7 +1,7 @@
 """Gear parts as B-rep solids (STEP) and flat outlines (DXF).
 
 The solids are the STL bodies of :func:`gears.body.gear_body` as a CAD
-program edits them, built from the same data (millimetres, :mod:`geomtools.cad`):
+program edits them, built in millimetres from the same data:
 
 - the toothed slab is the stair of prisms of :func:`gears.body.slab_layers`
   (the outline simplified as for the STL, and its inward offsets that print
@@ -19,18 +19,21 @@ program edits them, built from the same data (millimetres, :mod:`geomtools.cad`)
 
 The layers are nested, each inside the next by a chamfer step, so the
 stair is built face by face, with no boolean: the prisms' side faces, the
-flat ring between two layers at each step, the bottom and top faces, and
-(when the hub disk lies inside the innermost layer, as on spur gears and
-closed pairs) the boss's side and top and the bore's walls, all sharing
-their edges.  When the hub shows in the outline, the boss is joined to
-the stair and the bore cut by OCCT's booleans, where the boss's cylinder
-and the outline's hub arcs are one surface.
+flat ring between two layers at each step, the bottom and top faces, the
+bore's walls (when the bore lies inside the innermost layer, as it does
+unless the hub wall is thinner than the chamfer), and the boss's side and
+top (when the hub disk lies inside the innermost layer, as on spur gears
+and closed pairs), all sharing their edges.  Where the hub shows in the
+outline, the boss (a tube round the bore) is joined to the stair by OCCT's
+boolean, the boss's cylinder and the outline's hub arcs one surface; a
+bore outside the innermost layer is cut by another.
 
 Every builder returns ``(shape_mm, deviation_m)``: the solid, in the frame
 of its STL body (millimetres), and the most its outline curves stray from
 the polylines of the STL's cross-sections, m.  The STL's round parts are
 96-gons inscribed in the true circles, so the deviation counts their
-sagitta ``r (1 - cos(pi / 96))`` too.
+sagitta ``r (1 - cos(pi / 96))`` too: within the splines' 5 um up to a
+radius of 9.3 mm, beyond it the STL's facets' own error.
 
 The DXF layers (:func:`pair_dxf_layers`, :func:`spur_dxf_layers`,
 :func:`rack_dxf_layers`) hold each part's cut outline (the hub is inside
@@ -51,11 +54,11 @@ from gears.rack import RackCutter
 from gears.teeth import single_contour
 from geomtools.cad import MM_PER_M, SPLINE_MAX_POINTS, assembly, b3d, face_from_loops, prism
 from geomtools.dxf import DXF_TOL_M
-from geomtools.errors import GeometryError
+from geomtools.errors import GeometryError, InvalidDesign
 
-__all__ = ["NEST_GAP_M", "VOLUME_EPS", "PairPose", "body_outline_loops", "body_solid", "bore_loop", "pair_assembly",
-           "pair_dxf_layers", "pair_poses", "pair_solids", "posed_pair_dxf_layers", "rack_dxf_layers",
-           "rack_solid", "solid_volume_m3", "spur_dxf_layers", "spur_solid"]
+__all__ = ["NEST_GAP_M", "VOLUME_EPS", "PairPose", "body_outline_loops", "body_solid", "bore_loop",
+           "pair_assembly", "pair_dxf_layers", "pair_poses", "pair_solids", "posed_pair_dxf_layers",
+           "rack_dxf_layers", "rack_solid", "solid_volume_m3", "spur_dxf_layers", "spur_solid"]
 
 #: Relative error of each face's share of a volume (:func:`solid_volume_m3`).
 VOLUME_EPS = 1e-6
@@ -65,18 +68,12 @@ NEST_GAP_M = 1e-6
 
 
 # -- B-rep faces ---------------------------------------------------------------------
-def _occ():
-    """The OCP modules of the face-by-face construction (loaded with build123d)."""
-    b3d()
-    from OCP import BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp
-
-    return BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp
-
-
-@dataclass
+# OCP (OCCT) is imported inside the functions: it is loaded with build123d,
+# on first use (geomtools.cad.b3d), by body_solid before any of these run.
+@dataclass(frozen=True)
 class _Prism:
-    """A face extruded between two heights: its side faces (as they bound
-    the prism) and its bottom and top faces."""
+    """A face extruded between two heights: its side faces, bottom and
+    top face, each as it bounds the prism (OCCT shapes, mm)."""
 
     sides: list
     bottom: object
@@ -84,15 +81,21 @@ class _Prism:
 
 
 def _prism(face, z0_mm: float, z1_mm: float) -> _Prism:
-    BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp = _occ()
-    shift = gp.gp_Trsf()
-    shift.SetTranslation(gp.gp_Vec(0.0, 0.0, z0_mm))
-    placed = TopoDS.TopoDS.Face(BRepBuilderAPI.BRepBuilderAPI_Transform(face.wrapped, shift, True).Shape())
-    made = BRepPrimAPI.BRepPrimAPI_MakePrism(placed, gp.gp_Vec(0.0, 0.0, z1_mm - z0_mm))
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Trsf, gp_Vec
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    shift = gp_Trsf()
+    shift.SetTranslation(gp_Vec(0.0, 0.0, z0_mm))
+    placed = TopoDS.Face(BRepBuilderAPI_Transform(face.wrapped, shift, True).Shape())
+    made = BRepPrimAPI_MakePrism(placed, gp_Vec(0.0, 0.0, z1_mm - z0_mm))
     made.Build()
     first, last = made.FirstShape(), made.LastShape()
     sides, bottom, top = [], None, None
-    explorer = TopExp.TopExp_Explorer(made.Shape(), TopAbs.TopAbs_FACE)
+    explorer = TopExp_Explorer(made.Shape(), TopAbs_FACE)
     while explorer.More():
         current = explorer.Current()
         if current.IsSame(first):
@@ -109,23 +112,26 @@ def _prism(face, z0_mm: float, z1_mm: float) -> _Prism:
 
 def _ccw_wire(face):
     """The outer wire of a face of a prism, counter-clockwise seen from +z."""
-    BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp = _occ()
-    face = TopoDS.TopoDS.Face(face)
-    wire = BRepTools.BRepTools.OuterWire_s(face)
-    if face.Orientation() == TopAbs.TopAbs_REVERSED:
-        wire = TopoDS.TopoDS.Wire(wire.Reversed())
-    return wire
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_REVERSED
+    from OCP.TopoDS import TopoDS
+
+    face = TopoDS.Face(face)
+    wire = BRepTools.OuterWire_s(face)
+    return TopoDS.Wire(wire.Reversed()) if face.Orientation() == TopAbs_REVERSED else wire
 
 
 def _flat_face(z_mm: float, outer, holes, up: bool):
     """The planar face at ``z_mm`` inside the wire ``outer`` and outside
     ``holes`` (wires counter-clockwise from +z, whose edges it shares),
     facing +z when ``up``."""
-    BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp = _occ()
-    plane = gp.gp_Pln(gp.gp_Pnt(0.0, 0.0, z_mm), gp.gp_Dir(0.0, 0.0, 1.0))
-    making = BRepBuilderAPI.BRepBuilderAPI_MakeFace(plane, outer)
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.TopoDS import TopoDS
+
+    making = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0.0, 0.0, z_mm), gp_Dir(0.0, 0.0, 1.0)), outer)
     for hole in holes:
-        making.Add(TopoDS.TopoDS.Wire(hole.Reversed()))
+        making.Add(TopoDS.Wire(hole.Reversed()))
     if not making.IsDone():
         raise GeometryError(f"OCCT cannot make the flat face at z = {z_mm:.4g} mm")
     face = making.Face()
@@ -215,8 +221,10 @@ def body_solid(outline: CrossSection, spec: BodySpec, what: str = "gear body") -
         :data:`~geomtools.cad.SPLINE_TOL_M`, the layers are not nested, or
         OCCT's booleans leave other than one solid.
     """
-    BRep, BRepBuilderAPI, BRepPrimAPI, BRepTools, TopAbs, TopExp, TopoDS, gp = _occ()
     b = b3d()
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid
+
     t = spec.thickness_m
     layers = slab_layers(outline, spec, what)
     for inner, outer in zip(layers[:-1], layers[1:]):
@@ -238,8 +246,8 @@ def body_solid(outline: CrossSection, spec: BodySpec, what: str = "gear body") -
     order = list(range(len(layers))) + list(range(len(layers) - 2, -1, -1))
     levels_mm = [(layer.z0_m * MM_PER_M) for layer in layers] \
         + [(t - layer.z0_m) * MM_PER_M for layer in layers[::-1]]
-    builder = BRep.BRep_Builder()
-    shell = TopoDS.TopoDS_Shell()
+    builder = BRep_Builder()
+    shell = TopoDS_Shell()
     builder.MakeShell(shell)
     stack = []
     for k, index in enumerate(order):
@@ -281,7 +289,7 @@ def body_solid(outline: CrossSection, spec: BodySpec, what: str = "gear body") -
             if hole is not None and inside(np.zeros(2), loop):
                 holes.append(hole.bottom if end == "bottom" else top_hole)
             builder.Add(shell, _flat_face(z_mm, _ccw_wire(cap), [_ccw_wire(h) for h in holes], up=up))
-    solid = TopoDS.TopoDS_Solid()
+    solid = TopoDS_Solid()
     builder.MakeSolid(solid)
     builder.Add(solid, shell)
     body = b.Solid(solid)
@@ -394,7 +402,7 @@ def pair_assembly(built, solids: dict | None = None, theta_rad: float = 0.0):
 def spur_solid(gear) -> tuple[object, float]:
     """The B-rep solid of a spur gear's body (:meth:`gears.spur.SpurGear.body`)."""
     if gear.body_spec is None:
-        raise GeometryError("this spur gear was made without a body (thickness, bore)")
+        raise InvalidDesign("body", "this spur gear was made without a body (thickness, bore)")
     return body_solid(gear.outline, gear.body_spec, "spur gear")
 
 

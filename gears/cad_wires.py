@@ -30,7 +30,7 @@ __all__ = ["CIRCLE_TOL_M", "inside", "islands", "loop_wire", "signed_area"]
 #: a point on a side) lies on it, m: the simplification of the body's
 #: outline (:data:`gears.body.BODY_SIMPLIFY_M`) moves nothing further.
 CIRCLE_TOL_M = 1e-6
-#: An edge's end this close to a point moved onto a circle starts there, m.
+#: A spline's end lies this close to the point it was fitted through, m.
 MOVED_M = 1e-12
 #: Points per side at which an arc is compared with the polyline it replaces.
 ARC_SAMPLES = 16
@@ -150,7 +150,7 @@ def loop_wire(points: np.ndarray, radii_m: tuple[float, ...]):
     on = circle_of > 0.0
     moved = points.copy()
     moved[on] *= (circle_of[on] / np.linalg.norm(points[on], axis=1))[:, None]
-    shifted = moved[np.linalg.norm(moved - points, axis=1) > 0.0]
+    shifted = np.linalg.norm(moved - points, axis=1) > 0.0
     stretches = []
     for first in (i for i in range(n) if along[i] and not along[i - 1]):
         last = first
@@ -176,17 +176,23 @@ def loop_wire(points: np.ndarray, radii_m: tuple[float, ...]):
         start = math.degrees(low) % 360.0
         edges.append(b.Edge.make_circle(radius * MM_PER_M, b.Plane.XY, start,
                                         start + math.degrees(high - low)))
+    # The splines between two points of one stretch are what its arc
+    # replaces (the stretch's ends are breaks, so no spline runs past them).
+    stretch_of = np.full(n, -1)
+    for k, idx in enumerate(stretches):
+        stretch_of[idx] = k
+    moved_mm = moved * MM_PER_M
     closed = np.vstack([points, points[:1]])
-    tol_mm = CIRCLE_TOL_M * MM_PER_M
     arcs = len(edges)
     for edge in outline.wire.edges():
-        start, middle, end = (np.array(tuple(edge.position_at(u)))[:2] for u in (0.0, 0.5, 1.0))
-        if any(all(abs(np.linalg.norm(q) - r * MM_PER_M) <= tol_mm for q in (start, middle, end))
-               for r in radii_m):
-            continue  # a spline through points of a circle, which its arc replaces
+        ends = np.array([tuple(edge.position_at(u))[:2] for u in (0.0, 1.0)])
+        nearest = np.argmin(np.linalg.norm(moved_mm[None, :, :] - ends[:, None, :], axis=2), axis=1)
+        if np.max(np.linalg.norm(moved_mm[nearest] - ends, axis=1)) > MOVED_M * MM_PER_M:
+            raise GeometryError("an outline's spline does not end on one of its points")
+        if stretch_of[nearest[0]] >= 0 and stretch_of[nearest[0]] == stretch_of[nearest[1]]:
+            continue
         edges.append(edge)
-        ends_m = np.vstack([start, end]) / MM_PER_M
-        if len(shifted) and np.min(np.linalg.norm(shifted[:, None, :] - ends_m[None], axis=2)) <= MOVED_M:
+        if np.any(np.isin(nearest, np.flatnonzero(shifted))):
             # An edge from a moved point, against the points as they were.
             pts = np.array([tuple(edge.position_at(u))[:2] for u in np.linspace(0.0, 1.0, 4 * ARC_SAMPLES)])
             worst = max(worst, float(_distance_to_polyline(pts / MM_PER_M, closed).max()))
