@@ -57,7 +57,7 @@ from geomtools.dxf import DXF_TOL_M
 from geomtools.errors import GeometryError, InvalidDesign
 
 __all__ = ["NEST_GAP_M", "VOLUME_EPS", "PairPose", "body_outline_loops", "body_solid", "bore_loop",
-           "pair_assembly", "pair_dxf_layers", "pair_poses", "pair_solids", "posed_pair_dxf_layers",
+           "pair_assembly", "pair_dxf_layers", "pair_poses", "pair_solid", "pair_solids", "posed_pair_dxf_layers",
            "rack_dxf_layers", "rack_solid", "solid_volume_m3", "spur_dxf_layers", "spur_solid"]
 
 #: Relative error of each face's share of a volume (:func:`solid_volume_m3`).
@@ -381,12 +381,20 @@ def pair_poses(built, theta_rad: float = 0.0) -> dict[str, PairPose]:
             "driven": PairPose(-phi, (float(built.pitch.centre_distance_m), 0.0))}
 
 
+def pair_solid(built, name: str) -> tuple[object, float]:
+    """``(shape_mm, deviation_m)`` of one gear of a built pair (``name``
+    "driving" or "driven"), in its own frame, like its body of
+    :meth:`gears.pair.GearPair.bodies`."""
+    outlines = {"driving": built.driving_outline, "driven": built.driven_outline}
+    if name not in outlines:
+        raise InvalidDesign("gear", f"a pair's gears are 'driving' and 'driven', not {name!r}")
+    return body_solid(outlines[name], built.design.body, f"{name} gear")
+
+
 def pair_solids(built) -> dict[str, tuple[object, float]]:
-    """``{"driving": (shape_mm, deviation_m), "driven": ...}`` of a built pair,
-    each in its gear's own frame, like :meth:`gears.pair.GearPair.bodies`."""
-    spec = built.design.body
-    return {"driving": body_solid(built.driving_outline, spec, "driving gear"),
-            "driven": body_solid(built.driven_outline, spec, "driven gear")}
+    """``{"driving": (shape_mm, deviation_m), "driven": ...}`` of a built pair
+    (:func:`pair_solid`)."""
+    return {name: pair_solid(built, name) for name in ("driving", "driven")}
 
 
 def pair_assembly(built, solids: dict | None = None, theta_rad: float = 0.0):

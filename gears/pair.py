@@ -34,7 +34,8 @@ import numpy as np
 from manifold3d import CrossSection, OpType
 
 from gears.body import CIRCLE_SEGMENTS, BodySpec, gear_body
-from gears.cad_files import GEAR_FORMATS, dxf_entry, gear_formats, step_entry, stl_entry, wants_cad
+from gears.cad_files import (GEAR_FORMATS, assembly_entry, dxf_entry, gear_formats, step_entry, stl_entry,
+                              wants_cad)
 from gears.expression import expression_ratio
 from gears.limits import MAX_TEETH, MIN_TEETH, MODULE_RANGE_M, PAIR_RESOLUTION_RANGES
 from gears.meshing import MeshingReport, check_meshing
@@ -635,10 +636,8 @@ def _write_pair_steps(built: GearPair, solids: dict, reports, out: Path, files: 
         entries.append(step_entry(shape, deviation, out / f"{name}.step", f"{name} gear", report.volume))
         files[f"{name}_step"] = f"{name}.step"
         volumes[name] = report.volume
-    deviation = max(dev for _, dev in solids.values())
-    entries.append(step_entry(pair_assembly(built, solids), deviation, out / "pair.step", "gear pair",
-                              sum(volumes.values()), solids=2,
-                              volume_m3=sum(entry["volume_m3"] for entry in entries)))
+    entries.append(assembly_entry(pair_assembly(built, solids), list(entries), out / "pair.step", "gear pair",
+                                  sum(volumes.values())))
     files["pair_step"] = "pair.step"
     return entries
 

@@ -190,6 +190,8 @@ def test_pair_assembly_places_both_gears_as_they_mesh(short_pair, pair_files):
     posed = [placed(body, rotation_z(poses[name].angle_rad), np.array([*poses[name].centre_m, 0.0]), name)
              for name, body in zip(("driving", "driven"), bodies)]
     assert (posed[0] ^ posed[1]).volume() == 0.0
+    with pytest.raises(InvalidDesign, match="'driving' and 'driven', not 'idler'"):
+        cad.pair_solid(short_pair, "idler")
 
 
 def single(section):
