@@ -170,10 +170,9 @@ def _frame_loops(design) -> list:
 
 
 def _gear_solid(built, which: str) -> PartSolid:
-    from gears.cad import pair_solids
+    from gears.cad import pair_solid
 
-    shape, deviation = pair_solids(built)[which]
-    return PartSolid(shape, deviation)
+    return PartSolid(*pair_solid(built, which))
 
 
 def _gear_loops(built, which: str) -> list:

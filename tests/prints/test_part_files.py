@@ -42,7 +42,26 @@ def spur_set(tmp_path_factory):
     return parts, write_prints(parts, out, slice=False, formats=ALL), out
 
 
-@pytest.mark.parametrize("which", ["di_set", "spur_set"])
+@pytest.fixture(scope="module")
+def gear_set(tmp_path_factory):
+    """A short non-circular pair (8 pitches over 3/4 turn) in PLA."""
+    import math
+
+    from gears.body import BodySpec, Bore, BoreKind
+    from gears.pair import GearPairDesign, build_pair
+    from prints.partset import gear_design_for, gear_parts
+
+    design = GearPairDesign(0.03, 8, math.radians(20.0), BodySpec(6e-3, Bore(BoreKind.HEX, 5.5e-3)),
+                            g0=1.96, slope_per_rad=0.306, turn_rad=0.75 * math.pi)
+    parts = gear_parts(build_pair(gear_design_for(design, PLA)), PLA)
+    out = tmp_path_factory.mktemp("gear-files")
+    return parts, write_prints(parts, out, slice=False, formats=ALL), out
+
+
+SETS = ["di_set", "spur_set", "gear_set"]
+
+
+@pytest.mark.parametrize("which", SETS)
 def test_every_part_has_each_file_beside_its_stl(which, request):
     parts, manifest, out = request.getfixturevalue(which)
     for e in manifest["parts"]:
@@ -57,7 +76,7 @@ def test_every_part_has_each_file_beside_its_stl(which, request):
             assert len(f["sha256"]) == 64
 
 
-@pytest.mark.parametrize("which", ["di_set", "spur_set"])
+@pytest.mark.parametrize("which", SETS)
 def test_step_solids_read_back_as_the_stl_parts(which, request):
     """gmsh sees one solid per part, at the STL's place on the bed, with the
     STL's volume once the STL's facets are accounted for (its stated ratio)."""
@@ -77,8 +96,8 @@ def test_step_solids_read_back_as_the_stl_parts(which, request):
         np.testing.assert_allclose(seen.bbox_max_m, stl.bounds[1], atol=1e-4)
 
 
-def test_dxf_outlines_of_gears_and_frames(di_set, spur_set):
-    for parts, manifest, out in (di_set, spur_set):
+def test_dxf_outlines_of_gears_and_frames(di_set, spur_set, gear_set):
+    for parts, manifest, out in (di_set, spur_set, gear_set):
         for e in manifest["parts"]:
             dxf = _files(e)["dxf"]
             if dxf["file"] is None:
@@ -86,11 +105,13 @@ def test_dxf_outlines_of_gears_and_frames(di_set, spur_set):
             loops = read_dxf_loops(out / dxf["file"])
             assert list(loops) == [e["part"]] and len(loops[e["part"]]) == dxf["layers"][e["part"]]
             assert dxf["deviation_m"] <= DXF_TOL_M and dxf["points_out"] <= dxf["points_in"]
-    kinds = {e["kind"]: _files(e)["dxf"]["file"] is not None for _, m, _ in (di_set, spur_set) for e in m["parts"]}
-    assert kinds == {"di-frame": True, "di-mould": False, "di-tail": False, "spur-pinion": True, "rack": True}
+    kinds = {e["kind"]: _files(e)["dxf"]["file"] is not None
+             for _, m, _ in (di_set, spur_set, gear_set) for e in m["parts"]}
+    assert kinds == {"di-frame": True, "di-mould": False, "di-tail": False, "spur-pinion": True, "rack": True,
+                     "gear-driving": True, "gear-driven": True}
 
 
-@pytest.mark.parametrize("which", ["di_set", "spur_set"])
+@pytest.mark.parametrize("which", SETS)
 def test_3mf_holds_the_stl_mesh_named_in_millimetres(which, request):
     _, manifest, out = request.getfixturevalue(which)
     for e in manifest["parts"]:
