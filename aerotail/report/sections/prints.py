@@ -1,5 +1,6 @@
-"""The slicer figures section: the print-ready parts with their volume, mass,
-bounding box, slicer time and filament, the printer and the renders."""
+"""The slicer figures section: the print-ready parts with their files (the
+STL and any STEP, DXF or 3MF beside it), volume, mass, bounding box, slicer
+time and filament, the printer and the renders."""
 
 from __future__ import annotations
 
@@ -8,6 +9,15 @@ from aerotail.report.formatting import (StudyFiles, hours_minutes, is_number, it
                                         yes_no)
 
 __all__ = ["prints_section"]
+
+
+def _file_links(part: dict, files: StudyFiles) -> tuple:
+    """The part's STL, then each file beside it (STEP, DXF, 3MF) by its format."""
+    out = files.link(part.get("file"))
+    for entry in items(part.get("files")):
+        if isinstance(entry, dict) and entry.get("format") != "stl" and entry.get("file"):
+            out += (" · ",) + files.link(entry["file"], str(entry.get("format", "?")).upper())
+    return out
 
 
 def prints_section(summary: dict, files: StudyFiles) -> list[Block]:
@@ -30,7 +40,7 @@ def prints_section(summary: dict, files: StudyFiles) -> list[Block]:
                      if isinstance(bbox, (list, tuple)) and all(is_number(v) for v in bbox) else num(bbox))
         problems = [str(v) for v in p.get("problems") or []]
         tone = "bad" if p.get("watertight") is False else ("warn" if problems or p.get("sliced") is False else None)
-        rows.append(row(str(p.get("part", "?")), files.link(p.get("file")), str(p.get("material") or "–"),
+        rows.append(row(str(p.get("part", "?")), _file_links(p, files), str(p.get("material") or "–"),
                         num(p.get("volume_m3"), "cm3"), num(p.get("mass_kg"), "g"), bbox_text,
                         yes_no(p.get("watertight")), yes_no(p.get("sliced"), "warn"),
                         hours_minutes(p.get("print_time_s")), num(p.get("filament_g"), decimals=1),

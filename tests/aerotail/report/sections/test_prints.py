@@ -29,3 +29,15 @@ def test_each_part_is_a_row_and_the_totals_add_what_is_known(tmp_path):
 
 def test_a_study_without_parts_says_so(tmp_path):
     assert render_markdown(prints_section({}, StudyFiles(tmp_path))) == "No print-ready parts in this study.\n"
+
+
+def test_the_files_beside_an_stl_are_linked_by_their_format(tmp_path):
+    (tmp_path / "prints").mkdir()
+    for name in ("frame.stl", "frame.step", "frame.3mf"):
+        (tmp_path / "prints" / name).write_bytes(b"x")
+    part = {**PARTS[0], "files": [{"format": "stl", "file": "prints/frame.stl"},
+                                  {"format": "step", "file": "prints/frame.step"},
+                                  {"format": "dxf", "file": None, "note": "no flat outline"},
+                                  {"format": "3mf", "file": "prints/frame.3mf"}]}
+    markdown = render_markdown(prints_section({"prints": {"parts": [part]}}, StudyFiles(tmp_path)))
+    assert "[prints/frame.stl](prints/frame.stl) · [STEP](prints/frame.step) · [3MF](prints/frame.3mf)" in markdown
