@@ -61,7 +61,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gears.pair import MESH_CHECK_FILE, PITCH_FILE
+from gears.meshing import MeshingVerdict
+from gears.pair import MESH_CHECK_FILE, PITCH_FILE, GearPair
 from gears.pair_record import MeshingRecord, read_pair_record
 from gears.requirements import JumpRequirements
 from gears.simulate import Method, simulate_stroke
@@ -78,6 +79,7 @@ __all__ = [
     "PairStroke",
     "as_cut_gearbox",
     "as_cut_transmission",
+    "cut_pair_of",
     "ideal_gearbox",
     "read_cut_pair",
     "simulate_pair",
@@ -268,6 +270,52 @@ def read_cut_pair(folder) -> CutPair:
     return CutPair(folder=folder, check=check, theta_rad=p_theta, phi_rad=p_phi, ratio=r1 / p_r2,
                    sample_theta_rad=theta, sample_phi_rad=phi, sample_r1_m=centre - r2,
                    drive_play_rad=play, circular_pitch_m=pitch, centre_distance_m=centre)
+
+
+def cut_pair_of(built: GearPair, folder=".") -> CutPair:
+    """The :class:`CutPair` of a pair just built, as :func:`read_cut_pair` would read its folder.
+
+    The same numbers :func:`gears.pair.write_pair` writes (the pitch curves
+    and the meshing check's samples) are taken from ``built`` itself, so a
+    search can simulate every candidate's as-cut stroke without writing it;
+    ``folder`` only names the pair in messages.
+
+    Raises
+    ------
+    InvalidDesign
+        On ``pair`` for a pair that does not mesh or has a sample inside its
+        working range without contact (as :func:`read_cut_pair`).
+    """
+    folder = Path(folder)
+    record = built.check_record()
+    if not built.mesh.meshes:
+        raise RecordFileError(folder / MESH_CHECK_FILE, f"the pair does not mesh ({'; '.join(built.mesh.reasons)}); "
+                                                        f"its stroke is not simulated", "pair")
+    teeth = record["teeth"]
+    check = MeshingRecord(
+        verdict=MeshingVerdict(record["verdict"]), meshes=True,
+        working_range_rad=tuple(float(v) for v in built.mesh.working_range_rad),
+        pitch_working_range_rad=tuple(float(v) for v in built.pitch_working_range_rad),
+        driving_teeth=int(teeth["driving"]["teeth"]), driven_teeth=int(teeth["driven"]["teeth"]),
+        module_m=float(record["module_m"]), closed=bool(record["closed"]), reasons=(),
+        warnings=tuple(record["warnings"]), files={})
+    samples = built.mesh.samples
+    theta = np.array([s.theta_rad for s in samples], float)
+    play = np.array([math.nan if s.drive_play_rad is None else s.drive_play_rad for s in samples], float)
+    lo, hi = check.working_range_rad
+    inside = (theta >= lo - AS_CUT_TOL.angle_rad) & (theta <= hi + AS_CUT_TOL.angle_rad)
+    if np.any(inside & np.isnan(play)):
+        raise RecordFileError(folder / MESH_CHECK_FILE, f"no contact at theta = "
+                                                        f"{theta[np.argmax(inside & np.isnan(play))]:.6g} rad, "
+                                                        f"inside the working range", "pair")
+    pitch = built.pitch
+    centre = float(pitch.centre_distance_m)
+    r2 = np.asarray(built.r2_of(theta), float)
+    return CutPair(folder=folder, check=check, theta_rad=np.asarray(pitch.theta, float),
+                   phi_rad=np.asarray(pitch.phi, float), ratio=np.asarray(pitch.r1 / pitch.r2, float),
+                   sample_theta_rad=theta, sample_phi_rad=np.array([s.phi_rad for s in samples], float),
+                   sample_r1_m=centre - r2, drive_play_rad=play,
+                   circular_pitch_m=float(built.cutter.pitch_m), centre_distance_m=centre)
 
 
 # ---------------------------------------------------------------------------

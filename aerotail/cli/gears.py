@@ -5,7 +5,8 @@ states its own); a value outside them, or an option that does not apply to
 the chosen variant, is refused with one line before any work.  This module
 holds the group and the ``design`` and ``simulate`` commands; the commands
 that cut teeth are in :mod:`aerotail.cli.gears_build` (``spur``, ``build``),
-:mod:`aerotail.cli.gears_strength` and :mod:`aerotail.cli.gears_choose`.
+:mod:`aerotail.cli.gears_strength`, :mod:`aerotail.cli.gears_choose` and
+:mod:`aerotail.cli.gears_search`.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from aerotail.cli._common import (
 )
 from aerotail.cli.gears_build import build_command, spur_command
 from aerotail.cli.gears_choose import choose_command
+from aerotail.cli.gears_search import search_command
 from aerotail.cli.gears_common import (
     PLOT_SUFFIXES,
     RATIO_SPAN,
@@ -313,5 +315,5 @@ def simulate_command(body_mass_kg, jump_height_m, stroke_m, actuator_mass_kg, sl
     emit(record, json_out, render=_render_simulation)
 
 
-for command in (spur_command, build_command, strength_command, choose_command):
+for command in (spur_command, build_command, strength_command, choose_command, search_command):
     gears_group.add_command(command)
