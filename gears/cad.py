@@ -56,12 +56,10 @@ from geomtools.cad import MM_PER_M, SPLINE_MAX_POINTS, assembly, b3d, face_from_
 from geomtools.dxf import DXF_TOL_M
 from geomtools.errors import GeometryError, InvalidDesign
 
-__all__ = ["NEST_GAP_M", "VOLUME_EPS", "PairPose", "body_outline_loops", "body_solid", "bore_loop",
+__all__ = ["NEST_GAP_M", "PairPose", "body_outline_loops", "body_solid", "bore_loop",
            "pair_assembly", "pair_dxf_layers", "pair_poses", "pair_solid", "pair_solids", "posed_pair_dxf_layers",
-           "rack_dxf_layers", "rack_solid", "solid_volume_m3", "spur_dxf_layers", "spur_solid"]
+           "rack_dxf_layers", "rack_solid", "spur_dxf_layers", "spur_solid"]
 
-#: Relative error of each face's share of a volume (:func:`solid_volume_m3`).
-VOLUME_EPS = 1e-6
 #: A layer of the stair, the hub disk or the bore lies inside another when
 #: it does with this margin all round, m.
 NEST_GAP_M = 1e-6
@@ -310,28 +308,6 @@ def body_solid(outline: CrossSection, spec: BodySpec, what: str = "gear body") -
     if bore is not None and bore.kind is BoreKind.ROUND:
         deviation = max(deviation, _sagitta_m(_bore_radius_m(bore)))
     return body, deviation
-
-
-def solid_volume_m3(shape_mm) -> float:
-    """The volume of a shape's solids (built in millimetres), m^3, by OCCT's
-    adaptive Gauss-Kronrod integration over each span of each face (to
-    :data:`VOLUME_EPS` of each face's share).
-
-    OCCT's default (``Shape.volume``, fixed Gauss points per face, which
-    :func:`geomtools.cad.solid_report` and gmsh report) strays on these
-    faces: a 12-tooth spur gear of module 1 mm whose solid holds its STL's
-    volume to 1e-4 measured 0.18 % under it.
-    """
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    total = 0.0
-    for solid in shape_mm.solids():
-        props = GProp_GProps()
-        if BRepGProp.VolumePropertiesGK_s(solid.wrapped, props, VOLUME_EPS, True, True) < 0.0:
-            raise GeometryError("OCCT could not integrate a solid's volume")
-        total += float(props.Mass())
-    return total / MM_PER_M ** 3
 
 
 def _one_solid(shape, what: str, doing: str):

@@ -6,7 +6,7 @@ request).  Each file written is listed in the writer's record as one entry
 of ``part_files``: its format, file name (in the record's folder) and
 SHA-256.  A STEP file's entry adds the deviation of its splined outlines
 from the STL's polylines, OCCT's checks of the solid, and its volume
-(integrated over each span of its faces, :func:`gears.cad.solid_volume_m3`)
+(integrated over each span of its faces, :func:`geomtools.cad.solid_volume_m3`)
 relative to the STL's, which :func:`geomtools.cad.check_volume` holds to
 :data:`~geomtools.cad.STEP_VOLUME_TOL` either way: a STEP file that is not
 the part is never left behind (the writers' folders are staged, and
@@ -20,9 +20,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from gears.cad import solid_volume_m3
 from geomtools.atomic import atomic_write_bytes
-from geomtools.cad import MM_PER_M, SolidReport, check_volume, step_bytes, write_step
+from geomtools.cad import MM_PER_M, SolidReport, check_volume, solid_volume_m3, step_bytes, write_step
 from geomtools.dxf import write_dxf
 from geomtools.errors import GeometryError
 from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats

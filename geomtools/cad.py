@@ -33,9 +33,9 @@ from geomtools.atomic import atomic_write_bytes
 from geomtools.errors import GeometryError
 from geomtools.signals import import_held
 
-__all__ = ["MM_PER_M", "SPLINE_MAX_POINTS", "SPLINE_TOL_M", "STEP_TIMESTAMP", "STEP_VOLUME_TOL", "Outline",
-           "SolidReport", "assembly", "b3d", "check_volume", "face_from_loops", "outline_wire", "prism",
-           "solid_report", "step_bytes", "write_step"]
+__all__ = ["MM_PER_M", "SPLINE_MAX_POINTS", "SPLINE_TOL_M", "STEP_TIMESTAMP", "STEP_VOLUME_TOL", "VOLUME_EPS",
+           "Outline", "SolidReport", "assembly", "b3d", "check_volume", "face_from_loops", "outline_wire", "prism",
+           "solid_report", "solid_volume_m3", "step_bytes", "write_step"]
 
 #: Millimetres per metre: solids are built in the STEP file's unit.
 MM_PER_M = 1000.0
@@ -118,6 +118,32 @@ def solid_report(shape_mm, what: str) -> SolidReport:
                        solids=len(solids), volume_m3=float(sum(s.volume for s in solids)) / MM_PER_M ** 3,
                        bbox_min_m=tuple(float(v) / MM_PER_M for v in box.min),
                        bbox_max_m=tuple(float(v) / MM_PER_M for v in box.max))
+
+
+#: Relative error of each face's share of a volume (:func:`solid_volume_m3`).
+VOLUME_EPS = 1e-6
+
+
+def solid_volume_m3(shape_mm) -> float:
+    """The volume of a shape's solids (built in millimetres), m^3, by OCCT's
+    adaptive Gauss-Kronrod integration over each span of each face (to
+    :data:`VOLUME_EPS` of each face's share).
+
+    OCCT's default (``Shape.volume``, fixed Gauss points per face, which
+    :func:`solid_report` and gmsh report) strays on long spline faces: a
+    12-tooth spur gear of module 1 mm whose solid holds its STL's volume to
+    1e-4 measured 0.18 % under it.
+    """
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    total = 0.0
+    for solid in shape_mm.solids():
+        props = GProp_GProps()
+        if BRepGProp.VolumePropertiesGK_s(solid.wrapped, props, VOLUME_EPS, True, True) < 0.0:
+            raise GeometryError("OCCT could not integrate a solid's volume")
+        total += float(props.Mass())
+    return total / MM_PER_M ** 3
 
 
 def _require_sound(report: SolidReport) -> None:

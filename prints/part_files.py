@@ -23,7 +23,7 @@ when its inputs (the STL it matches) changed or it is missing.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -152,7 +152,7 @@ def _write(fmt: FileFormat, part, mesh_on_bed, rotation, translation_m, path: Pa
 
 
 def _write_step(part, rotation, translation_m, path: Path, stl_volume_m3: float) -> dict:
-    from geomtools.cad import check_volume, write_step
+    from geomtools.cad import check_volume, solid_volume_m3, write_step
     from geomtools.errors import GeometryError
 
     if part.solid is None:
@@ -160,11 +160,15 @@ def _write_step(part, rotation, translation_m, path: Path, stl_volume_m3: float)
     made: PartSolid = part.solid()
     placed = _moved(made.shape_mm, rotation, translation_m)
     report = write_step(placed, path, f"part {part.name}")
+    # Held to the STL by the adaptive integration: OCCT's default (the
+    # report's, and most readers') strays by tenths of a percent on splines.
+    exact_m3 = solid_volume_m3(placed)
     try:
-        gap = check_volume(report, stl_volume_m3 / made.stl_volume_ratio)
+        gap = check_volume(replace(report, volume_m3=exact_m3), stl_volume_m3 / made.stl_volume_ratio)
     except GeometryError:
         path.unlink(missing_ok=True)
         raise
-    return {"unit": "millimetre", "volume_m3": report.volume_m3, "solids": report.solids,
+    return {"unit": "millimetre", "volume_m3": report.volume_m3, "volume_m3_exact": exact_m3,
+            "solids": report.solids,
             "valid": report.valid, "closed": report.closed, "volume_gap": gap,
             "stl_volume_ratio": made.stl_volume_ratio, "deviation_m": made.deviation_m}

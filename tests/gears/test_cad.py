@@ -39,7 +39,7 @@ from gears.cad_files import GEAR_FORMATS
 from gears.pair import PAIR_OUTPUT, write_pair
 from gears.rack import RackCutter
 from gears.spur import SPUR_OUTPUT, spur_gear, write_spur
-from geomtools.cad import SPLINE_TOL_M, STEP_VOLUME_TOL, solid_report
+from geomtools.cad import SPLINE_TOL_M, STEP_VOLUME_TOL, solid_report, solid_volume_m3
 from geomtools.dxf import DXF_TOL_M, read_dxf_loops
 from geomtools.errors import InvalidDesign
 from geomtools.formats import FileFormat
@@ -285,7 +285,7 @@ def test_body_solid_where_the_hub_shows_in_the_outline(case):
     shape, deviation = cad.body_solid(outline, spec, case)
     report = solid_report(shape, case)
     assert report.valid and report.closed and report.solids == 1
-    assert cad.solid_volume_m3(shape) == pytest.approx(gear_body(outline, spec).volume(), rel=1e-3)
+    assert solid_volume_m3(shape) == pytest.approx(gear_body(outline, spec).volume(), rel=1e-3)
     # The boss and the hub arcs are true circles: the deviation counts the
     # STL's 96-gon, which stays within the splines' 5 um up to a 9.3 mm hub.
     sagitta = hub * (1.0 - math.cos(math.pi / 96))
