@@ -37,6 +37,7 @@ import optuna
 from design_search.gear_space import GearPoint, GearSpace
 from design_search.optimiser import Direction, Sampler, Search, TrialOutcome
 from gears.as_cut import cut_pair_of, simulate_pair
+from gears.limits import PAIR_RESOLUTION_RANGES
 from gears.pair import GearPair, GearPairDesign, build_pair
 from gears.requirements import JumpRequirements, rotational_profile
 from gears.strength import PrintLayers, pair_strength, print_layers, spring_torque
@@ -120,10 +121,14 @@ class GearSearch:
         if not (math.isfinite(self.min_safety) and self.min_safety > 0.0):
             raise InvalidDesign("min_safety_factor", f"the minimum safety factor must be a positive number, "
                                                      f"got {self.min_safety!r}")
-        unknown = sorted(set(self.resolution) - {"samples", "placements_per_pitch", "mesh_samples_per_pitch"})
-        if unknown:
-            raise InvalidDesign(unknown[0], f"{unknown[0]!r} is no resolution of a pair (samples, "
-                                            f"placements_per_pitch, mesh_samples_per_pitch)")
+        for name, value in self.resolution.items():
+            if name not in PAIR_RESOLUTION_RANGES:
+                raise InvalidDesign("samples", f"{name!r} is no resolution of a pair "
+                                               f"({', '.join(PAIR_RESOLUTION_RANGES)})")
+            low, high = PAIR_RESOLUTION_RANGES[name]
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                raise InvalidDesign(name, f"{name} must be a whole number from {low} to {high} (gears build "
+                                          f"cuts at {high}), got {value!r}")
 
     def signature(self) -> dict:
         req = self.requirements
@@ -256,7 +261,7 @@ def evaluate_point(search: GearSearch, point: GearPoint) -> Evaluation:
     try:
         report = pair_strength(built, spring_torque(search.requirements, point.turn_rad),
                                search.material, layers=search.layers)
-    except (InvalidDesign, InfeasibleDesign) as exc:
+    except (InvalidDesign, InfeasibleDesign, GeometryError) as exc:
         return Evaluation(point, {**attrs, "verdict": Verdict.NOT_BUILT, "reason": f"not rated: {exc}"}, None)
     if report.min_safety_factor is None:
         return Evaluation(point, {**attrs, "verdict": Verdict.NOT_BUILT,
