@@ -1,6 +1,7 @@
 """Times the published gear pair before and after a change, in one run, and checks they agree.
 
 Run: .venv/bin/python benchmarks/bench_gears.py [--before 62d2770] [--repeat 1] [--published-only]
+     .venv/bin/python benchmarks/bench_gears.py --search [--search-trials 60] [--search-jobs 2] [--seed 0]
 
 The published pair: Gr = 1.96 - 0.306 theta, centre distance 3 cm, 20 teeth,
 14.5 deg, 6 mm thick, hex bore for a 5.5 mm nut.  Each stage is timed (wall
@@ -20,6 +21,16 @@ results are compared: the verdict, the working range, the worst overlap
 the play of every sample on either flank (within the mesh check's angle
 resolution, ``1e-4`` module of arc, per flank), the pressure-angle range
 (0.1 deg), the teeth and the module.
+
+``--search`` times ``aerotail gears search`` on the published requirements
+instead (100 g, 1 m, 0.2 m stroke, ideal actuator of 10 g, PLA, centre
+distance at most 3 cm, face width at most 8 mm, minimum safety factor 2),
+in this process through the same calls the command makes: the candidates
+finished a minute, and the time from the start to the first feasible pair
+whose as-cut jump is at least :data:`GOAL_JUMP_M` and within
+:data:`GOAL_REL` of its own designed jump (the goal of the search's issue).
+The best pair is then written as the command writes ``best/`` and its
+stroke simulated from that folder, as ``gears simulate --pair`` reads it.
 """
 
 from __future__ import annotations
@@ -47,6 +58,10 @@ PRESSURE_DEG = 0.1
 OVERLAP_REL = 0.05
 
 PAIRS = ("published", "elliptical")
+#: The search's goal: an as-cut jump of at least this, m, ...
+GOAL_JUMP_M = 0.79
+#: ... within this share of the pair's own designed jump.
+GOAL_REL = 0.01
 STAGES = ("pitch curves", "cut teeth + tooth checks", "mesh check", "bodies (3D)", "STL files")
 TIMED = STAGES[1:]
 
@@ -197,13 +212,84 @@ def _agreement(before: dict, after: dict) -> list[tuple[str, bool, str]]:
     return rows
 
 
+# -- the search ----------------------------------------------------------------------
+
+def search_bench(trials: int, jobs: int, seed: int) -> None:
+    """Time the gear search on the published requirements (module notes)."""
+    import threading
+
+    from design_search.gear_outputs import best_trial, write_best, write_tables
+    from design_search.gear_search import GearSearch, Verdict, evaluate, open_gear_search
+    from design_search.gear_space import GearSpace
+    from gears.as_cut import read_cut_pair, simulate_pair
+    from gears.body import Bore, BoreKind
+    from gears.requirements import JumpRequirements
+
+    requirements = JumpRequirements(0.1, 1.0, 0.2)
+    space = GearSpace(max_centre_distance_m=0.03, thickness_max_m=8e-3,
+                      bore=Bore(BoreKind.HEX, 5.5e-3, clearance_m=0.2e-3))
+    search = GearSearch(space=space, requirements=requirements, actuator_mass_kg=0.01, seed=seed)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"gear search: {trials} trials, {jobs} at once, seed {seed}, load average {load:.2f}")
+    finished: list[tuple[float, int, dict]] = []
+    lock = threading.Lock()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "search"
+        found = open_gear_search(search, out)
+        start = time.perf_counter()
+        cpu = time.process_time()
+
+        def done(trial) -> None:
+            with lock:
+                finished.append((time.perf_counter() - start, trial.number, dict(trial.user_attrs)))
+                write_tables(search, found, trials, out)
+
+        found.run(trials, lambda trial: evaluate(search, trial), jobs=jobs, on_done=done)
+        wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu
+        record = write_best(search, found, trials, out)
+        best = best_trial(found.records())
+        print(f"  {len(finished)} trials in {wall:.1f} s wall, {cpu:.1f} s CPU (this process, all threads): "
+              f"{len(finished) / wall * 60:.1f} candidates a minute")
+        print(f"  verdicts: {', '.join(f'{n} {v}' for v, n in sorted(record['verdicts'].items()))}")
+        goal = next(((t, n, a) for t, n, a in sorted(finished, key=lambda item: item[0])
+                     if a.get("verdict") == Verdict.FEASIBLE and a.get("jump_as_cut_m", 0.0) >= GOAL_JUMP_M
+                     and abs(a.get("jump_as_cut_rel", 1.0)) <= GOAL_REL), None)
+        if goal is None:
+            print(f"  goal (as cut >= {GOAL_JUMP_M} m, within {GOAL_REL:.0%} of designed) not reached")
+        else:
+            t, n, a = goal
+            print(f"  goal reached by trial {n} at {t:.1f} s: {a['jump_as_cut_m']:.4f} m as cut of "
+                  f"{a['jump_designed_m']:.4f} m designed")
+        if best is None:
+            print("  no feasible pair")
+            return
+        a = best.attrs
+        print(f"  best: trial {best.number}, {', '.join(f'{k} {v:.4g}' if isinstance(v, float) else f'{k} {v}' for k, v in best.params.items())}")
+        print(f"    G0 {a['g0']:.4f}, R {a['slope_per_rad']:.4f}/rad, face width {a['face_width_m'] * 1e3:.3g} mm, "
+              f"safety {a['min_safety_factor']:.3f}, working range {a['working_from_deg']:.1f} to "
+              f"{a['working_to_deg']:.1f} deg of {a['turn_deg']:.1f} (ends: {a['range_end_cause']})")
+        stroke = simulate_pair(read_cut_pair(out / "best"), requirements, 0.01)
+        print(f"    from best/ as gears simulate --pair reads it: {stroke.as_cut.jump_height_m:.4f} m as cut, "
+              f"{stroke.ideal.jump_height_m:.4f} m designed "
+              f"({stroke.as_cut.jump_height_m / stroke.ideal.jump_height_m - 1:+.2%})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--before", default="62d2770", help="git commit of the code timed as 'before'")
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--published-only", action="store_true")
+    parser.add_argument("--search", action="store_true", help="time the gear search instead (module notes)")
+    parser.add_argument("--search-trials", type=int, default=60)
+    parser.add_argument("--search-jobs", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--worker", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.search:
+        sys.path.insert(0, str(ROOT))
+        search_bench(args.search_trials, args.search_jobs, args.seed)
+        return
     if args.worker is not None:
         worker(args.worker, args.published_only)
         return
