@@ -28,7 +28,8 @@ __all__ = ["RESULT_COLUMNS", "best_trial", "candidate_rows", "write_best", "writ
 #: Columns of ``candidates.csv`` after ``trial`` and the variables (SI, angles in degrees where named).
 RESULT_COLUMNS = ("g0", "slope_per_rad", "face_width_m", "module_m", "verdict", "min_safety_factor",
                   "safety_at_max_width", "weakest_tooth", "weakest_theta_deg", "jump_as_cut_m", "jump_designed_m",
-                  "jump_as_cut_rel", "liftoff_as_cut", "score", "working_from_deg", "working_to_deg",
+                  "jump_as_cut_rel", "liftoff_as_cut", "peak_output_force_as_cut_N",
+                  "peak_output_force_designed_N", "score", "working_from_deg", "working_to_deg",
                   "working_range_deg", "turn_deg", "range_start_cause", "range_start_deg", "range_end_cause",
                   "range_end_deg", "pitch_working_from_deg", "pitch_working_to_deg", "tooth_limits",
                   "undercut_driving", "undercut_driven", "pointed_driving", "pointed_driven", "backlash_min_m",

@@ -282,8 +282,12 @@ def evaluate_point(search: GearSearch, point: GearPoint) -> Evaluation:
         return Evaluation(point, {**attrs, "verdict": Verdict.NOT_SIMULATED, "reason": f"not simulated: {exc}"},
                           None, pair)
     cut, ideal = stroke.as_cut.jump_height_m, stroke.ideal.jump_height_m
+    # The peak leg force shows what the CVT still does: the jump of an ideal actuator hardly
+    # depends on the ratio, the peak force it takes to reach it does.
     attrs.update(jump_as_cut_m=cut, jump_designed_m=ideal, jump_as_cut_rel=cut / ideal - 1.0,
-                 liftoff_as_cut=stroke.liftoff("as_cut"))
+                 liftoff_as_cut=stroke.liftoff("as_cut"),
+                 peak_output_force_as_cut_N=stroke.as_cut.peak_output_force_N,
+                 peak_output_force_designed_N=stroke.ideal.peak_output_force_N)
     strong = safety >= search.min_safety * (1.0 - SAFETY_REL)
     attrs["verdict"] = Verdict.FEASIBLE if strong else Verdict.WEAK
     if not strong:
