@@ -123,3 +123,22 @@ def test_another_search_in_the_folder_is_refused(small, capsys):
     out, _, _ = small
     line = run_error(capsys, SMALL + ["--teeth", "18", "--trials", "1", "--out", str(out)])
     assert "--out" in line and "holds another search" in line
+
+
+def test_no_feasible_pair_exits_3_with_the_table_written(capsys, tmp_path):
+    out = tmp_path / "search"
+    args = list(SMALL)
+    args[args.index("--min-safety") + 1] = "100"  # no tooth of an 8 mm face reaches it
+    with pytest.raises(SystemExit) as info:
+        main(args + ["--margins", "1.4", "--trials", "1", "--out", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert info.value.code == 3
+    printed = json.loads(captured.out)
+    assert printed["best_trial"] is None and printed["best_folder"] is None
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("aerotail: error: no trial gave a feasible pair")
+    rows = list(csv.DictReader((out / "candidates.csv").open()))
+    assert len(rows) == 1 and rows[0]["verdict"] == "weak teeth"
+    assert float(rows[0]["face_width_m"]) == pytest.approx(8e-3)  # the largest, still too weak
+    assert float(rows[0]["min_safety_factor"]) < 100
+    assert not (out / "best").exists()
