@@ -219,7 +219,7 @@ def search_bench(trials: int, jobs: int, seed: int) -> None:
     import threading
 
     from design_search.gear_outputs import best_trial, write_best, write_tables
-    from design_search.gear_search import GearSearch, Verdict, evaluate, open_gear_search
+    from design_search.gear_search import GearSearch, Verdict, open_gear_search, run_search
     from design_search.gear_space import GearSpace
     from gears.as_cut import read_cut_pair, simulate_pair
     from gears.body import Bore, BoreKind
@@ -244,12 +244,13 @@ def search_bench(trials: int, jobs: int, seed: int) -> None:
                 finished.append((time.perf_counter() - start, trial.number, dict(trial.user_attrs)))
                 write_tables(search, found, trials, out)
 
-        found.run(trials, lambda trial: evaluate(search, trial), jobs=jobs, on_done=done)
+        run_search(search, found, trials, jobs=jobs, on_done=done)
         wall = time.perf_counter() - start
         cpu = time.process_time() - cpu
         record = write_best(search, found, trials, out)
         best = best_trial(found.records())
-        print(f"  {len(finished)} trials in {wall:.1f} s wall, {cpu:.1f} s CPU (this process, all threads): "
+        print(f"  {len(finished)} trials in {wall:.1f} s wall, {cpu:.1f} s CPU (this process; with more than one "
+              f"job the trials run in worker processes, not counted here): "
               f"{len(finished) / wall * 60:.1f} candidates a minute")
         print(f"  verdicts: {', '.join(f'{n} {v}' for v, n in sorted(record['verdicts'].items()))}")
         goal = next(((t, n, a) for t, n, a in sorted(finished, key=lambda item: item[0])

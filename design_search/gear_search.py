@@ -29,13 +29,15 @@ written by :mod:`design_search.gear_outputs`.
 from __future__ import annotations
 
 import math
+import multiprocessing
+import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 import optuna
 
 from design_search.gear_space import GearPoint, GearSpace
-from design_search.optimiser import Direction, Sampler, Search, TrialOutcome
+from design_search.optimiser import Direction, Sampler, Search, SearchError, TrialOutcome
 from gears.as_cut import cut_pair_of, simulate_pair
 from gears.limits import PAIR_RESOLUTION_RANGES
 from gears.pair import GearPair, GearPairDesign, build_pair
@@ -48,7 +50,7 @@ from geomtools.outdir import OutputKind
 from geomtools.records import Schema
 
 __all__ = ["GEAR_SEARCH_OUTPUT", "GEAR_SEARCH_SCHEMA", "WEAK_PENALTY_M", "Evaluation", "GearSearch",
-           "Verdict", "evaluate", "evaluate_point", "open_gear_search", "range_ends"]
+           "Verdict", "evaluate", "evaluate_point", "open_gear_search", "range_ends", "run_search"]
 
 GEAR_SEARCH_SCHEMA = Schema("aerotail-gear-search", 1)
 #: What a gear search folder holds (resumed, not staged: the journal stays).
@@ -309,7 +311,92 @@ def evaluate(search: GearSearch, trial: optuna.Trial) -> TrialOutcome:
     return TrialOutcome((result.score,), attrs=attrs)
 
 
-def open_gear_search(search: GearSearch, out, storage: str | None = None) -> Search:
-    """The search in ``out``, new or resumed (:class:`design_search.optimiser.Search`)."""
-    return Search(out, search.signature(), (Direction.MAXIMISE,), sampler=search.sampler, seed=search.seed,
+def open_gear_search(search: GearSearch, out, storage: str | None = None, worker: int = 0) -> Search:
+    """The search in ``out``, new or resumed (:class:`design_search.optimiser.Search`).
+
+    ``worker`` numbers one of several processes sharing the folder: each
+    offsets the sampler's seed by it, so workers started together do not draw
+    the same random first trials (the signature keeps the search's own seed).
+    """
+    seed = None if search.seed is None else search.seed + SEED_STRIDE * worker
+    return Search(out, search.signature(), (Direction.MAXIMISE,), sampler=search.sampler, seed=seed,
                   storage=storage)
+
+
+#: Seed offset between worker processes of one search.
+SEED_STRIDE = 7919
+#: Seconds between the parent's looks at the journal while worker processes run.
+POLL_S = 1.0
+
+
+def _work(search: GearSearch, out: str, budget: int, storage: str | None, worker: int) -> int:
+    """One worker process: trials one at a time until the budget is taken; how many it ran."""
+    found = open_gear_search(search, out, storage, worker)
+    ran = []
+    found.run(budget, lambda trial: evaluate(search, trial), jobs=1, on_done=ran.append)
+    return len(ran)
+
+
+def run_search(search: GearSearch, found: Search, budget: int, jobs: int = 1, on_done=None,
+               storage: str | None = None) -> None:
+    """Run ``found`` until ``budget`` trials count, ``jobs`` trials at once.
+
+    One job runs in this process.  More run as that many worker processes
+    sharing the folder (the search's claim lock keeps them to the budget):
+    the meshing check is Python's work, so threads would share one core
+    (measured: two threads finished no more trials a minute than one).
+    ``on_done(trial)`` is called here with every trial that finishes, in
+    any worker.  The workers end when the budget is taken; one that fails
+    ends the others (each trial it held is recovered as interrupted on the
+    next run), and so does an interrupt here.
+
+    Raises
+    ------
+    SearchError
+        When a worker process ends with a failure (its traceback is on stderr).
+    """
+    if jobs <= 1:
+        found.run(budget, lambda trial: evaluate(search, trial), jobs=1, on_done=on_done)
+        return
+    found.recover()
+    seen = {t.number for t in found.trials() if t.state.is_finished()}
+
+    def report() -> None:
+        for trial in sorted(found.trials(), key=lambda t: t.number):
+            if trial.state.is_finished() and trial.number not in seen:
+                seen.add(trial.number)
+                if on_done is not None:
+                    on_done(trial)
+
+    context = multiprocessing.get_context("spawn")
+    workers = [context.Process(target=_work, args=(search, str(found.folder), budget, storage, index),
+                               name=f"gear-search-worker-{index}", daemon=True) for index in range(jobs)]
+    try:
+        for worker in workers:
+            worker.start()
+        while any(w.is_alive() for w in workers):
+            report()
+            broken = [w for w in workers if w.exitcode not in (None, 0)]
+            if broken:
+                raise SearchError(f"worker process {broken[0].name} (pid {broken[0].pid}) ended with exit code "
+                                  f"{broken[0].exitcode}; run the search again to carry on")
+            time.sleep(POLL_S)
+        report()
+        broken = [w for w in workers if w.exitcode != 0]
+        if broken:
+            raise SearchError(f"worker process {broken[0].name} (pid {broken[0].pid}) ended with exit code "
+                              f"{broken[0].exitcode}; run the search again to carry on")
+    finally:
+        for worker in workers:
+            if worker.is_alive():
+                worker.terminate()
+        for worker in workers:
+            if worker.pid is not None:
+                worker.join(WORKER_JOIN_S)
+                if worker.is_alive():
+                    worker.kill()
+                    worker.join(WORKER_JOIN_S)
+
+
+#: Seconds a stopped worker process is given to end before it is killed.
+WORKER_JOIN_S = 10.0

@@ -17,7 +17,7 @@ from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors,
                                   json_option, option_given, progress, quantity_option)
 from aerotail.cli.gears_common import REQUIREMENT_FIELDS, help_length, help_span, parse_bore
 from design_search.gear_outputs import write_best, write_tables
-from design_search.gear_search import GEAR_SEARCH_OUTPUT, GearSearch, evaluate, open_gear_search
+from design_search.gear_search import GEAR_SEARCH_OUTPUT, GearSearch, open_gear_search, run_search
 from design_search.gear_space import GearSpace
 from design_search.optimiser import Sampler, SearchError
 from gears import limits
@@ -174,7 +174,7 @@ Exit status 0 when a feasible pair was found, 3 when none was, 2 for bad input.
 @click.option("--trials", type=click.IntRange(1, 10000), default=60, show_default=True,
               help="Budget: trials that finish; interrupted trials run again and are not counted.")
 @click.option("--jobs", type=click.IntRange(1, 256), default=None,
-              help="Trials at once (threads) [default: the machine's cores].")
+              help="Trials at once, each in a worker process of its own [default: the machine's cores].")
 @click.option("--sampler", type=click.Choice([str(s) for s in Sampler if s is not Sampler.NSGA2]), default="tpe",
               show_default=True, help="Optuna's sampler (gp needs PyTorch).")
 @click.option("--seed", type=int, default=None, help="The sampler's seed.")
@@ -231,7 +231,7 @@ def search_command(body_mass_kg, jump_height_m, stroke_m, actuator, actuator_mas
             log(_trial_line(trial))
 
         try:
-            found.run(trials, lambda trial: evaluate(search, trial), jobs=workers, on_done=done)
+            run_search(search, found, trials, jobs=workers, on_done=done, storage=storage)
         finally:
             with lock:
                 write_tables(search, found, trials, out)

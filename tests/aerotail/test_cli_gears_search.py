@@ -60,7 +60,8 @@ def _run(args):
 def small(tmp_path_factory):
     out = tmp_path_factory.mktemp("gsearch") / "search"
     first = _run(SMALL + ["--trials", "2", "--out", str(out), "--json"])
-    resumed = _run(SMALL + ["--trials", "3", "--out", str(out), "--json"])
+    # Resumed with two worker processes sharing the folder: one trial more, not two.
+    resumed = _run(SMALL + ["--trials", "3", "--jobs", "2", "--out", str(out), "--json"])
     return out, first, resumed
 
 

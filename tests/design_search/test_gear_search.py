@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from design_search.gear_outputs import best_trial
-from design_search.gear_search import GearSearch, Verdict, evaluate, evaluate_point, open_gear_search, range_ends
+from design_search.gear_search import GearSearch, Verdict, evaluate_point, open_gear_search, range_ends, run_search
 from design_search.gear_space import WIDTH_STEP_M, GearSpace
 from gears.as_cut import cut_pair_of, read_cut_pair, simulate_pair
 from gears.body import BodySpec, Bore, BoreKind
@@ -126,7 +126,7 @@ def test_the_search_finds_the_grid_optimum_within_its_resolution(grid, tmp_path)
     search, points = grid
     search = GearSearch(space=search.space, requirements=PUBLISHED, seed=3)
     found = open_gear_search(search, tmp_path / "search")
-    found.run(10, lambda trial: evaluate(search, trial), jobs=2)
+    run_search(search, found, 10, jobs=2)  # two worker processes sharing the folder
     best = best_trial(found.records())
     assert best is not None
     feasible = {k: r.score for k, r in points.items() if r.verdict == Verdict.FEASIBLE}
