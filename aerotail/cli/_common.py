@@ -511,6 +511,35 @@ class _OutFolder(click.Path):
 OUT_FOLDER = _OutFolder()
 
 
+def _exists(folder: pathlib.Path) -> bool:
+    try:
+        return folder.exists()
+    except OSError:  # a name too long: claim_out reports it
+        return True
+
+
+@contextmanager
+def claimed(out_dir: pathlib.Path, kind) -> Iterator[pathlib.Path]:
+    """:func:`~aerotail.cli._common.claim_out` for a block that may still refuse its input.
+
+    The folder is claimed (and made) before the block's work, so that a
+    folder the command may not write into is refused first; if the block
+    then fails, the folders the claim made are removed again while empty,
+    and refused input leaves nothing behind.
+    """
+    made = [folder for folder in (out_dir, *out_dir.parents) if not _exists(folder)]
+    claim_out(out_dir, kind)
+    try:
+        yield out_dir
+    except BaseException:
+        for folder in made:  # the deepest first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        raise
+
+
 def claim_out(out_dir: pathlib.Path, kind: OutputKind, overwrite: bool = False,
               option: str = "--out") -> pathlib.Path:
     """Apply the output-folder rule (:mod:`geomtools.outdir`) to ``out_dir``,

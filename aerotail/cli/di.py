@@ -8,7 +8,7 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, progress
+from aerotail.cli._common import OUT_FOLDER, claimed, design_errors, emit, fail, json_option, progress
 from aerotail.cli._common import formats_option, quantity_option
 from aerotail.cli.di_search import search_command
 from aerotail.cli.di_torque import frame_options, torque_command
@@ -199,8 +199,7 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
             material=_material(material, density_kg_per_m3),
             segments=segments,
         )
-    claim_out(out_dir, DESIGN_OUTPUT)
-    with progress(json_out) as bar:
+    with claimed(out_dir, DESIGN_OUTPUT), progress(json_out) as bar:
         task = bar.add_task("building the DI part set", total=None)
         di_set = build_di_set(design)
         bar.update(task, description="writing " + ", ".join(f.value.upper() for f in formats) + " and the preview")
@@ -249,9 +248,9 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
             params[key.strip().replace("-", "_")] = value.strip()
     with design_errors({**FIELD_TO_OPTION, **{k: f"--set {k}" for k in params}}):
         design = ShapeDesign(name, perimeter_m, film_thickness_m, section_diameter_m, params, segments)
-        claim_out(out_dir, DESIGN_OUTPUT)
-        shape_set = build_shape_set(design)
-    write_shape_set(shape_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat("pla"))
+        with claimed(out_dir, DESIGN_OUTPUT):
+            shape_set = build_shape_set(design)
+            write_shape_set(shape_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat("pla"))
     emit({"out_dir": str(out_dir), "design": _written(out_dir, shape_set.record, formats)}, json_out, render=_render_set)
 
 

@@ -19,6 +19,7 @@ from rich.table import Table
 from aerotail.cli._common import (
     OUT_FOLDER,
     ItemLog,
+    claimed,
     design_errors,
     emit,
     error_line,
@@ -33,7 +34,6 @@ from aerotail.cli._common import (
 from aerotail.cli.gears_common import (
     RATIO_SPAN,
     centre_distance_option,
-    claimed,
     help_length,
     help_span,
     linear_ratio_options,

@@ -16,6 +16,7 @@ from rich.table import Table
 from aerotail.cli._common import (
     OUT_FOLDER,
     ItemLog,
+    claimed,
     claim_out,
     design_errors,
     emit,
@@ -29,7 +30,6 @@ from aerotail.cli._common import (
 from aerotail.cli.gears_common import (
     REQUIREMENT_FIELDS,
     centre_distance_option,
-    claimed,
     help_length,
     help_mass,
     help_span,

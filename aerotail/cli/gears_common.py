@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
-from aerotail.cli._common import claim_out, fail, option_group, os_reason, quantity_option
+from aerotail.cli._common import fail, option_group, os_reason, quantity_option
 from geomtools.units import UnitError, parse_quantity
 from gears import limits
 from gears.body import Bore
@@ -24,7 +22,6 @@ __all__ = [
     "RATIO_SPAN",
     "REQUIREMENT_FIELDS",
     "centre_distance_option",
-    "claimed",
     "help_length",
     "help_mass",
     "help_span",
@@ -144,30 +141,3 @@ def plot_target(text: str, option: str = "--plot") -> Path:
     return path
 
 
-def _exists(folder: Path) -> bool:
-    try:
-        return folder.exists()
-    except OSError:  # a name too long: claim_out reports it
-        return True
-
-
-@contextmanager
-def claimed(out_dir: Path, kind) -> Iterator[Path]:
-    """:func:`~aerotail.cli._common.claim_out` for a block that may still refuse its input.
-
-    The folder is claimed (and made) before the block's work, so that a
-    folder the command may not write into is refused first; if the block
-    then fails, the folders the claim made are removed again while empty,
-    and refused input leaves nothing behind.
-    """
-    made = [folder for folder in (out_dir, *out_dir.parents) if not _exists(folder)]
-    claim_out(out_dir, kind)
-    try:
-        yield out_dir
-    except BaseException:
-        for folder in made:  # the deepest first
-            try:
-                folder.rmdir()
-            except OSError:
-                break
-        raise

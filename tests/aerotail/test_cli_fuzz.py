@@ -66,6 +66,8 @@ WORDS = ["", "x", "bogus", "x" * 300, "ü", "1", "-"]
 #: Known good values of string options, beside the hostile words.
 CHOICES = {
     "--film": ["dome", "flat", "semi-cylinder"],
+    # Cheap formats and refused ones: a STEP build takes seconds a part.
+    "--formats": ["stl", "STL", "dxf", "3mf", "stl,iges", ",", "stl,,dxf"],
     "--arch": ["short", "long"],
     "--style": ["1", "2", "3"],
     "--material": ["pla", "petg", "tough-2000", "abs"],
@@ -223,14 +225,17 @@ def snapshot(root: Path) -> dict[str, tuple[int, int]]:
     return state
 
 
-def allowed(rel: str, roots: list[str]) -> bool:
+def allowed(rel: str, roots: list[str], parents: bool = False) -> bool:
+    """``rel`` lies in an output root, or, with ``parents`` (a run that
+    wrote its output), is a folder made on the way to one (``out`` for
+    ``--out out/deeper``)."""
     for root in roots:
         if not root or root.startswith("/"):
             continue
         root = os.path.normpath(root)
         if root in (".", "..") or root.startswith(".."):
             continue
-        if rel == root or rel.startswith(root + "/"):
+        if rel == root or rel.startswith(root + "/") or (parents and root.startswith(rel + "/")):
             return True
     return False
 
@@ -303,7 +308,7 @@ def check(args, roots, status, out, err, before, after, path):
     else:
         assert all(line.startswith("aerotail: ") for line in lines), (shown, err)
     changed = {rel for rel in before.keys() | after.keys() if before.get(rel) != after.get(rel)}
-    outside = sorted(rel for rel in changed if not allowed(rel, roots))
+    outside = sorted(rel for rel in changed if not allowed(rel, roots, parents=status == 0))
     assert outside == [], (shown, outside)
     if status != 0:
         # A refused invocation leaves no new folder behind either (beyond its --out).
