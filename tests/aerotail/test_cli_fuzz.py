@@ -111,6 +111,10 @@ POISON = {
     # Every search invocation refused (an accepted one would start real tail
     # cases), by a --set that a later drawn --set cannot undo.
     ("di", "search"): [("--set", ["n_ribs=5:3", "film=cone", "dome_depth_ratio=9:10", "style=3"])],
+    # The same for the gear search (an accepted one would build pairs for minutes):
+    # a --resolution item that a later drawn one cannot undo.
+    ("gears", "search"): [("--resolution", ["samples=100000", "samples=x", "bogus=3", "=",
+                                            "placements_per_pitch=0"])],
 }
 
 #: Paths a command may write into, by option; the study's default folder.
@@ -124,7 +128,7 @@ EXAMPLES = {
     ("cfd", "run"): 40, ("cfd", "forces"): 40, ("cfd", "mesh-study"): 40, ("cfd", "submit"): 40,
     ("cfd", "status"): 30, ("cfd", "collect"): 30, ("cfd", "tail-case"): 30, ("cfd", "rotor-case"): 30, ("gears", "design"): 100,
     ("gears", "simulate"): 50, ("gears", "spur"): 30, ("gears", "build"): 50, ("gears", "strength"): 30,
-    ("gears", "choose"): 20, ("rank",): 50, ("di", "search"): 30,
+    ("gears", "choose"): 20, ("gears", "search"): 30, ("rank",): 50, ("di", "search"): 30,
 }
 
 
