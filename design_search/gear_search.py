@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import sys
 import time
 from dataclasses import dataclass, field, replace
 
@@ -329,12 +330,22 @@ SEED_STRIDE = 7919
 POLL_S = 1.0
 
 
-def _work(search: GearSearch, out: str, budget: int, storage: str | None, worker: int) -> int:
-    """One worker process: trials one at a time until the budget is taken; how many it ran."""
-    found = open_gear_search(search, out, storage, worker)
-    ran = []
-    found.run(budget, lambda trial: evaluate(search, trial), jobs=1, on_done=ran.append)
-    return len(ran)
+def _work(search: GearSearch, out: str, budget: int, storage: str | None, worker: int) -> None:
+    """One worker process: trials one at a time until the budget is taken.
+
+    An interrupt ends it quietly (its trial is recorded as interrupted and
+    queued again by :class:`~design_search.optimiser.Search`); any other
+    failure ends it with one line on stderr and exit status 1.
+    """
+    try:
+        found = open_gear_search(search, out, storage, worker)
+        found.run(budget, lambda trial: evaluate(search, trial), jobs=1)
+    except KeyboardInterrupt:
+        return
+    except Exception as exc:  # the parent reports the exit status; this says why
+        sys.stderr.write(f"aerotail: error: gear search worker {worker}: {type(exc).__name__}: {exc}\n")
+        sys.stderr.flush()
+        sys.exit(1)
 
 
 def run_search(search: GearSearch, found: Search, budget: int, jobs: int = 1, on_done=None,
