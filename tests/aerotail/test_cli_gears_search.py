@@ -143,3 +143,47 @@ def test_no_feasible_pair_exits_3_with_the_table_written(capsys, tmp_path):
     assert float(rows[0]["face_width_m"]) == pytest.approx(8e-3)  # the largest, still too weak
     assert float(rows[0]["min_safety_factor"]) < 100
     assert not (out / "best").exists()
+
+
+def test_a_search_interrupted_mid_trial_resumes_without_losing_or_doubling_a_trial(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from cli_helpers import ROOT
+
+    out = tmp_path / "search"
+    args = [sys.executable, "-m", "aerotail.cli", *SMALL, "--jobs", "2", "--out", str(out), "--json"]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    child = subprocess.Popen([*args, "--trials", "20"], cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        # Wait for the first finished trial, then interrupt the command while its workers build pairs.
+        while time.monotonic() < deadline:
+            table = out / "candidates.csv"
+            if table.is_file() and len(table.read_text().splitlines()) >= 2:
+                break
+            time.sleep(0.2)
+        else:
+            pytest.fail("no trial finished within 120 s")
+        child.send_signal(signal.SIGINT)
+        _, err = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait(10)
+    assert child.returncode != 0
+    assert err.strip().splitlines()[-1].startswith("aerotail: error: interrupted"), err
+    first = list(csv.DictReader((out / "candidates.csv").open()))
+    done = sum(1 for r in first if r["counted"] == "True")
+    resumed = subprocess.run([*args, "--trials", str(done + 1)], cwd=ROOT, env=env, capture_output=True,
+                             text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    rows = list(csv.DictReader((out / "candidates.csv").open()))
+    assert sum(1 for r in rows if r["counted"] == "True") == done + 1
+    interrupted = [r for r in rows if "stopped before the trial ended" in r["reason"]]
+    retried = {r["retry_of"] for r in rows if r["retry_of"]}
+    assert {r["trial"] for r in interrupted} <= retried or not interrupted
