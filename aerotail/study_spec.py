@@ -144,9 +144,13 @@ class GearSettings:
     body_mass_kg: float = 0.1
     jump_height_m: float = 1.0
     stroke_m: float = 0.2
-    #: Search tooth counts, pressure angles, addenda and face widths (up to
-    #: ``thickness``) and build the pair the search recommends instead.
+    #: Search transmission and teeth together (``aerotail gears search``:
+    #: margin, turn, centre distance up to ``centre_distance``, teeth,
+    #: pressure angle, addendum, hub wall, face width up to ``thickness``)
+    #: and build its best pair instead of the one these settings give.
     choose: bool = False
+    #: Trials of that search.
+    trials: int = 30
 
     def to_record(self) -> dict:
         return dict(vars(self))

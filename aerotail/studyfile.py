@@ -62,8 +62,9 @@ that a misspelt key never silently falls back to a default::
     body_mass = "100g"            # the leg's jump: its spring loads the teeth and
     jump_height = "1m"            # drives the simulated stroke (ideal and as cut)
     stroke = "0.2m"
-    choose = false                # true: search teeth, pressure angle, addendum and
-                                  # face width (up to thickness); build the best
+    choose = false                # true: search transmission and teeth together
+    trials = 30                   # (aerotail gears search, within centre_distance,
+                                  # thickness and bore); build the best
 
     [prints]
     material = "pla"              # pla, petg, abs or tough-2000 (any case)
@@ -340,9 +341,14 @@ def _gears(reader: _Reader) -> GearSettings:
         jump_height_m=reader.quantity("jump_height", "length", "1m"),
         stroke_m=reader.quantity("stroke", "length", "0.2m"),
         choose=reader.flag("choose", False),
+        trials=reader.integer("trials", 30, low=1, high=MAX_GEAR_TRIALS),
     )
     reader.done()
     return settings
+
+
+#: The most trials a study's gear search may ask for.
+MAX_GEAR_TRIALS = 1000
 
 
 def _check_gears(reader: _Reader, settings: GearSettings) -> None:

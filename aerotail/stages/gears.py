@@ -5,8 +5,10 @@ asks next: the teeth's strength under the leg's spring (``strength.json``,
 ``strength.png``: :func:`gears.strength.pair_strength`), the stroke with the
 pair's designed and as-cut transmission (``stroke.json``:
 :func:`gears.as_cut.simulate_pair`), and, when the study asks for it
-(``[gears] choose = true``), the design search whose best pair it builds
-(``choose/``: :func:`gears.choose.choose_pair`).  A strength or stroke that
+(``[gears] choose = true``), the search of transmission and teeth together
+whose best pair it builds (``search/``: ``aerotail gears search``'s
+table and record, :mod:`design_search.gear_search`), measured beside the
+published pair of the study's settings.  A strength or stroke that
 cannot be computed (a material without a bending strength, a stroke that
 does not lift off) is recorded with its reason; it does not fail the pair.
 """
@@ -22,9 +24,10 @@ from pathlib import Path
 
 from aerotail.stages.common import StageInputs, frozen, plain, stage_current, write_stamp
 from aerotail.study_spec import StudySpec
-from gears.as_cut import read_cut_pair, simulate_pair
-from gears.candidates import CandidateGrid
-from gears.choose import choose_pair, write_choice
+from design_search.gear_outputs import best_trial, write_tables
+from design_search.gear_search import GearSearch, Verdict, evaluate_point, open_gear_search, run_search
+from design_search.gear_space import GearSpace
+from gears.as_cut import cut_pair_of, read_cut_pair, simulate_pair
 from gears.meshing import MeshingVerdict
 from gears.pair import GearPair, build_pair, write_pair
 from gears.strength import pair_strength, spring_torque, strength_plot
@@ -108,8 +111,10 @@ _STAGE_FILES = ("strength.json", "strength.png", "stroke.json")
 
 #: Actuator moving mass of the simulated stroke (``gears simulate``'s default), kg.
 ACTUATOR_MASS_KG = 0.010
-#: Safety factor the design search asks of a candidate (``gears choose``'s default).
+#: Safety factor the design search asks of a candidate (``gears search``'s default).
 MIN_SAFETY = 2.0
+#: The seed of the study's gear search (one process: the same trials every run).
+SEARCH_SEED = 0
 
 
 def _strength(built: GearPair, spec: StudySpec, folder: Path) -> dict:
@@ -152,18 +157,81 @@ def _stroke(spec: StudySpec, folder: Path, meshes: bool) -> dict:
             "difference": record["difference"], "file": "gears/stroke.json"}
 
 
-def _chosen(spec: StudySpec, design, folder: Path):
-    """The design search of ``[gears] choose``: its best pair, and its summary."""
+def _measured(built: GearPair, spec: StudySpec) -> dict:
+    """A built pair's working range, designed and as-cut jump and weakest
+    tooth, measured as the stage measures its own pair (nothing written)."""
     g = spec.gears
-    grid = CandidateGrid.default(g.thickness_m)
-    result = choose_pair(design, grid, g.jump(), spec.prints.material,
-                         min_safety=MIN_SAFETY)
-    record = write_choice(result, folder / "choose")
-    best = record.get("best")
-    summary = {"folder": "gears/choose", "candidates": len(result.candidates),
-               "meshing": len(result.meshing), "why": result.why, "best": best,
-               "table": "gears/choose/candidates.csv", "min_safety": MIN_SAFETY}
-    return result.best_pair, summary
+    out = {"teeth": {"driving": len(built.driving_teeth), "driven": len(built.driven_teeth)},
+           "module_m": built.cutter.module_m, "pressure_angle_rad": built.design.pressure_angle_rad,
+           "centre_distance_m": built.design.centre_distance_m, "turn_rad": built.design.turn_rad,
+           "face_width_m": built.design.body.thickness_m, "meshes": bool(built.mesh.meshes),
+           "working_range_rad": list(built.mesh.working_range_rad) if built.mesh.meshes else None,
+           "ratio": {"theta_rad": [float(v) for v in built.pitch.theta[::8]],
+                     "ratio": [float(v) for v in built.pitch.ratio[::8]]}}
+    if not built.mesh.meshes:
+        return out
+    try:
+        torque = spring_torque(g.jump(), built.design.turn_rad, float(built.pitch.theta[0]))
+        out["min_safety_factor"] = pair_strength(built, torque, spec.prints.material).min_safety_factor
+        stroke = simulate_pair(cut_pair_of(built, "published"), g.jump(), ACTUATOR_MASS_KG)
+        out.update(jump_designed_m=stroke.ideal.jump_height_m, jump_as_cut_m=stroke.as_cut.jump_height_m)
+    except AerotailError as exc:
+        out["note"] = str(exc)
+    return out
+
+
+def _chosen(spec: StudySpec, design, folder: Path):
+    """The design search of ``[gears] choose``: transmission and teeth
+    together (``aerotail gears search``, :mod:`design_search.gear_search`),
+    ``trials`` of them, within the study's centre distance, face width and
+    bore; its best pair, and its summary beside the published pair."""
+    g = spec.gears
+    space = GearSpace(max_centre_distance_m=g.centre_distance_m, thickness_max_m=g.thickness_m,
+                      bore=design.body.bore, backlash_m=g.backlash_m)
+    search = GearSearch(space=space, requirements=g.jump(), actuator_mass_kg=ACTUATOR_MASS_KG,
+                        material=spec.prints.material.name, min_safety=MIN_SAFETY, seed=SEARCH_SEED)
+    target = folder / "search"
+    shutil.rmtree(target, ignore_errors=True)  # the stage's inputs changed: a search of its own
+    found = open_gear_search(search, target)
+    run_search(search, found, g.trials)
+    record = write_tables(search, found, g.trials, target)
+    best = best_trial(found.records())
+    summary = {"kind": "search", "folder": "gears/search", "table": "gears/search/candidates.csv",
+               "record": "gears/search/search.json", "trials": g.trials, "min_safety": MIN_SAFETY,
+               "feasible": sum(1 for r in found.records() if r.attrs.get("verdict") == Verdict.FEASIBLE),
+               "best": record.get("best"), "published": _measured(build_pair(design), spec),
+               "why": None if best is not None else f"none of {g.trials} trials is a feasible pair"}
+    if best is None:
+        return None, summary
+    result = evaluate_point(search, space.point(best.params))
+    if result.pair is None or result.verdict != Verdict.FEASIBLE:
+        raise InfeasibleDesign(f"the search's best trial {best.number} built again is {result.verdict}")
+    summary["chosen"] = _measured(result.pair, spec)
+    summary["picture"] = _ratio_comparison(summary, target / "ratio_chosen_and_published.png")
+    return result.pair, summary
+
+
+def _ratio_comparison(summary: dict, path: Path) -> str:
+    """Both pairs' ratio Gr(theta) in one plot; its path under the study folder."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+
+    figure, axes = pyplot.subplots(figsize=(7.0, 4.0))
+    for key, label, colour in (("published", "the study's settings", "0.45"), ("chosen", "the search's best", "C0")):
+        ratio = summary[key]["ratio"]
+        axes.plot([math.degrees(t) for t in ratio["theta_rad"]], ratio["ratio"], color=colour, label=label)
+        working = summary[key].get("working_range_rad")
+        if working:
+            axes.axvspan(math.degrees(working[0]), math.degrees(working[1]), color=colour, alpha=0.08)
+    axes.set_xlabel("driving angle theta (deg); shaded: where the teeth drive")
+    axes.set_ylabel("ratio Gr = dphi/dtheta")
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    pyplot.close(figure)
+    return f"gears/search/{path.name}"
 
 
 def gear_stage(inputs: StageInputs) -> GearStageResult:
@@ -195,13 +263,14 @@ def gear_stage(inputs: StageInputs) -> GearStageResult:
             # left from it would stand beside a pair it was not made for.
             for name in _STAGE_FILES:
                 (folder / name).unlink(missing_ok=True)
-            if not g.choose and (folder / "choose" / "choice.json").exists():
-                shutil.rmtree(folder / "choose")
+            if not g.choose:
+                shutil.rmtree(folder / "search", ignore_errors=True)
+            shutil.rmtree(folder / "choose", ignore_errors=True)  # an earlier release's teeth-only search
             if g.choose:
                 built, choice = _chosen(spec, design, folder)
                 if built is None:
-                    raise InfeasibleDesign(f"no candidate of the design search meshes: "
-                                           f"{choice['why']}")
+                    raise InfeasibleDesign(f"the gear search found no pair: {choice['why']} "
+                                           f"(gears/search/candidates.csv says why each failed)")
             else:
                 built = build_pair(design)
             record = write_pair(built, folder, pictures=True)

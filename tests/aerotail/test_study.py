@@ -503,3 +503,33 @@ def test_a_study_writes_step_and_3mf_beside_its_stls_when_asked(tmp_path):
         for f in part["files"]:
             assert f["file"] == f"prints/{part['part']}.{f['format']}"
             assert (tmp_path / "out" / f["file"]).stat().st_size > 0
+
+
+def test_gears_choose_runs_the_gear_search_and_reports_its_pair_beside_the_published(tmp_path):
+    text = ("name = 'gear search'\n[[design]]\nname = 'c2'\nribs = 3\nfilm = 'dome'\nstyle = 2\n"
+            "[cfd]\nrun = false\n[prints]\nrun = false\n"
+            "[gears]\ng0 = 1.96\nslope = '0.306/rad'\ncentre_distance = '3cm'\nteeth = 20\n"
+            "pressure_angle = '14.5deg'\nthickness = '6mm'\nbore = 'hex:5.5mm'\nchoose = true\ntrials = 3\n")
+    out = tmp_path / "out"
+    summary = run_study(load_study(write_study(tmp_path, text)), out, preview=False)
+    gears = summary["gears"]
+    choice = gears["choice"]
+    assert choice["kind"] == "search" and choice["trials"] == 3
+    rows = list(csv.DictReader((out / choice["table"]).open()))
+    assert len(rows) == 3 and sum(r["verdict"] == "feasible" for r in rows) == choice["feasible"]
+    published = choice["published"]
+    # The published pair as the study's settings give it: 0.765 m as cut of 0.799 m designed.
+    assert published["jump_as_cut_m"] == pytest.approx(0.765, abs=0.002)
+    assert published["jump_designed_m"] == pytest.approx(0.799, abs=0.002)
+    if choice["feasible"]:
+        chosen = choice["chosen"]
+        assert chosen["min_safety_factor"] >= 2.0 * (1 - 1e-3)
+        assert chosen["centre_distance_m"] <= 0.03 + 1e-12 and chosen["face_width_m"] <= 0.006 + 1e-12
+        # The study's pair is the search's best, and its own stroke says the same jump.
+        assert gears["stroke"]["as_cut"]["jump_height_m"] == pytest.approx(chosen["jump_as_cut_m"], rel=1e-9)
+        assert chosen["jump_as_cut_m"] == pytest.approx(choice["best"]["jump_as_cut_m"], rel=1e-9)
+        assert (out / choice["picture"]).is_file()
+        report = (out / "report.md").read_text()
+        assert "| chosen by the search |" in report and "| the study's settings |" in report
+    else:
+        assert gears["status"] == "failed" and "found no pair" in gears["reason"]

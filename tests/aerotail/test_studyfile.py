@@ -320,3 +320,12 @@ def test_a_bad_print_format_is_refused_naming_the_key(tmp_path, value, words):
         load_study(path)
     for word in words:
         assert word in str(info.value), str(info.value)
+
+
+def test_the_gear_search_trials_are_read_and_bounded(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text("rig_designs = true\n[gears]\ng0 = 1.96\nslope = '0.306/rad'\nchoose = true\ntrials = 12\n")
+    assert load_study(path).gears.trials == 12
+    path.write_text("rig_designs = true\n[gears]\ng0 = 1.96\nslope = '0.306/rad'\nchoose = true\ntrials = 0\n")
+    with pytest.raises(StudyFileError, match=r"\[gears.trials\].*between 1 and 1000, got 0"):
+        load_study(path)

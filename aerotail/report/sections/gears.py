@@ -112,10 +112,32 @@ def _gear_stroke_blocks(gears: dict, files: StudyFiles) -> list[Block]:
 
 
 def _gear_choice_blocks(gears: dict, files: StudyFiles) -> list[Block]:
-    """The design search of ``[gears] choose``."""
+    """The search of ``[gears] choose``: its best pair beside the published one."""
     choice = gears.get("choice")
     if not isinstance(choice, dict):
         return []
-    return [Heading(3, "Design search"),
-            Para((f"{count(choice.get('meshing'))} of {count(choice.get('candidates'))} candidates mesh. "
-                  f"{choice.get('why') or ''} (", *files.link(choice.get("table")), ")."),)]
+    why = f" {choice['why']}." if choice.get("why") else ""
+    blocks: list[Block] = [Heading(3, "Gear search: transmission and teeth together"),
+                           Para((f"{count(choice.get('feasible'))} of {count(choice.get('trials'))} trials are "
+                                 f"feasible pairs (they mesh, and their teeth are at least "
+                                 f"{choice.get('min_safety')} times as strong as the spring needs).{why} Every "
+                                 f"trial: ", *files.link(choice.get("table")), "."))]
+    pairs = [(name, choice.get(key)) for name, key in (("chosen by the search", "chosen"),
+                                                       ("the study's settings", "published"))]
+    rows = []
+    for name, pair in pairs:
+        if not isinstance(pair, dict):
+            continue
+        teeth = pair.get("teeth") if isinstance(pair.get("teeth"), dict) else {}
+        span = degrees_range(pair.get("working_range_rad"))
+        rows.append(row(name, f"{teeth.get('driving', '–')} + {teeth.get('driven', '–')}",
+                        quantity(pair.get("centre_distance_m"), "mm", 1),
+                        quantity(pair.get("turn_rad"), "deg", 1), span,
+                        quantity(pair.get("jump_designed_m"), "m", 3), quantity(pair.get("jump_as_cut_m"), "m", 3),
+                        num(pair.get("min_safety_factor"), decimals=2)))
+    if rows:
+        blocks.append(Table(("pair", "teeth", "centre distance", "turn", "working range", "jump designed",
+                             "jump as cut", "min safety"), tuple(rows)))
+    if choice.get("picture"):
+        blocks.append(Gallery((files.picture(choice["picture"], "ratio of both pairs"),)))
+    return blocks

@@ -59,16 +59,26 @@ def test_a_check_that_did_not_run_says_why_and_an_absent_one_is_left_out(tmp_pat
     assert "### Tooth strength\n\n> Not rated: no material." in markdown
     assert "### The stroke\n\n> Not simulated: no reason recorded." in markdown
     bare = render_markdown(_section(tmp_path))
-    assert "Tooth strength" not in bare and "The stroke" not in bare and "Design search" not in bare
+    assert "Tooth strength" not in bare and "The stroke" not in bare and "Gear search" not in bare
 
 
 def test_the_design_search_pair_checks_and_pictures(tmp_path):
-    choice = {"meshing": 12, "candidates": 40, "why": "The smallest module that meshes.", "table": "gears/choice.csv"}
+    pair = {"teeth": {"driving": 11, "driven": 12}, "centre_distance_m": 0.027, "turn_rad": 6.2169,
+            "working_range_rad": [0.0524, 5.751], "jump_designed_m": 0.8003, "jump_as_cut_m": 0.8011,
+            "min_safety_factor": 2.04}
+    published = {**pair, "teeth": {"driving": 17, "driven": 17}, "jump_as_cut_m": 0.765, "min_safety_factor": 3.39}
+    choice = {"kind": "search", "feasible": 1, "trials": 3, "min_safety": 2.0, "table": "gears/search/candidates.csv",
+              "chosen": pair, "published": published, "picture": "gears/search/ratio.png"}
     markdown = render_markdown(_section(tmp_path, choice=choice, warnings=["tooth 7 near undercut"],
                                         reasons=["teeth collide"], module_m=0.0005, folder="gears",
                                         working_range_rad=[0.0, 1.0]))
-    assert ("### Design search\n\n12 of 40 candidates mesh. The smallest module that meshes. "
-            "(`gears/choice.csv` **MISSING**).") in markdown
+    assert ("### Gear search: transmission and teeth together\n\n1 of 3 trials are feasible pairs (they mesh, and "
+            "their teeth are at least 2.0 times as strong as the spring needs). Every trial: "
+            "`gears/search/candidates.csv` **MISSING**.") in markdown
+    assert ("| chosen by the search | 11 + 12 | 27.0 mm | 356.2° | 3.0° to 329.5° (span 326.5°) | 0.800 m | 0.801 m "
+            "| 2.04 |") in markdown
+    assert "| the study's settings | 17 + 17 |" in markdown and "0.765 m | 3.39 |" in markdown
+    assert "**MISSING** ratio of both pairs" in markdown
     for line in ("| status | built |", "| verdict | meshes |", "| working range | 0.0° to 57.3° (span 57.3°) |",
                  "| pitch-curve working range | – |", "| module | 0.500 mm |", "| folder | `gears` |",
                  "- **warning**: tooth 7 near undercut", "- **REASON**: teeth collide",
