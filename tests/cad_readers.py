@@ -1,4 +1,5 @@
-"""Second readers of the CAD files the toolkit writes, for the tests.
+"""Second readers of the CAD files the toolkit writes, and the distance the
+tests measure outlines by.
 
 A STEP file is read with gmsh's OpenCASCADE import, which is not the
 writer's (build123d): the volume, bounding box and count of solids it sees
@@ -71,3 +72,16 @@ def curve_points_gmsh(path, samples: int = 200) -> list[np.ndarray]:
     finally:
         gmsh.finalize()
     return out
+
+
+def segment_distances(points, a, b) -> np.ndarray:
+    """Distance of each of ``points`` (k, d) from the segment ``a``-``b``."""
+    ab = b - a
+    t = np.clip((points - a) @ ab / (ab @ ab), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+
+
+def distances_to_loop(points, loop) -> np.ndarray:
+    """Distance of each of ``points`` (k, 2) from the closed polyline ``loop``."""
+    loop = np.asarray(loop, float)
+    return np.min([segment_distances(points, p, q) for p, q in zip(loop, np.roll(loop, -1, axis=0))], axis=0)

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from manifold3d import Manifold
 
-from cad_readers import read_step_gmsh
+from cad_readers import distances_to_loop, read_step_gmsh, segment_distances
 from drag_inducers.build import (DESIGN_OUTPUT, DI_SET_FORMATS, PART_FILES, SHAPE_SET_FORMATS, DIDesign, ShapeDesign,
                                  build_di_set, build_shape_set, write_di_set, write_shape_set)
 from drag_inducers.cad import (DI_PARTS, PLANFORM_TOL_M, SHAPE_PARTS, di_parts, frame_outline_loops,
@@ -310,17 +310,6 @@ def test_an_unknown_part_is_refused_with_the_parts():
 
 
 # -- the drawing ---------------------------------------------------------------------------------
-def _segment_distance(points, a, b):
-    ab = b - a
-    t = np.clip((points - a) @ ab / (ab @ ab), 0.0, 1.0)
-    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
-
-
-def _to_loop(points, loop):
-    """Distances of ``points`` (k, 2) from the closed polyline ``loop``."""
-    return np.min([_segment_distance(points, p, q) for p, q in zip(loop, np.roll(loop, -1, axis=0))], axis=0)
-
-
 def _planform_distance(points):
     """Signed distance (m, negative inside) of ``points`` from DESIGN's true plan
     view: every centre line's stadium, the joints' discs, the socket's strip and ball."""
@@ -329,7 +318,7 @@ def _planform_distance(points):
     joints = joints[:, :2]
     r = frame.section_diameter_m / 2
     mount = socket(frame, DESIGN.style, DESIGN.tail)
-    d = [_segment_distance(points, joints[i], joints[j]) - r for i, j in edges]
+    d = [segment_distances(points, joints[i], joints[j]) - r for i, j in edges]
     d += [np.linalg.norm(points - c, axis=1) - JOINT_BALL_SCALE * r for c in joints]
     d.append(np.linalg.norm(points, axis=1) - mount.ball_radius_m)
     start, end = mount.start[:2], mount.end[:2]
@@ -358,14 +347,14 @@ def test_the_frame_drawing_is_its_plan_view_with_its_windows(di_written):
     # The drawing keeps planform vertices and strays from none by more than its tolerance.
     drawn = sorted(loops["frame"], key=_signed)
     for dxf, loop in zip(drawn, sorted(planform, key=_signed)):
-        assert _to_loop(dxf, loop).max() <= 1e-9
-        assert _to_loop(loop, dxf).max() <= DXF_TOL_M
+        assert distances_to_loop(dxf, loop).max() <= 1e-9
+        assert distances_to_loop(loop, dxf).max() <= DXF_TOL_M
     entry = _entries(record, "dxf")["frame"]
     assert entry["layers"] == {"frame": len(planform), "film": 1} and entry["tolerance_m"] == DXF_TOL_M
     assert entry["deviation_m"] <= DXF_TOL_M and entry["points_out"] < entry["points_in"]
     assert entry["points_out"] == sum(len(p) for p in loops["frame"] + loops["film"])
     (opening,) = loops["film"]
-    assert _to_loop(DESIGN.frame.polygon(), opening).max() <= 1e-9 and len(opening) == 2 * DESIGN.frame.n_ribs
+    assert distances_to_loop(DESIGN.frame.polygon(), opening).max() <= 1e-9 and len(opening) == 2 * DESIGN.frame.n_ribs
 
 
 def _signed(loop) -> float:
@@ -382,8 +371,8 @@ def test_the_rim_ring_drawing_is_a_band_round_the_opening(shape_written):
     opening = np.asarray(part_set.record["opening_m"])
     r = SHAPE.section_diameter_m / 2
     # The band's edges lie a rod radius out from and in from the opening.
-    assert _to_loop(outer, opening).min() == pytest.approx(r, abs=PLANFORM_TOL_M + 1e-8)
-    assert _to_loop(hole, opening).max() <= JOINT_BALL_SCALE * r + 1e-8
+    assert distances_to_loop(outer, opening).min() == pytest.approx(r, abs=PLANFORM_TOL_M + 1e-8)
+    assert distances_to_loop(hole, opening).max() <= JOINT_BALL_SCALE * r + 1e-8
     assert _signed(hole) < 0 < _signed(outer)
 
 

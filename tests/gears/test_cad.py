@@ -32,7 +32,7 @@ import pytest
 import trimesh
 from manifold3d import CrossSection
 
-from cad_readers import curve_points_gmsh, read_step_gmsh
+from cad_readers import curve_points_gmsh, distances_to_loop, read_step_gmsh
 from gears import cad
 from gears.body import BodySpec, Bore, BoreKind, gear_body
 from gears.cad_files import GEAR_FORMATS
@@ -59,17 +59,6 @@ BOX_TOL_M = 10e-6
 def inv(x):
     """Involute function."""
     return np.tan(x) - x
-
-
-def distances_to_loop(points, loop):
-    """Distance of each point from the closed polyline ``loop`` (m)."""
-    a, b = loop, np.roll(loop, -1, axis=0)
-    best = np.full(len(points), np.inf)
-    for p, q in zip(a, b):
-        pq = q - p
-        t = np.clip((points - p) @ pq / (pq @ pq), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(points - (p + t[:, None] * pq), axis=1))
-    return best
 
 
 @functools.cache

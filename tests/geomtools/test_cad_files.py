@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from cad_readers import read_step_gmsh
+from cad_readers import distances_to_loop, read_step_gmsh
 from geomtools import cad
 from geomtools.dxf import DXF_TOL_M, read_dxf_loops, reduce_loop, write_dxf
 from geomtools.errors import GeometryError, InvalidDesign, MeshDefect
@@ -21,16 +21,6 @@ def _wavy(n=600, radius=0.01, wave=0.0005, lobes=7):
     th = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
     r = radius + wave * np.sin(lobes * th)
     return np.column_stack([r * np.cos(th), r * np.sin(th)])
-
-
-def _distances_to_polyline(points, loop):
-    a, b = loop, np.roll(loop, -1, axis=0)
-    best = np.full(len(points), np.inf)
-    for p, q in zip(a, b):
-        pq = q - p
-        t = np.clip((points - p) @ pq / (pq @ pq), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(points - (p + t[:, None] * pq), axis=1))
-    return best
 
 
 # -- formats ---------------------------------------------------------------------------------------------------------
@@ -128,7 +118,7 @@ def test_dxf_outlines_are_closed_reduced_and_within_tolerance(tmp_path):
     # Every cut point lies within the tolerance of the drawn polyline (plus
     # the file's 1e-16 m rounding), and every drawn vertex is a cut point.
     drawn = max(back["gear"], key=len)
-    assert _distances_to_polyline(outer, drawn).max() <= DXF_TOL_M + 1e-12
+    assert distances_to_loop(outer, drawn).max() <= DXF_TOL_M + 1e-12
     assert np.min(np.linalg.norm(outer[:, None, :] - drawn[None, :, :], axis=2), axis=0).max() < 1e-12
 
 
@@ -138,7 +128,7 @@ def test_dxf_reduction_holds_its_tolerance_wherever_the_loop_starts():
     b, _ = reduce_loop(np.roll(loop, 313, axis=0))
     assert abs(len(a) - len(b)) <= 0.02 * len(a)
     for reduced in (a, b):
-        assert _distances_to_polyline(loop, reduced).max() <= DXF_TOL_M + 1e-12
+        assert distances_to_loop(loop, reduced).max() <= DXF_TOL_M + 1e-12
 
 
 def test_dxf_refuses_bad_layers_and_degenerate_loops(tmp_path):
