@@ -173,37 +173,45 @@ def _run(argv: Sequence[str] | None) -> int:
             prog_name=PROG,
             standalone_mode=False,
         )
-    except click.exceptions.NoArgsIsHelpError as exc:
-        # "aerotail" or "aerotail frame" alone: the help is the message.
-        click.echo(exc.ctx.get_help(), err=True)
-        return 2
-    except UsageFailure as exc:
-        exc.show()
-        return exc.exit_code
-    except click.UsageError as exc:
-        click.echo(error_line(_usage_message(exc)), err=True)
-        return 2
-    except click.ClickException as exc:
-        click.echo(error_line(exc.format_message()), err=True)
-        return exc.exit_code
     except click.Abort as exc:  # click's name for an interrupt (KeyboardInterrupt, EOF at a prompt)
         if isinstance(exc.__context__, KeyboardInterrupt) or processes.interrupt_signal() is not None:
             return _interrupted(exc.__context__)
         click.echo(error_line("aborted"), err=True)
         return 1
-    except AerotailError as exc:
-        click.echo(error_line(str(exc) or type(exc).__name__), err=True)
-        return 1
-    except OSError as exc:
-        if exc.errno in _INTERNAL_ERRNO:
-            return _internal_error(exc)
-        click.echo(error_line(_os_message(exc)), err=True)
-        return 2
     except KeyboardInterrupt as exc:
         return _interrupted(exc)
-    except Exception as exc:  # a bug: one line and the traceback in a log
-        return _internal_error(exc)
+    except Exception as exc:
+        if processes.interrupt_signal() is not None:
+            # After an interrupt, an error is its doing: a library that catches
+            # every exception (trimesh's) turns the interrupt into a wrong value
+            # that fails later.  The user asked to stop, and it stopped.
+            return _interrupted(None)
+        return _failure(exc)
     return result if isinstance(result, int) else 0
+
+
+def _failure(exc: Exception) -> int:
+    """Report a command's failure in one line (a usage error, the user's file, a design, a bug)."""
+    if isinstance(exc, click.exceptions.NoArgsIsHelpError):
+        # "aerotail" or "aerotail frame" alone: the help is the message.
+        click.echo(exc.ctx.get_help(), err=True)
+        return 2
+    if isinstance(exc, UsageFailure):
+        exc.show()
+        return exc.exit_code
+    if isinstance(exc, click.UsageError):
+        click.echo(error_line(_usage_message(exc)), err=True)
+        return 2
+    if isinstance(exc, click.ClickException):
+        click.echo(error_line(exc.format_message()), err=True)
+        return exc.exit_code
+    if isinstance(exc, AerotailError):
+        click.echo(error_line(str(exc) or type(exc).__name__), err=True)
+        return 1
+    if isinstance(exc, OSError) and exc.errno not in _INTERNAL_ERRNO:
+        click.echo(error_line(_os_message(exc)), err=True)
+        return 2
+    return _internal_error(exc)  # a bug: one line and the traceback in a log
 
 
 #: OS errors that are not the user's doing (a bug in how a call was made).

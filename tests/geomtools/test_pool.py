@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from geomtools.pool import map_ordered
+from geomtools.pool import WorkerEnded, WorkerTraceback, map_ordered
 from process_table import alive
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -49,6 +49,56 @@ def test_an_error_is_raised_at_its_turn_after_the_earlier_results():
     assert got == [0, 1, 2]
 
 
+def test_the_error_carries_the_workers_traceback_and_no_later_item_starts(tmp_path):
+    with pytest.raises(ValueError, match="three") as raised:
+        list(map_ordered(MarkThenFailOnThree(tmp_path), range(40), jobs=2))
+    cause = raised.value.__cause__
+    assert isinstance(cause, WorkerTraceback) and "fail_on_three" in cause.text and "ValueError" in cause.text
+    started = sorted(int(path.stem) for path in tmp_path.glob("*.started"))
+    # Items 0-3 run; at most the one item each other worker held when 3 failed may have started.
+    assert started[:4] == [0, 1, 2, 3] and len(started) <= 5, started
+
+
+class MarkThenFailOnThree:
+    """Marks each item started in ``folder``, then as :func:`fail_on_three` (after a pause past 3)."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+
+    def __call__(self, item):
+        (self.folder / f"{item}.started").touch()
+        time.sleep(0.2 * (item > 3))
+        return fail_on_three(item)
+
+
+def unpicklable_result(item):
+    return lambda: item
+
+
+def test_a_result_that_cannot_come_back_is_an_error_naming_its_item():
+    with pytest.raises(TypeError, match="item 0: its result cannot be sent back"):
+        list(map_ordered(unpicklable_result, range(3), jobs=2))
+
+
+def killed_on_two(item):
+    if item == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return item
+
+
+def test_a_worker_killed_from_outside_is_an_error_naming_it_and_its_item():
+    got = []
+    with pytest.raises(WorkerEnded, match=r"worker process \d+ was killed by SIGKILL while running item 2"):
+        for value in map_ordered(killed_on_two, range(6), jobs=2):
+            got.append(value)
+    assert got == [0, 1]
+
+
+def test_the_function_and_items_need_not_pickle():
+    offsets = [lambda: 1, lambda: 2, lambda: 3]
+    assert list(map_ordered(lambda thunk: thunk() * 10, offsets, jobs=2)) == [10, 20, 30]
+
+
 def test_jobs_below_one_are_refused():
     with pytest.raises(ValueError, match="jobs must be at least 1"):
         list(map_ordered(square_after, range(3), jobs=0))
@@ -58,7 +108,7 @@ def test_jobs_below_one_are_refused():
 SLEEPERS = """
 import os, sys, time
 sys.path.insert(0, {root!r})
-from geomtools.pool import map_ordered
+from geomtools.pool import WorkerEnded, WorkerTraceback, map_ordered
 
 def sleeper(item):
     with open(os.path.join({folder!r}, f"{{item}}.pid"), "w") as handle:
