@@ -52,6 +52,7 @@ COMMANDS = {
     "study": ("aerotail.cli.study", "study_group"),
     "cfd": ("aerotail.cli.cfd", "cfd_group"),
     "gears": ("aerotail.cli.gears", "gears_group"),
+    "prints": ("aerotail.cli.prints", "prints_command"),
     "rank": ("aerotail.cli.rank", "rank_command"),
 }
 
