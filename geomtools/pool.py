@@ -52,6 +52,8 @@ __all__ = ["WorkerEnded", "WorkerTraceback", "map_ordered"]
 Item = TypeVar("Item")
 Result = TypeVar("Result")
 
+#: The signals a worker is forked with blocked (:meth:`_Worker.start`).
+_WORKER_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 #: True in a worker while it runs an item (an idle worker ends at once on SIGTERM).
 _busy = False
 
@@ -101,7 +103,7 @@ def _outcome(function: Callable, item) -> tuple:
 
 
 def _send(conn: Connection, index: int, outcome: tuple) -> None:
-    """Send an outcome; one that does not pickle is sent as an error that says so."""
+    """Send ``(index, *outcome)``; one that does not pickle is sent as an error that says so."""
     try:
         payload = pickle.dumps((index, *outcome))
     except Exception as exc:  # pickling raises whatever the object's reducers raise
@@ -115,6 +117,7 @@ def _send(conn: Connection, index: int, outcome: tuple) -> None:
 def _serve(conn: Connection, inherited: Sequence[Connection], function: Callable, items: list) -> None:
     """A worker's life: run the items whose indices arrive until told to stop (None) or orphaned."""
     _start_worker()
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _WORKER_SIGNALS)  # blocked by _Worker.start
     for other in inherited:  # the caller's ends of the workers forked before this one
         other.close()
     while True:
@@ -131,29 +134,50 @@ class _Worker:
     """One forked worker and the caller's end of its pipe."""
 
     def __init__(self, context, function: Callable, items: list, siblings: Sequence["_Worker"]):
-        self.conn, child = context.Pipe(duplex=True)
-        self.process = context.Process(target=_serve, args=(child, [w.conn for w in siblings], function, items),
+        self.conn, self._child = context.Pipe(duplex=True)
+        self.process = context.Process(target=_serve, args=(self._child, [w.conn for w in siblings], function, items),
                                        daemon=False)
-        self.process.start()
-        child.close()
         self.index: int | None = None  # the item it runs
+        self.ended = False  # died before returning its item's result
+
+    def start(self) -> None:
+        """Fork the worker with SIGINT and SIGTERM blocked until its own handlers are set.
+
+        Forked, the child starts with the caller's handlers, and an interrupt
+        landing before ``multiprocessing`` has it inside its own ``try``
+        would unwind the child into the caller's code, a second copy of the
+        caller running on.  Blocked, the signal waits for :func:`_serve`'s
+        handlers (in the child) or for the fork's end (here).
+        """
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, _WORKER_SIGNALS)
+        try:
+            self.process.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            self._child.close()
+
+    def close(self) -> None:
+        """Close both ends of its pipe here (the child's is closed already once forked)."""
+        self.conn.close()
+        self._child.close()
 
     def run(self, index: int) -> None:
         self.conn.send(index)
         self.index = index
 
     def receive(self) -> tuple:
-        """The running item's ``(index, ok, value[, traceback])``; :class:`WorkerEnded` if it died."""
+        """The running item's ``(index, ok, value, traceback)``; a :class:`WorkerEnded` error
+        as its outcome if the worker died (it is ``ended`` then, and takes no more items)."""
+        index, self.index = self.index, None
         try:
-            message = pickle.loads(self.conn.recv_bytes())
+            return pickle.loads(self.conn.recv_bytes())
         except (EOFError, OSError):
+            self.ended = True
             self.process.join(TERM_GRACE_S)
             status = self.process.exitcode
             how = (f"was killed by {signal.Signals(-status).name}" if status is not None and status < 0
                    else f"exited with status {status}")
-            raise WorkerEnded(f"worker process {self.process.pid} {how} while running item {self.index}") from None
-        self.index = None
-        return message
+            return index, False, WorkerEnded(f"worker process {self.process.pid} {how} while running item {index}"), ""
 
 
 def _end_workers(workers: Sequence[_Worker], ask_first: bool) -> None:
@@ -174,19 +198,21 @@ def _end_workers(workers: Sequence[_Worker], ask_first: bool) -> None:
         deadline = time.monotonic() + TERM_GRACE_S
         for worker in workers:
             worker.process.join(max(0.0, deadline - time.monotonic()))
-    for worker in workers:
+    forked = [worker for worker in workers if worker.process.pid is not None]
+    for worker in forked:
         if worker.process.exitcode is None:
             try:
                 os.kill(worker.process.pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
     deadline = time.monotonic() + TERM_GRACE_S
-    for worker in workers:
+    for worker in forked:
         worker.process.join(max(0.0, deadline - time.monotonic()))
         if worker.process.exitcode is None:
             worker.process.kill()
             worker.process.join()
-        worker.conn.close()
+    for worker in workers:
+        worker.close()
 
 
 def _ordered(workers: list[_Worker], count: int) -> Iterator:
@@ -202,11 +228,14 @@ def _ordered(workers: list[_Worker], count: int) -> Iterator:
                 next_item += 1
             busy = {worker.conn: worker for worker in workers if worker.index is not None}
             for conn in wait(list(busy)):
-                index, ok, *value = busy[conn].receive()
-                outcomes[index] = (ok, *value)
-                idle.append(busy[conn])
+                index, ok, value, *text = busy[conn].receive()
+                outcomes[index] = (ok, value, *text)
+                if not busy[conn].ended:
+                    idle.append(busy[conn])
                 if not ok:
                     failed_at = min(failed_at, index)
+        # Every item before a failed one was handed out before it, to a worker
+        # still alive or done with it, so the wait above always has one to wait on.
         ok, value, *text = outcomes.pop(turn)
         if not ok:
             if text and text[0]:
@@ -245,6 +274,7 @@ def map_ordered(function: Callable[[Item], Result], items: Iterable[Item], jobs:
     try:
         for _ in range(min(jobs, len(items))):
             workers.append(_Worker(context, function, items, workers))
+            workers[-1].start()  # listed first, so that an interrupt in the fork still ends it
         yield from _ordered(workers, len(items))
         done = True
     finally:

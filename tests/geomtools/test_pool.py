@@ -172,3 +172,39 @@ def test_no_worker_outlives_a_killed_caller(tmp_path):
         if caller.poll() is None:
             caller.kill()
     assert _gone(workers, 5.0), "a worker outlived the killed caller"
+
+
+#: A caller that makes pool after pool of two quick items, so that a signal
+#: lands at every moment of a pool's life, its forks included.
+POOLS = """
+import os, sys
+sys.path.insert(0, {root!r})
+from geomtools.pool import map_ordered
+
+def quick(item):
+    return item
+
+try:
+    while True:
+        assert list(map_ordered(quick, range(2), jobs=2)) == [0, 1]
+except KeyboardInterrupt:
+    print("Interrupted", os.getpid(), flush=True)
+    raise SystemExit(130)
+"""
+
+
+@pytest.mark.parametrize("delay_s", [0.3 + 0.07 * k for k in range(12)])
+def test_ctrl_c_to_the_whole_group_at_any_moment_interrupts_the_caller_once(delay_s):
+    """Ctrl-C reaches the workers too, a just-forked one included: only the caller acts on it."""
+    caller = subprocess.Popen([sys.executable, "-c", POOLS.format(root=str(ROOT))], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        time.sleep(delay_s)
+        os.killpg(caller.pid, signal.SIGINT)
+        out, err = caller.communicate(timeout=30)
+    finally:
+        if caller.poll() is None:
+            os.killpg(caller.pid, signal.SIGKILL)
+    assert caller.returncode == 130, err
+    assert out.split() == ["Interrupted", str(caller.pid)], (out, err)
+    assert "Traceback" not in err, err
