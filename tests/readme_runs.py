@@ -1,0 +1,222 @@
+"""Run the command blocks of a page as the README's contract says, for its test and its output script.
+
+Each section runs in its own fresh folder under ``/tmp`` holding only a link
+``examples`` to the repository's ``examples/``; each command line runs in its
+own ``bash -e`` from that folder (a ``cd`` or an ``export`` does not carry to
+the next line), with the repository's ``.venv/bin`` first on ``PATH``,
+``AEROTAIL_EXAMPLES`` unset, 80 columns and no standard input.  A command that
+exits non-zero, or runs longer than its timeout, ends the section's run with
+:class:`CommandFailed`, naming the page, line and command.
+
+``sh long`` blocks are not run: :func:`long_block_problems` asks each of
+their ``aerotail`` commands for its ``--help``, and checks that the scripts
+they name are in the repository.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import signal
+import subprocess
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from readme_blocks import CommandBlock, Page, Section, read_page
+from readme_compare import output_differences
+
+REPO = Path(__file__).resolve().parents[1]
+VENV_BIN = REPO / ".venv" / "bin"
+#: The longest one command of a ``sh`` block may run.
+COMMAND_TIMEOUT_S = 300.0
+#: Lines of a failed command's standard error quoted in its failure.
+STDERR_TAIL_LINES = 20
+#: Environment variables a README run does not inherit (item 4 of the contract, and forced colours).
+DROPPED_VARIABLES = ("AEROTAIL_EXAMPLES", "PYTHONHOME", "FORCE_COLOR", "CLICOLOR_FORCE", "PYTHONPATH")
+_OPERATORS = frozenset("();<>|&")
+_WRAPPERS = frozenset({"time", "nohup", "env", "command", "exec"})
+_SCRIPT_DIRS = ("scripts/", "benchmarks/", "examples/")
+
+
+def pages(repo: Path = REPO) -> list[Page]:
+    """The pages the contract covers: README.md, then each docs/*.md (docs/tour.md read whole)."""
+    found = [read_page(repo / "README.md", "README.md")]
+    for path in sorted((repo / "docs").glob("*.md")):
+        found.append(read_page(path, path.relative_to(repo).as_posix(), whole=path.name == "tour.md"))
+    return found
+
+
+def environment() -> dict[str, str]:
+    """The environment of a README command: this one's, as after ``. .venv/bin/activate``."""
+    env = {k: v for k, v in os.environ.items() if k not in DROPPED_VARIABLES}
+    env["PATH"] = os.pathsep.join([str(VENV_BIN), env.get("PATH", "")]).rstrip(os.pathsep)
+    env["VIRTUAL_ENV"] = str(VENV_BIN.parent)
+    env["COLUMNS"] = "80"
+    return env
+
+
+@contextmanager
+def fresh_folder(repo: Path = REPO) -> Iterator[Path]:
+    """An empty folder under /tmp with the link ``examples`` -> the repository's examples/, removed after."""
+    with tempfile.TemporaryDirectory(prefix="readme-", dir="/tmp") as name:
+        folder = Path(name)
+        (folder / "examples").symlink_to(repo / "examples", target_is_directory=True)
+        yield folder
+
+
+@dataclass(frozen=True)
+class Ran:
+    """One command's run: exit status (None if it timed out), outputs and seconds."""
+
+    returncode: int | None
+    stdout: str
+    stderr: str
+    seconds: float
+
+
+def run_command(command: str, folder: Path, timeout_s: float = COMMAND_TIMEOUT_S) -> Ran:
+    """Run one command line with ``bash -e`` in ``folder``; past ``timeout_s`` its process group is killed."""
+    start = time.monotonic()
+    proc = subprocess.Popen(["bash", "-e", "-c", command], cwd=folder, env=environment(),
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout_s)
+        returncode: int | None = proc.returncode
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate()
+        returncode = None
+    return Ran(returncode, stdout, stderr, time.monotonic() - start)
+
+
+class CommandFailed(Exception):
+    """A command of a ``sh`` block exited non-zero or ran past its timeout."""
+
+    def __init__(self, page: str, line: int, command: str, ran: Ran, timeout_s: float = COMMAND_TIMEOUT_S):
+        tail = "\n".join(ran.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:]) or "(nothing on stderr)"
+        how = (f"ran past its {timeout_s:g} s and was stopped" if ran.returncode is None
+               else f"exited {ran.returncode} after {ran.seconds:.1f} s")
+        super().__init__(f"{page}:{line}: `{command}` {how}; its stderr ends:\n{tail}")
+        self.page, self.line, self.command, self.ran = page, line, command, ran
+
+
+@dataclass(frozen=True)
+class BlockRun:
+    """A ``sh`` block's run: the standard output of its last command and the block's seconds."""
+
+    block: CommandBlock
+    stdout: str
+    seconds: float
+
+
+def run_section(page: str, section: Section, folder: Path,
+                timeout_s: float = COMMAND_TIMEOUT_S) -> list[BlockRun]:
+    """Run a section's ``sh`` blocks in order in ``folder``; the first failure raises :class:`CommandFailed`."""
+    runs = []
+    for block in section.runnable:
+        seconds = 0.0
+        ran = None
+        for command in block.commands:
+            ran = run_command(command.text, folder, timeout_s)
+            seconds += ran.seconds
+            if ran.returncode != 0:
+                raise CommandFailed(page, command.line, command.text, ran, timeout_s)
+        runs.append(BlockRun(block, ran.stdout if ran else "", seconds))
+    return runs
+
+
+def run_differences(page: str, runs: list[BlockRun]) -> list[str]:
+    """Each output block of a page that disagrees with its command's run, as one message."""
+    found = []
+    for run in runs:
+        if run.block.output is None:
+            continue
+        differences = output_differences(run.block.output.text, run.stdout)
+        if differences:
+            command = run.block.commands[-1]
+            found.append(f"{page}:{run.block.output.start}: the output shown for `{command.text}` "
+                         f"(line {command.line}) differs from the run's:\n    " + "\n    ".join(differences))
+    return found
+
+
+def simple_commands(text: str) -> list[list[str]]:
+    """The simple commands of a command line, as words (operators and redirections end a command's words)."""
+    lexer = shlex.shlex(text, posix=True, punctuation_chars=True)
+    lexer.whitespace_split = True
+    commands: list[list[str]] = [[]]
+    ended = False
+    for word in lexer:
+        if word and set(word) <= _OPERATORS:
+            ended = not set(word) <= set(";|&()")
+            if not ended:
+                commands.append([])
+            continue
+        if not ended:
+            commands[-1].append(word)
+    return [c for c in commands if c]
+
+
+def aerotail_command_names(text: str) -> list[list[str]]:
+    """The words naming each ``aerotail`` command of a line: ``['cfd', 'run', 'cases/x']`` of
+    ``aerotail cfd run cases/x --np 2`` (the words before its first option)."""
+    found = []
+    for words in simple_commands(text):
+        while words and ("=" in words[0] and not words[0].startswith("=") or words[0] in _WRAPPERS):
+            words = words[1:]
+        if words and os.path.basename(words[0]) == "aerotail":
+            names = []
+            for word in words[1:]:
+                if word.startswith("-"):
+                    break
+                names.append(word)
+            found.append(names)
+    return found
+
+
+def long_block_problems(page: str, block: CommandBlock, checked: dict[tuple[str, ...], str] | None = None,
+                        repo: Path = REPO) -> list[str]:
+    """What is wrong with a ``sh long`` block's commands: an ``aerotail`` command whose ``--help`` fails,
+    or a script under scripts/, benchmarks/ or examples/ that is not in the repository.
+
+    ``checked`` caches each command's verdict across blocks (``""`` when its help exits 0).
+    """
+    checked = {} if checked is None else checked
+    problems = []
+    for command in block.commands:
+        for names in aerotail_command_names(command.text):
+            key = tuple(names)
+            if key not in checked:
+                with fresh_folder(repo) as folder:
+                    ran = run_command(shlex.join(["aerotail", *names, "--help"]), folder, 60.0)
+                checked[key] = "" if ran.returncode == 0 else (ran.stderr.strip().splitlines() or ["no output"])[-1]
+            if checked[key]:
+                problems.append(f"{page}:{command.line}: `{shlex.join(['aerotail', *names])} --help` "
+                                f"fails ({checked[key]}) in `{command.text}`")
+        for words in simple_commands(command.text):
+            for word in words:
+                if word.startswith(_SCRIPT_DIRS) and word.endswith((".sh", ".py")) and not (repo / word).is_file():
+                    problems.append(f"{page}:{command.line}: `{word}` is not in the repository")
+    return problems
+
+
+def aerotail_version() -> str:
+    """The installed aerotail's version, from ``aerotail --version`` (``aerotail, version 0.1.0``)."""
+    with fresh_folder() as folder:
+        ran = run_command("aerotail --version", folder, 60.0)
+    if ran.returncode != 0 or not ran.stdout.split():
+        raise RuntimeError(f"`aerotail --version` failed: {ran.stderr.strip()}")
+    return ran.stdout.split()[-1]
+
+
+def short_commit(repo: Path = REPO) -> str:
+    """The repository's HEAD commit, abbreviated (``git rev-parse --short HEAD``)."""
+    proc = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=repo, capture_output=True, text=True,
+                          timeout=30)
+    if proc.returncode != 0:
+        raise RuntimeError(f"`git rev-parse --short HEAD` failed: {proc.stderr.strip()}")
+    return proc.stdout.strip()
