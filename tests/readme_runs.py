@@ -9,12 +9,14 @@ exits non-zero, or runs longer than its timeout, ends the section's run with
 :class:`CommandFailed`, naming the page, line and command.
 
 ``sh long`` blocks are not run: :func:`long_block_problems` asks each of
-their ``aerotail`` commands for its ``--help``, and checks that the scripts
-they name are in the repository.
+their ``aerotail`` commands for its ``--help`` (all in one process, by the
+function the ``aerotail`` script calls), and checks that the scripts they
+name are in the repository.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 import signal
@@ -26,7 +28,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from readme_blocks import CommandBlock, Page, Section, read_page
+from readme_blocks import SETUP_RE, CommandBlock, Page, Section, read_page
 from readme_compare import output_differences
 
 REPO = Path(__file__).resolve().parents[1]
@@ -95,14 +97,19 @@ def run_command(command: str, folder: Path, timeout_s: float = COMMAND_TIMEOUT_S
 
 
 class CommandFailed(Exception):
-    """A command of a ``sh`` block exited non-zero or ran past its timeout."""
+    """A command of a ``sh`` block exited non-zero, ran past its timeout, or was not run (the set-up)."""
 
-    def __init__(self, page: str, line: int, command: str, ran: Ran, timeout_s: float = COMMAND_TIMEOUT_S):
-        tail = "\n".join(ran.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:]) or "(nothing on stderr)"
-        how = (f"ran past its {timeout_s:g} s and was stopped" if ran.returncode is None
-               else f"exited {ran.returncode} after {ran.seconds:.1f} s")
-        super().__init__(f"{page}:{line}: `{command}` {how}; its stderr ends:\n{tail}")
-        self.page, self.line, self.command, self.ran = page, line, command, ran
+    def __init__(self, message: str, page: str, line: int, command: str):
+        super().__init__(message)
+        self.page, self.line, self.command = page, line, command
+
+
+def command_failed(page: str, line: int, command: str, ran: Ran, timeout_s: float) -> CommandFailed:
+    """The failure of a command that ran: its place, how it ended and its standard error's tail."""
+    tail = "\n".join(ran.stderr.rstrip().splitlines()[-STDERR_TAIL_LINES:]) or "(nothing on stderr)"
+    how = (f"ran past its {timeout_s:g} s and was stopped" if ran.returncode is None
+           else f"exited {ran.returncode} after {ran.seconds:.1f} s")
+    return CommandFailed(f"{page}:{line}: `{command}` {how}; its stderr ends:\n{tail}", page, line, command)
 
 
 @dataclass(frozen=True)
@@ -117,6 +124,11 @@ class BlockRun:
 def run_section(page: str, section: Section, folder: Path,
                 timeout_s: float = COMMAND_TIMEOUT_S) -> list[BlockRun]:
     """Run a section's ``sh`` blocks in order in ``folder``; the first failure raises :class:`CommandFailed`."""
+    for block in section.runnable:
+        for command in block.commands:
+            if SETUP_RE.search(command.text):
+                raise CommandFailed(f"{page}:{command.line}: `{command.text}` is not run: the set-up belongs in "
+                                    "a `sh long` block", page, command.line, command.text)
     runs = []
     for block in section.runnable:
         seconds = 0.0
@@ -125,7 +137,7 @@ def run_section(page: str, section: Section, folder: Path,
             ran = run_command(command.text, folder, timeout_s)
             seconds += ran.seconds
             if ran.returncode != 0:
-                raise CommandFailed(page, command.line, command.text, ran, timeout_s)
+                raise command_failed(page, command.line, command.text, ran, timeout_s)
         runs.append(BlockRun(block, ran.stdout if ran else "", seconds))
     return runs
 
@@ -178,30 +190,60 @@ def aerotail_command_names(text: str) -> list[list[str]]:
     return found
 
 
-def long_block_problems(page: str, block: CommandBlock, checked: dict[tuple[str, ...], str] | None = None,
-                        repo: Path = REPO) -> list[str]:
-    """What is wrong with a ``sh long`` block's commands: an ``aerotail`` command whose ``--help`` fails,
-    or a script under scripts/, benchmarks/ or examples/ that is not in the repository.
+#: Asks ``aerotail.cli.main`` (what the ``aerotail`` script runs) for each command's ``--help`` in one
+#: process: the argument lists come as JSON on stdin, each one's status and last error line go out.
+_HELP_CHECK = """
+import contextlib, io, json, sys
+from aerotail.cli import main
+verdicts = []
+for names in json.load(sys.stdin):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = main([*names, "--help"])
+        except SystemExit as stop:
+            status = stop.code
+    lines = err.getvalue().strip().splitlines()
+    verdicts.append([status, lines[-1] if lines else ""])
+print(json.dumps(verdicts))
+"""
 
-    ``checked`` caches each command's verdict across blocks (``""`` when its help exits 0).
+
+def help_failures(commands: list[tuple[str, ...]], repo: Path = REPO) -> dict[tuple[str, ...], str]:
+    """The ``aerotail`` commands (by their words) whose ``--help`` does not exit 0, with the error line.
+
+    They are asked in one process of the repository's ``.venv`` python, from a fresh folder.
     """
-    checked = {} if checked is None else checked
-    problems = []
-    for command in block.commands:
-        for names in aerotail_command_names(command.text):
-            key = tuple(names)
-            if key not in checked:
-                with fresh_folder(repo) as folder:
-                    ran = run_command(shlex.join(["aerotail", *names, "--help"]), folder, 60.0)
-                checked[key] = "" if ran.returncode == 0 else (ran.stderr.strip().splitlines() or ["no output"])[-1]
-            if checked[key]:
-                problems.append(f"{page}:{command.line}: `{shlex.join(['aerotail', *names])} --help` "
-                                f"fails ({checked[key]}) in `{command.text}`")
-        for words in simple_commands(command.text):
-            for word in words:
-                if word.startswith(_SCRIPT_DIRS) and word.endswith((".sh", ".py")) and not (repo / word).is_file():
-                    problems.append(f"{page}:{command.line}: `{word}` is not in the repository")
-    return problems
+    unique = list(dict.fromkeys(commands))
+    if not unique:
+        return {}
+    with fresh_folder(repo) as folder:
+        proc = subprocess.run([str(VENV_BIN / "python"), "-c", _HELP_CHECK], cwd=folder, env=environment(),
+                              input=json.dumps([list(c) for c in unique]), capture_output=True, text=True,
+                              timeout=COMMAND_TIMEOUT_S)
+    if proc.returncode != 0:
+        raise RuntimeError(f"asking aerotail for its commands' help failed: {proc.stderr.strip()[-2000:]}")
+    verdicts = json.loads(proc.stdout.strip().splitlines()[-1])
+    return {names: f"status {status}: {line}" for names, (status, line) in zip(unique, verdicts) if status != 0}
+
+
+def long_block_problems(page: str, blocks: tuple[CommandBlock, ...] | list[CommandBlock],
+                        repo: Path = REPO) -> list[str]:
+    """What is wrong with a page's ``sh long`` blocks: an ``aerotail`` command whose ``--help`` fails,
+    or a script under scripts/, benchmarks/ or examples/ that is not in the repository."""
+    named = [(command, tuple(names)) for block in blocks for command in block.commands
+             for names in aerotail_command_names(command.text)]
+    failures = help_failures([names for _, names in named], repo)
+    problems = [f"{page}:{command.line}: `{shlex.join(['aerotail', *names])} --help` fails "
+                f"({failures[names]}) in `{command.text}`" for command, names in named if names in failures]
+    for block in blocks:
+        for command in block.commands:
+            for words in simple_commands(command.text):
+                for word in words:
+                    if (word.startswith(_SCRIPT_DIRS) and word.endswith((".sh", ".py"))
+                            and not (repo / word).is_file()):
+                        problems.append(f"{page}:{command.line}: `{word}` is not in the repository")
+    return sorted(problems, key=lambda p: int(p.split(":")[1]))
 
 
 def aerotail_version() -> str:

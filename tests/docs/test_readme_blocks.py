@@ -221,13 +221,21 @@ def test_the_aerotail_commands_of_a_line_are_named(line, names):
 
 def test_a_long_block_must_name_real_commands_and_scripts(tmp_path):
     page = page_of(tmp_path, "'''sh long\naerotail frame budget --mass 3g\naerotail frame nosuch --x 1\n"
-                             "bash scripts/setup.sh; python benchmarks/none_such.py\naerotail frame budget\n'''\n")
-    checked = {}
-    problems = long_block_problems("page.md", page.blocks[0], checked)
-    assert len(problems) == 2, problems
-    assert problems[0].startswith("page.md:3: `aerotail frame nosuch --help` fails (")
+                             "bash scripts/setup.sh; python benchmarks/none_such.py\n'''\n\n"
+                             "'''sh long\naerotail frame budget\naerotail nosuch\n'''\n")
+    problems = long_block_problems("page.md", page.blocks)
+    assert len(problems) == 3, problems
+    assert problems[0].startswith("page.md:3: `aerotail frame nosuch --help` fails (status 2: aerotail: error: ")
     assert problems[1] == "page.md:4: `benchmarks/none_such.py` is not in the repository"
-    assert sorted(checked) == [("frame", "budget"), ("frame", "nosuch")]   # each command asked once
+    assert problems[2].startswith("page.md:9: `aerotail nosuch --help` fails (status 2:")
+
+
+def test_the_set_up_is_never_run_from_a_sh_block(tmp_path):
+    page = page_of(tmp_path, "'''sh\necho first > first.txt\nbash scripts/setup.sh\n'''\n")
+    with fresh_folder() as folder:
+        with pytest.raises(CommandFailed, match=r"^page.md:3: `bash scripts/setup.sh` is not run: the set-up"):
+            run_section("page.md", page.sections[0], folder)
+        assert not (folder / "first.txt").exists()
 
 
 def test_the_fixture_tour_runs_and_its_outputs_agree_but_not_once_a_number_moves():
