@@ -80,10 +80,37 @@ class Row:
     tone: Tone | None = None
 
 
+#: What a table cell shows when it has no value; every column that shows it
+#: says why in a note under the table (:attr:`Table.dashes`).
+DASH = "–"
+
+
 @dataclass(frozen=True)
 class Table:
+    """A table; ``dashes`` says, per column title, why a cell of that column
+    shows :data:`DASH`, and ``notes`` are sentences under the table."""
+
     header: tuple[str, ...]
     rows: tuple[Row, ...]
+    dashes: tuple[tuple[str, str], ...] = ()
+    notes: tuple[Spans, ...] = ()
+
+    def dash_columns(self) -> list[str]:
+        """The titles of the columns that show a dash somewhere, in table order."""
+        return [title for index, title in enumerate(self.header)
+                if any(index < len(r.cells) and r.cells[index] == (DASH,) for r in self.rows)]
+
+    def footnotes(self) -> tuple[Spans, ...]:
+        """The lines under the table: why each column with a dash has one, then the notes.
+
+        A column with a dash and no reason given is named as such, so that a
+        missing reason shows in the report (and fails its tests) rather than
+        leaving a bare dash.
+        """
+        why = dict(self.dashes)
+        lines = [(f"{DASH} under “{title}”: {why.get(title, 'no value recorded')}.",)
+                 for title in self.dash_columns()]
+        return tuple(lines) + self.notes
 
 
 @dataclass(frozen=True)

@@ -9,41 +9,22 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterator
 from pathlib import Path
 
-from aerotail.report.blocks import Code, Flag, Link, MissingPicture, Picture, Span, Spans, Table, Tone, row, spans
+from aerotail.report.blocks import Code, Flag, Link, MissingPicture, Picture, Span, Spans, Tone, spans
 from aerotail.stages.designs import DesignStatus
 from aerotail.stages.ranking import CdStatus
 from geomtools.units import to_unit
 from cfd_cases.records import CaseState
 
 __all__ = [
-    "SKIPPED", "StudyFiles", "case_cell", "count", "degrees_range", "duration", "field_value", "hours_minutes",
-    "is_number", "items", "key_value_table", "num", "percent", "quantity", "reason_and_log", "row_tone", "scalar",
+    "SKIPPED", "StudyFiles", "case_cell", "count", "degrees_range", "duration", "hours_minutes",
+    "is_number", "items", "plural", "num", "percent", "quantity", "reason_and_log", "row_tone", "scalar",
     "section", "status_flag", "unit_suffix", "yes_no",
 ]
 
 #: How a unit the conversions spell (``geomtools.units``) is written for a reader.
 _UNIT_TEXT = {"mNm": "mN m", "cm2": "cm²", "cm3": "cm³", "deg": "°", "m2": "m²", "m3": "m³"}
-
-#: Key suffix of an SI record field -> the unit to show it in (compound suffixes first).
-_SI_SUFFIXES = (
-    ("_rad_per_s", "rad/s"),
-    ("_per_rad", "1/rad"),
-    ("_m_per_s", "m/s"),
-    ("_kg_per_m3", "kg/m3"),
-    ("_m2", "cm2"),
-    ("_m3", "cm3"),
-    ("_Nm", "mNm"),
-    ("_rad", "deg"),
-    ("_kg", "g"),
-    ("_m", "mm"),
-    ("_s", "s"),
-)
-
-#: Key suffix of a field already in a non-SI unit -> that unit, shown unconverted.
-_NAMED_SUFFIXES = (("_deg", "deg"), ("_mm", "mm"), ("_g", "g"), ("_pct", "%"))
 
 #: File signatures of the pictures the page can embed.
 _PICTURE_TYPES = ((b"\x89PNG\r\n\x1a\n", "image/png"), (b"GIF87a", "image/gif"), (b"GIF89a", "image/gif"))
@@ -112,11 +93,11 @@ def case_cell(files: StudyFiles, case) -> Spans:
 
 
 def reason_and_log(files: StudyFiles, reason: str | None, log) -> Spans:
-    """``reason — log: <link>``, or either part alone, or a dash."""
+    """``reason — log: <link>``, or either part alone, or ``none``."""
     detail: list[Span | Spans] = [] if reason is None else [reason]
     if log:
         detail += [" — log: " if detail else "log: ", files.link(log)]
-    return spans(*detail) or ("–",)
+    return spans(*detail) or ("none",)
 
 
 # --------------------------------------------------------------------------- numbers
@@ -156,6 +137,11 @@ def percent(fraction) -> str:
     if not is_number(fraction) or not math.isfinite(fraction):
         return num(fraction)
     return f"{fraction * 100:+.1f} %"
+
+
+def plural(n: int, word: str, words: str | None = None) -> str:
+    """``1 warning``, ``2 warnings``: the count and its noun in the right number."""
+    return f"{n:,d} {word if n == 1 else (words or word + 's')}"
 
 
 def count(value) -> str:
@@ -209,48 +195,6 @@ def scalar(value) -> str:
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(scalar(v) for v in value) + "]"
     return str(value)
-
-
-def field_value(key: str, value, none: str = "none") -> str:
-    """A record field shown in the unit its key's suffix names.
-
-    ``min_rim_m = 0.002`` reads ``2 mm``; ``pressure_angle_deg = 20`` reads ``20°``.
-    """
-    if value is None:
-        return none
-    if is_number(value) and math.isfinite(value):
-        for suffix, unit in _NAMED_SUFFIXES:
-            if key.endswith(suffix):
-                return f"{value:.4g}" + unit_suffix(unit)
-        for suffix, unit in _SI_SUFFIXES:
-            if key.endswith(suffix):
-                return f"{to_unit(value, unit):.4g}" + unit_suffix(unit)
-    if isinstance(value, (list, tuple)) and key.endswith("_rad") and len(value) == 2:
-        return degrees_range(value)
-    return scalar(value)
-
-
-def _flatten(value, prefix: str = "") -> Iterator[tuple[str, object]]:
-    """``(dotted key, leaf)`` of nested plain data; lists of scalars stay whole."""
-    if isinstance(value, dict):
-        if not value:
-            yield prefix, {}
-        for key, item in value.items():
-            yield from _flatten(item, f"{prefix}.{key}" if prefix else str(key))
-    elif isinstance(value, (list, tuple)) and any(isinstance(v, (dict, list, tuple)) for v in value):
-        for index, item in enumerate(value):
-            yield from _flatten(item, f"{prefix}[{index}]")
-    else:
-        yield prefix, value
-
-
-def key_value_table(data: dict, header: tuple[str, str] = ("parameter", "value"), none: str = "none") -> Table:
-    """Nested plain data as one row per dotted key, each value in its key's unit."""
-    rows = []
-    for key, value in _flatten(data):
-        leaf = key.rsplit(".", 1)[-1].split("[", 1)[0]
-        rows.append(row(Code(key), "{}" if value == {} else field_value(leaf, value, none)))
-    return Table(header, tuple(rows))
 
 
 # --------------------------------------------------------------------------- record

@@ -48,11 +48,13 @@ def _md_block(block: Block) -> str:
                  "|" + "---|" * len(block.header)]
         for row in block.rows:
             lines.append("| " + " | ".join(_md_spans(c) or " " for c in row.cells) + " |")
-        return "\n".join(lines)
+        notes = "\n".join("*" + _md_spans(line) + "*  " for line in block.footnotes())
+        return "\n".join(lines) + ("\n\n" + notes.rstrip() if notes else "")
     lines = []
     for picture in block.pictures:
         if isinstance(picture, Picture):
-            lines.append(f"![{_md_text(picture.caption)}]({quote(picture.href)})  \n*{_md_text(picture.caption)}*")
+            href = quote(picture.href)
+            lines.append(f"[![{_md_text(picture.caption)}]({href})]({href})  \n*{_md_text(picture.caption)}*")
         else:
             where = f" {_md_code(picture.path)}" if picture.path else ""
             lines.append(f"**MISSING** {_md_text(picture.caption)}: {_md_text(picture.why)}{where}")

@@ -20,9 +20,9 @@ from aerotail.report.sections.inputs import inputs_section
 from aerotail.report.sections.prints import prints_section
 from aerotail.report.sections.ranking import ranking_section
 from aerotail.report.sections.search import search_section
-from aerotail.report.sections.summary import summary_section
+from aerotail.report.sections.summary import ranking_chart, summary_section
 from aerotail.report.sections.timing import timing_section
-from aerotail.report.sections.warnings import warnings_section
+from aerotail.report.sections.warnings import warning_entries, warnings_section
 
 __all__ = ["report_blocks"]
 
@@ -40,7 +40,6 @@ def report_blocks(summary: dict, out_dir) -> list[Block]:
     """
     files = StudyFiles(Path(out_dir))
     builders = {
-        "summary": lambda: summary_section(summary, files),
         "inputs": lambda: inputs_section(summary),
         "frames": lambda: frames_section(summary),
         "designs": lambda: designs_section(summary, files),
@@ -50,13 +49,19 @@ def report_blocks(summary: dict, out_dir) -> list[Block]:
         "search": lambda: search_section(summary, files),
         "gears": lambda: gears_section(summary, files),
         "prints": lambda: prints_section(summary, files),
-        "warnings": lambda: warnings_section(summary, files),
         "timing": lambda: timing_section(summary),
     }
+    # Every section but the summary and the warnings first, so that the files
+    # they look up are known; then the warnings, which the summary counts.
+    built = {anchor: build() for anchor, build in builders.items()}
+    chart = ranking_chart(summary, files)
+    entries = warning_entries(summary, files)
+    built["summary"] = summary_section(summary, files, entries, chart)
+    built["warnings"] = warnings_section(entries)
     blocks: list[Block] = [Heading(1, f"aerotail study report: {_study_name(summary)}")]
     for anchor, title in SECTIONS:
         blocks.append(Heading(2, title, anchor))
-        blocks.extend(builders[anchor]())
+        blocks.extend(built[anchor])
     return blocks
 
 

@@ -69,14 +69,22 @@ def cfd_section(summary: dict, files: StudyFiles) -> list[Block]:
     for c in cases:
         status = c.get("status")
         explained = status in (CaseEntryStatus.FAILED, SKIPPED, CaseState.NOT_CONVERGED) or c.get("reason")
-        reason = str(c.get("reason") or "no reason recorded") if explained else None
+        fallback = ("stopped at the iteration cap without meeting the C_d rule"
+                    if status == CaseState.NOT_CONVERGED else "no reason recorded")
+        reason = str(c.get("reason") or fallback) if explained else None
         rows.append(row(str(c.get("design", "?")), case_cell(files, c.get("case")), status_flag(status),
                         num(c.get("cd"), decimals=3), num(c.get("cd_uncertainty"), decimals=3),
                         str(c.get("cd_uncertainty_source") or "–"), count(c.get("iterations")),
                         count(c.get("cells")), duration(c.get("wall_time_s")),
                         reason_and_log(files, reason, c.get("log")), tone=row_tone(status)))
+    not_run = "the case did not run far enough to record it; the last column says why"
     blocks.append(Table(("design", "case", "status", "C_d", "± C_d", "uncertainty from", "iterations", "cells",
-                         "wall time", "reason / log"), tuple(rows)))
+                         "wall time", "reason / log"), tuple(rows),
+                        dashes=(("case", "no case folder: the case was not set up"), ("status", "no status recorded"),
+                                ("C_d", "no C_d: the case failed or did not run; the last column says why"),
+                                ("± C_d", "the case states no uncertainty of its C_d"),
+                                ("uncertainty from", "the case states no uncertainty of its C_d"),
+                                *((t, not_run) for t in ("iterations", "cells", "wall time")))))
     plots = [c for c in cases if c.get("convergence_plot")]
     if plots:
         blocks += [Heading(3, "Convergence"),

@@ -4,8 +4,9 @@ reasons, the tooth strength, the stroke, the design search and the pictures."""
 from __future__ import annotations
 
 from aerotail.report.blocks import Block, Bullets, Code, Flag, Gallery, Heading, Para, Table, row
-from aerotail.report.formatting import (StudyFiles, count, degrees_range, is_number, key_value_table, num,
+from aerotail.report.formatting import (StudyFiles, count, degrees_range, is_number, num,
                                         percent, quantity, section, status_flag)
+from aerotail.report.wording import worded_table
 from aerotail.stages.gears import StrengthStatus, StrokeStatus
 
 __all__ = ["gears_section"]
@@ -32,9 +33,10 @@ def gears_section(summary: dict, files: StudyFiles) -> list[Block]:
             row("pitch-curve working range", degrees_range(gears.get("pitch_working_range_rad"))),
             row("module", quantity(gears.get("module_m"), "mm", 3)),
             row("folder", Code(str(gears.get("folder"))) if gears.get("folder") else "–")]
-    blocks: list[Block] = [Table(("check", "value"), tuple(rows))]
+    blocks: list[Block] = [Table(("check", "value"), tuple(rows),
+                                 dashes=(("value", "the gear stage recorded no value for this check"),))]
     if isinstance(gears.get("teeth"), dict) and gears["teeth"]:
-        blocks += [Heading(3, "Teeth"), key_value_table(gears["teeth"])]
+        blocks += [Heading(3, "Teeth"), worded_table(gears["teeth"], ("quantity", "value"))]
     for key, title, tone in (("warnings", "Warnings", "warn"), ("reasons", "Reasons", "bad")):
         texts = [str(v) for v in gears.get(key) or []]
         if texts:
@@ -83,7 +85,7 @@ def _gear_strength_blocks(gears: dict, files: StudyFiles) -> list[Block]:
             Para(("Lewis' form factor measured on every cut tooth, the whole load on one tooth of each "
                   "gear at its tip, Dolan-Broghamer root stress concentration (",
                   *files.link(strength.get("file")), ")."),),
-            Table(("quantity", "value"), tuple(rows)),
+            Table(("quantity", "value"), tuple(rows), dashes=(("value", "not in the strength record"),)),
             Gallery((files.picture(strength.get("picture"), "root stress along the turn"),))]
 
 
@@ -103,7 +105,9 @@ def _gear_stroke_blocks(gears: dict, files: StudyFiles) -> list[Block]:
     parts = {k: diff.get(k) if isinstance(diff.get(k), dict) else {}
              for k in ("from_working_range", "from_as_cut_ratio")}
     return [Heading(3, "The stroke"),
-            Table(("transmission", "take-off speed", "jump height", "lift-off", "the leg leaves"), tuple(rows)),
+            Table(("transmission", "take-off speed", "jump height", "lift-off", "the leg leaves"), tuple(rows),
+                  dashes=tuple((t, "this run of the stroke was not simulated") for t in
+                               ("take-off speed", "jump height", "lift-off", "the leg leaves"))),
             Para((f"As cut against designed: jump height {percent(diff.get('jump_height_rel'))} "
                   f"({percent(parts['from_working_range'].get('jump_height_rel'))} from the working range, "
                   f"{percent(parts['from_as_cut_ratio'].get('jump_height_rel'))} from the cut ratio); "
@@ -137,7 +141,10 @@ def _gear_choice_blocks(gears: dict, files: StudyFiles) -> list[Block]:
                         num(pair.get("min_safety_factor"), decimals=2)))
     if rows:
         blocks.append(Table(("pair", "teeth", "centre distance", "turn", "working range", "jump designed",
-                             "jump as cut", "min safety"), tuple(rows)))
+                             "jump as cut", "min safety"), tuple(rows),
+                            dashes=tuple((t, "not recorded for this pair") for t in
+                                         ("teeth", "centre distance", "turn", "working range", "jump designed",
+                                          "jump as cut", "min safety"))))
     if choice.get("picture"):
         blocks.append(Gallery((files.picture(choice["picture"], "ratio of both pairs"),)))
     return blocks

@@ -1,15 +1,17 @@
-"""The ranking section: the designs in rank order with their C_d, their
-torques by each model, the uncertainty columns when a C_d has one, and the
-measured torques when the study has them."""
+"""The ranking section: the designs in rank order with their C_d and their
+torques by each model (with the uncertainty where a C_d has one, and the
+designs each cannot be told apart from), then, when the study has measured
+torques, a second table of the models against the rig.  Two tables keep each
+narrow enough to read beside the other sections."""
 
 from __future__ import annotations
 
-from aerotail.report.blocks import Block, Link, Para, Table, row
+from aerotail.report.blocks import Block, Para, Table, row
 from aerotail.report.formatting import (StudyFiles, count, is_number, items, num, percent, quantity, row_tone,
                                         section, status_flag)
 from drag_inducers.ranking.torque import TorqueModel
 
-__all__ = ["METRIC_TEXT", "ranking_section", "separation_text"]
+__all__ = ["METRIC_TEXT", "ranking_section"]
 
 #: How a table names each torque model.
 _MODEL_LABEL = {TorqueModel.POINT: "point", TorqueModel.DISTRIBUTED: "distributed", TorqueModel.AMV: "AMV"}
@@ -20,6 +22,19 @@ METRIC_TEXT = {**{model.metric: f"τ {label}" for model, label in _MODEL_LABEL.i
 
 #: Names a "not separated from" cell spells out before "N more".
 _SEPARATION_NAMES = 4
+
+#: Why a cell of the ranking's tables shows a dash, by column title.
+_NOT_RANKED = "a design that failed (or whose CFD case failed) has no C_d and is not ranked; see Warnings"
+_DASHES = {
+    "rank": _NOT_RANKED, "status": "no status recorded", "frontal area (cm²)": _NOT_RANKED, "C_d": _NOT_RANKED,
+    "C_d source": _NOT_RANKED,
+    "not separated from": "this design's C_d has no stated uncertainty (a catalogue or supplied value), so it is "
+                          "neither separated from the others nor not; a CFD case of it gives one",
+    "measured τ_e (mN m)": "the study has no measured torque for this design ([measured] torques in the study file)",
+    "C_dE": "no measured torque, so no effective C_d",
+    "max balance angle (°)": "no pendulum moment for this design's row",
+    "τ CFD (mN m)": "no tail case of this design ran ([cfd] mode = \"tail\" or \"both\")",
+}
 
 
 def _separation_cell(ranked: dict) -> str:
@@ -35,28 +50,31 @@ def _separation_cell(ranked: dict) -> str:
     return ", ".join(names) + (f" and {more:,} more" if more > 0 else "")
 
 
-def separation_text(separation) -> str:
-    """One sentence on the pairs the uncertainty leaves unseparated, or nothing."""
-    if not isinstance(separation, dict) or not separation.get("designs_with_uncertainty"):
-        return ""
-    return (f"Within the torque uncertainty, {count(separation.get('not_separated_pairs'))} of "
-            f"{count(separation.get('pairs'))} pairs of the {count(separation.get('designs_with_uncertainty'))} "
-            "designs with one are not separated (their intervals overlap).")
+def _torque(r: dict, model: str) -> str:
+    """A model's torque in mN m with its uncertainty when the row has one."""
+    text = num(r.get(f"{model}_Nm"), "mNm")
+    band = r.get(f"{model}_uncertainty_Nm")
+    if model == str(r.get("metric") or "") and not is_number(band):
+        band = r.get("torque_uncertainty_Nm")
+    return text + (f" ± {num(band, 'mNm')}" if text != "–" and is_number(band) else "")
 
 
-#: Optional columns, shown when some row has the key: (key, title, how a cell reads).
-_RANK_OPTIONAL = (
-    ("tau_cfd_Nm", "τ CFD (mN m)", lambda v: num(v, "mNm")),
-    ("tau_cfd_uncertainty_Nm", "± τ CFD (mN m)", lambda v: num(v, "mNm")),
-    ("measured_torque_Nm", "measured (mN m)", lambda v: num(v, "mNm")),
-    ("cd_effective", "C_dE", lambda v: num(v, decimals=2)),
-    *((f"error_{model}", f"error {label}", percent) for model, label in _MODEL_LABEL.items()),
-    ("error_cfd", "error CFD", percent),
-)
+def _cd(r: dict) -> str:
+    text = num(r.get("cd"), decimals=3)
+    return text + (f" ± {num(r['cd_uncertainty'], decimals=3)}"
+                   if is_number(r.get("cd")) and is_number(r.get("cd_uncertainty")) else "")
+
+
+def _dashes(titles) -> tuple[tuple[str, str], ...]:
+    return tuple((t, _DASHES[t]) for t in titles if t in _DASHES) + tuple(
+        (t, "no torque: the design is not ranked, or this model needs a measured or tail-case value it lacks")
+        for t in titles if t.startswith("τ ") and t not in _DASHES) + tuple(
+        (t, "no measured torque for this design, so no error against it")
+        for t in titles if t.startswith("error "))
 
 
 def ranking_section(summary: dict, files: StudyFiles) -> list[Block]:
-    """The ranking table with its operating point, its CSV and the uncertainty it states."""
+    """The ranking's tables with their operating point and CSV."""
     ranking = section(summary, "ranking")
     rows = items(ranking.get("rows"))
     if not rows:
@@ -68,54 +86,57 @@ def ranking_section(summary: dict, files: StudyFiles) -> list[Block]:
         point.append(f"tail radius L = {quantity(ranking['tail_radius_m'], 'cm', 1)}")
     if ranking.get("speed_m_per_s") is not None:
         point.append(f"tip speed {quantity(ranking['speed_m_per_s'], 'm/s', 2)}")
-    blocks: list[Block] = [Para((f"Ranked by {ranking.get('metric', 'an unrecorded metric')}"
-                                 + (f" at {', '.join(point)}" if point else "") + ".",)),
-                           Para(("Table as CSV: ",) + files.link(ranking.get("csv")))]
-    optional = [spec for spec in _RANK_OPTIONAL if any(r.get(spec[0]) is not None for r in rows)]
-    # The uncertainty columns when some C_d has one; "–" where a C_d has none.
-    # Ranked by the CFD, the torque's uncertainty is among the CFD's columns
-    # (optional ones) and the separation is the tail torques'.
-    by_cfd = ranking.get("metric") == "tau_cfd"
-    spread = any(is_number(r.get("cd_uncertainty")) for r in rows)
-    metric_text = METRIC_TEXT.get(str(ranking.get("metric") or "").removesuffix("_Nm"), "τ")
+    metric = str(ranking.get("metric") or "").removesuffix("_Nm")
+    blocks: list[Block] = [Para((f"Ranked by {METRIC_TEXT.get(metric, 'an unrecorded metric')}"
+                                 + (f" at {', '.join(point)}" if point else "") + ". Table as CSV: ",)
+                                + files.link(ranking.get("csv")) + (".",))]
 
     def order(ranked):
         rank = ranked.get("rank")
         return (0, rank) if is_number(rank) else (1, 0)
 
-    table_rows = []
-    for r in sorted(rows, key=order):
+    ordered = sorted(rows, key=order)
+    spread = any(is_number(r.get("cd_uncertainty")) for r in rows) or metric == "tau_cfd"
+    balance = any(is_number(r.get("max_balance_angle_deg")) for r in rows)
+    cfd = any(is_number(r.get("tau_cfd_Nm")) for r in rows)
+    titles = ("rank", "design", "status", "frontal area (cm²)", "C_d", "C_d source",
+              *(f"τ {label} (mN m)" for label in _MODEL_LABEL.values()), *(("τ CFD (mN m)",) if cfd else ()),
+              *(("not separated from",) if spread else ()), *(("max balance angle (°)",) if balance else ()))
+    table = []
+    for r in ordered:
         status = r.get("status")
-        uncertain = ((num(r.get("cd_uncertainty"), decimals=3),) if spread else ())
-        if spread and not by_cfd:
-            uncertain += (num(r.get("torque_uncertainty_Nm"), "mNm"),)
-        if spread or by_cfd:
-            uncertain += (_separation_cell(r),)
-        table_rows.append(row(count(r.get("rank")), str(r.get("design", "?")),
-                              status_flag(status) if status else "–", num(r.get("frontal_area_m2"), "cm2"),
-                              num(r.get("cd"), decimals=3), str(r.get("cd_source") or "–"),
-                              num(r.get("tau_point_Nm"), "mNm"), num(r.get("tau_distributed_Nm"), "mNm"),
-                              num(r.get("tau_amv_Nm"), "mNm"), *uncertain,
-                              num(r.get("max_balance_angle_deg"), decimals=1),
-                              *(fmt(r.get(key)) for key, _, fmt in optional), tone=row_tone(status)))
-    uncertain_titles = ((("± C_d",) if spread else ())
-                        + ((f"± {metric_text} (mN m)",) if spread and not by_cfd else ())
-                        + (("not separated from",) if spread or by_cfd else ()))
-    blocks.append(Table(("rank", "design", "status", "frontal area (cm²)", "C_d", "C_d source", "τ point (mN m)",
-                         "τ distributed (mN m)", "τ AMV (mN m)", *uncertain_titles, "max balance angle (°)",
-                         *(title for _, title, _ in optional)), tuple(table_rows)))
-    if by_cfd:
-        blocks.append(Para((separation_text(ranking.get("separation"))
-                            + " Ranked by the CFD torque of each design's tail spinning in still air (its tail "
-                              "case); ± τ CFD is that case's numerical uncertainty.",), "muted"))
-    elif spread:
-        blocks.append(Para((separation_text(ranking.get("separation"))
-                            + " ± is the numerical uncertainty of a CFD C_d (its mesh study's grid convergence "
-                              "index, or its preset's band, with the solver's window scatter in quadrature) and "
-                              "of the torques, which are linear in C_d; – where a C_d has none stated "
-                              "(catalogue or supplied values).",), "muted"))
-    if ranking.get("plot"):
-        blocks.append(Para(("The ranking chart is in the ", Link("summary", "#summary"), " above.",)))
-    else:
-        blocks.append(Para(("No ranking chart was drawn.",), "muted"))
+        cells = [count(r.get("rank")), str(r.get("design", "?")), status_flag(status) if status else "–",
+                 num(r.get("frontal_area_m2"), "cm2"), _cd(r), str(r.get("cd_source") or "–"),
+                 *(_torque(r, model.metric) for model in _MODEL_LABEL)]
+        if cfd:
+            cells.append(_torque(r, "tau_cfd"))
+        if spread:
+            cells.append(_separation_cell(r))
+        if balance:
+            cells.append(num(r.get("max_balance_angle_deg"), decimals=1))
+        table.append(row(*cells, tone=row_tone(status)))
+    notes = []
+    if spread:
+        notes.append(("± is the numerical uncertainty: of the tail case's torque for τ CFD; else of the CFD C_d (its "
+                      "mesh study's grid convergence index, or its preset's band, with the solver's window scatter "
+                      "in quadrature), which the model torques inherit, being linear in C_d. \"not separated from\" "
+                      "names the designs whose interval (torque ± uncertainty, by the ranking's torque) overlaps "
+                      "this one's.",))
+    if not balance:
+        notes.append(("No balance angle: the study sets no pendulum moment. Set [operating] pendulum_moment "
+                      "(e.g. \"48mNm\") in the study file to get each design's largest righting angle, "
+                      "asin(τ / M_g).",))
+    blocks.append(Table(titles, tuple(table), dashes=_dashes(titles), notes=tuple(notes)))
+    measured = [r for r in ordered if is_number(r.get("measured_torque_Nm"))]
+    if measured:
+        errors = [(f"error_{model}", f"error {label}") for model, label in _MODEL_LABEL.items()]
+        if any(is_number(r.get("error_cfd")) for r in rows):
+            errors.append(("error_cfd", "error CFD"))
+        rig_titles = ("design", "measured τ_e (mN m)", "C_dE", *(title for _, title in errors))
+        rig_rows = tuple(row(str(r.get("design", "?")), num(r.get("measured_torque_Nm"), "mNm"),
+                             num(r.get("cd_effective"), decimals=2), *(percent(r.get(key)) for key, _ in errors),
+                             tone=row_tone(r.get("status"))) for r in ordered)
+        blocks.append(Table(rig_titles, rig_rows, dashes=_dashes(rig_titles), notes=((
+            "Error: (τ model − τ measured) / τ measured. C_dE: the C_d the point model would need to give the "
+            "measured torque.",),)))
     return blocks

@@ -51,7 +51,9 @@ def _confirmation(confirmation: dict | None) -> list[Block]:
                         percent(entry.get("gain")), _mN(entry.get("bands_Nm")),
                         Flag("beyond the bands", "ok") if entry.get("beyond_bands") else Flag("within the bands", "warn")))
     claimed = confirmation.get("claimed")
-    return [Table(("set-up", "best (mN m)", "a.2 (mN m)", "gain", "summed bands (mN m)", "verdict"), tuple(rows)),
+    return [Table(("set-up", "best (mN m)", "a.2 (mN m)", "gain", "summed bands (mN m)", "verdict"), tuple(rows),
+                  dashes=tuple((t, "not recorded for this set-up (its case did not finish)")
+                               for t in ("best (mN m)", "a.2 (mN m)", "gain", "summed bands (mN m)"))),
             Para((Flag("gain claimed", "ok") if claimed else Flag("no gain claimed", "warn"),
                   ": the best exceeds a.2 by more than the summed bands in every set-up." if claimed else
                   ": in at least one set-up the difference is within the summed uncertainties."))]

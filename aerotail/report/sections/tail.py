@@ -61,8 +61,14 @@ def tail_case_blocks(summary: dict, files: StudyFiles) -> list[Block]:
                         num(parts.get("rod_hub"), "mNm"), num(c.get("power_W"), decimals=3),
                         count(c.get("iterations")), count(c.get("cells")), duration(c.get("wall_time_s")),
                         reason_and_log(files, reason, c.get("log")), tone=row_tone(status)))
+    no_torque = "the case did not finish, so it gives no torque; the last column says why"
     blocks.append(Table(("design", "case", "status", "torque (mN m)", "DIs (mN m)", "rod and hub (mN m)",
-                         "power (W)", "iterations", "cells", "wall time", "reason / log"), tuple(rows)))
+                         "power (W)", "iterations", "cells", "wall time", "reason / log"), tuple(rows),
+                        dashes=(("case", "no case folder: the case was not set up"), ("status", "no status recorded"),
+                                *((t, no_torque) for t in ("torque (mN m)", "DIs (mN m)", "rod and hub (mN m)",
+                                                           "power (W)")),
+                                *((t, "the case did not run far enough to record it")
+                                  for t in ("iterations", "cells", "wall time")))))
     captions = {"velocity_rotation_plane.png": "velocity in the plane of rotation",
                 "velocity_across_di.png": "velocity across a DI"}
     pictures = []
@@ -117,13 +123,20 @@ def rig_blocks(summary: dict) -> list[Block]:
                          tone=row_tone(r.get("cfd_status"))))
     blocks.append(Table(("design", "tail case", "CFD torque (mN m)", "DIs (mN m)", "rod and hub (mN m)",
                          "DIs' share", "measured τ_e (mN m)", "CFD error", "CFD rank", "measured rank"),
-                        tuple(table)))
+                        tuple(table),
+                        dashes=(("tail case", "no status recorded"),
+                                *((t, "the case split no torque by part") for t in ("DIs (mN m)", "rod and hub (mN m)",
+                                                                                    "DIs' share")),
+                                ("CFD error", "no error recorded against the measurement"),
+                                *((t, "the design is not in the comparison's ranking")
+                                  for t in ("CFD rank", "measured rank")))))
     errors = ranking.get("mean_abs_rel_error") if isinstance(ranking.get("mean_abs_rel_error"), dict) else {}
     text = []
     if is_number(errors.get(_CFD)):
         text.append(f"Mean |error| of the CFD torque against the measurement: {errors[_CFD] * 100:.1f} % over "
                     f"{len(rows)} designs.")
-    if agreement:
+    # Ranked by the CFD torque, the comparison section's sentence is this one.
+    if agreement and str(ranking.get("metric") or "").removesuffix("_Nm") != "tau_cfd":
         rho = agreement.get("spearman")
         text.append(f"Spearman ρ = {num(rho, decimals=3) if rho is not None else 'undefined'} "
                     f"({count(agreement.get('discordant'))} of {count(agreement.get('pairs'))} pairs ordered "
@@ -167,5 +180,10 @@ def _style_blocks(styles) -> list[Block]:
         text += (f"; measured, for {summary[_MEASURED]['style_2_beats']} of {summary[_MEASURED]['frames']}")
     return [Heading(3, "Style 2 against style 1, frame by frame"),
             Table(("frame", "designs", "CFD style 1 (mN m)", "CFD style 2 (mN m)", "CFD gain", "style 2 above (CFD)",
-                   "beyond the uncertainty", "measured gain", "style 2 above (measured)"), tuple(rows)),
+                   "beyond the uncertainty", "measured gain", "style 2 above (measured)"), tuple(rows),
+                  dashes=(("beyond the uncertainty", "a torque of the pair has no stated uncertainty"),
+                          ("measured gain", "the study has no measured torque of this pair"),
+                          ("style 2 above (measured)", "the study has no measured torque of this pair"),
+                          *((t, "no CFD torque of this design") for t in ("CFD style 1 (mN m)", "CFD style 2 (mN m)",
+                                                                          "CFD gain")))),
             Para((text + ". The gain is τ(style 2) / τ(style 1) − 1.",))]

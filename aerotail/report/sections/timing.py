@@ -4,14 +4,14 @@ so it is less than their sum)."""
 
 from __future__ import annotations
 
-from aerotail.report.blocks import Block, Para, Table, row
+from aerotail.report.blocks import DASH, Block, Para, Table, row
 from aerotail.report.formatting import duration, is_number
 
 __all__ = ["timing_section"]
 
 
 def _share(value) -> str:
-    return f"{100 * value:.0f} %" if is_number(value) else "-"
+    return f"{100 * value:.0f} %" if is_number(value) else DASH
 
 
 def timing_section(summary: dict) -> list[Block]:
@@ -25,17 +25,20 @@ def timing_section(summary: dict) -> list[Block]:
     if not used:
         total = sum(v for _, v in stages if is_number(v))
         rows = [row(stage, duration(seconds)) for stage, seconds in stages] + [row("total", duration(total))]
-        return [Table(("stage", "time"), tuple(rows))]
+        return [Table(("stage", "time"), tuple(rows), dashes=(("time", "no wall time recorded for this stage"),))]
     rows = []
     for stage, seconds in stages:
         use = used.get(stage) if isinstance(used.get(stage), dict) else {}
         start = use.get("started_s")
         rows.append(row(stage + (" (alongside)" if use.get("alongside") else ""),
-                        duration(start) if is_number(start) else "-", duration(seconds),
+                        duration(start) if is_number(start) else DASH, duration(seconds),
                         _share(use.get("utilisation"))))
-    rows.append(row("study", "0.0 s", duration(cores.get("wall_s")) if is_number(cores.get("wall_s")) else "-",
+    rows.append(row("study", "0.0 s", duration(cores.get("wall_s")) if is_number(cores.get("wall_s")) else DASH,
                     _share(cores.get("utilisation"))))
     note = (f"Stages marked alongside ran beside the others, so the study's wall time is less than the "
             f"stages' sum. Cores busy: CPU time of the study and every program it waited for over wall "
             f"time x {cores.get('cores', '?')} cores, while the stage ran.")
-    return [Table(("stage", "started", "time", "cores busy"), tuple(rows)), Para((note,), "muted")]
+    return [Table(("stage", "started", "time", "cores busy"), tuple(rows),
+                  dashes=(("started", "no start time recorded for this stage"),
+                          ("time", "no wall time recorded for this stage"),
+                          ("cores busy", "no CPU time recorded for this stage"))), Para((note,), "muted")]

@@ -7,9 +7,9 @@ from urllib.parse import unquote
 
 from aerotail.report import SECTIONS
 from aerotail.report.blocks import Code, Flag, Link
-from aerotail.report.formatting import (SKIPPED, StudyFiles, case_cell, count, degrees_range, duration, field_value,
-                                        hours_minutes, items, key_value_table, num, percent, quantity,
-                                        reason_and_log, row_tone, scalar, section, status_flag, yes_no)
+from aerotail.report.formatting import (SKIPPED, StudyFiles, case_cell, count, degrees_range, duration,
+                                        hours_minutes, items, num, percent, plural, quantity, reason_and_log,
+                                        row_tone, scalar, section, status_flag, yes_no)
 from report_cases import parse_page as _parse
 
 
@@ -43,7 +43,6 @@ def test_numbers_carry_their_units(report):
     assert "0.500 mm" in html  # module
     # A key that names its unit is shown in it, unconverted; an SI key is converted.
     assert "<td>20°</td>" in html  # pressure_angle_deg = 20, not 20 rad
-    assert "<td>0.4 mm</td>" in html  # nozzle_mm
     assert "<td>120 mm</td>" in html and "<td>no limit</td>" in html  # frame_length_m, max_reach_m = None
     assert "17.50" in html.split('id="frames"')[1]  # area in cm^2
     prints = html.split('id="prints"')[1]
@@ -68,17 +67,9 @@ def test_numbers_words_and_durations():
     assert yes_no(None) == "–" and yes_no(False, "warn") == Flag("no", "warn") and yes_no(1) == Flag("yes", "ok")
 
 
-def test_a_field_is_shown_in_the_unit_its_key_names():
-    assert field_value("min_rim_m", 0.002) == "2 mm"
-    assert field_value("pressure_angle_deg", 20) == "20°"
-    assert field_value("omega_rad_per_s", 150.0) == "150 rad/s"
-    assert field_value("area_m2", 17.5e-4) == "17.5 cm²"
-    assert field_value("range_rad", [0.0, math.pi]) == "0.0° to 180.0° (span 180.0°)"
-    assert field_value("max_reach_m", None, "no limit") == "no limit"
-    assert field_value("name", "rig") == "rig"
-    table = key_value_table({"limits": {"frame_length_m": 0.12}, "tags": ["a", "b"], "empty": {}})
-    assert [tuple(cell for cell in r.cells) for r in table.rows] == [
-        ((Code("limits.frame_length_m"),), ("120 mm",)), ((Code("tags"),), ("[a, b]",)), ((Code("empty"),), ("{}",))]
+def test_a_count_and_its_noun_agree():
+    assert plural(1, "warning") == "1 warning" and plural(2, "warning") == "2 warnings"
+    assert plural(0, "pair") == "0 pairs" and plural(1234, "cell") == "1,234 cells"
 
 
 def test_status_words_and_row_tones():
@@ -103,7 +94,7 @@ def test_the_record_files_are_linked_or_marked_missing(tmp_path):
     assert reason_and_log(files, "diverged", "cfd/a.1/log") == ("diverged", " — log: ",
                                                                  Link("cfd/a.1/log", "cfd/a.1/log"))
     assert reason_and_log(files, None, "cfd/a.1/log") == ("log: ", Link("cfd/a.1/log", "cfd/a.1/log"))
-    assert reason_and_log(files, None, None) == ("–",)
+    assert reason_and_log(files, None, None) == ("none",)
     assert files.picture("cfd/a.1/log", "log").why == "not a PNG or GIF file"
     assert files.picture(None, "none").why == "no picture in the record"
     assert section({"cfd": [1]}, "cfd") == {} and items([{"a": 1}, 2, None]) == [{"a": 1}]

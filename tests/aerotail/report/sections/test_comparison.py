@@ -18,5 +18,6 @@ def test_the_agreement_line_names_what_the_record_states():
 def test_agreeing_and_disagreeing_designs_are_listed():
     markdown = render_markdown(comparison_section({"ranking": {"agreement": {"spearman": 1.0, "agrees": ["a.1", "b.1"],
                                                                             "disagrees": []}}}))
-    assert "- agrees: a.1, b.1\n- disagrees: none" in markdown
+    assert ("- same place in both rankings: a.1, b.1\n"
+            "- moved (the models place them elsewhere than the rig): none") in markdown
     assert render_markdown(comparison_section({})) == "No published ranking to compare against.\n"

@@ -13,9 +13,12 @@ def test_an_older_record_s_preview_true_means_the_folder_s_preview(tmp_path):
     gallery = next(b for b in blocks if isinstance(b, Gallery))
     assert gallery.pictures == (MissingPicture("design a.1", "designs/a.1/preview.png", "file missing"),)
     markdown = render_markdown(blocks)
-    assert "| a.1 | built | – | – | – | – | – | – | – | `designs/a.1` | – |" in markdown
+    assert "| a.1 | built | – | – | – | – | – | – | – | `designs/a.1` | none |" in markdown
     assert ("| b.1 | **FAILED** | – | – | – | – | – | – | – | – "
             "| boolean failed — log: `b.log` **MISSING** |") in markdown
+    # Every dash is explained under the table.
+    assert "*– under “record”: no folder recorded.*" in markdown
+    assert "– under “frame mass (g)”: a failed design has no figures; the error column says why." in markdown
     assert "No preview for: b.1." in markdown
 
 

@@ -15,10 +15,11 @@ def test_the_best_candidate_is_flagged_and_an_infeasible_one_gives_its_reason():
     blocks = frames_section({"frame_optimisation": {"limits": {"max_reach_m": None}, "candidates": CANDIDATES,
                                                     "best": CANDIDATES[0]}})
     markdown = render_markdown(blocks)
-    assert "| `max_reach_m` | no limit |" in markdown
-    assert "| 2 | best | 2.10 | 57.90 | 17.50 | 50.00 | 45.60 | width, min_rim |" in markdown
+    assert "| largest reach | no limit |" in markdown
+    assert "| 2 | best | 2.10 | 57.90 | 17.50 | 50.00 | 45.60 | width, smallest rim |" in markdown
     assert "| 3 | feasible | 2.00 | 38.00 | 15.10 | 50.00 | 50.00 | none |" in markdown
     assert "| 8 | **infeasible** | – | – | – | – | – | no reason recorded |" in markdown
+    assert "– under “reach (mm)”: an infeasible frame has no dimensions; the last column says why." in markdown
     assert "Best frame: n = 2 ribs, area 17.50 cm², rim 2.10 mm, rib 57.90 mm." in markdown
     table = next(b for b in blocks if isinstance(b, Table) and b.header[0] == "n ribs")
     assert [r.tone for r in table.rows] == ["ok", None, "muted"]

@@ -72,7 +72,9 @@ def test_the_report_gains_the_tail_cases_and_the_rig_table(tmp_path):
     # Rows in measured order, each with the split by part and the error against the rig.
     assert rig.index("| a.2 |") < rig.index("| a.1 |") < rig.index("| c.2 |") < rig.index("| c.1 |")
     assert "| c.2 | converged | 7.50 ± 0.20 | 6.00 | 1.50 | 80.0 % | 15.46 | -51.5 % | 8 | 7 |" in rig
-    assert "Spearman ρ = 0.988 (1 of 45 pairs ordered differently)" in rig
+    # Ranked by the CFD torque, the rank correlation is said once, by the comparison.
+    assert "Spearman rank correlation ρ = 0.988 over 10 measured designs (45 pairs, 1 ordered differently" in rig
+    assert markdown.count("Spearman") == 1
     assert "cannot separate 2 of 45 pairs of the designs with a tail torque: b.2/b.1, d.2/d.1" in rig
     mean = sum(abs(t * 1e-3 / RIG_TORQUE_NM[n] - 1) for n, t in TAIL_TORQUES_mNm.items()) / 10
     assert f"Mean \\|error\\| of the CFD torque against the measurement: {mean * 100:.1f} % over 10 designs" in rig
