@@ -9,7 +9,9 @@ when asked for, a STEP solid beside every STL and a DXF drawing of the frame
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+import math
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -18,8 +20,8 @@ import trimesh
 from drag_inducers.cad_files import DXF_FILE, STEP_FILES, THREEMF_FILES, write_cad_files
 from drag_inducers.catalogue import check_segments, get_shape, reference_length_m, shape_cup
 from drag_inducers.cups import film_solid, mould_solid
-from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind
-from drag_inducers.films import FilmDesign, frame_cup
+from drag_inducers.design_record import DESIGN_FILE, DESIGN_SCHEMA, DesignKind, DesignRecord
+from drag_inducers.films import MAX_FILM_SEGMENTS, MIN_FILM_SEGMENTS, FilmDesign, frame_cup
 from drag_inducers.frame import FrameDesign
 from drag_inducers.layout import ConnectionStyle, placement_angle_rad, radial_extent_m, width_profile
 from drag_inducers.limits import MAX_ROD_SEGMENTS, RIM_RING_SEGMENTS
@@ -32,7 +34,7 @@ from geomtools.formats import DEFAULT_FORMATS, FileFormat, parse_formats
 from geomtools.materials import Material, get_material
 from geomtools.meshcheck import to_trimesh
 from geomtools.outdir import OutputKind, staged_folder
-from geomtools.records import file_digest, write_record
+from geomtools.records import Fields, RecordFileError, file_digest, shown, write_record
 from geomtools.render import Shown, render_parts
 from geomtools.solids import swept_polyline, union
 from geomtools.validate import require_count, require_positive
@@ -105,6 +107,91 @@ class DIDesign:
             "material": {"name": self.material.name, "density_kg_per_m3": self.material.density_kg_per_m3},
             "segments": self.segments,
         }
+
+
+def read_di_design(path) -> tuple[DesignRecord, DIDesign]:
+    """The T-frame design a ``di build`` folder (or a study's design folder) was built from.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder or its ``design.json``.
+
+    Returns
+    -------
+    (DesignRecord, DIDesign)
+        The checked record and the design its ``inputs`` name: frame, style
+        and tail (:meth:`DesignRecord.t_frame`), film, rod segments and the
+        material (its name and density).
+
+    Raises
+    ------
+    RecordFileError
+        Naming the file and the key: no design record, a catalogue shape
+        (it has no T frame), a missing or mistyped key, values ``di build``
+        refuses, or inputs the design read back does not write again as
+        they stand (an edited record).
+    """
+    record = DesignRecord.from_record(path)
+    frame, style, tail = record.t_frame()
+    fields = Fields(record.path, "design")
+    inputs = record.record["inputs"]
+    film = fields.mapping(fields.entry(inputs, "film", "inputs"), "inputs.film")
+    material = fields.mapping(fields.entry(inputs, "material", "inputs"), "inputs.material")
+    name = fields.text(fields.entry(material, "name", "inputs.material"), "inputs.material.name")
+    density = fields.number(fields.entry(material, "density_kg_per_m3", "inputs.material"),
+                            "inputs.material.density_kg_per_m3", positive=True)
+    try:
+        film_design = FilmDesign(
+            kind=fields.text(fields.entry(film, "kind", "inputs.film"), "inputs.film.kind"),
+            arch=fields.text(film.get("arch"), "inputs.film.arch", optional=True) or "short",
+            thickness_m=fields.number(fields.entry(film, "thickness_m", "inputs.film"), "inputs.film.thickness_m"),
+            dome_depth_m=fields.number(film.get("dome_depth_m"), "inputs.film.dome_depth_m", optional=True),
+            segments=fields.whole(fields.entry(film, "segments", "inputs.film"), "inputs.film.segments",
+                                  MIN_FILM_SEGMENTS, MAX_FILM_SEGMENTS),
+            arch_depth_ratio=fields.number(film.get("arch_depth_ratio", 1.0), "inputs.film.arch_depth_ratio"))
+        preset = get_material(name.removesuffix(DENSITY_GIVEN))
+        if density != preset.density_kg_per_m3:
+            preset = replace(preset, name=name, density_kg_per_m3=density)
+        design = DIDesign(frame=frame, film=film_design, style=style, tail=tail, material=preset,
+                          segments=fields.whole(fields.entry(inputs, "segments", "inputs"), "inputs.segments",
+                                                8, MAX_ROD_SEGMENTS))
+    except InvalidDesign as exc:
+        if isinstance(exc, RecordFileError):
+            raise
+        fields.fail(f"its inputs are no design aerotail di build makes: {exc}")
+    stray = _first_difference(json.loads(json.dumps(design.to_record())), inputs, "inputs")
+    if stray is not None:
+        fields.fail(f"'{stray[0]}' is {shown(stray[2])}, but the design it describes writes {shown(stray[1])}: "
+                    f"the record was edited; build the design again")
+    return record, design
+
+
+#: What ``di build --density`` appends to a preset's name.
+DENSITY_GIVEN = " (density given)"
+
+
+def _first_difference(made, held, key: str):
+    """The first key path at which ``held`` is not ``made`` (floats to 1e-12), with both values; or None."""
+    if isinstance(made, dict) and isinstance(held, dict):
+        for name in sorted(set(made) | set(held)):
+            if name not in held or name not in made:
+                return f"{key}.{name}", made.get(name), held.get(name)
+            found = _first_difference(made[name], held[name], f"{key}.{name}")
+            if found is not None:
+                return found
+        return None
+    if isinstance(made, list) and isinstance(held, list) and len(made) == len(held):
+        for i, (a, b) in enumerate(zip(made, held)):
+            found = _first_difference(a, b, f"{key}[{i}]")
+            if found is not None:
+                return found
+        return None
+    numbers_ = (int, float)
+    if (isinstance(made, numbers_) and isinstance(held, numbers_) and not isinstance(made, bool)
+            and not isinstance(held, bool)):
+        return None if math.isclose(made, held, rel_tol=1e-12, abs_tol=1e-15) else (key, made, held)
+    return None if made == held else (key, made, held)
 
 
 @dataclass(frozen=True)
