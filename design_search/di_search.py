@@ -68,7 +68,8 @@ BEST_MARKER = "trial.txt"
 #: staged, so the trials of a killed search stay where they are.
 SEARCH_OUTPUT = OutputKind("search folder", ("search.journal", "search.json"),
                            (TRIALS_DIR, "best", ".best.tmp", "pictures", "confirm", "trials.csv", "search.json",
-                            "search.journal", "search.journal.lock", "search.lock"))
+                            "search.journal", "search.journal.lock", "search.lock"),
+                           marks=(("search.json", "schema", SEARCH_SCHEMA.name),))
 
 
 class Fidelity(StrEnum):

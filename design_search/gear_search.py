@@ -57,7 +57,8 @@ GEAR_SEARCH_SCHEMA = Schema("aerotail-gear-search", 1)
 #: What a gear search folder holds (resumed, not staged: the journal stays).
 GEAR_SEARCH_OUTPUT = OutputKind("gear search folder", ("search.journal", "search.json"),
                                 ("best", "candidates.csv", "search.json", "search.journal",
-                                 "search.journal.lock", "search.lock"))
+                                 "search.journal.lock", "search.lock"),
+                                marks=(("search.json", "schema", GEAR_SEARCH_SCHEMA.name),))
 #: Taken off the jump of a pair whose teeth are too weak, m: more than any jump a
 #: feasible pair can lose, so every feasible pair ranks above every weak one.
 WEAK_PENALTY_M = 1000.0

@@ -67,6 +67,13 @@ DESIGN_OUTPUT = OutputKind("design folder", (DESIGN_FILE,),
                            (*PART_FILES.values(), *(STEP_FILES[name] for name in PART_FILES), *THREEMF_FILES.values(),
                             DXF_FILE,
                             DESIGN_FILE, "preview.png", "error.txt"), staged=True)
+#: A T-frame DI's part set (``aerotail di build``): a design folder whose
+#: record is of kind ``t-frame-di``, told apart from a catalogue shape's.
+DI_SET_OUTPUT = replace(DESIGN_OUTPUT, what="T-frame DI part set",
+                        marks=((DESIGN_FILE, "kind", DesignKind.T_FRAME.value),))
+#: A catalogue shape's part set (``aerotail di shape``): kind ``catalogue-shape``.
+SHAPE_SET_OUTPUT = replace(DESIGN_OUTPUT, what="catalogue shape part set",
+                           marks=((DESIGN_FILE, "kind", DesignKind.CATALOGUE_SHAPE.value),))
 
 
 @dataclass(frozen=True)

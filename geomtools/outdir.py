@@ -9,10 +9,16 @@ the folder itself and through :func:`remove_stale` after it has written):
 - an absent folder is created (with its parents);
 - an existing folder is written into only if it is empty or recognisably the
   same kind of output: it holds the kind's record file (``design.json``,
-  ``case.json``, ...), or nothing but names that kind writes (what a run
-  killed before its record leaves behind);
-- ``overwrite`` empties only such a folder, and never the current directory,
-  one of its parents, the home directory or the file-system root;
+  ``case.json``, ...; where two kinds share a record's name, one whose
+  ``schema`` or ``kind`` is this kind's, :attr:`OutputKind.marks`), or
+  nothing but names that kind writes (what a run killed before its record
+  leaves behind);
+- a folder holding another kind's record (of the ``known`` kinds a caller
+  names) is refused in one line that says what it holds, unless
+  ``overwrite``: then it is emptied, as is a folder of the same kind;
+- ``overwrite`` never empties the current directory, one of its parents,
+  the home directory or the file-system root, nor a folder with files of no
+  known kind;
 - after a run, files of the kind that the run did not produce are removed,
   so that no result stands beside a failure it does not belong to.
 
@@ -38,12 +44,13 @@ it as one line against its ``--out`` option.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import re
 import secrets
 import shutil
 import stat
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,6 +63,10 @@ __all__ = ["OutputKind", "claim_folder", "remove_stale", "staged_folder"]
 
 #: How many unrelated names a refusal lists before it says "and N more".
 _SHOWN = 3
+
+#: Longest record file read for its marks (:attr:`OutputKind.marks`), bytes;
+#: a longer one is judged by its name alone.
+_MARK_BYTES_MAX = 20_000_000
 
 #: The hidden folders :func:`staged_folder` makes beside an output folder:
 #: ``.<stem>.aerotail-<pid>-<token>.new`` holds the run being written,
@@ -88,6 +99,12 @@ class OutputKind:
     staged : bool
         A run of this kind is written through :func:`staged_folder`, which
         replaces the folder whole (module notes).
+    marks : tuple of (record, key, value)
+        What sets this kind's record apart from another kind's of the same
+        name: the JSON record file ``record`` holds ``value`` under ``key``
+        (a ``schema`` key compared by the schema's name, before its
+        ``/version``).  A record without ``key`` (written before it was)
+        still counts as this kind's.
     """
 
     what: str
@@ -95,10 +112,45 @@ class OutputKind:
     owned: tuple[str, ...]
     #: Runs are built beside the folder and swapped in whole (:func:`staged_folder`).
     staged: bool = False
+    marks: tuple[tuple[str, str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if not self.records or not set(self.records) <= set(self.owned):
             raise ValueError(f"{self.what}: every record file must be among the owned names")
+        if not {mark[0] for mark in self.marks} <= set(self.records):
+            raise ValueError(f"{self.what}: every marked file must be a record file")
+
+    def held_by(self, folder) -> bool | None:
+        """Whether ``folder`` holds this kind's record: True, False (a record
+        of its name that another kind wrote, by :attr:`marks`), or None (no
+        record of its name at all)."""
+        folder = Path(folder)
+        try:
+            present = [name for name in self.records if (folder / name).is_file()]
+        except OSError:  # a name too long, say: the claim says what is wrong
+            return None
+        if not present:
+            return None
+        marked = [name for name in present if any(mark[0] == name for mark in self.marks)]
+        return any(self._marked(folder / name) for name in marked) if marked else True
+
+    def _marked(self, path: Path) -> bool:
+        wanted = [(key, value) for record, key, value in self.marks if record == path.name]
+        if not wanted:
+            return True
+        try:
+            record = json.loads(path.read_bytes()) if path.stat().st_size <= _MARK_BYTES_MAX else None
+        except (OSError, ValueError):
+            return True  # unreadable: judged by its name, as before marks
+        if not isinstance(record, dict):
+            return True
+        for key, value in wanted:
+            held = record.get(key)
+            if key == "schema" and isinstance(held, str):
+                held = held.split("/", 1)[0]
+            if held is not None and held != value:
+                return False
+        return True
 
     def is_own(self, name: str) -> bool:
         """``name`` is one this kind writes, a temporary of an atomic write of
@@ -129,7 +181,8 @@ def _protected(folder: Path) -> str | None:
     return None
 
 
-def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
+def claim_folder(path, kind: OutputKind, overwrite: bool = False,
+                 known: Callable[[], Iterable[OutputKind]] | None = None) -> Path:
     """Check ``path`` against the rule (module notes), create it, and return it.
 
     Parameters
@@ -139,7 +192,13 @@ def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
     kind : OutputKind
         What the command writes.
     overwrite : bool
-        Empty an existing folder of this kind first.
+        Empty an existing folder of this kind, or of one of the ``known``
+        kinds, first.
+    known : callable returning OutputKind instances, optional
+        The other kinds of output the folder may hold (each with ``what``
+        saying how to make one), called only for a folder that holds
+        something not of ``kind``: one holding such a kind's record is
+        refused naming it, or emptied when ``overwrite``.
 
     Raises
     ------
@@ -169,12 +228,22 @@ def claim_folder(path, kind: OutputKind, overwrite: bool = False) -> Path:
         if folder.is_dir():
             entries = sorted(os.listdir(folder))
             foreign = [name for name in entries if not kind.is_own(name)]
-            own = any(name in kind.records for name in entries) or (entries and not foreign)
+            held = kind.held_by(folder) if entries else None
+            # Without a record of its own, a folder holding another kind's
+            # record is that kind's, though its names be this kind's too.
+            other = None if held is True or not entries else next(
+                (other for other in (known() if known is not None else ()) if other.held_by(folder) is True), None)
+            own = held is True or (held is None and other is None and entries and not foreign)
             if entries and not own:
-                shown = ", ".join(foreign[:_SHOWN]) + (f" and {len(foreign) - _SHOWN} more"
-                                                      if len(foreign) > _SHOWN else "")
-                raise InvalidDesign("out", f"{folder} holds files that are not a {kind.what}'s "
-                                           f"({shown}); choose a new or empty folder")
+                if other is None:
+                    shown = ", ".join(foreign[:_SHOWN]) + (f" and {len(foreign) - _SHOWN} more"
+                                                          if len(foreign) > _SHOWN else "")
+                    raise InvalidDesign("out", f"{folder} holds files that are not a {kind.what}'s "
+                                               f"({shown or ', '.join(kind.records)}); choose a new or empty folder")
+                record = next(name for name in other.records if (folder / name).is_file())
+                if not overwrite:
+                    raise InvalidDesign("out", f"{folder} holds a {other.what} ({record}), not a {kind.what}; "
+                                               f"choose another folder or overwrite it (--overwrite)")
             if entries and overwrite:
                 why = _protected(folder)
                 if why is not None:

@@ -37,6 +37,7 @@ from rich.table import Table
 from geomtools.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, parse_quantity, to_unit
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.formats import FileFormat, formats_text, parse_formats
+from aerotail.cli.outputs import known_kinds
 from geomtools.outdir import OutputKind, claim_folder
 
 __all__ = [
@@ -49,11 +50,13 @@ __all__ = [
     "error_line",
     "fail",
     "claim_out",
+    "claimed",
     "json_option",
     "option_given",
     "option_group",
     "option_label",
     "os_reason",
+    "overwrite_option",
     "progress",
     "quantity_help",
     "quantity_option",
@@ -518,8 +521,15 @@ def _exists(folder: pathlib.Path) -> bool:
         return True
 
 
+#: Adds ``--overwrite`` (a flag), passed to the command as ``overwrite``.
+overwrite_option = click.option(
+    "--overwrite", is_flag=True, default=False,
+    help="Empty --out first when it holds this command's earlier output or another command's (a folder "
+         "holding files of no aerotail command is never emptied).")
+
+
 @contextmanager
-def claimed(out_dir: pathlib.Path, kind) -> Iterator[pathlib.Path]:
+def claimed(out_dir: pathlib.Path, kind, overwrite: bool = False) -> Iterator[pathlib.Path]:
     """:func:`~aerotail.cli._common.claim_out` for a block that may still refuse its input.
 
     The folder is claimed (and made) before the block's work, so that a
@@ -528,7 +538,7 @@ def claimed(out_dir: pathlib.Path, kind) -> Iterator[pathlib.Path]:
     and refused input leaves nothing behind.
     """
     made = [folder for folder in (out_dir, *out_dir.parents) if not _exists(folder)]
-    claim_out(out_dir, kind)
+    claim_out(out_dir, kind, overwrite=overwrite)
     try:
         yield out_dir
     except BaseException:
@@ -543,8 +553,9 @@ def claimed(out_dir: pathlib.Path, kind) -> Iterator[pathlib.Path]:
 def claim_out(out_dir: pathlib.Path, kind: OutputKind, overwrite: bool = False,
               option: str = "--out") -> pathlib.Path:
     """Apply the output-folder rule (:mod:`geomtools.outdir`) to ``out_dir``,
-    refusing it as one line against ``option``."""
+    refusing it as one line against ``option``; a folder another command
+    wrote is named by its kind (:mod:`aerotail.cli.outputs`)."""
     try:
-        return claim_folder(out_dir, kind, overwrite=overwrite)
+        return claim_folder(out_dir, kind, overwrite=overwrite, known=known_kinds)
     except InvalidDesign as exc:
         fail(option, None, str(exc))

@@ -43,8 +43,8 @@ from aerotail.cli._common import (
 from aerotail.cli.cfd_batch import collect_command, status_command, submit_command
 from aerotail.cli.cfd_design import read_design
 from aerotail.cli.cfd_rotor import rotor_case_command, tail_case_command
-from aerotail.cli.cfd_options import (PathText, case_folder, count_help, count_type, parse_settings, path_kind,
-                                      preset_default, record_errors)
+from aerotail.cli.cfd_options import (PathText, case_folder, claimed_case, count_help, count_type, parse_settings,
+                                      path_kind, preset_default, record_errors)
 from cfd_cases.mesh_study import RATIO_RANGE, level_cases, run_mesh_study
 from cfd_cases.pictures import rotor_pictures
 from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
@@ -112,7 +112,8 @@ def cfd_group():
 @click.option("--name", default=None,
               help="Case name: letters, digits and ._- (default: the output folder's name).")
 @click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
-              help="Case folder to write: new, empty, or a case folder (with --overwrite).")
+              help="Case folder to write: new, empty, or a case folder or another command's folder "
+                   "(with --overwrite).")
 @click.option("--overwrite", is_flag=True,
               help="Replace the case in --out; a folder holding anything but a case is never emptied.")
 @json_option
@@ -158,10 +159,11 @@ def case_command(design_path, stl_path, stl_unit, frontal_area_m2, ref_length_m,
         spec = CfdCaseSpec(name=name, frontal_area_m2=frontal_area_m2, ref_length_m=ref_length_m,
                            speed_m_per_s=speed_m_per_s, mesh=mesh, preset_name=preset, n_procs=n_procs,
                            design=design)
-        try:
-            write_case(spec, body, out_dir, overwrite=overwrite)
-        except MeshDefect as exc:
-            fail(body_option, body_shown, body_prefix + str(exc).removeprefix("body STL: "))
+        with claimed_case(out_dir, overwrite):
+            try:
+                write_case(spec, body, out_dir, overwrite=overwrite)
+            except MeshDefect as exc:
+                fail(body_option, body_shown, body_prefix + str(exc).removeprefix("body STL: "))
     record = CaseRecord.from_record(out_dir)
     emit({"case": str(out_dir), **record.inputs, "tunnel": record.tunnel}, json_out, title=f"case {out_dir}")
 

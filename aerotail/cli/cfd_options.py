@@ -15,16 +15,18 @@ from pathlib import Path
 
 import click
 
-from aerotail.cli._common import design_errors, fail, option_label
+from aerotail.cli._common import claimed, design_errors, fail, option_label
 from cfd_cases.mesh_study import LEVELS_RANGE
 from cfd_cases.records import CASE_FILE
 from cfd_cases.slurm import BATCH_FILE
 from cfd_cases.slurm import COUNT_RANGES as SLURM_RANGES
 from cfd_cases.spec import N_PROCS_RANGE, PRESETS, parse_setting
+from cfd_cases.writer import CASE_FOLDER
 from geomtools.export import StlFileError
 from geomtools.records import RecordFileError
 
-__all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder", "count_help", "count_type",
+__all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder", "claimed_case", "count_help",
+           "count_type",
            "output_file", "parse_settings", "path_kind", "preset_default", "record_errors"]
 
 #: Ranges of the count options, ends included.  Cores of a case: the
@@ -35,6 +37,19 @@ __all__ = ["COUNT_RANGES", "CountType", "PathText", "batch_folder", "case_folder
 COUNT_RANGES = {"--np": N_PROCS_RANGE, "--jobs": N_PROCS_RANGE, "--levels": LEVELS_RANGE,
                 "--ntasks-per-case": SLURM_RANGES["ntasks_per_case"],
                 "--max-parallel": SLURM_RANGES["max_parallel"]}
+
+
+@contextmanager
+def claimed_case(out_dir: Path, overwrite: bool) -> Iterator[Path]:
+    """:func:`~aerotail.cli._common.claimed` for the case folder ``out_dir``.
+
+    A folder another command wrote is refused naming it, or emptied when
+    ``overwrite``; an earlier case is left to the case writer, which keeps it
+    until the new body has passed its checks.  A refused case leaves no
+    folder behind.
+    """
+    with claimed(out_dir, CASE_FOLDER, overwrite and CASE_FOLDER.held_by(out_dir) is None):
+        yield out_dir
 
 
 def preset_default(setting: str) -> str:

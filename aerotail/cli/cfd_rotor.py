@@ -12,7 +12,8 @@ from __future__ import annotations
 import click
 
 from aerotail.cli._common import OUT_FOLDER, design_errors, emit, fail, json_option, quantity_option
-from aerotail.cli.cfd_options import PathText, count_help, count_type, parse_settings, path_kind, record_errors
+from aerotail.cli.cfd_options import (PathText, claimed_case, count_help, count_type, parse_settings, path_kind,
+                                      record_errors)
 from cfd_cases.records import RotorRecord
 from cfd_cases.rotor import AXIS_VECTORS, RotorSpec, write_rotor_case, write_tail_case
 from cfd_cases.spec import is_case_name
@@ -49,7 +50,8 @@ def _common(function):
                      help=count_help("--np", "Cores of the solver run.")),
         click.option("--name", default=None, help="Case name (default: the output folder's name)."),
         click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
-                     help="Case folder to write: new, empty, or a case folder (with --overwrite)."),
+                     help="Case folder to write: new, empty, or a case folder or another command's "
+                          "folder (with --overwrite)."),
         click.option("--overwrite", is_flag=True,
                      help="Replace the case in --out; a folder holding anything but a case is never emptied."),
         json_option,
@@ -101,7 +103,7 @@ def tail_case_command(design_path, omega_rad_per_s, preset, settings, zone_radiu
         fail("--design", str(design_path), exc.reason)
     options, fields = _spec_options(_case_name(name, out_dir), omega_rad_per_s, preset, settings,
                                     zone_radius_factor, zone_gap_factor, box_factor, n_procs)
-    with design_errors(fields):
+    with design_errors(fields), claimed_case(out_dir, overwrite):
         try:
             write_tail_case(design, options, out_dir, overwrite=overwrite)
         except RecordFileError as exc:
@@ -138,7 +140,7 @@ def rotor_case_command(stl_path, stl_unit, axis, ref_length_m, omega_rad_per_s, 
         ref_length_m = float(body.bounds[1, index] - body.bounds[0, index])
     options, fields = _spec_options(_case_name(name, out_dir), omega_rad_per_s, preset, settings,
                                     zone_radius_factor, zone_gap_factor, box_factor, n_procs)
-    with design_errors(fields):
+    with design_errors(fields), claimed_case(out_dir, overwrite):
         try:
             write_rotor_case(RotorSpec(ref_length_m=ref_length_m, axis=axis, **options), body, out_dir,
                              overwrite=overwrite)

@@ -8,15 +8,16 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import OUT_FOLDER, claimed, design_errors, emit, fail, json_option, progress
+from aerotail.cli._common import OUT_FOLDER, claimed, design_errors, emit, fail, json_option, overwrite_option, progress
 from aerotail.cli._common import formats_option, quantity_option
 from aerotail.cli.di_search import search_command
 from aerotail.cli.di_torque import frame_options, torque_command
 from drag_inducers.budget import required_speed_m_per_s
 from drag_inducers.build import (
-    DESIGN_OUTPUT,
     DI_SET_FORMATS,
+    DI_SET_OUTPUT,
     SHAPE_SET_FORMATS,
+    SHAPE_SET_OUTPUT,
     DIDesign,
     ShapeDesign,
     build_di_set,
@@ -179,11 +180,12 @@ def _render_set(console: Console, record: dict) -> None:
 @formats_option(DI_SET_FORMATS, "step, a B-rep solid of every part; dxf, frame.dxf (the frame's plan view "
                                 "and the film's opening); 3mf, the frame, mould and tail laid flat for a slicer")
 @click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
-              help="Folder for the part set: new, empty, or an earlier part set's (its design.json).")
+              help="Folder for the part set: new, empty, or an earlier T-frame part set's (its design.json).")
+@overwrite_option
 @json_option
 def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch, film_thickness_m,
                   dome_depth_m, style, tail_radius_m, rod_diameter_m, shaft_diameter_m, material,
-                  density_kg_per_m3, segments, no_preview, formats, out_dir, json_out):
+                  density_kg_per_m3, segments, no_preview, formats, out_dir, overwrite, json_out):
     """Build a T-frame DI: frame, film, mould, CFD body, tail, spinning tail, design.json and preview.png."""
     if not 8 <= segments <= MAX_ROD_SEGMENTS:
         fail("--segments", segments, f"must be from 8 to {MAX_ROD_SEGMENTS}")
@@ -199,7 +201,7 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
             material=_material(material, density_kg_per_m3),
             segments=segments,
         )
-    with claimed(out_dir, DESIGN_OUTPUT), progress(json_out) as bar:
+    with claimed(out_dir, DI_SET_OUTPUT, overwrite), progress(json_out) as bar:
         task = bar.add_task("building the DI part set", total=None)
         di_set = build_di_set(design)
         bar.update(task, description="writing " + ", ".join(f.value.upper() for f in formats) + " and the preview")
@@ -215,7 +217,7 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
 @quantity_option("--section-diameter", "section_diameter_m", kind="length", unit="mm", positive=True,
                  default="2mm", show_default=True, help="Round section of the rim ring (frame.stl).")
 @click.option("--set", "settings", multiple=True, metavar="PARAM=VALUE",
-              help="Shape parameter (see --list); repeatable.")
+              help="Shape parameter ('aerotail di shape list' lists each shape's); repeatable.")
 @click.option("--segments", type=int, default=64, show_default=True,
               help=f"Facets of a full circle: a multiple of 4 from {MIN_SHAPE_SEGMENTS} to {MAX_SHAPE_SEGMENTS}.")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
@@ -223,10 +225,11 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
                                    "opening); 3mf, the rim ring and mould laid flat on a PLA printer's bed")
 @click.option("--out", "out_dir", type=OUT_FOLDER, default=None,
               help="Folder for the part set (required unless NAME is 'list'): new, empty, or an "
-                   "earlier part set's.")
+                   "earlier shape part set's.")
+@overwrite_option
 @json_option
 def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, settings, segments,
-                  no_preview, formats, out_dir, json_out):
+                  no_preview, formats, out_dir, overwrite, json_out):
     """Build a shape of the exploratory catalogue (NAME 'list' lists them)."""
     if name == "list":
         shapes = [{"name": s.name, "description": s.description,
@@ -248,7 +251,7 @@ def shape_command(name, perimeter_m, film_thickness_m, section_diameter_m, setti
             params[key.strip().replace("-", "_")] = value.strip()
     with design_errors({**FIELD_TO_OPTION, **{k: f"--set {k}" for k in params}}):
         design = ShapeDesign(name, perimeter_m, film_thickness_m, section_diameter_m, params, segments)
-        with claimed(out_dir, DESIGN_OUTPUT):
+        with claimed(out_dir, SHAPE_SET_OUTPUT, overwrite):
             shape_set = build_shape_set(design)
             write_shape_set(shape_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat("pla"))
     emit({"out_dir": str(out_dir), "design": _written(out_dir, shape_set.record, formats)}, json_out, render=_render_set)

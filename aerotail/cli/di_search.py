@@ -13,7 +13,7 @@ import threading
 
 import click
 
-from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors, emit, fail, json_option, progress,
+from aerotail.cli._common import (OUT_FOLDER, ItemLog, claimed, design_errors, emit, fail, json_option, progress,
                                   quantity_option)
 from aerotail.cli.cfd_options import parse_settings
 from design_search.confirm import confirm_search
@@ -97,7 +97,8 @@ def _split_settings(settings) -> tuple[dict, dict, dict]:
 @click.option("--partition", default=None, help="With --executor slurm: the Slurm partition.")
 @click.option("--time-limit", "time_limit", default="1-00:00:00", show_default=True,
               help="With --executor slurm: each worker's wall-time limit (" + TIME_FORMS + ").")
-@click.option("--overwrite", is_flag=True, help="Start the search in --out afresh (its trials are removed).")
+@click.option("--overwrite", is_flag=True, help="Start the search in --out afresh (its trials are removed), or replace "
+                                                         "another command's output there.")
 @json_option
 def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_reach_m, omega_rad_per_s, fidelity,
                    preset, screen, objectives, sampler, seed, jobs, storage, no_a2, confirm, executor, workers,
@@ -112,11 +113,12 @@ def search_command(out_dir, trials, settings, frame_length_m, max_width_m, max_r
         search = DISearch(space=space, fidelity=fidelity, preset=preset, settings=mesh,
                           omega_rad_per_s=omega_rad_per_s, screen=screen, mass=objectives == "torque,mass",
                           sampler=sampler, seed=seed, start_from_a2=not no_a2)
-    out = claim_out(out_dir, SEARCH_OUTPUT, overwrite=overwrite)
-    try:
-        found = open_search(search, out, storage=storage)
-    except SearchError as exc:
-        fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
+    # A search refused as it opens leaves no folder behind.
+    with claimed(out_dir, SEARCH_OUTPUT, overwrite) as out:
+        try:
+            found = open_search(search, out, storage=storage)
+        except SearchError as exc:
+            fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
     if executor == "slurm":
         command = ["-m", "aerotail.cli", "di", "search", "--out", str(out.resolve()), "--trials", str(trials),
                    "--jobs", "1", "--no-confirm", "--fidelity", fidelity, "--preset", preset, "--screen", screen,

@@ -28,6 +28,7 @@ from aerotail.cli._common import (
     json_option,
     option_given,
     option_group,
+    overwrite_option,
     progress,
     quantity_option,
 )
@@ -131,6 +132,7 @@ tooth_options = option_group(
     click.option("--out", "out_dir", required=True, type=OUT_FOLDER,
                  help="Output folder: new, empty, or the folder of an earlier run of the "
                       "same command (its files are replaced)."),
+    overwrite_option,
 )
 
 
@@ -213,7 +215,7 @@ GEAR_FORMATS_HELP = ("step, a B-rep solid of each gear (flanks as splines throug
 @json_option
 def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, addendum_coef,
                  clearance_coef, tip_radius_coef, thickness_m, bore_text, bore_clearance_m,
-                 hub_wall_m, hub_length_m, chamfer_m, out_dir, formats, json_out):
+                 hub_wall_m, hub_length_m, chamfer_m, out_dir, overwrite, formats, json_out):
     """An involute spur gear cut by its rack: profile.csv, gear.stl (mm) and gear.json."""
     if rack_teeth < 0:
         fail("--rack-teeth", rack_teeth, "must not be negative")
@@ -225,7 +227,7 @@ def spur_command(teeth, module_m, pressure_angle_rad, backlash_m, rack_teeth, ad
             cutter.check_rack_teeth(rack_teeth)
         body = _body_spec(thickness_m, bore_text, bore_clearance_m, hub_wall_m, hub_length_m,
                           chamfer_m, allow_none=True)
-        with claimed(out_dir, SPUR_OUTPUT), progress(json_out) as bar:
+        with claimed(out_dir, SPUR_OUTPUT, overwrite), progress(json_out) as bar:
             bar.add_task("cutting the gear", total=None)
             gear = spur_gear(teeth, cutter, body)
             record = write_spur(gear, out_dir, rack_teeth=rack_teeth, formats=formats)
@@ -323,7 +325,8 @@ def _ratio_table(text: str | None):
 def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expression,
                   centre_distance_m, teeth, pressure_angle_rad, backlash_m, pictures,
                   addendum_coef, clearance_coef, tip_radius_coef, thickness_m, bore_text,
-                  bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m, out_dir, formats, json_out):
+                  bore_clearance_m, hub_wall_m, hub_length_m, chamfer_m, out_dir, overwrite, formats,
+                  json_out):
     """A checked non-circular gear pair: STLs (mm), profiles, pitch curves, mesh check, pictures.
 
     Exit status 0 when the pair meshes over its working range, 3 when it does
@@ -357,7 +360,7 @@ def build_command(g0, slope_per_rad, turn_rad, eccentricity, ratio_table, expres
                 fail("--ratio-table", ratio_table, str(exc))
             raise
         log = ItemLog(json_out)
-        with claimed(out_dir, PAIR_OUTPUT), progress(json_out) as bar:
+        with claimed(out_dir, PAIR_OUTPUT, overwrite), progress(json_out) as bar:
             state = {}
 
             def step(stage, total):

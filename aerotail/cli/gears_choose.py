@@ -23,6 +23,7 @@ from aerotail.cli._common import (
     error_line,
     fail,
     json_option,
+    overwrite_option,
     option_given,
     progress,
     quantity_option,
@@ -216,11 +217,12 @@ is written, best/ is not), 2 for bad input.
 @click.option("--out", "out_dir", required=True, type=OUT_FOLDER,
               help="Output folder: new, empty, or the folder of an earlier gears choose (its "
                    "files are replaced).")
+@overwrite_option
 @json_option
 def choose_command(g0, slope_per_rad, turn_rad, centre_distance_m, material, thickness_max_m,
                    face_widths_text, body_mass_kg, jump_height_m, stroke_m, torque_N_m, teeth_text,
                    angles_text, addenda_text, min_safety, backlash_m, bore_text, bore_clearance_m,
-                   layers, pictures, out_dir, json_out):
+                   layers, pictures, out_dir, overwrite, json_out):
     spring = {"--body-mass": body_mass_kg, "--jump-height": jump_height_m, "--stroke": stroke_m}
     given = [name for name, value in spring.items() if value is not None]
     if torque_N_m is not None and given:
@@ -251,7 +253,7 @@ def choose_command(g0, slope_per_rad, turn_rad, centre_distance_m, material, thi
         base = dict(centre_distance_m=centre_distance_m, g0=g0, slope_per_rad=slope_per_rad,
                     turn_rad=turn_rad, backlash_m=backlash_m, body=body)
         log = ItemLog(json_out)
-        with claimed(out_dir, CHOICE_OUTPUT), progress(json_out) as bar:
+        with claimed(out_dir, CHOICE_OUTPUT, overwrite), progress(json_out) as bar:
             if (out_dir / "best").exists():
                 claim_out(out_dir / "best", PAIR_OUTPUT)
             state = {}

@@ -13,7 +13,7 @@ import threading
 
 import click
 
-from aerotail.cli._common import (OUT_FOLDER, ItemLog, claim_out, design_errors, emit, error_line, fail,
+from aerotail.cli._common import (OUT_FOLDER, ItemLog, claimed, design_errors, emit, error_line, fail,
                                   json_option, option_given, progress, quantity_option)
 from aerotail.cli.gears_common import REQUIREMENT_FIELDS, help_length, help_span, parse_bore
 from design_search.gear_outputs import write_best, write_tables
@@ -181,7 +181,8 @@ Exit status 0 when a feasible pair was found, 3 when none was, 2 for bad input.
 @click.option("--storage", default=None, metavar="URL", help="A database URL in place of the journal in --out.")
 @click.option("--pictures/--no-pictures", default=False, show_default=True,
               help="Also write the best pair's pictures (slower).")
-@click.option("--overwrite", is_flag=True, help="Start the search in --out afresh.")
+@click.option("--overwrite", is_flag=True, help="Start the search in --out afresh, or replace another command's "
+                                                         "output there.")
 @click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
               help="Search folder: new, empty, or this search's own folder (to resume it).")
 @json_option
@@ -211,11 +212,12 @@ def search_command(body_mass_kg, jump_height_m, stroke_m, actuator, actuator_mas
                             actuator_mass_kg=actuator_mass_kg, actuator=actuator,
                             motor_damping_N_s_per_m=motor_damping_N_s_per_m or 0.0, material=material,
                             layers=layers, min_safety=min_safety, resolution=resolution, sampler=sampler, seed=seed)
-    out = claim_out(out_dir, GEAR_SEARCH_OUTPUT, overwrite=overwrite)
-    try:
-        found = open_gear_search(search, out, storage=storage)
-    except SearchError as exc:
-        fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
+    # A search refused as it opens leaves no folder behind.
+    with claimed(out_dir, GEAR_SEARCH_OUTPUT, overwrite) as out:
+        try:
+            found = open_gear_search(search, out, storage=storage)
+        except SearchError as exc:
+            fail("--storage" if storage else "--out", storage or str(out_dir), str(exc))
     workers = jobs or machine_cores()
     log = ItemLog(json_out)
     lock = threading.Lock()

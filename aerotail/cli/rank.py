@@ -9,7 +9,8 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import OUT_FOLDER, claim_out, design_errors, emit, fail, json_option, quantity_option
+from aerotail.cli._common import (OUT_FOLDER, claimed, design_errors, emit, fail, json_option, overwrite_option,
+                                  quantity_option)
 from cfd_cases.rank_cases import read_results
 from cfd_cases.records import CaseState
 from drag_inducers.ranking.inputs import read_measured_csv
@@ -34,7 +35,7 @@ RANK_SCHEMA = Schema("aerotail-rank", 1)
 
 #: The --out folder of a ranking: recognised by its ranking.json.
 RANK_OUTPUT = OutputKind("ranking folder", records=(OUTPUTS["json"],), owned=tuple(OUTPUTS.values()),
-                         staged=True)
+                         staged=True, marks=((OUTPUTS["json"], "schema", RANK_SCHEMA.name),))
 
 #: Most designs the chart may be asked to show (--plot-top).
 PLOT_TOP_MAX = 200
@@ -290,12 +291,13 @@ def _check_effective_cd(ranking, option: str, value) -> None:
               help="Compare with the rig's published torques of designs a.1 .. e.2 (spec section 7).")
 @click.option("--out", "out_dir", type=OUT_FOLDER, required=True,
               help="Folder for ranking.csv, ranking.json and ranking.png: new, empty, or one a ranking wrote.")
+@overwrite_option
 @click.option("--no-plot", is_flag=True, help="Do not draw ranking.png (an older one is removed).")
 @click.option("--plot-top", type=click.IntRange(1, PLOT_TOP_MAX), default=PLOT_MAX_DESIGNS, show_default=True,
               help=f"Designs the chart shows, the top ones by rank (at most {PLOT_TOP_MAX}).")
 @json_option
 def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, metric,
-                 pendulum_moment_Nm, measured_path, measured_rig, out_dir, no_plot, plot_top, json_out):
+                 pendulum_moment_Nm, measured_path, measured_rig, out_dir, overwrite, no_plot, plot_top, json_out):
     """Rank DI designs by their drag torque on the spinning tail.
 
     Each RESULTS is a CFD results folder (a case folder, or a folder of case
@@ -352,10 +354,9 @@ def rank_command(results, omega_rad_per_s, tail_radius_m, count, rho_kg_per_m3, 
               **ranking.to_record()}
     csv_text = ranking_csv(ranking, records=record["rows"])
 
-    out_dir = claim_out(out_dir, RANK_OUTPUT)
     produced = {"csv": OUTPUTS["csv"]}
     # Written beside the folder and swapped in whole (geomtools.outdir): never a mix of two rankings.
-    with staged_folder(out_dir, RANK_OUTPUT) as build:
+    with claimed(out_dir, RANK_OUTPUT, overwrite), staged_folder(out_dir, RANK_OUTPUT) as build:
         atomic_write_text(build / OUTPUTS["csv"], csv_text)
         if not no_plot:
             plot_ranking(ranking, build / OUTPUTS["plot"], max_designs=plot_top)

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from aerotail.cli._common import OUT_FOLDER, ItemLog, claim_out, emit, fail, json_option, progress
+from aerotail.cli._common import OUT_FOLDER, ItemLog, claimed, emit, fail, json_option, overwrite_option, progress
 from aerotail.study import STUDY_OUTPUT, run_study
 from aerotail.studyfile import StudyFileError, default_study, load_study
 from geomtools.errors import AerotailError
@@ -104,8 +104,9 @@ class _StageBar:
                                       "of a study (re-run: only what changed is redone).")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered previews of the designs.")
 @click.option("--no-cfd", is_flag=True, help="Do not run CFD cases, even when OpenFOAM is installed.")
+@overwrite_option
 @json_option
-def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
+def run_command(study_file, out_dir, no_preview, no_cfd, overwrite, json_out):
     """Run a study file, or the built-in published study without one.
 
     Every stage runs into OUT: frame optimisation, design geometry, CFD cases
@@ -119,9 +120,8 @@ def run_command(study_file, out_dir, no_preview, no_cfd, json_out):
         fail(None, None, str(exc))
     if no_cfd:
         spec = replace(spec, cfd=replace(spec.cfd, run=False))
-    claim_out(out_dir, STUDY_OUTPUT)
     try:
-        with progress(json_out) as bar:
+        with claimed(out_dir, STUDY_OUTPUT, overwrite), progress(json_out) as bar:
             summary = run_study(spec, out_dir, preview=not no_preview,
                                     progress=_Bars(bar, ItemLog(json_out)))
     except AerotailError as exc:

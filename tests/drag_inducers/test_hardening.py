@@ -115,7 +115,7 @@ def test_di_build_never_writes_among_a_users_files(capsys, tmp_path):
     user.mkdir()
     (user / "keep.txt").write_text("mine")
     line = one_error(capsys, *A2, "--out", user)
-    assert line == (f"aerotail: error: --out: {user} holds files that are not a design folder's (keep.txt); "
+    assert line == (f"aerotail: error: --out: {user} holds files that are not a T-frame DI part set's (keep.txt); "
                     f"choose a new or empty folder")
     assert os.listdir(user) == ["keep.txt"]
     assert one_error(capsys, *A2, "--out", "") == "aerotail: error: --out: the output folder is empty; name a folder"
