@@ -110,7 +110,10 @@ def refresh(page: Page, version: str, commit: str, check: bool) -> tuple[list[st
             lines[named.line - 1] = VERSION_LINE_RE.sub(lambda _: named_now, lines[named.line - 1])
     if not check and lines != list(page.lines):
         page.path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-        report.append(f"{page.name}: written")
+        beyond = sum(1 for output, _ in replaced if id(next(r for r in runs if r.block.output is output))
+                     not in agreeing)
+        report.append(f"{page.name}: written: {len(replaced)} output block(s) from this run ({beyond} beyond the "
+                      f"tolerance), the version line aerotail {version} (commit {commit})")
     return report, differs, broken
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shlex
 import signal
 import subprocess
@@ -262,3 +263,19 @@ def short_commit(repo: Path = REPO) -> str:
     if proc.returncode != 0:
         raise RuntimeError(f"`git rev-parse --short HEAD` failed: {proc.stderr.strip()}")
     return proc.stdout.strip()
+
+
+def section_failure(page: str, section: Section, timeout_s: float = COMMAND_TIMEOUT_S) -> str | None:
+    """Run a section in a fresh folder: why it fails (a command, or outputs that differ), or None."""
+    with fresh_folder() as folder:
+        try:
+            runs = run_section(page, section, folder, timeout_s)
+        except CommandFailed as failed:
+            return str(failed)
+    return "\n".join(run_differences(page, runs)) or None
+
+
+def section_id(page: Page, section: Section) -> str:
+    """A test id naming a section: ``README.md:111:a-ten-minute-tour``."""
+    slug = re.sub(r"[^a-z0-9]+", "-", section.title.lower()).strip("-")[:40]
+    return f"{page.name}:{section.line}:{slug}"
