@@ -98,6 +98,8 @@ ARGUMENT_POOLS = {
     ("cfd", "collect"): {"batch_dir": CASE_FOLDERS + ["batch-corrupt"]},
     ("rank",): {"results": ["cds.csv", "cds-bad.csv", "cds-huge-cd.csv", "case-corrupt", "user",
                             "empty.json", "bin.dat", "missing.csv", "/dev/zero"]},
+    # A catalogue shape and folders of no design: a DI or a pair would be built and sliced.
+    ("prints",): {"folder": HOSTILE_PATHS + ["plate", "case-nothing", "old-out"]},
 }
 
 #: One input each invocation of these commands gets, that must be refused.
@@ -128,7 +130,7 @@ EXAMPLES = {
     ("cfd", "run"): 40, ("cfd", "forces"): 40, ("cfd", "mesh-study"): 40, ("cfd", "submit"): 40,
     ("cfd", "status"): 30, ("cfd", "collect"): 30, ("cfd", "tail-case"): 30, ("cfd", "rotor-case"): 30, ("gears", "design"): 100,
     ("gears", "simulate"): 50, ("gears", "spur"): 30, ("gears", "build"): 50, ("gears", "strength"): 30,
-    ("gears", "choose"): 20, ("gears", "search"): 30, ("rank",): 50, ("di", "search"): 30,
+    ("gears", "choose"): 20, ("gears", "search"): 30, ("rank",): 50, ("di", "search"): 30, ("prints",): 40,
 }
 
 
@@ -493,7 +495,8 @@ JUMP_ARGS = ["--body-mass", "100g", "--jump-height", "1m", "--stroke", "0.2m"]
 #: The record files corrupted, each with the commands that read it back
 #: (paths relative to the copy of the sandbox an invocation runs in).
 RECORD_TARGETS = {
-    "design.json (T frame)": ("t2/design.json", [["cfd", "tail-case", "--design", "t2/design.json", "--out", "out"]]),
+    "design.json (T frame)": ("t2/design.json", [["cfd", "tail-case", "--design", "t2/design.json", "--out", "out"],
+                                                 ["prints", "t2", "--no-slice", "--out", "out"]]),
     "design.json (shape)": ("plate/design.json", [["cfd", "case", "--design", "plate/design.json", "--out", "out"]]),
     "case.json (tunnel)": ("tunnel/case.json", [["cfd", "forces", "tunnel", "--json"]]),
     "status.json (tunnel)": ("tunnel/status.json", [["cfd", "forces", "tunnel", "--json"]]),
