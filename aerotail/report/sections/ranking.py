@@ -6,7 +6,7 @@ narrow enough to read beside the other sections."""
 
 from __future__ import annotations
 
-from aerotail.report.blocks import Block, Para, Table, row
+from aerotail.report.blocks import Block, Code, Para, Table, row
 from aerotail.report.formatting import (StudyFiles, count, is_number, items, num, percent, quantity, row_tone,
                                         section, status_flag)
 from drag_inducers.ranking.torque import TorqueModel
@@ -123,9 +123,9 @@ def ranking_section(summary: dict, files: StudyFiles) -> list[Block]:
                       "names the designs whose interval (torque ± uncertainty, by the ranking's torque) overlaps "
                       "this one's.",))
     if not balance:
-        notes.append(("No balance angle: the study sets no pendulum moment. Set [operating] pendulum_moment "
-                      "(e.g. \"48mNm\") in the study file to get each design's largest righting angle, "
-                      "asin(τ / M_g).",))
+        notes.append(("No balance angle: the study sets no pendulum moment. Set ",
+                      Code('pendulum_moment = "48mNm"'), " (your pendulum's gravity moment M_g) under [operating] "
+                      "in the study file to get each design's largest righting angle, asin(τ / M_g).",))
     blocks.append(Table(titles, tuple(table), dashes=_dashes(titles), notes=tuple(notes)))
     measured = [r for r in ordered if is_number(r.get("measured_torque_Nm"))]
     if measured:

@@ -123,8 +123,18 @@ def leading_group(ranking: dict) -> list[dict] | None:
     return [top] + [r for r in ranked[1:] if str(r.get("design")) in tied]
 
 
+def _names(names: list[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _torques(rows: list[dict], metric: str) -> str:
+    """``11.88 ± 0.78, 11.77 ± 0.77 and 10.43 ± 0.69 mN m``."""
+    return _names([_torque(r, metric).removesuffix(" mN m") for r in rows]) + " mN m"
+
+
 def _what_decides(names: list[str]) -> str:
-    both = " and ".join(names) if len(names) == 2 else ", ".join(names)
+    both = _names(names)
     return (f"What would decide: a finer CFD of {both} (a finer preset, or a mesh study with aerotail cfd "
             "mesh-study) to narrow the bands, or a rig measurement of each.")
 
@@ -170,9 +180,8 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
         others = [n for n in names if n != best]
         runner = max(others, key=measured.get)
         lead = measured[best] / measured[runner] - 1.0
-        rows = {str(r.get("design")): r for r in group}
-        return best, (f"Build {best}: the models cannot tell {' and '.join(names)} apart ({text} "
-                      + " against ".join(_torque(rows[n], metric) for n in names)
+        return best, (f"Build {best}: the models cannot tell {_names(names)} apart ({text} "
+                      + _torques(group, metric)
                       + f"), but the rig measured {best} at {num(measured[best], 'mNm')} mN m, {lead * 100:.1f} % "
                       f"above {runner}'s {num(measured[runner], 'mNm')} mN m, and highest of all. The rig's torques "
                       "carry no stated spread, so this rests on one measurement of each.")
@@ -186,9 +195,8 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
                       + ", ".join(f"{r.get('design')} {_torque(r, metric)}" for r in unplaced) + ")")
         return name, (f"Build {name}: its {text} ({_torque(top, metric)}) is above every other design's beyond the "
                       f"uncertainty{runner}{caveat}.")
-    rows = {str(r.get("design")): r for r in group}
-    return None, (f"The evidence cannot decide between {' and '.join(names)}: their {text} intervals overlap ("
-                  + " against ".join(_torque(rows[n], metric) for n in names) + "), and the study has no "
+    return None, (f"The evidence cannot decide between {_names(names)}: their {text} intervals overlap ("
+                  + _torques(group, metric) + "), and the study has no "
                   "measurement of them. Either is as good as the models can tell. " + _what_decides(names))
 
 

@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from aerotail.report import write_report
+from aerotail.report import render_html, write_report
+from aerotail.report.blocks import Heading, Table, row
 from geomtools.processes import StallBound, Supervised
 from report_cases import design_row as _design, parse_page as _parse, text_file as _text
 
@@ -93,19 +94,48 @@ def _body_counts(dom: str) -> dict:
 @needs_chromium
 def test_chromium_screenshot_is_not_blank(report, tmp_path):
     shot = tmp_path / "shot.png"
-    _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1280,4000", report[3]["html"].as_uri())
+    _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1300,4000", report[3]["html"].as_uri())
     assert shot.is_file()
     with Image.open(shot) as image:
-        assert image.size == (1280, 4000)
+        assert image.size == (1300, 4000)
         extrema = image.convert("RGB").getextrema()
     assert any(low != high for low, high in extrema), "the screenshot is a single colour"
 
 
+def _body_data(dom: str) -> dict:
+    body = re.search(r"<body([^>]*)>", dom)
+    assert body, dom[:500]
+    return dict(re.findall(r'data-([\w-]+)="([^"]*)"', body.group(1)))
+
+
 @needs_chromium
-def test_chromium_decodes_every_picture(report, tmp_path):
-    dom = _chromium(tmp_path, "--virtual-time-budget=5000", "--dump-dom", report[3]["html"].as_uri()).stdout
+def test_chromium_decodes_every_picture_and_cuts_off_no_table_at_1300_px(report, tmp_path):
+    """Laid out in a 1300 px window, the page's own script measures every
+    table against its box and the window, and every picture's width."""
+    html = report[3]["html"]
+    dom = _chromium(tmp_path, "--window-size=1300,2000", "--virtual-time-budget=5000", "--dump-dom",
+                    html.as_uri()).stdout
     counts = _body_counts(dom)
     assert counts == {"expected": str(len(report[2])), "total": str(len(report[2])), "ok": str(len(report[2]))}
+    data = _body_data(dom)
+    assert int(data["tables-total"]) == html.read_text().count("<table>") > 10
+    assert data["tables-cut"] == "0" and data["page-overflow-px"] == "0"
+    # Every picture at a readable size, whatever its own (the fixture's are 80 px wide).
+    assert int(data["figure-min-width-px"]) >= 700
+
+
+@needs_chromium
+def test_chromium_finds_a_wide_table_cut_off_without_its_scroll_box(tmp_path):
+    # Two tables far wider than the window: the one in its box scrolls, the
+    # one taken out of its box is cut off, and the page says so.
+    wide = Table(tuple(f"column number {i}" for i in range(40)), (row(*(f"value {i}" for i in range(40))),))
+    page = render_html([Heading(1, "wide"), wide, wide])
+    first = page.index('<div class="table-box">')
+    page = page[:first] + "<div>" + page[first + len('<div class="table-box">'):]
+    path = tmp_path / "wide.html"
+    path.write_text(page)
+    data = _body_data(_chromium(tmp_path, "--window-size=1300,900", "--dump-dom", path.as_uri()).stdout)
+    assert data["tables-total"] == "2" and data["tables-cut"] == "1" and int(data["page-overflow-px"]) > 0
 
 
 @needs_chromium

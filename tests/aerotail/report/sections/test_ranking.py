@@ -35,7 +35,7 @@ def test_the_models_and_the_rig_are_two_tables_and_every_dash_is_explained(tmp_p
     assert "– under “not separated from”: this design's C_d has no stated uncertainty" in ranking
     # No pendulum moment: no balance-angle column of dashes, but a note on how to get one.
     assert "max balance angle" not in ranking
-    assert "the study sets no pendulum moment. Set \\[operating\\] pendulum_moment" in ranking
+    assert "the study sets no pendulum moment. Set `pendulum_moment = \"48mNm\"`" in ranking
     # The rig's table, a design without a measurement explained.
     assert "| design | measured τ_e (mN m) | C_dE | error point | error distributed | error AMV |" in ranking
     assert "| a.1 | 24.98 | 3.40 | -12.0 % | +9.3 % | +4.2 % |" in ranking

@@ -110,7 +110,7 @@ def test_without_a_measurement_overlapping_leaders_are_not_decided(tmp_path):
     _tied(summary, measured=False)
     first = _text(_first(write_report(summary, tmp_path)["html"].read_text()))
     assert ("No recommendation: The evidence cannot decide between a.1 and c.2: their τ AMV intervals overlap "
-            "(26.02 ± 1.30 mN m against 25.50 ± 1.20 mN m), and the study has no measurement of them.") in first
+            "(26.02 ± 1.30 and 25.50 ± 1.20 mN m), and the study has no measurement of them.") in first
     assert "What would decide: a finer CFD of a.1 and c.2" in first and "a rig measurement of each" in first
     assert "1 of the 1 pairs cannot: a.1/c.2; every other pair is separated." in first
     assert "Against the rig" not in first and "below the rig" not in first
@@ -121,7 +121,7 @@ def test_the_rig_breaks_a_tie_the_models_cannot(tmp_path):
     _tied(summary, measured=True)
     first = _text(_first(write_report(summary, tmp_path)["html"].read_text()))
     lead = 27.0 / 24.98 - 1
-    assert (f"Recommendation: Build c.2: the models cannot tell a.1 and c.2 apart (τ AMV 26.02 ± 1.30 mN m against "
+    assert (f"Recommendation: Build c.2: the models cannot tell a.1 and c.2 apart (τ AMV 26.02 ± 1.30 and "
             f"25.50 ± 1.20 mN m), but the rig measured c.2 at 27.00 mN m, {lead * 100:.1f} % above a.1's 24.98 mN m, "
             "and highest of all.") in first
     assert "carry no stated spread" in first
