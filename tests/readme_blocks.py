@@ -6,7 +6,9 @@ checked); ``text output`` shows the standard output of the last command of the
 ``sh`` block right above it.  Any other tag (``toml``, ``python``, ``json``,
 ``text``) is left alone, except a shell's name (``bash``, ``console``,
 ``shell`` ...) or no tag at all: such a block would escape the test, so it is
-reported as a problem of the page.
+reported as a problem of the page.  So is a ``sh`` line that only changes
+its shell (``cd``, ``export``, ``X=1``): each line runs in a shell of its
+own, from its section's folder, so the change would not reach the next line.
 
 Sections are the page's top-level parts: a ``#`` or ``##`` heading and
 everything under it down to the next one (its ``###`` parts included), so the
@@ -35,6 +37,10 @@ SHELL_WORDS = frozenset({"sh", "bash", "shell", "console", "zsh", "fish", "ksh",
                          "pwsh", "ps1", "cmd", "bat", "batch"})
 #: A line of a ``sh`` block that would run the set-up: it belongs in a ``sh long`` block.
 SETUP_RE = re.compile(r"(^|[\s;&|(])(\./)?scripts/setup\.sh\b")
+
+#: First words of a ``sh`` line whose effect would not reach the next line (each line runs in its own shell).
+SHELL_STATE_WORDS = frozenset({"cd", "pushd", "popd", "export", "unset", "source", ".", "set", "alias"})
+_ASSIGNMENT_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*=")
 
 _FENCE_RE = re.compile(r"^(?P<indent>\s*)(?P<fence>`{3,}|~{3,})(?P<info>.*)$")
 _HEADING_RE = re.compile(r"^ {0,3}(?P<marks>#{1,6})(?:[ \t]+(?P<text>.*?))?[ \t]*#*[ \t]*$")
@@ -277,6 +283,10 @@ def read_page(path: Path, name: str | None = None, whole: bool = False) -> Page:
                     if SETUP_RE.search(command.text):
                         problems.append(f"{command.line}: the set-up runs in a `{LONG_TAG}` block, "
                                         f"not `{COMMANDS_TAG}`: {command.text}")
+                    words = command.text.split()
+                    if words[0] in SHELL_STATE_WORDS or all(_ASSIGNMENT_RE.match(w) for w in words):
+                        problems.append(f"{command.line}: `{command.text}` would not reach the next line: "
+                                        "each line runs in its own shell from the section's folder")
             blocks.append(CommandBlock(fence.tag == LONG_TAG, fence.start, fence.end, commands, None))
         previous = fence
         previous_block = blocks[-1] if fence.tag in (COMMANDS_TAG, LONG_TAG) and blocks else None

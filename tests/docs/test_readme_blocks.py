@@ -73,6 +73,9 @@ def test_a_whole_page_is_one_tour(tmp_path):
     ("'''sh\n# only a comment\n'''\n", 1, "no command"),
     ("'''sh\necho a \\\n'''\n", 2, "continued"),
     ("'''sh\necho a\n", 1, "never closed"),
+    ("'''sh\ncd tour\n'''\n", 2, "would not reach the next line"),
+    ("'''sh\nexport OUT=tour\n'''\n", 2, "would not reach the next line"),
+    ("'''sh\nOUT=tour\n'''\n", 2, "would not reach the next line"),
 ])
 def test_a_block_that_would_escape_the_test_is_a_problem_naming_its_line(tmp_path, text, line, words):
     page = page_of(tmp_path, text)
