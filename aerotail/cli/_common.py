@@ -38,6 +38,7 @@ from geomtools.units import KINDS, SANITY_MAX_SI, SANITY_MIN_SI, UnitError, pars
 from geomtools.errors import InfeasibleDesign, InvalidDesign
 from geomtools.formats import FileFormat, formats_text, parse_formats
 from aerotail.cli.outputs import known_kinds
+from aerotail.cli.tables import worded_rows
 from geomtools.outdir import OutputKind, claim_folder
 
 __all__ = [
@@ -381,18 +382,6 @@ def _jsonable(value: Any) -> Any:
     raise TypeError(f"cannot write {type(value).__name__} {value!r} as JSON")
 
 
-def _cell(value: Any) -> str:
-    if isinstance(value, (bool, np.bool_)):
-        return "yes" if value else "no"
-    if isinstance(value, (float, np.floating)):
-        return f"{float(value):.6g}"
-    if isinstance(value, Mapping):
-        return f"({len(value)} fields)"
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return f"({len(value)} items)"
-    return str(value)
-
-
 #: Width of the human tables when stdout is a file or a pipe (rich would use
 #: 80 columns and cut wide tables' cells short).
 PIPE_WIDTH = 160
@@ -424,8 +413,8 @@ def emit(record: dict, json_out: bool, title: str | None = None,
     title : str, optional
         Title of the default table.
     render : callable(console, record), optional
-        Draws the human form; by default a two-column table of the top-level
-        keys, nested lists and dicts summarised by their length.
+        Draws the human form; by default a table of the keys in words with
+        their units and values (:func:`aerotail.cli.tables.worded_rows`).
     """
     if json_out:
         click.echo(json.dumps(_jsonable(record), allow_nan=False))
@@ -437,8 +426,9 @@ def emit(record: dict, json_out: bool, title: str | None = None,
     table = Table(title=title)
     table.add_column("quantity")
     table.add_column("value", justify="right")
-    for key, value in record.items():
-        table.add_row(str(key), _cell(value))
+    table.add_column("unit")
+    for row in worded_rows(record):
+        table.add_row(*row)
     console.print(table)
 
 
@@ -524,8 +514,8 @@ def _exists(folder: pathlib.Path) -> bool:
 #: Adds ``--overwrite`` (a flag), passed to the command as ``overwrite``.
 overwrite_option = click.option(
     "--overwrite", is_flag=True, default=False,
-    help="Empty --out first when it holds this command's earlier output or another command's (a folder "
-         "holding files of no aerotail command is never emptied).")
+    help="Empty --out first when it holds this command's earlier output or another command's; a folder "
+         "with files of anything else is never emptied.")
 
 
 @contextmanager

@@ -24,6 +24,7 @@ The commands on cases are here; the batch commands (``submit``, ``status``,
 from __future__ import annotations
 
 import math
+import shlex
 
 import click
 from rich.console import Console
@@ -47,7 +48,7 @@ from aerotail.cli.cfd_options import (PathText, case_folder, claimed_case, count
                                       path_kind, preset_default, record_errors)
 from cfd_cases.mesh_study import RATIO_RANGE, level_cases, run_mesh_study
 from cfd_cases.pictures import rotor_pictures
-from cfd_cases.records import CaseRecord, CaseStatus, RotorRecord, read_case_record
+from cfd_cases.records import CaseRecord, CaseState, CaseStatus, RotorRecord, read_case_record
 from cfd_cases.rotor_results import any_case_result
 from cfd_cases.results import largest_residual, summary_line
 from cfd_cases.runner import (POLL_S, STALL_FLOOR_MAX_S, STALL_FLOOR_MIN_S, inputs_hash, openfoam_environment)
@@ -274,6 +275,13 @@ def forces_command(case, json_out):
     case_folder("CASE", case)
     with record_errors("CASE"):
         result = any_case_result(case)
+    state = result.get("status")
+    if state in (CaseState.PENDING, CaseState.RUNNING):
+        shown = shlex.quote(str(case))
+        fail("CASE", str(case), "has not run yet: no forces to report; run it with 'aerotail cfd run "
+                                f"{shown}'" if state is CaseState.PENDING else
+                                "is still running: its forces are reported when it has finished "
+                                f"('aerotail cfd run {shown}' ran it)")
     emit(result, json_out, title=f"case {case}")
     if not json_out and result.get("cd") is not None:
         stdout_console().print(cd_line(result), markup=False)

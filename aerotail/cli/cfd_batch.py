@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import re
+import shlex
 import sys
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from aerotail.cli.cfd_options import (
 )
 from cfd_cases.records import CaseStatus, read_case_record
 from cfd_cases.slurm import (
+    BATCH_FILE,
     TIME_FORMS,
     TIME_LIMIT_RANGE_S,
     BatchOptions,
@@ -97,11 +99,18 @@ def _render_submit(console: Console, record: dict) -> None:
     else:
         head = "nothing to submit"
     console.print(head)
-    console.print(f"to run: {_names(record['submitted'])}")
+    console.print(f"{'would run' if record['dry_run'] else 'to run'}: {_names(record['submitted'])}")
     console.print(f"finished, not rerun: {_names(record['finished'])}")
     if record["in_flight"]:
         console.print(f"still queued or running, not resubmitted: {_names(record['in_flight'])}")
-    console.print(f"batch folder: {record['batch_dir']} (aerotail cfd status {record['batch_dir']})")
+    folder = record["batch_dir"]
+    status = f"aerotail cfd status {shlex.quote(folder)}"
+    if (Path(folder) / BATCH_FILE).is_file():
+        console.print(f"batch folder: {folder} ({status})", markup=False)
+    else:
+        # A dry run records no batch: the status command would find none.
+        console.print(f"batch folder: {folder}, no batch recorded yet: the same command without --dry-run "
+                      f"submits it, and then '{status}' follows it", markup=False)
 
 
 @click.command("submit")

@@ -47,6 +47,15 @@ def frame_group() -> None:
 # budget
 
 
+#: The SI unit of each budget value, as the JSON record holds it.
+_SI_UNITS = {"balancer_mass_kg": "kg", "fraction": "", "section_diameter_m": "m", "section_area_m2": "m^2",
+             "density_kg_per_m3": "kg/m^3", "frame_mass_budget_kg": "kg", "max_frame_length_m": "m"}
+
+#: An optimisation's constraint names in the symbols of the table's caption.
+_CONSTRAINT_WORDS = {"min_rim": "b >= min", "max_rim": "b <= max", "min_rib": "a >= min",
+                     "min_tip_gap": "tip gap > min", "max_width": "w <= max", "max_reach": "reach <= max"}
+
+
 def _render_budget(console: Console, record: dict) -> None:
     table = Table(title="Frame material budget")
     table.add_column("quantity")
@@ -63,7 +72,7 @@ def _render_budget(console: Console, record: dict) -> None:
     )
     for label, key, unit in rows:
         value = record[key]
-        table.add_row(label, format_quantity(value, unit), f"{key} = {value:.6g}")
+        table.add_row(label, format_quantity(value, unit), f"{value:.6g} {_SI_UNITS[key]}".strip())
     console.print(table)
 
 
@@ -144,7 +153,7 @@ def _render_optimisation(console: Console, record: dict) -> None:
             _cm(cand["width_m"]),
             _cm(cand["reach_m"]),
             _cm(cand["tip_gap_m"]),
-            ", ".join(cand["active_constraints"]) or "none",
+            ", ".join(_CONSTRAINT_WORDS.get(name, name) for name in cand["active_constraints"]) or "none",
             style="bold" if mark == "*" else None,
         )
     console.print(table)

@@ -113,7 +113,7 @@ a pressure angle, an addendum and a hub wall; builds the pair as gears build
 does; checks that it meshes with its backlash; rates its teeth under the jump
 spring (the thinnest face width reaching --min-safety, at most
 --thickness-max); and simulates the stroke through the cut teeth's measured
-phi(theta), as gears simulate --pair does.  The objective is that as-cut jump
+phi(theta), as 'aerotail gears simulate --pair' does.  The objective is that as-cut jump
 height (Optuna, journal in --out, resumable).
 
 Writes candidates.csv (one row per trial: every variable, verdict, safety

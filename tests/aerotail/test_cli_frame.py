@@ -73,7 +73,7 @@ def test_budget_unit_variants_agree(capsys, overrides):
 def test_budget_human_table(capsys):
     assert main(budget_args()) == 0
     out = capsys.readouterr().out
-    assert "14.34 cm" in out and "max_frame_length_m" in out and "1.11 g/cm3" in out
+    assert "14.34 cm" in out and "0.143383 m" in out and "1.11 g/cm3" in out
 
 
 @pytest.mark.parametrize("fraction, fragments", [
@@ -147,7 +147,7 @@ def test_optimise_best_is_the_i_frame(published_record):
 def test_optimise_human_table_marks_the_best(capsys):
     assert main(OPTIMISE) == 0
     out = capsys.readouterr().out
-    assert "*2" in out and "17.5" in out and "15.48" in out and "max_width" in out
+    assert "*2" in out and "17.5" in out and "15.48" in out and "w <= max" in out
 
 
 def test_optimise_spec_extents_runs(capsys):
