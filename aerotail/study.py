@@ -51,7 +51,8 @@ from geomtools.cores import CpuMeter
 from geomtools.outdir import OutputKind, claim_folder
 from geomtools.records import Fields, Schema, read_record, write_record
 
-__all__ = ["STAGES", "STUDY_OUTPUT", "STUDY_SCHEMA", "StudyProgress", "read_study", "run_study"]
+__all__ = ["STAGES", "STUDY_OUTPUT", "STUDY_SCHEMA", "StudyProgress", "read_study", "run_study",
+           "write_study_report"]
 
 #: Schema of ``study.json``, the study's summary (what the report is made from).
 STUDY_SCHEMA = Schema("aerotail-study", 1)
@@ -130,3 +131,24 @@ def read_study(out_dir) -> dict:
             fields.fail(f"'{key}' must be a list")
     fields.text(fields.mapping(record["study"], "study").get("name"), "study.name")
     return record
+
+
+def write_study_report(out_dir) -> dict:
+    """Write the report of a finished study again from its ``study.json``, running no stage.
+
+    The report is made from the summary record alone (pictures and linked
+    files read from the folder), so a newer release's report of an older run
+    needs neither the CFD nor the slicer again.
+
+    Returns
+    -------
+    dict
+        ``{"html": Path, "markdown": Path}`` of the files written.
+
+    Raises
+    ------
+    RecordFileError
+        For a folder without a readable ``study.json`` (:func:`read_study`).
+    """
+    out = Path(out_dir)
+    return write_report(read_study(out), out)

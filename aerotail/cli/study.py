@@ -12,7 +12,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, ItemLog, claimed, emit, fail, json_option, overwrite_option, progress
-from aerotail.study import STUDY_OUTPUT, run_study
+from aerotail.study import STUDY_OUTPUT, run_study, write_study_report
 from aerotail.studyfile import StudyFileError, default_study, load_study
 from geomtools.errors import AerotailError
 
@@ -127,3 +127,20 @@ def run_command(study_file, out_dir, no_preview, no_cfd, overwrite, json_out):
     except AerotailError as exc:
         fail(None, None, str(exc))
     emit(summary, json_out, render=_render)
+
+
+@study_group.command("report")
+@click.argument("out_dir", metavar="STUDY_FOLDER", type=click.Path(file_okay=False, path_type=Path))
+@json_option
+def report_command(out_dir, json_out):
+    """Write report.html and report.md of a finished study again, from its study.json.
+
+    No stage runs: the report is made from the study's record, its pictures
+    and files, so it takes seconds (after an upgrade, for instance).
+    """
+    try:
+        paths = write_study_report(out_dir)
+    except AerotailError as exc:
+        fail(None, None, str(exc))
+    emit({"html": str(paths["html"]), "markdown": str(paths["markdown"])}, json_out,
+         render=lambda console, record: console.print(f"report: {record['html']}\nmarkdown: {record['markdown']}"))

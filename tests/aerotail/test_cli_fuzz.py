@@ -90,6 +90,8 @@ CHOICES = {
 #: Arguments of commands whose good values would start long work: only these.
 ARGUMENT_POOLS = {
     ("study", "run"): {"study_file": BAD_STUDIES},
+    # Folders of no finished study: a study's folder would get its report written again.
+    ("study", "report"): {"out_dir": HOSTILE_PATHS + CASE_FOLDERS + ["old-out"]},
     ("cfd", "run"): {"cases": CASE_FOLDERS},
     ("cfd", "forces"): {"case": CASE_FOLDERS},
     ("cfd", "mesh-study"): {"case": CASE_FOLDERS},
@@ -126,7 +128,7 @@ DEFAULT_OUTPUTS = {("study", "run"): ["study-out"]}
 #: Examples per command: enough to cover its options, bounded in time.
 EXAMPLES = {
     ("frame", "budget"): 100, ("frame", "optimise"): 70, ("di", "torque"): 100, ("di", "speed"): 100,
-    ("di", "build"): 45, ("di", "shape"): 45, ("study", "run"): 50, ("cfd", "case"): 50,
+    ("di", "build"): 45, ("di", "shape"): 45, ("study", "run"): 50, ("study", "report"): 20, ("cfd", "case"): 50,
     ("cfd", "run"): 40, ("cfd", "forces"): 40, ("cfd", "mesh-study"): 40, ("cfd", "submit"): 40,
     ("cfd", "status"): 30, ("cfd", "collect"): 30, ("cfd", "tail-case"): 30, ("cfd", "rotor-case"): 30, ("gears", "design"): 100,
     ("gears", "simulate"): 50, ("gears", "spur"): 30, ("gears", "build"): 50, ("gears", "strength"): 30,

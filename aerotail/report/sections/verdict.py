@@ -140,11 +140,12 @@ def _what_decides(names: list[str]) -> str:
 
 
 def recommendation(ranking: dict) -> tuple[str | None, str]:
-    """``(design, sentence)``: the design to build and why, or ``(None, why the
-    evidence cannot decide and what would)``."""
+    """``(design, text)``: the design to build and why, or ``(None, why the
+    evidence cannot decide and what would)``; the text follows
+    ``Recommendation:`` (or ``No recommendation:``), so it starts in lower case."""
     ranked = _ranked(ranking)
     if not ranked:
-        return None, "No design was ranked, so there is nothing to recommend."
+        return None, "no design was ranked, so there is nothing to recommend."
     metric = metric_key(ranking)
     text = _metric_text(metric)
     top = ranked[0]
@@ -157,10 +158,10 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
     if group is None:
         if measured:
             best = max(measured, key=measured.get)
-            return best, (f"Build {best}: the rig measured it highest ({num(measured[best], 'mNm')} mN m). The "
+            return best, (f"build {best}. The rig measured it highest ({num(measured[best], 'mNm')} mN m). The "
                           f"models rank {name} first, but its C_d has no stated uncertainty, so they cannot say "
                           "by how much.")
-        return None, (f"The evidence cannot decide: the models rank {name} first{caveat}, but its C_d has no stated "
+        return None, (f"the evidence cannot decide: the models rank {name} first{caveat}, but its C_d has no stated "
                       f"uncertainty (a catalogue or supplied value), so whether it is ahead of "
                       f"{ranked[1].get('design') if len(ranked) > 1 else 'the others'} is unknown. What would "
                       "decide: a CFD case of the leading designs, or a rig measurement of each.")
@@ -169,18 +170,18 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
         best_overall = max(measured, key=measured.get)
         best = max(names, key=measured.get)
         if best_overall != best:
-            return None, (f"The evidence conflicts: the models put {', '.join(names)} ahead, but the rig measured "
+            return None, (f"the evidence conflicts: the models put {_names(names)} ahead, but the rig measured "
                           f"{best_overall} highest ({num(measured[best_overall], 'mNm')} mN m, against "
                           f"{num(measured[best], 'mNm')} mN m for {best}). What would decide: a repeat rig "
                           f"measurement of {best} and {best_overall} (the rig states no spread) or a finer CFD.")
         if len(names) == 1:
-            return best, (f"Build {best}: the models put its {text} ({_torque(top, metric)}) above every other "
+            return best, (f"build {best}. The models put its {text} ({_torque(top, metric)}) above every other "
                           f"design's beyond the uncertainty{caveat}, and the rig measured it highest too "
                           f"({num(measured[best], 'mNm')} mN m).")
         others = [n for n in names if n != best]
         runner = max(others, key=measured.get)
         lead = measured[best] / measured[runner] - 1.0
-        return best, (f"Build {best}: the models cannot tell {_names(names)} apart ({text} "
+        return best, (f"build {best}. The models cannot tell {_names(names)} apart ({text} "
                       + _torques(group, metric)
                       + f"), but the rig measured {best} at {num(measured[best], 'mNm')} mN m, {lead * 100:.1f} % "
                       f"above {runner}'s {num(measured[runner], 'mNm')} mN m, and highest of all. The rig's torques "
@@ -193,9 +194,9 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
                       f"{'states' if len(unplaced) == 1 else 'state'} no uncertainty, so against "
                       f"{'it' if len(unplaced) == 1 else 'them'} the margin is the bare difference ("
                       + ", ".join(f"{r.get('design')} {_torque(r, metric)}" for r in unplaced) + ")")
-        return name, (f"Build {name}: its {text} ({_torque(top, metric)}) is above every other design's beyond the "
+        return name, (f"build {name}. Its {text} ({_torque(top, metric)}) is above every other design's beyond the "
                       f"uncertainty{runner}{caveat}.")
-    return None, (f"The evidence cannot decide between {_names(names)}: their {text} intervals overlap ("
+    return None, (f"the evidence cannot decide between {_names(names)}: their {text} intervals overlap ("
                   + _torques(group, metric) + "), and the study has no "
                   "measurement of them. Either is as good as the models can tell. " + _what_decides(names))
 

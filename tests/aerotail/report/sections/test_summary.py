@@ -73,7 +73,7 @@ def test_the_recommendation_separability_and_the_gap_come_from_the_ranking(repor
     _, summary, _, paths = report
     first = _text(_first(paths["html"].read_text()))
     # a.1 is separated from every design with an uncertainty, and the rig measured it highest.
-    assert ("Recommendation: Build a.1: the models put its τ AMV (26.02 ± 1.30 mN m) above every other design's "
+    assert ("Recommendation: build a.1. The models put its τ AMV (26.02 ± 1.30 mN m) above every other design's "
             "beyond the uncertainty, and the rig measured it highest too (24.98 mN m).") in first
     assert ("Two designs cannot be told apart when their intervals overlap, each interval τ AMV ± the uncertainty "
             "it inherits from its CFD C_d (uncertainty from: preset ci); only a.1 states one, so no pair can be "
@@ -109,7 +109,7 @@ def test_without_a_measurement_overlapping_leaders_are_not_decided(tmp_path):
     summary, _ = make_study(tmp_path)
     _tied(summary, measured=False)
     first = _text(_first(write_report(summary, tmp_path)["html"].read_text()))
-    assert ("No recommendation: The evidence cannot decide between a.1 and c.2: their τ AMV intervals overlap "
+    assert ("No recommendation: the evidence cannot decide between a.1 and c.2: their τ AMV intervals overlap "
             "(26.02 ± 1.30 and 25.50 ± 1.20 mN m), and the study has no measurement of them.") in first
     assert "What would decide: a finer CFD of a.1 and c.2" in first and "a rig measurement of each" in first
     assert "1 of the 1 pairs cannot: a.1/c.2; every other pair is separated." in first
@@ -121,7 +121,7 @@ def test_the_rig_breaks_a_tie_the_models_cannot(tmp_path):
     _tied(summary, measured=True)
     first = _text(_first(write_report(summary, tmp_path)["html"].read_text()))
     lead = 27.0 / 24.98 - 1
-    assert (f"Recommendation: Build c.2: the models cannot tell a.1 and c.2 apart (τ AMV 26.02 ± 1.30 and "
+    assert (f"Recommendation: build c.2. The models cannot tell a.1 and c.2 apart (τ AMV 26.02 ± 1.30 and "
             f"25.50 ± 1.20 mN m), but the rig measured c.2 at 27.00 mN m, {lead * 100:.1f} % above a.1's 24.98 mN m, "
             "and highest of all.") in first
     assert "carry no stated spread" in first
