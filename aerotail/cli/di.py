@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import click
 from rich.console import Console
 from rich.table import Table
 
-from aerotail.cli._common import OUT_FOLDER, claimed, design_errors, emit, fail, json_option, overwrite_option, progress
+from aerotail.cli._common import (OUT_FOLDER, PROG, claimed, design_errors, emit, fail, json_option, overwrite_option,
+                                  progress)
 from aerotail.cli._common import formats_option, quantity_option
 from aerotail.cli.di_search import search_command
 from aerotail.cli.di_torque import frame_options, torque_command
-from drag_inducers.budget import required_speed_m_per_s
+from drag_inducers.budget import max_frame_length_m, required_speed_m_per_s
 from drag_inducers.build import (
     DI_SET_FORMATS,
     DI_SET_OUTPUT,
@@ -63,6 +65,9 @@ FIELD_TO_OPTION = {
     "area_m2": "--area",
     "lever_arm_m": "--lever-arm",
     "rho_kg_per_m3": "--rho",
+    "balancer_mass_kg": "--balancer-mass",
+    "fraction": "--fraction",
+    "section_area_m2": "--section-diameter",
 }
 
 
@@ -119,6 +124,10 @@ def _render_set(console: Console, record: dict) -> None:
     if "frame_mass_kg" in design:
         rows += [("frame volume (mesh)", design["frame_volume_m3"] * 1e9, "mm^3"),
                  ("frame mass", design["frame_mass_kg"] * 1e3, "g")]
+    budget = design.get("frame_mass_budget")
+    if budget is not None:
+        rows += [("frame mass budget (m0 N)", budget["frame_mass_budget_kg"] * 1e3, "g"),
+                 ("frame against the budget", _against(budget), "")]
     if "radial_extent_m" in design:
         inner, outer = design["radial_extent_m"]
         rows += [("radial extent on the tail", f"{inner * 100:.3g} .. {outer * 100:.3g}", "cm")]
@@ -176,6 +185,11 @@ def _render_set(console: Console, record: dict) -> None:
                  default=None, help="Frame material density (overrides --material's).")
 @click.option("--segments", type=int, default=24, show_default=True,
               help=f"Facets round a rod, 8 to {MAX_ROD_SEGMENTS}.")
+@quantity_option("--balancer-mass", "balancer_mass_kg", kind="mass", unit="g", positive=True, default=None,
+                 example="5g", help="With --fraction: the frame's mass budget m0 N, as 'aerotail frame budget' "
+                                    "takes it; the frame's mass is stated against it (a warning when over).")
+@quantity_option("--fraction", "fraction", kind="dimensionless", unit="1", positive=True, default=None,
+                 example="0.1", help="With --balancer-mass: the share N of it one frame may weigh, in (0, 1].")
 @click.option("--no-preview", is_flag=True, help="Skip the rendered preview.png.")
 @formats_option(DI_SET_FORMATS, "step, a B-rep solid of every part; dxf, frame.dxf (the frame's plan view "
                                 "and the film's opening); 3mf, the frame, mould and tail laid flat for a slicer")
@@ -185,8 +199,12 @@ def _render_set(console: Console, record: dict) -> None:
 @json_option
 def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch, film_thickness_m,
                   dome_depth_m, style, tail_radius_m, rod_diameter_m, shaft_diameter_m, material,
-                  density_kg_per_m3, segments, no_preview, formats, out_dir, overwrite, json_out):
+                  density_kg_per_m3, balancer_mass_kg, fraction, segments, no_preview, formats, out_dir, overwrite,
+                  json_out):
     """Build a T-frame DI: frame, film, mould, CFD body, tail, spinning tail, design.json and preview.png."""
+    if (balancer_mass_kg is None) != (fraction is None):
+        fail("--fraction" if fraction is None else "--balancer-mass", None,
+             "the frame's mass budget needs both --balancer-mass and --fraction")
     if not 8 <= segments <= MAX_ROD_SEGMENTS:
         fail("--segments", segments, f"must be from 8 to {MAX_ROD_SEGMENTS}")
     if arch is not None and str(film).strip().lower() != FilmKind.SEMI_CYLINDER:
@@ -201,12 +219,52 @@ def build_command(n_ribs, rim_m, frame_length_m, section_diameter_m, film, arch,
             material=_material(material, density_kg_per_m3),
             segments=segments,
         )
+        # The budget's model, checked before any work: l <= m0 N / (a0 rho).
+        allowed_m = None if fraction is None else max_frame_length_m(
+            balancer_mass_kg, fraction, math.pi * section_diameter_m ** 2 / 4.0, design.material.density_kg_per_m3)
     with claimed(out_dir, DI_SET_OUTPUT, overwrite), progress(json_out) as bar:
         task = bar.add_task("building the DI part set", total=None)
         di_set = build_di_set(design)
+        if allowed_m is not None:
+            budget = mass_budget(di_set.record, balancer_mass_kg, fraction, allowed_m)
+            di_set = dataclasses.replace(di_set, record={**di_set.record, "frame_mass_budget": budget})
         bar.update(task, description="writing " + ", ".join(f.value.upper() for f in formats) + " and the preview")
         write_di_set(di_set, out_dir, preview=not no_preview, formats=formats, lay_flat=_lay_flat(design.material))
+    if allowed_m is not None and budget["over"]:
+        click.echo(f"{PROG}: warning: {budget_line(budget)}", err=True)
     emit({"out_dir": str(out_dir), "design": _written(out_dir, di_set.record, formats)}, json_out, render=_render_set)
+
+
+def mass_budget(record: dict, balancer_mass_kg: float, fraction: float, allowed_m: float) -> dict:
+    """The frame's mass against the budget ``m0 N`` (``aerotail frame budget``), for the record.
+
+    The frame weighs its printed mesh (``frame_mass_kg``: bores, joints and
+    sockets included); the budget's own model, a uniform section along the
+    centre line, gives ``frame_mass_centreline_kg`` and the longest centre
+    line ``allowed_m`` the budget allows.
+    """
+    budget_kg = balancer_mass_kg * fraction
+    mass_kg = record["frame_mass_kg"]
+    return {"balancer_mass_kg": balancer_mass_kg, "fraction": fraction, "frame_mass_budget_kg": budget_kg,
+            "frame_mass_kg": mass_kg, "frame_mass_centreline_kg": record["frame_mass_centreline_kg"],
+            "excess": mass_kg / budget_kg - 1.0, "over": bool(mass_kg > budget_kg),
+            "frame_length_m": record["frame_length_m"], "max_frame_length_m": allowed_m}
+
+
+def _against(budget: dict) -> str:
+    """``40 % over`` or ``10 % under``: how the frame stands against its budget."""
+    excess = budget["excess"]
+    return f"{excess * 100:.0f} % over" if budget["over"] else f"{-excess * 100:.0f} % under"
+
+
+def budget_line(budget: dict) -> str:
+    """``frame 0.70 g, 40 % over the 0.50 g budget (5 g balancer x 10 %); ...`` in one line."""
+    return (f"frame {budget['frame_mass_kg'] * 1e3:.2f} g, {_against(budget)} the "
+            f"{budget['frame_mass_budget_kg'] * 1e3:.2f} g budget ({budget['balancer_mass_kg'] * 1e3:.4g} g "
+            f"balancer x {budget['fraction'] * 100:.4g} %); the "
+            f"budget's centre-line model weighs {budget['frame_mass_centreline_kg'] * 1e3:.2f} g for the "
+            f"{budget['frame_length_m'] * 100:.4g} cm frame and allows {budget['max_frame_length_m'] * 100:.4g} cm "
+            f"(aerotail frame budget)")
 
 
 @di_group.command("shape")
