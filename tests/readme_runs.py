@@ -272,10 +272,20 @@ def section_failure(page: str, section: Section, timeout_s: float = COMMAND_TIME
             runs = run_section(page, section, folder, timeout_s)
         except CommandFailed as failed:
             return str(failed)
-    return "\n".join(run_differences(page, runs)) or None
+    differences = run_differences(page, runs)
+    if not differences:
+        return None
+    return "\n".join(differences) + "\n(if the run is right: .venv/bin/python scripts/readme_outputs.py rewrites them)"
 
 
 def section_id(page: Page, section: Section) -> str:
     """A test id naming a section: ``README.md:111:a-ten-minute-tour``."""
     slug = re.sub(r"[^a-z0-9]+", "-", section.title.lower()).strip("-")[:40]
     return f"{page.name}:{section.line}:{slug}"
+
+
+def sections_outside_tours(found: list[Page], part: int, parts: int) -> list[tuple[Page, Section]]:
+    """Every ``parts``-th section with ``sh`` blocks outside the tours, from the ``part``-th (0-based):
+    the README's sections spread over test files that workers run side by side."""
+    every = [(p, s) for p in found for s in p.sections if s.runnable and not s.tour]
+    return every[part::parts]

@@ -2,8 +2,10 @@
 
 The tour (the README's section with "tour" in its heading, or docs/tour.md)
 runs in one fresh folder, in order, as a reader pastes it; every output it
-shows must agree with the real run's within the stated tolerance.  The other
-sections run in tests/docs/test_readme_sections.py.  Refresh the outputs
+shows must agree with the real run's within the stated tolerance.  The
+commands of ``sh long`` blocks are not run, but each must name a real
+``aerotail`` command and the scripts it names must exist.  The other
+sections run in tests/docs/test_readme_sections.py and _2.py.  Refresh the outputs
 with ``.venv/bin/python scripts/readme_outputs.py``.
 """
 
@@ -11,12 +13,13 @@ import re
 
 import pytest
 from readme_blocks import LONG_TAG, SETUP_RE
-from readme_runs import aerotail_version, pages, section_failure, section_id
+from readme_runs import aerotail_version, long_block_problems, pages, section_failure, section_id
 
 PAGES = pages()
 README = PAGES[0]
 TOURS = [(p, s) for p in PAGES for s in p.sections if s.tour and s.runnable]
 SHOWING = [p for p in PAGES if any(b.output for b in p.blocks)]
+LONG = [p for p in PAGES if any(b.long for b in p.blocks)]
 
 
 @pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
@@ -49,3 +52,11 @@ def test_the_tour_runs_as_written(where):
     failure = section_failure(page.name, section)
     if failure:
         pytest.fail(failure, pytrace=False)
+
+
+@pytest.mark.parametrize("page", LONG or [None], ids=[p.name for p in LONG] or ["none"])
+def test_the_long_commands_name_real_commands_and_scripts(page):
+    assert page is not None, "README.md has no `sh long` block (the set-up and the whole study are)"
+    problems = long_block_problems(page.name, [b for b in page.blocks if b.long])
+    if problems:
+        pytest.fail("\n".join(problems), pytrace=False)
