@@ -8,7 +8,7 @@ import pytest
 from readme_blocks import read_page
 from readme_compare import lines_agree, numbers_agree, output_differences
 from readme_runs import (REPO, VENV_BIN, CommandFailed, aerotail_command_names, fresh_folder,
-                         long_block_problems, run_differences, run_section)
+                         long_block_problems, run_differences, run_section, section_failure)
 
 FIXTURE = Path(__file__).with_name("fixture_tour.md")
 FENCE = "```"
@@ -257,3 +257,5 @@ def test_two_runs_of_the_fixture_tour_agree_and_a_number_moved_by_1_percent_is_c
     moved = table[:number.start()] + f"{float(number[0]) * 1.01:.6g}" + table[number.end():]
     (difference,) = output_differences(moved, table)
     assert difference.startswith(f"line {table[:number.start()].count(chr(10)) + 1}: shown ")
+    # the next section starts in a folder of its own: the tour's tour/ is not there
+    assert section_failure(page.name, page.sections[1]) is None
