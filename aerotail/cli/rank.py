@@ -87,7 +87,7 @@ def _render(console: Console, record: dict) -> None:
         caption += "; cfd: the whole tail (DIs, rod and hub) spinning in still air"
     if len(rows) > len(shown):
         caption += f"; the first {len(shown)} of {len(rows):,} designs (all in ranking.csv)"
-    table = Table(title=f"ranking by {metric} at omega = {point['omega_rad_per_s']:g} rad/s, "
+    table = Table(title=f"ranking by {_HEADS[metric]} torque at omega = {point['omega_rad_per_s']:g} rad/s, "
                         f"L = {point['tail_radius_m'] * 100:g} cm, {point['count']} DIs",
                   caption=caption)
     # The uncertainty columns only when some C_d has one (a table of C_d
@@ -120,7 +120,7 @@ def _render(console: Console, record: dict) -> None:
         table.add_column(col, justify="left" if left else "right", no_wrap=left and col != "not separated from")
     metric_error = error_key(metric)
     for row in shown:
-        cells = ["-" if row["rank"] is None else str(row["rank"]), row["design"], row[status_key] or "none",
+        cells = ["-" if row["rank"] is None else str(row["rank"]), row["design"], _status_words(row[status_key]),
                  _number(row["frontal_area_m2"], 1e4)]
         if models:
             cells += [_number(row["cd"], 1, ".3f"), row["cd_source"]]
@@ -163,7 +163,7 @@ def _render(console: Console, record: dict) -> None:
     if metric != CFD_METRIC:
         lost = [row for row in rows if row.get("cfd_status") and row.get("tau_cfd_Nm") is None]
         for row in lost[:NOTES_MAX]:
-            console.print(f"note: {row['design']}: its tail case gave no torque ({row['cfd_status']}"
+            console.print(f"note: {row['design']}: its tail case gave no torque ({_status_words(row['cfd_status'])}"
                           + (f": {row['cfd_reason']}" if row.get("cfd_reason") else "") + ")", markup=False)
         if len(lost) > NOTES_MAX:
             console.print(_more(len(lost) - NOTES_MAX, "tail cases that gave no torque"))
@@ -198,8 +198,16 @@ def _unranked_why(row: dict, metric: str) -> str:
     if metric == CFD_METRIC:
         if not row.get("cfd_status"):
             return "no tail case"
-        return f"tail case {row['cfd_status']}" + (f": {row['cfd_reason']}" if row.get("cfd_reason") else "")
-    return row["status"] + (f": {row['reason']}" if row.get("reason") else "")
+        return (f"tail case {_status_words(row['cfd_status'])}"
+                + (f": {row['cfd_reason']}" if row.get("cfd_reason") else ""))
+    return _status_words(row["status"]) + (f": {row['reason']}" if row.get("reason") else "")
+
+
+def _status_words(status) -> str:
+    """A row's or a case's status in words (``no_cd`` -> ``no C_d``)."""
+    if not status:
+        return "none"
+    return {"no_cd": "no C_d"}.get(str(status), str(status).replace("_", " "))
 
 
 def _tail_lines(ranking: dict) -> list[str]:

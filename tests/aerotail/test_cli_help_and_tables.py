@@ -112,6 +112,9 @@ PLAIN = [
     "cfd rotor-case --stl {tmp}/plate/di.stl --omega 100rad/s --out {tmp}/rotor",
     "cfd submit --slurm --dry-run {tmp}/case",
     "gears spur --teeth 20 --module 1mm --out {tmp}/spur",
+    "di build --ribs 2 --rim 3cm --no-preview --balancer-mass 5g --fraction 0.1 --out {tmp}/di",
+    "rank {tmp}/cds.csv --omega 150rad/s --out {tmp}/ranked --no-plot",
+    "gears simulate --body-mass 100g --jump-height 1m --stroke 0.2m --actuator-mass 10g --slope 1.5/m --g0 1.96",
 ]
 #: A record key: lower-case words joined by ``_`` (file names, paths,
 #: ``C_d`` and a ``--set NAME=VALUE`` setting's name are not).
@@ -128,6 +131,8 @@ def plain_output(args: list[str]) -> tuple[int, str]:
 @pytest.fixture(scope="module")
 def outputs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("plain")
+    # Two rig designs and one with no C_d, which is listed unranked.
+    (tmp / "cds.csv").write_text("design,cd\na.1,1.4\na.2,1.2\ne.1,\n")
     shown = {}
     for line in PLAIN:
         status, text = plain_output(shlex.split(line.format(tmp=tmp)))

@@ -95,7 +95,7 @@ def test_human_table_and_measured_file(designs, tmp_path, capsys):
                    "--measured", str(measured)])
     captured = capsys.readouterr()
     assert status == 0, captured.err
-    for fragment in ("ranking by tau_amv", "a.1", "own", "not ranked: e.1 (no_cd", "Spearman rho",
+    for fragment in ("ranking by mass-avg torque", "a.1", "own", "not ranked: e.1 (no C_d", "Spearman rho",
                      "mean |error| against the measurement", "ranking.csv"):
         assert fragment in captured.out, fragment
     ranking = json.loads((tmp_path / "o" / "ranking.json").read_text())
