@@ -184,7 +184,7 @@ def _render_results(console: Console, record: dict) -> None:
                 "largest residual", "note"):
         table.add_column(col)
     for r in record["cases"]:
-        table.add_row(r["name"], r["status"], f"{r['cd']:.4f}" if r.get("cd") is not None else "-",
+        table.add_row(r["name"], str(r["status"]).replace("_", " "), f"{r['cd']:.4f}" if r.get("cd") is not None else "-",
                       f"{r['cd_window_std']:.2g}" if r.get("cd_window_std") is not None else "-",
                       f"{r['drag_N']:.4g}" if r.get("drag_N") is not None else "-",
                       f"{r['torque_Nm'] * 1e3:.4g}" if r.get("torque_Nm") is not None else "-",

@@ -177,7 +177,8 @@ def _render_status(console: Console, record: dict) -> None:
     for col in ("case", "state", "status file", "Slurm task", "Slurm state", "step / reason"):
         table.add_column(col)
     for c in record["cases"]:
-        table.add_row(c["name"], c["state"], c["status"], c["slurm_task"] or "-", c["slurm_state"] or "-",
+        table.add_row(c["name"], str(c["state"]).replace("_", " "), str(c["status"]).replace("_", " "),
+                      c["slurm_task"] or "-", c["slurm_state"] or "-",
                       c["reason"] or (c["step"] if c["state"] == BatchState.RUNNING else "") or "")
     console.print(table)
     for c in record["cases"]:
