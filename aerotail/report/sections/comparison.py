@@ -33,13 +33,13 @@ def agreement_line(agreement: dict) -> str:
             if listed and agreement["discordant"]:
                 text += f": the models put {listed}"
         text += ")"
-    pairs = agreement.get("not_separated_pairs")
-    if is_number(pairs):
-        text += (f"; the CFD cannot separate {count(pairs)} of the {count(agreement.get('pairs_with_uncertainty'))} "
-                 "pairs with a C_d uncertainty (their torque intervals overlap)")
-        discordant = agreement.get("discordant_not_separated_pairs")
+    # Which of the pairs ordered differently the uncertainty cannot separate
+    # (the summary says how many pairs in all cannot be told apart).
+    discordant = agreement.get("discordant_not_separated_pairs")
+    if is_number(agreement.get("not_separated_pairs")):
         if is_number(discordant) and is_number(agreement.get("discordant")) and agreement["discordant"]:
-            text += f", {count(discordant)} of the {count(agreement['discordant'])} discordant ones among them"
+            text += (f"; {count(discordant)} of the {count(agreement['discordant'])} pairs ordered differently "
+                     "are within the uncertainty (their torque intervals overlap)")
     elif "not_separated_pairs" in agreement:
         text += "; no C_d has a stated uncertainty, so no pair is marked separated or not"
     return text + "."

@@ -117,11 +117,11 @@ def ranking_section(summary: dict, files: StudyFiles) -> list[Block]:
         table.append(row(*cells, tone=row_tone(status)))
     notes = []
     if spread:
-        notes.append(("± is the numerical uncertainty: of the tail case's torque for τ CFD; else of the CFD C_d (its "
-                      "mesh study's grid convergence index, or its preset's band, with the solver's window scatter "
-                      "in quadrature), which the model torques inherit, being linear in C_d. \"not separated from\" "
-                      "names the designs whose interval (torque ± uncertainty, by the ranking's torque) overlaps "
-                      "this one's.",))
+        kind = ("of the tail case's torque for τ CFD; else of the CFD C_d" if cfd else "of the CFD C_d")
+        notes.append((f"± is the numerical uncertainty {kind} (its mesh study's grid convergence index, or its "
+                      "preset's band, with the solver's window scatter in quadrature), which the model torques "
+                      "inherit, being linear in C_d. \"not separated from\" names the designs whose interval "
+                      "(torque ± uncertainty, by the ranking's torque) overlaps this one's.",))
     if not balance:
         notes.append(("No balance angle: the study sets no pendulum moment. Set ",
                       Code('pendulum_moment = "48mNm"'), " (your pendulum's gravity moment M_g) under [operating] "

@@ -136,13 +136,15 @@ def rig_blocks(summary: dict) -> list[Block]:
         text.append(f"Mean |error| of the CFD torque against the measurement: {errors[_CFD] * 100:.1f} % over "
                     f"{len(rows)} designs.")
     # Ranked by the CFD torque, the comparison section's sentence is this one.
-    if agreement and str(ranking.get("metric") or "").removesuffix("_Nm") != "tau_cfd":
+    by_cfd = str(ranking.get("metric") or "").removesuffix("_Nm") == "tau_cfd"
+    if agreement and not by_cfd:
         rho = agreement.get("spearman")
         text.append(f"Spearman ρ = {num(rho, decimals=3) if rho is not None else 'undefined'} "
                     f"({count(agreement.get('discordant'))} of {count(agreement.get('pairs'))} pairs ordered "
                     "differently).")
     tail = ranking.get("tail_cfd") if isinstance(ranking.get("tail_cfd"), dict) else {}
-    if is_number(tail.get("not_separated_pairs")) and tail.get("pairs"):
+    # Ranked by the CFD torque, the summary names the pairs it cannot separate.
+    if is_number(tail.get("not_separated_pairs")) and tail.get("pairs") and not by_cfd:
         text.append(f"Within its uncertainty the CFD cannot separate {count(tail['not_separated_pairs'])} of "
                     f"{count(tail.get('pairs'))} pairs of the designs with a tail torque: {_pairs_text(tail)}.")
     if text:

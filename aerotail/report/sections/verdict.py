@@ -151,6 +151,8 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
     top = ranked[0]
     name = str(top.get("design"))
     group = leading_group(ranking)
+    by_cfd = metric == "tau_cfd"
+    who = "the CFD" if by_cfd else "the models"
     measured = {str(r.get("design")): r["measured_torque_Nm"] for r in ranked if is_number(r.get("measured_torque_Nm"))}
     caveat = ""
     if top.get("status") == CdStatus.NOT_CONVERGED:
@@ -170,18 +172,18 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
         best_overall = max(measured, key=measured.get)
         best = max(names, key=measured.get)
         if best_overall != best:
-            return None, (f"the evidence conflicts: the models put {_names(names)} ahead, but the rig measured "
+            return None, (f"the evidence conflicts: {who} {'puts' if by_cfd else 'put'} {_names(names)} ahead, but the rig measured "
                           f"{best_overall} highest ({num(measured[best_overall], 'mNm')} mN m, against "
                           f"{num(measured[best], 'mNm')} mN m for {best}). What would decide: a repeat rig "
                           f"measurement of {best} and {best_overall} (the rig states no spread) or a finer CFD.")
         if len(names) == 1:
-            return best, (f"build {best}. The models put its {text} ({_torque(top, metric)}) above every other "
+            return best, (f"build {best}. {who[0].upper() + who[1:]} {'puts' if by_cfd else 'put'} its {text} ({_torque(top, metric)}) above every other "
                           f"design's beyond the uncertainty{caveat}, and the rig measured it highest too "
                           f"({num(measured[best], 'mNm')} mN m).")
         others = [n for n in names if n != best]
         runner = max(others, key=measured.get)
         lead = measured[best] / measured[runner] - 1.0
-        return best, (f"build {best}. The models cannot tell {_names(names)} apart ({text} "
+        return best, (f"build {best}. {who[0].upper() + who[1:]} cannot tell {_names(names)} apart ({text} "
                       + _torques(group, metric)
                       + f"), but the rig measured {best} at {num(measured[best], 'mNm')} mN m, {lead * 100:.1f} % "
                       f"above {runner}'s {num(measured[runner], 'mNm')} mN m, and highest of all. The rig's torques "
@@ -198,7 +200,7 @@ def recommendation(ranking: dict) -> tuple[str | None, str]:
                       f"uncertainty{runner}{caveat}.")
     return None, (f"the evidence cannot decide between {_names(names)}: their {text} intervals overlap ("
                   + _torques(group, metric) + "), and the study has no "
-                  "measurement of them. Either is as good as the models can tell. " + _what_decides(names))
+                  f"measurement of them. Either is as good as {who} can tell. " + _what_decides(names))
 
 
 def _range_text(errors: list[float]) -> str:
@@ -225,7 +227,8 @@ def gap_sentence(ranking: dict) -> str:
         return ""
     (first, errors), rest = parts[0], parts[1:]
     below = all(e < 0 for _, es in parts for e in es)
-    head = "Every model torque sits below the rig's: " if below else "Against the rig: "
+    kind = "computed" if any(m == "tau_cfd" for m, _ in parts) else "model"
+    head = f"Every {kind} torque sits below the rig's: " if below else "Against the rig: "
     text = (head + f"{_metric_text(first)} by {_range_text(errors).removesuffix(' below')}"
             if below else head + f"{_metric_text(first)} sits {_range_text(errors)} the measured torque")
     if rest:

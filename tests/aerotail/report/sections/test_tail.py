@@ -75,7 +75,9 @@ def test_the_report_gains_the_tail_cases_and_the_rig_table(tmp_path):
     # Ranked by the CFD torque, the rank correlation is said once, by the comparison.
     assert "Spearman rank correlation ρ = 0.988 over 10 measured designs (45 pairs, 1 ordered differently" in rig
     assert markdown.count("Spearman") == 1
-    assert "cannot separate 2 of 45 pairs of the designs with a tail torque: b.2/b.1, d.2/d.1" in rig
+    # Ranked by the CFD torque, the pairs it cannot separate are the summary's to name, once.
+    assert "2 of the 45 pairs cannot: b.2/b.1, d.2/d.1; every other pair is separated." in markdown
+    assert markdown.count("b.2/b.1") == 1
     mean = sum(abs(t * 1e-3 / RIG_TORQUE_NM[n] - 1) for n, t in TAIL_TORQUES_mNm.items()) / 10
     assert f"Mean \\|error\\| of the CFD torque against the measurement: {mean * 100:.1f} % over 10 designs" in rig
     assert "| c | c.1 / c.2 | 8.00 | 7.50 | -6.2 % | no | yes | +4.6 % | yes |" in rig
