@@ -37,7 +37,7 @@ from aerotail.cli._common import (
 )
 from aerotail.stages.prints import PinionRack, PrintSource, write_print_set
 from drag_inducers.build import read_di_design
-from drag_inducers.design_record import DESIGN_FILE
+from drag_inducers.design_record import DESIGN_FILE, DesignKind, DesignRecord
 from gears import limits
 from gears.pair import MESH_CHECK_FILE
 from gears.pair_record import read_pair_record
@@ -80,7 +80,12 @@ def _source_of(folder: Path, pinion: tuple | None) -> tuple[str, PrintSource]:
             fail("--pinion-teeth", None, f"{folder} is a DI's folder: a pinion and rack are printed with a gear "
                                          f"pair (they take its pressure angle, face width and bore)")
         with design_errors({}):
-            record, design = read_di_design(folder)
+            kind = DesignRecord.from_record(folder).kind
+            if kind is not DesignKind.T_FRAME:
+                fail("DESIGN_OR_PAIR_DIR", shown, f"is a {kind.value} part set (aerotail di shape), not a T-frame "
+                                                  f"DI (aerotail di build) or a gear pair (aerotail gears build): "
+                                                  f"it has no print set")
+            _, design = read_di_design(folder)
         return f"the DI in {folder}", PrintSource(designs=((_di_name(folder), design),))
     if (folder / MESH_CHECK_FILE).is_file():
         with design_errors({}):

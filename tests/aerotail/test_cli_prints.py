@@ -36,7 +36,8 @@ def prints_json(*args):
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     root = tmp_path_factory.mktemp("prints")
-    for args, out in ((DI_BUILD, "di"), (GEARS_BUILD, "pair")):
+    shape = ["di", "shape", "plate", "--perimeter", "8cm", "--no-preview"]
+    for args, out in ((DI_BUILD, "di"), (GEARS_BUILD, "pair"), (shape, "plate")):
         proc = run(*args, "--out", str(root / out), "--json")
         assert proc.returncode == 0, proc.stderr
     di, _ = prints_json(str(root / "di"), "--out", str(root / "di-prints"))
@@ -196,6 +197,8 @@ def test_a_pinion_and_rack_come_with_a_pair_only(made, tmp_path):
     ("missing", "DESIGN_OR_PAIR_DIR '{root}/missing': no such folder"),
     ("afile.txt", "DESIGN_OR_PAIR_DIR '{root}/afile.txt': is a file, not a DI or gear pair folder"),
     ("di-prints", "is no DI or gear pair folder"),
+    ("plate", "DESIGN_OR_PAIR_DIR '{root}/plate': is a catalogue-shape part set (aerotail di shape), not a T-frame "
+              "DI (aerotail di build) or a gear pair (aerotail gears build): it has no print set"),
 ])
 def test_a_folder_that_is_no_di_or_pair_is_refused_in_one_line(made, capsys, name, words):
     root, _, _ = made
