@@ -32,7 +32,7 @@ _UNITS = (
 
 #: Words a key's parts stand for, where the part alone would not say it.
 _WORDS = {
-    "cd": "C_d", "rho": "density", "nu": "kinematic viscosity", "n procs": "cores", "omega": "angular speed",
+    "cd": "C_d", "rho": "density", "nu": "kinematic viscosity", "n procs": "cores",
     "y plus": "y+", "reynolds number": "Reynolds number", "openfoam": "OpenFOAM", "cfd": "CFD",
     "stl": "STL", "dir": "folder", "ok": "passed", "std": "spread (std)", "sha256": "SHA-256",
     "inlet k": "inlet turbulent kinetic energy k", "inlet epsilon": "inlet dissipation rate epsilon",

@@ -151,3 +151,15 @@ def test_plain_output_is_worded(outputs, line):
 def test_the_key_pattern_finds_a_raw_key():
     assert KEY.findall("│ speed_m_per_s │ 11.38 │") == ["speed_m_per_s"]
     assert KEY.findall("wrote mesh_check.json in out/best_pair, C_d 1.4") == []
+
+
+def test_keys_in_words_with_their_unit_once():
+    from aerotail.cli.tables import worded_rows
+
+    rows = worded_rows({"speed_m_per_s": 16.0, "frontal_area_m2": 0.00175, "cd_window_std": 7e-5,
+                        "residuals": {"Ux": 3.1e-5, "omega": 2.9e-6}, "time_step_s": None,
+                        "omega_rad_per_s": 150.0, "cells": 26734, "status": "not_converged"})
+    assert rows == [("speed", "16", "m/s"), ("frontal area", "17.5", "cm^2"),
+                    ("C_d window spread (std)", "7e-05", ""), ("residuals: Ux", "3.1e-05", ""),
+                    ("residuals: omega", "2.9e-06", ""), ("time step", "-", ""), ("omega", "150", "rad/s"),
+                    ("cells", "26,734", ""), ("status", "not converged", "")]
