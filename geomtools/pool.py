@@ -46,6 +46,7 @@ from typing import TypeVar
 
 from geomtools.processes import (TERM_GRACE_S, Interrupted, end_with_parent, install_interrupt_handlers,
                                  restore_interrupt_handlers)
+from geomtools.signals import held_signals
 
 __all__ = ["WorkerEnded", "WorkerTraceback", "map_ordered"]
 
@@ -136,7 +137,7 @@ class _Worker:
     def __init__(self, context, function: Callable, items: list, siblings: Sequence["_Worker"]):
         self.conn, self._child = context.Pipe(duplex=True)
         self.process = context.Process(target=_serve, args=(self._child, [w.conn for w in siblings], function, items),
-                                       daemon=False)
+                                       daemon=True)
         self.index: int | None = None  # the item it runs
         self.ended = False  # died before returning its item's result
 
@@ -248,7 +249,11 @@ def map_ordered(function: Callable[[Item], Result], items: Iterable[Item], jobs:
     """``function(item)`` for each item, on ``jobs`` worker processes, in order.
 
     The results (and errors) must pickle; the function and items need not,
-    since the workers are forked with them.  With ``jobs`` 1, or a single
+    since the workers are forked with them.  An item may run programs
+    (``subprocess``) but not start ``multiprocessing`` processes: the workers
+    are daemonic, so that one an interrupt left behind (a signal landing in
+    the instant between the last result and the teardown) is ended at the
+    caller's exit rather than waited for.  With ``jobs`` 1, or a single
     item, they run here, one after another, with no worker.
 
     Raises
@@ -278,6 +283,7 @@ def map_ordered(function: Callable[[Item], Result], items: Iterable[Item], jobs:
         yield from _ordered(workers, len(items))
         done = True
     finally:
-        _end_workers(workers, ask_first=done)
+        with held_signals():  # a teardown cut short would leave workers running
+            _end_workers(workers, ask_first=done)
         if installed:
             restore_interrupt_handlers()

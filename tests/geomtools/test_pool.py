@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from geomtools.pool import WorkerEnded, WorkerTraceback, map_ordered
+from geomtools.processes import session_processes
 from process_table import alive
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -108,7 +109,7 @@ def test_jobs_below_one_are_refused():
 SLEEPERS = """
 import os, sys, time
 sys.path.insert(0, {root!r})
-from geomtools.pool import WorkerEnded, WorkerTraceback, map_ordered
+from geomtools.pool import map_ordered
 
 def sleeper(item):
     with open(os.path.join({folder!r}, f"{{item}}.pid"), "w") as handle:
@@ -184,6 +185,7 @@ from geomtools.pool import map_ordered
 def quick(item):
     return item
 
+print("ready", flush=True)
 try:
     while True:
         assert list(map_ordered(quick, range(2), jobs=2)) == [0, 1]
@@ -193,12 +195,13 @@ except KeyboardInterrupt:
 """
 
 
-@pytest.mark.parametrize("delay_s", [0.3 + 0.07 * k for k in range(12)])
+@pytest.mark.parametrize("delay_s", [0.05 + 0.07 * k for k in range(12)])
 def test_ctrl_c_to_the_whole_group_at_any_moment_interrupts_the_caller_once(delay_s):
     """Ctrl-C reaches the workers too, a just-forked one included: only the caller acts on it."""
     caller = subprocess.Popen([sys.executable, "-c", POOLS.format(root=str(ROOT))], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
+        assert caller.stdout.readline() == "ready\n", caller.stderr.read()
         time.sleep(delay_s)
         os.killpg(caller.pid, signal.SIGINT)
         out, err = caller.communicate(timeout=30)
@@ -207,4 +210,8 @@ def test_ctrl_c_to_the_whole_group_at_any_moment_interrupts_the_caller_once(dela
             os.killpg(caller.pid, signal.SIGKILL)
     assert caller.returncode == 130, err
     assert out.split() == ["Interrupted", str(caller.pid)], (out, err)
+    deadline = time.monotonic() + 5.0
+    while session_processes(caller.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not session_processes(caller.pid), "a worker outlived the interrupted caller"
     assert "Traceback" not in err, err
