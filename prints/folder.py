@@ -19,7 +19,7 @@ import shutil
 from pathlib import Path
 
 from geomtools.outdir import OutputKind
-from prints.manifest import MANIFEST, read_manifest
+from prints.manifest import MANIFEST, SCHEMA, read_manifest
 
 __all__ = ["PART_SUFFIXES", "carry_earlier", "drop_unnamed", "print_set_output"]
 
@@ -45,7 +45,8 @@ def print_set_output(folder=None) -> OutputKind:
                            if entry.suffix.lower() in PART_SUFFIXES and entry.is_file())
         except OSError:
             parts = []
-    return OutputKind("print set folder", (MANIFEST,), (MANIFEST, *SUBFOLDERS, *parts), staged=True)
+    return OutputKind("print set folder", (MANIFEST,), (MANIFEST, *SUBFOLDERS, *parts), staged=True,
+                      marks=((MANIFEST, "schema", SCHEMA.name),))
 
 
 def _named(entry: dict) -> list[str]:

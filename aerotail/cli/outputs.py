@@ -39,6 +39,7 @@ FOLDER_KINDS = {
     "rank": _kind("ranking", "rank", ("ranking.json",), (("ranking.json", "schema", "aerotail-rank"),)),
     "study run": _kind("study", "study run", ("study.json", "frame_optimisation.json")),
     "cfd case": _kind("CFD case", "cfd case', 'cfd rotor-case' or 'cfd tail-case", ("case.json",)),
+    "prints": _kind("print set", "prints", ("manifest.json",), (("manifest.json", "schema", "aerotail-prints"),)),
 }
 
 

@@ -35,6 +35,7 @@ COMMANDS = {
     "study run": ["study", "run", "--no-cfd"],
     "cfd case": ["cfd", "case", "--design", "{root}/plate/design.json"],
     "cfd rotor-case": ["cfd", "rotor-case", "--stl", "{root}/plate/di.stl", "--omega", "100rad/s"],
+    "prints": ["prints", "{root}/di", "--no-slice"],
 }
 
 #: A failing run of each, refused after its folder was claimed where the
@@ -53,15 +54,18 @@ FAILING = {
     "cfd case": ["cfd", "case", "--stl", "{root}/plate/di.stl", "--frontal-area", "40cm2", "--ref-length", "2cm"],
     "cfd rotor-case": ["cfd", "rotor-case", "--stl", "{root}/plate/di.stl", "--omega", "100rad/s",
                        "--box-factor", "1.01"],
+    "prints": ["prints", "{root}/plate"],
 }
 
 
 @pytest.fixture(scope="module")
 def root(tmp_path_factory):
-    """Inputs the commands read: a catalogue shape's part set and two CSVs."""
+    """Inputs the commands read: a catalogue shape's and a T-frame DI's part sets and two CSVs."""
     folder = tmp_path_factory.mktemp("inputs")
     assert main(["di", "shape", "plate", "--perimeter", "8cm", "--no-preview", "--out", str(folder / "plate"),
                  "--json"]) == 0
+    assert main(["di", "build", "--ribs", "3", "--rim", "1cm", "--film", "dome", "--no-preview", "--out",
+                 str(folder / "di"), "--json"]) == 0
     (folder / "cds.csv").write_text("design,cd\na.1,1.4\na.2,1.2\n")
     (folder / "cds-bad.csv").write_text("design,cd\nd1,abc\n")
     (folder / "bad.toml").write_text("name = [unclosed\n")
@@ -143,11 +147,12 @@ def test_the_named_kinds_are_the_writers_own():
     from gears.choose import CHOICE_OUTPUT
     from gears.pair import PAIR_OUTPUT
     from gears.spur import SPUR_OUTPUT
+    from prints.folder import print_set_output
 
     writers = {"di build": DI_SET_OUTPUT, "di shape": SHAPE_SET_OUTPUT, "di search": SEARCH_OUTPUT,
                "gears build": PAIR_OUTPUT, "gears spur": SPUR_OUTPUT, "gears choose": CHOICE_OUTPUT,
                "gears search": GEAR_SEARCH_OUTPUT, "rank": RANK_OUTPUT, "study run": STUDY_OUTPUT,
-               "cfd case": CASE_FOLDER}
+               "cfd case": CASE_FOLDER, "prints": print_set_output()}
     assert set(writers) == set(FOLDER_KINDS)
     for command, kind in writers.items():
         named = FOLDER_KINDS[command]

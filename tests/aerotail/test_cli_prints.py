@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from aerotail.cli import main
 from cli_helpers import run, run_error
 from geomtools.export import read_stl
 from geomtools.materials import get_material
@@ -222,12 +223,27 @@ def test_an_edited_design_record_is_refused(made, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_another_commands_folder_is_refused_and_left_as_it_was(made, capsys):
+def test_another_commands_folder_is_refused_and_left_as_it_was_unless_overwrite(made, capsys, tmp_path):
     root, _, _ = made
     before = files_of(root / "pair")
     line = run_error(capsys, ["prints", str(root / "di"), "--out", str(root / "pair")])
-    assert "--out" in line and str(root / "pair") in line and "mesh_check.json" in line
+    assert line == (f"aerotail: error: --out: {root / 'pair'} holds a gear pair of 'aerotail gears build' "
+                    f"(mesh_check.json), not a print set folder; choose another folder or overwrite it (--overwrite)")
     assert files_of(root / "pair") == before
+    out = tmp_path / "pair"
+    shutil.copytree(root / "pair", out)
+    assert main(["prints", str(root / "di"), "--out", str(out), "--no-slice", "--overwrite", "--json"]) == 0
+    assert sorted(files_of(out)) == ["di-frame.stl", "di-mould.stl", "di-tail.stl", "manifest.json",
+                                     "profiles/prusa-mk3s-like+pla.ini"]
+
+
+def test_a_print_set_is_refused_by_another_command(made, capsys, tmp_path):
+    root, _, _ = made
+    out = tmp_path / "set"
+    shutil.copytree(root / "di-prints", out)
+    line = run_error(capsys, [*DI_BUILD, "--out", str(out)])
+    assert f"--out: {out} holds a print set of 'aerotail prints' (manifest.json), not a T-frame DI" in line
+    assert (out / "manifest.json").is_file() and not (out / "design.json").exists()
 
 
 @pytest.mark.parametrize("args, words", [
