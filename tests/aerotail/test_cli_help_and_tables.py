@@ -1,7 +1,8 @@
 """Every command's --help is true, and its human output is worded.
 
 The help text of each command (root, groups and leaves) is read whole, at a
-width that wraps nothing: each ``aerotail A B`` it names is a command, each
+width that wraps nothing: each ``aerotail A B`` it names (quoted, or
+starting with a command: "no aerotail command" is prose) is a command, each
 option after such a name is that command's, and every other ``--option`` is
 the command's own (a group's: one of its commands').  The plain outputs of
 quick invocations hold no ``None`` and no key of a record
@@ -68,6 +69,9 @@ def help_faults(path: tuple[str, ...]) -> list[str]:
     rest = text
     for match in MENTION.finditer(text):
         named, left = _resolve(match.group(1).split())
+        quoted = match.start() > 0 and text[match.start() - 1] in "'`\""
+        if not named and not quoted:
+            continue  # prose ("files of no aerotail command"), not a command line
         if not named or (isinstance(COMMANDS[named], click.Group) and left):
             faults.append(f"names 'aerotail{match.group(1)}', no command")
             continue
@@ -83,6 +87,13 @@ def help_faults(path: tuple[str, ...]) -> list[str]:
 @pytest.mark.parametrize("path", sorted(COMMANDS), ids=lambda p: " ".join(("aerotail",) + p))
 def test_every_help_names_only_commands_and_options_that_exist(path):
     assert help_faults(path) == []
+
+
+def test_the_help_check_finds_a_false_command(monkeypatch):
+    command = COMMANDS[("di", "shape")]
+    monkeypatch.setattr(command, "help", command.help + " See 'aerotail di shapes' and 'aerotail di shape --lst'.")
+    assert help_faults(("di", "shape")) == ["names 'aerotail di shapes', no command",
+                                            "names 'aerotail di shape --lst', no option of it"]
 
 
 def test_the_help_check_finds_a_false_option():
