@@ -6,7 +6,7 @@ Two set-ups of the same ``ci`` mesh sizes run one after the other on the
 same cores:
 
 - ``before``: the whole tunnel (``symmetry off``), as the ``ci`` preset was
-  before the mesh studies of the README's CFD section;
+  before the mesh studies of docs/cfd-validation.md;
 - ``default``: the ``ci`` preset as it is, the tunnel cut at the cup's two
   mirror planes (a quarter of it).
 

@@ -27,7 +27,7 @@ __all__ = ["PRESET_TORQUE_UNCERTAINTY", "any_case_result", "moment_history", "op
 
 #: Relative numerical uncertainty of a tail case's torque on each preset's
 #: mesh.  Measured by ``python benchmarks/tail_cfd.py --what mesh-study`` on
-#: rig design a.2 (the README's spinning-tail section): base cells of D/1.54,
+#: rig design a.2 (docs/tail-cfd.md): base cells of D/1.54,
 #: D/2 (ci) and D/2.6 read 13.225, 13.879 and 13.679 mN m, which oscillates,
 #: so, as for the tunnel's plate, the band is the safety factor 1.25 times
 #: half the range of the three levels: 0.409 mN m, 2.95 % of the ci level's

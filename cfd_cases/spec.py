@@ -7,7 +7,7 @@ upstream and outlet 200 mm downstream, air at 16 m/s, steady RANS.
 Every preset solves k-omega SST with Spalding's wall law on the body's
 first cell (valid from the viscous sublayer to the log layer, so at any
 y+): of the set-ups run on the same ``ci`` meshes of the two validation
-bodies (the README's CFD section), it is the one whose larger gap to the
+bodies (docs/cfd-validation.md), it is the one whose larger gap to the
 wind tunnel is the smallest: hemisphere cup 1.4681 against 1.42 (+3.4 %),
 2 x 2 cm plate 1.2592 against 1.17 to 1.20 (4.9 % above the range).  With
 three near-wall layers SST read the plate 7.3 % above the range; realizable
@@ -395,8 +395,8 @@ def decomposition(n_procs: int) -> tuple[int, int, int]:
 #: Numerical uncertainty of a C_d computed on each preset's mesh, as a
 #: fraction of C_d: the band a case carries when no mesh study of its own
 #: gives it a grid convergence index (:func:`cfd_cases.results.case_result`).
-#: Measured by ``python benchmarks/cfd_candidates.py --symmetry auto`` (the
-#: README's CFD section) for the presets' set-up (k-omega SST, Spalding's
+#: Measured by ``python benchmarks/cfd_candidates.py --symmetry auto`` (see
+#: docs/cfd-validation.md) for the presets' set-up (k-omega SST, Spalding's
 #: law): the studies' levels are D/2.6, D/2 (the ci mesh) and D/1.54 base
 #: cells, and a level's band is the safety factor 1.25 times its distance
 #: from the Richardson extrapolate where the study converged monotonically
@@ -418,8 +418,8 @@ PRESET_CD_UNCERTAINTY = {
 #: bodies, as a fraction of C_d, at the ``ci`` sizes: the larger of the
 #: hemisphere cup's gap to its 1.42 and the 2 x 2 cm plate's gap to the
 #: nearer end of its 1.17 to 1.20.  Keyed by model and whether near-wall
-#: layers are added.  Measured on this code's ci meshes, serial, v1912 (the
-#: README's CFD section): k-omega SST on Spalding's law, cup 1.4681
+#: layers are added.  Measured on this code's ci meshes, serial, v1912 (see
+#: docs/cfd-validation.md): k-omega SST on Spalding's law, cup 1.4681
 #: (+3.4 %), plate 1.2592 (+4.9 %); with three layers, cup 1.4660 (+3.2 %),
 #: plate 1.2873 (+7.3 %); realizable k-epsilon, cup 1.3150 (-7.4 %), plate
 #: 1.1653 (-0.4 %).  The presets were chosen by this figure, so on these two

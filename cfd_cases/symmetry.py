@@ -11,7 +11,7 @@ a finite number of them.  The body is then turned about the flow axis so the
 plane is ``x = c_x`` (and the second ``y = c_y``): uniform flow does not see
 the turn (the orientation test checks it).  What is lost
 is the flow's freedom to break the symmetry (an asymmetric wake), which is
-why the choice is offered and measured (README, CFD), not assumed.
+why the choice is offered and measured (docs/cfd-validation.md), not assumed.
 
 A plane counts when the mirror image of every vertex lies on the body's
 surface, and every vertex on the mirrored surface, within :data:`MIRROR_TOL`

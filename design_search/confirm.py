@@ -8,8 +8,8 @@ a.2 again, side by side, in two more set-ups:
   study's ratio between levels: the base cells per length times 1.5, the
   refinement levels kept), the same model;
 - ``other model``: the search's mesh with the other turbulence model
-  (k-omega SST and realizable k-epsilon, the two the C_d table of the
-  README compares).
+  (k-omega SST and realizable k-epsilon, the two the C_d table of
+  docs/cfd-validation.md compares).
 
 A gain is claimed only where, in the search's set-up and in both of these,
 the best's torque exceeds a.2's by more than the two torques' uncertainties

@@ -16,7 +16,7 @@ With ``screen = "model"`` a ``cfd`` trial first reports its model torque
 (:data:`COARSE_SCREEN`), and Optuna's percentile pruner stops the trials
 whose screen falls in the lower half of those already measured; they are
 kept as ``pruned`` with their screen value.  Which screen pays is measured
-by ``benchmarks/bench_search.py --screens`` (README, di search).  With a second objective, ``mass``, the search
+by ``benchmarks/bench_search.py --screens`` (docs/di-search.md).  With a second objective, ``mass``, the search
 also minimises the printed mass of the DI pair (frames and films) and keeps
 a Pareto front.
 
