@@ -16,6 +16,8 @@ from enum import Enum
 from pathlib import PurePath
 from typing import Any
 
+import numpy as np
+
 __all__ = ["label", "value_text", "worded_rows"]
 
 #: Key endings -> (unit shown, factor from the SI value to the shown one).
@@ -69,6 +71,8 @@ def label(key: str) -> tuple[str, str, float]:
 def value_text(value: Any, factor: float = 1.0) -> str:
     """One value as a table cell: numbers to 4 significant digits, None as ``-``,
     booleans as yes / no, short lists joined, longer ones counted."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        value = value.tolist()
     if value is None:
         return "-"
     if isinstance(value, bool):

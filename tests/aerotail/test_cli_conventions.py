@@ -286,12 +286,14 @@ def test_emit_json_converts_numpy_and_writes_one_object(capsys):
                                "nested": {"x_m": 0.5}}
 
 
-def test_emit_table_summarises_nested_values(capsys):
-    emit({"area_m2": 0.00175, "candidates": [1, 2, 3], "limits": {"a": 1}}, json_out=False,
-         title="Frames")
+def test_emit_table_words_keys_and_nested_values(capsys):
+    emit({"area_m2": 0.00175, "candidates": [1, 2, 3], "limits": {"a": 1}, "gap_m": np.float64(0.002),
+          "many": list(range(9)), "n_ribs": np.int64(3)}, json_out=False, title="Frames")
     out = capsys.readouterr().out
-    assert "Frames" in out and "area_m2" in out and "0.00175" in out
-    assert "(3 items)" in out and "(1 fields)" in out
+    rows = [[cell.strip() for cell in line.split("│")[1:-1]] for line in out.splitlines() if "│" in line]
+    assert "Frames" in out
+    assert rows == [["area", "17.5", "cm^2"], ["candidates", "1, 2, 3", ""], ["limits: a", "1", ""],
+                    ["gap", "2", "mm"], ["many", "9 items", ""], ["ribs", "3", ""]]
 
 
 def test_emit_uses_the_renderer(capsys):
