@@ -271,7 +271,11 @@ def run_command(cases, n_procs, jobs, force, stall_floor_s, json_out):
 @json_option
 def forces_command(case, json_out):
     """Status, drag and C_d of a case, or a rotor case's torque (means over the stopping window), with
-    its uncertainty."""
+    its uncertainty.
+
+    A case that has not run yet, or is still running, has none: it is refused
+    (exit status 2) in one line saying so.
+    """
     case_folder("CASE", case)
     with record_errors("CASE"):
         result = any_case_result(case)
@@ -280,8 +284,7 @@ def forces_command(case, json_out):
         shown = shlex.quote(str(case))
         fail("CASE", str(case), "has not run yet: no forces to report; run it with 'aerotail cfd run "
                                 f"{shown}'" if state is CaseState.PENDING else
-                                "is still running: its forces are reported when it has finished "
-                                f"('aerotail cfd run {shown}' ran it)")
+                                "is still running: its forces are reported when it has finished")
     emit(result, json_out, title=f"case {case}")
     if not json_out and result.get("cd") is not None:
         stdout_console().print(cd_line(result), markup=False)

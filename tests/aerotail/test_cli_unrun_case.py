@@ -8,10 +8,12 @@ needs a batch a real submission records).  In process, through
 
 import contextlib
 import io
+import shutil
 
 import pytest
 
 from aerotail.cli import main
+from cfd_cases.records import CaseState, CaseStatus
 
 
 def invoke(args):
@@ -37,6 +39,16 @@ def test_forces_of_a_case_never_run_exits_2_saying_how_to_run_it(case, json_out)
     assert status == 2 and out == ""
     assert err.splitlines() == [f"aerotail: error: CASE '{case}': has not run yet: no forces to report; "
                                 f"run it with 'aerotail cfd run {case}'"]
+
+
+def test_forces_of_a_case_still_running_exits_2_saying_so(case, tmp_path):
+    running = tmp_path / "running"
+    shutil.copytree(case, running)
+    CaseStatus(state=CaseState.RUNNING, step="simpleFoam").write(running)
+    status, out, err = invoke(["cfd", "forces", running])
+    assert status == 2 and out == ""
+    assert err.splitlines() == [f"aerotail: error: CASE '{running}': is still running: its forces are reported "
+                                f"when it has finished"]
 
 
 def test_a_dry_run_offers_the_status_command_only_for_after_a_submission(case, tmp_path):
