@@ -25,7 +25,7 @@ from geomtools.outdir import OutputKind, staged_folder
 from geomtools.records import Schema, write_record
 from geomtools.validate import MAX_CD
 
-__all__ = ["RANK_OUTPUT", "rank_command"]
+__all__ = ["METRIC_HEADS", "RANK_OUTPUT", "rank_command"]
 
 #: Files the command writes into --out.
 OUTPUTS = {"csv": "ranking.csv", "json": "ranking.json", "plot": "ranking.png"}
@@ -58,8 +58,8 @@ FIELD_TO_OPTION = {
     "tail_case": "RESULTS",
 }
 
-#: Column heads per metric.
-_HEADS = {TorqueModel.POINT.metric: "point", TorqueModel.DISTRIBUTED.metric: "distributed",
+#: Column heads per metric, the torque's model in a word (the tables' titles too).
+METRIC_HEADS = {TorqueModel.POINT.metric: "point", TorqueModel.DISTRIBUTED.metric: "distributed",
           TorqueModel.AMV.metric: "mass-avg", CFD_METRIC: "cfd"}
 
 
@@ -87,7 +87,7 @@ def _render(console: Console, record: dict) -> None:
         caption += "; cfd: the whole tail (DIs, rod and hub) spinning in still air"
     if len(rows) > len(shown):
         caption += f"; the first {len(shown)} of {len(rows):,} designs (all in ranking.csv)"
-    table = Table(title=f"ranking by {_HEADS[metric]} torque at omega = {point['omega_rad_per_s']:g} rad/s, "
+    table = Table(title=f"ranking by {METRIC_HEADS[metric]} torque at omega = {point['omega_rad_per_s']:g} rad/s, "
                         f"L = {point['tail_radius_m'] * 100:g} cm, {point['count']} DIs",
                   caption=caption)
     # The uncertainty columns only when some C_d has one (a table of C_d
@@ -102,19 +102,19 @@ def _render(console: Console, record: dict) -> None:
     if spread:
         columns.insert(5, "± C_d")
     if models:
-        columns += [_HEADS[m] + (" *" if m == metric else "") for m in METRICS]
+        columns += [METRIC_HEADS[m] + (" *" if m == metric else "") for m in METRICS]
     if tails:
         columns += ["cfd" + (" *" if metric == CFD_METRIC else ""), "± cfd"]
     model_spread = spread and metric != CFD_METRIC
     if model_spread:
-        columns.append(f"± {_HEADS[metric]}")
+        columns.append(f"± {METRIC_HEADS[metric]}")
     if model_spread or (tails and metric == CFD_METRIC):
         columns.append("not separated from")
     if angle:
         columns.append("theta_max deg")
     cfd_error = measured and tails and metric != CFD_METRIC
     if measured:
-        columns += ["measured", "C_dE", f"{_HEADS[metric]} err %"] + (["cfd err %"] if cfd_error else [])
+        columns += ["measured", "C_dE", f"{METRIC_HEADS[metric]} err %"] + (["cfd err %"] if cfd_error else [])
     for col in columns:
         left = col in ("design", "status", "tail case", "C_d source", "not separated from")
         table.add_column(col, justify="left" if left else "right", no_wrap=left and col != "not separated from")
@@ -168,7 +168,7 @@ def _render(console: Console, record: dict) -> None:
         if len(lost) > NOTES_MAX:
             console.print(_more(len(lost) - NOTES_MAX, "tail cases that gave no torque"))
     if ranking["mean_abs_rel_error"]:
-        errors = ", ".join(f"{_HEADS[m]} {100 * e:.1f} %" for m, e in ranking["mean_abs_rel_error"].items())
+        errors = ", ".join(f"{METRIC_HEADS[m]} {100 * e:.1f} %" for m, e in ranking["mean_abs_rel_error"].items())
         console.print(f"mean |error| against the measurement: {errors}")
     if ranking["agreement"]:
         console.print(ranking["agreement"]["text"], markup=False)

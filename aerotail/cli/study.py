@@ -12,6 +12,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from aerotail.cli._common import OUT_FOLDER, ItemLog, claimed, emit, fail, json_option, overwrite_option, progress
+from aerotail.cli.rank import METRIC_HEADS
 from aerotail.study import STUDY_OUTPUT, run_study, write_study_report
 from aerotail.studyfile import StudyFileError, default_study, load_study
 from geomtools.errors import AerotailError
@@ -24,13 +25,21 @@ def study_group():
     """Whole design studies: limits to ranked designs, CFD, gears, prints and a report."""
 
 
+def _words(status) -> str:
+    """A design's or a case's status in words (``no_cd`` -> ``no C_d``, ``-`` for none)."""
+    if not status:
+        return "-"
+    return {"no_cd": "no C_d"}.get(str(status), str(status).replace("_", " "))
+
+
 def _render(console: Console, record: dict) -> None:
     best = record["frame_optimisation"].get("best")
     if best:
         console.print(f"best frame: n = {best['n_ribs']}, b = {best['rim_m'] * 100:.3f} cm, "
                       f"A = {best['area_m2'] * 1e4:.2f} cm^2")
     ranking = record.get("ranking") or {}
-    table = Table(title=f"ranking by {ranking.get('metric', '-')}")
+    metric = ranking.get("metric")
+    table = Table(title=f"ranking by {METRIC_HEADS.get(metric, metric or '-')} torque")
     # The CFD torque of the spinning tail when the study ran tail cases.
     tails = bool((record.get("cfd") or {}).get("tail_cases"))
     for col in ("rank", "design", "status", "C_d", "C_d source", "point mN m", "distributed mN m",
@@ -42,10 +51,10 @@ def _render(console: Console, record: dict) -> None:
 
     for row in ranking.get("rows", []):
         table.add_row("-" if row.get("rank") is None else str(row["rank"]), row["design"],
-                      row["status"], "-" if row.get("cd") is None else f"{row['cd']:.3f}",
+                      _words(row["status"]), "-" if row.get("cd") is None else f"{row['cd']:.3f}",
                       str(row.get("cd_source") or "-"), mnm(row.get("tau_point_Nm")),
                       mnm(row.get("tau_distributed_Nm")), mnm(row.get("tau_amv_Nm")),
-                      *((mnm(row.get("tau_cfd_Nm")), str(row.get("cfd_status") or "-")) if tails else ()))
+                      *((mnm(row.get("tau_cfd_Nm")), _words(row.get("cfd_status"))) if tails else ()))
     console.print(table)
     agreement = ranking.get("agreement")
     if agreement:

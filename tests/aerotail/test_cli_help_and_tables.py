@@ -13,11 +13,15 @@ import contextlib
 import io
 import re
 import shlex
+from pathlib import Path
 
 import click
 import pytest
 
 from aerotail.cli import cli, main
+
+#: The data the examples ship (a small study file among them).
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "data"
 
 
 def _commands():
@@ -126,6 +130,7 @@ PLAIN = [
     "di build --ribs 2 --rim 3cm --no-preview --balancer-mass 5g --fraction 0.1 --out {tmp}/di",
     "rank {tmp}/cds.csv --omega 150rad/s --out {tmp}/ranked --no-plot",
     "gears simulate --body-mass 100g --jump-height 1m --stroke 0.2m --actuator-mass 10g --slope 1.5/m --g0 1.96",
+    "study run {examples}/small-study.toml --no-preview --out {tmp}/study",
 ]
 #: A record key: lower-case words joined by ``_`` (file names, paths,
 #: ``C_d`` and a ``--set NAME=VALUE`` setting's name are not).
@@ -146,7 +151,7 @@ def outputs(tmp_path_factory):
     (tmp / "cds.csv").write_text("design,cd\na.1,1.4\na.2,1.2\ne.1,\n")
     shown = {}
     for line in PLAIN:
-        status, text = plain_output(shlex.split(line.format(tmp=tmp)))
+        status, text = plain_output(shlex.split(line.format(tmp=tmp, examples=EXAMPLES)))
         assert status == 0, (line, text)
         shown[line] = text
     return shown
