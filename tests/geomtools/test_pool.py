@@ -178,7 +178,10 @@ def test_no_worker_outlives_a_killed_caller(tmp_path):
 #: A caller that makes pool after pool of two quick items, so that a signal
 #: lands at every moment of a pool's life, its forks included.
 POOLS = """
-import os, sys
+import os, signal, sys
+# Python's own Ctrl-C between two pools too: a suite started in the background
+# (CI, nohup, &) passes SIGINT on ignored, and Python then leaves it so.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.path.insert(0, {root!r})
 from geomtools.pool import map_ordered
 
